@@ -1,0 +1,169 @@
+"""Characteristic equations as compiled callables.
+
+The engine never sees sympy: a model (``models/``) compiles its symbolic Δ(ω; p) into the
+callables held here.  All callables take the dimensionless frequency ``omega`` (ω times the
+model's time unit) first and then the parameter values positionally, in the order of
+``CharacteristicEquation.parameters``.
+
+``f``/``df_domega``/``df_dparams`` work in complex128; ``f_mp``/``df_domega_mp`` take and return
+mpmath numbers and use the precision of the mpmath context in force when they are called
+(see :mod:`continuation.precision`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Callable, Mapping, Sequence
+
+import mpmath
+
+ComplexFunction = Callable[..., complex]
+
+KINDS = ("quasi-polynomial", "transcendental")
+
+
+@dataclass(frozen=True)
+class CharacteristicEquation:
+    """Δ(ω; p) = 0 with its derivatives, for double precision and for mpmath.
+
+    Parameters
+    ----------
+    name : str
+        Human-readable name, e.g. ``"pendulum (3.11)"``.
+    parameters : tuple of str
+        Names of the parameters, in the order the callables take them.
+    values : mapping
+        Default value of every parameter (the model's defaults, already in the units the
+        callables expect).
+    f, df_domega : callable
+        ``f(omega, *p)`` and ``∂f/∂ω`` in complex128.
+    df_dparams : mapping of str to callable, optional
+        ``∂f/∂p`` for some parameters; missing ones are differentiated numerically.
+    f_mp, df_domega_mp : callable, optional
+        The same in mpmath at the current working precision.
+    kind : str
+        ``"quasi-polynomial"`` or ``"transcendental"``.
+    delays : tuple of str or float
+        For quasi-polynomials, the dimensionless delays (numbers or parameter names).
+    time_unit : callable
+        ``time_unit(values) -> seconds``: the time unit that makes ω dimensionless.
+    expression : str
+        The equation as text (for display and reports).
+    leading : callable, optional
+        ``leading(omega, *p)``: the principal term of a retarded quasi-polynomial (the term
+        with the highest power of ω, without delay), used by certificates to bound the
+        region that can hold unstable roots.
+    """
+
+    name: str
+    parameters: tuple[str, ...]
+    values: Mapping[str, float]
+    f: ComplexFunction
+    df_domega: ComplexFunction
+    df_dparams: Mapping[str, ComplexFunction] = field(default_factory=dict)
+    f_mp: ComplexFunction | None = None
+    df_domega_mp: ComplexFunction | None = None
+    kind: str = "transcendental"
+    delays: tuple = ()
+    time_unit: Callable[[Mapping[str, float]], float] = lambda values: 1.0
+    expression: str = ""
+    leading: ComplexFunction | None = None
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"kind must be one of {KINDS}; got {self.kind!r}")
+        missing = [p for p in self.parameters if p not in self.values]
+        if missing:
+            raise ValueError(f"values: no default for parameter(s) {', '.join(missing)}")
+
+    def bind(self, values: Mapping[str, float] | None = None, **overrides) -> "BoundCharacteristic":
+        """Fix all parameters: returns a function of ω alone."""
+        merged = dict(self.values)
+        if values:
+            merged.update(values)
+        merged.update(overrides)
+        unknown = set(merged) - set(self.parameters)
+        if unknown:
+            raise ValueError(
+                f"unknown parameter(s) {', '.join(sorted(unknown))}; "
+                f"valid: {', '.join(self.parameters)}")
+        return BoundCharacteristic(self, tuple(float(merged[p]) for p in self.parameters))
+
+    def with_values(self, **overrides) -> "CharacteristicEquation":
+        """Copy with some default values replaced."""
+        values = dict(self.values)
+        values.update(overrides)
+        return replace(self, values=values)
+
+
+@dataclass(frozen=True)
+class BoundCharacteristic:
+    """A characteristic function with every parameter fixed: ω ↦ Δ(ω)."""
+
+    equation: CharacteristicEquation
+    args: tuple[float, ...]
+
+    @property
+    def values(self) -> dict[str, float]:
+        return dict(zip(self.equation.parameters, self.args))
+
+    def f(self, omega: complex) -> complex:
+        return complex(self.equation.f(omega, *self.args))
+
+    def df(self, omega: complex) -> complex:
+        return complex(self.equation.df_domega(omega, *self.args))
+
+    @property
+    def has_mp(self) -> bool:
+        return self.equation.f_mp is not None and self.equation.df_domega_mp is not None
+
+    def f_mp(self, omega):
+        if self.equation.f_mp is None:
+            raise NotImplementedError(f"{self.equation.name}: no mpmath evaluator")
+        return self.equation.f_mp(mpmath.mpmathify(omega), *[mpmath.mpf(a) for a in self.args])
+
+    def df_mp(self, omega):
+        if self.equation.df_domega_mp is None:
+            raise NotImplementedError(f"{self.equation.name}: no mpmath derivative")
+        return self.equation.df_domega_mp(mpmath.mpmathify(omega),
+                                          *[mpmath.mpf(a) for a in self.args])
+
+    def dp(self, name: str, omega: complex) -> complex:
+        """∂Δ/∂p at ω: symbolic when the model supplied it, else a central difference."""
+        exact = self.equation.df_dparams.get(name)
+        if exact is not None:
+            return complex(exact(omega, *self.args))
+        index = self._index(name)
+        p = self.args[index]
+        h = 1e-6 * max(abs(p), 1e-3)
+        plus = list(self.args)
+        minus = list(self.args)
+        plus[index] = p + h
+        minus[index] = p - h
+        return (complex(self.equation.f(omega, *plus)) - complex(self.equation.f(omega, *minus))) / (2 * h)
+
+    def with_param(self, name: str, value: float) -> "BoundCharacteristic":
+        args = list(self.args)
+        args[self._index(name)] = float(value)
+        return BoundCharacteristic(self.equation, tuple(args))
+
+    def param(self, name: str) -> float:
+        return self.args[self._index(name)]
+
+    def time_unit(self) -> float:
+        return float(self.equation.time_unit(self.values))
+
+    def _index(self, name: str) -> int:
+        try:
+            return self.equation.parameters.index(name)
+        except ValueError:
+            raise ValueError(
+                f"unknown parameter {name!r}; valid: {', '.join(self.equation.parameters)}") from None
+
+
+def from_callables(f: ComplexFunction, df: ComplexFunction, *, name: str = "user function",
+                   f_mp: ComplexFunction | None = None, df_mp: ComplexFunction | None = None,
+                   parameters: Sequence[str] = (), values: Mapping[str, float] | None = None,
+                   kind: str = "transcendental") -> CharacteristicEquation:
+    """Wrap plain callables ``f(omega, *p)`` into a :class:`CharacteristicEquation`."""
+    return CharacteristicEquation(name=name, parameters=tuple(parameters), values=dict(values or {}),
+                                  f=f, df_domega=df, f_mp=f_mp, df_domega_mp=df_mp, kind=kind)

@@ -1,0 +1,123 @@
+"""Typed records that solvers return and reports read.
+
+Nothing here computes; these are the results of computations, with what is needed to judge
+them (residuals, brackets, precision used, certificates).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, asdict
+from typing import Any, Optional
+
+
+@dataclass(frozen=True)
+class Root:
+    """A root ω of a characteristic function (dimensionless, in the model's time unit).
+
+    ``residual`` is |Δ(ω)|; ``condition`` is 1/|Δ'(ω)| (the error in ω per unit error in Δ);
+    ``precision`` is "double" or "mp<digits>".
+    """
+
+    omega: complex
+    multiplicity: int = 1
+    residual: float = float("nan")
+    condition: float = float("nan")
+    precision: str = "double"
+    on_imaginary_axis: bool = False
+
+    def as_json(self) -> dict:
+        return {"re": self.omega.real, "im": self.omega.imag, "multiplicity": self.multiplicity,
+                "residual": self.residual, "on_imaginary_axis": self.on_imaginary_axis}
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """How many roots lie in Re ω > 0, and how that was established.
+
+    ``method`` names the route ("pontryagin", "argument-principle", "argument-principle-ball");
+    ``evidence`` holds what a reader needs to re-check it (zeros found, contour, winding
+    numbers, bounds).  ``proof`` is True only when the count is rigorous (ball arithmetic, or
+    a criterion whose hypotheses were all verified).
+    """
+
+    unstable_roots: int
+    method: str
+    proof: bool
+    evidence: dict = field(default_factory=dict)
+
+    @property
+    def stable(self) -> bool:
+        return self.unstable_roots == 0
+
+
+@dataclass(frozen=True)
+class HopfPoint:
+    """A pair of simple roots ±iξ crossing the imaginary axis at parameter ``value``.
+
+    ``omega`` is ξ (dimensionless, imaginary part); ``crossing`` is "to_unstable" or
+    "to_stable" as the parameter increases; ``transversality`` is dRe ω/dp at the crossing;
+    ``bracket`` is the parameter interval in which the crossing was detected.
+    ``nonresonant`` records Theorem B.2.8(i): no other root is an integer multiple of iξ.
+    """
+
+    parameter: str
+    value: float
+    omega: float
+    crossing: str
+    transversality: float
+    bracket: tuple[float, float]
+    nonresonant: Optional[bool] = None
+    residual: float = float("nan")
+    precision: str = "double"
+    criticality: Optional[str] = None
+    lyapunov: Optional[float] = None
+    certified: bool = False
+    certificates: tuple = ()
+    kind: str = "hopf"
+
+    @classmethod
+    def from_crossing(cls, parameter, value, omega, transversality, bracket, **extra) -> "HopfPoint":
+        crossing = "to_unstable" if transversality > 0 else "to_stable"
+        return cls(parameter=parameter, value=value, omega=abs(omega), crossing=crossing,
+                   transversality=transversality, bracket=tuple(bracket), **extra)
+
+
+@dataclass(frozen=True)
+class MergerPoint:
+    """Two real roots meet and become a complex pair (stable node → stable spiral)."""
+
+    parameter: str
+    value: float
+    omega: float
+    bracket: tuple[float, float]
+    direction: str = "real_to_complex"  # as the parameter increases
+    kind: str = "real_to_complex"
+
+
+@dataclass(frozen=True)
+class DerivationCheck:
+    """A symbolic identity the model must satisfy, checked by sympy."""
+
+    name: str
+    identity: str
+    passed: bool
+    detail: str = ""
+    reference: str = ""   # seed equation number(s)
+
+    def line(self) -> str:
+        return f"{'PASS' if self.passed else 'FAIL'}  {self.name}: {self.identity}" + (
+            f"  [{self.detail}]" if self.detail else "")
+
+
+def to_jsonable(obj: Any) -> Any:
+    """Dataclasses, complex numbers and tuples into JSON-ready values."""
+    if hasattr(obj, "__dataclass_fields__"):
+        return {k: to_jsonable(v) for k, v in asdict(obj).items()}
+    if isinstance(obj, complex):
+        return {"re": obj.real, "im": obj.imag}
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, float) and obj != obj:
+        return None
+    return obj

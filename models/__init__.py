@@ -1,0 +1,1 @@
+"""Symbolic model definitions (sympy) for the thesis' models and for users' own."""

@@ -1,0 +1,165 @@
+"""The model layer's core: named parameters and the Model interface.
+
+A model holds its parameters (symbol, unit, default, valid range, description), its nonlinear
+equations in sympy, and returns the engine's objects: a
+:class:`continuation.CharacteristicEquation`, a delay right-hand side for the time stepper,
+and its derivation checks.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Mapping
+
+from continuation.units import parse_quantity
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A model parameter.
+
+    Parameters
+    ----------
+    name : str
+        Spelled-out thesis notation (``tau_g``, ``ell_over_ell_c``).
+    unit : str
+        ``"s"``, ``"m"``, ``"Pa"``, or ``"1"`` (dimensionless); other SI units (``"kg/m^3"``,
+        ``"m/s^2"``) are accepted as plain numbers only.
+    default : float
+        Default value in SI (Table 3.1 where the thesis gives one).
+    low, high : float
+        Valid range; ``low_open``/``high_open`` say whether the ends are excluded.
+    """
+
+    name: str
+    unit: str
+    default: float
+    low: float = -math.inf
+    high: float = math.inf
+    description: str = ""
+    symbol: str = ""
+    low_open: bool = False
+    high_open: bool = False
+
+    @property
+    def range_text(self) -> str:
+        left = "(" if self.low_open or self.low == -math.inf else "["
+        right = ")" if self.high_open or self.high == math.inf else "]"
+        unit = "" if self.unit == "1" else f" {self.unit}"
+        return f"{left}{_fmt(self.low)}, {_fmt(self.high)}{right}{unit}"
+
+    def parse(self, text: str | float) -> float:
+        """Parse (with unit suffix) and validate; returns SI.  Raises ValueError."""
+        dimension = self.unit if self.unit in ("s", "m", "Pa") else "1"
+        value = parse_quantity(text, dimension, self.name)
+        return self.validate(value)
+
+    def validate(self, value: float) -> float:
+        if not math.isfinite(value):
+            raise ValueError(f"{self.name} must be a finite number in {self.range_text}; got {value}")
+        too_low = value < self.low or (self.low_open and value == self.low)
+        too_high = value > self.high or (self.high_open and value == self.high)
+        if too_low or too_high:
+            raise ValueError(f"{self.name} must be in {self.range_text}; got {_fmt(value)}")
+        return float(value)
+
+
+def _fmt(x: float) -> str:
+    if x == math.inf:
+        return "inf"
+    if x == -math.inf:
+        return "-inf"
+    return f"{x:g}"
+
+
+@dataclass(frozen=True)
+class Alias:
+    """A parameter accepted in place of another, e.g. ``ell_over_ell_c`` for ``ell``.
+
+    ``to_target(value, params)`` converts to the target parameter's SI value given the other
+    resolved parameters; ``from_target`` is the inverse.
+    """
+
+    name: str
+    target: str
+    to_target: Callable[[float, Mapping[str, float]], float]
+    from_target: Callable[[float, Mapping[str, float]], float]
+    parameter: Parameter = None
+
+
+class Model:
+    """Base class of every model.
+
+    Subclasses set ``name``, ``description``, ``reference`` and ``parameters`` (a tuple of
+    :class:`Parameter`), optionally ``aliases``, and implement :meth:`characteristic`,
+    :meth:`derivation_checks` and (for the time stepper) :meth:`rhs`.
+    """
+
+    name: str = ""
+    description: str = ""
+    reference: str = ""
+    parameters: tuple[Parameter, ...] = ()
+    aliases: tuple[Alias, ...] = ()
+    #: the parameter ``motility hopf`` varies by default
+    default_hopf_parameter: str | None = None
+
+    def __init__(self, **overrides):
+        self.values = self.resolve(overrides)
+
+    # -- parameters -------------------------------------------------------------------------
+    @property
+    def parameter_map(self) -> dict[str, Parameter]:
+        return {p.name: p for p in self.parameters}
+
+    def resolve(self, overrides: Mapping[str, str | float]) -> dict[str, float]:
+        """Defaults updated by ``overrides`` (strings with unit suffixes or numbers), validated.
+
+        Raises ValueError naming the parameter for unknown names and out-of-range values.
+        """
+        params = self.parameter_map
+        alias_map = {a.name: a for a in self.aliases}
+        values = {name: p.default for name, p in params.items()}
+        pending_alias = []
+        for key, raw in overrides.items():
+            if key in params:
+                values[key] = params[key].parse(raw)
+            elif key in alias_map:
+                pending_alias.append((alias_map[key], raw))
+            else:
+                valid = ", ".join(list(params) + list(alias_map))
+                raise ValueError(f"unknown parameter {key!r} for model {self.name}; valid: {valid}")
+        for alias, raw in pending_alias:
+            value = alias.parameter.parse(raw) if alias.parameter else float(raw)
+            values[alias.target] = params[alias.target].validate(alias.to_target(value, values))
+        self.check_consistency(values)
+        return values
+
+    def check_consistency(self, values: Mapping[str, float]) -> None:
+        """Cross-parameter rules (override; raise ValueError naming the parameter)."""
+
+    def describe_parameters(self) -> list[dict]:
+        rows = [{"name": p.name, "symbol": p.symbol, "unit": p.unit, "default": p.default,
+                 "range": p.range_text, "description": p.description} for p in self.parameters]
+        for a in self.aliases:
+            rows.append({"name": a.name, "symbol": a.parameter.symbol if a.parameter else "",
+                         "unit": a.parameter.unit if a.parameter else "1", "default": None,
+                         "range": a.parameter.range_text if a.parameter else "",
+                         "description": f"alias for {a.target}"})
+        return rows
+
+    # -- what a model provides ----------------------------------------------------------------
+    def characteristic(self):
+        """The :class:`continuation.CharacteristicEquation` at the current values."""
+        raise NotImplementedError(f"{self.name}: no characteristic equation")
+
+    def derivation_checks(self):
+        """List of :class:`continuation.DerivationCheck`."""
+        return []
+
+    def rhs(self):
+        """The nonlinear delay system for the time stepper."""
+        raise NotImplementedError(f"{self.name}: no time-stepper right-hand side yet")
+
+    def summary(self) -> dict:
+        return {"name": self.name, "description": self.description, "reference": self.reference,
+                "parameters": self.describe_parameters()}
