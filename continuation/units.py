@@ -32,6 +32,8 @@ def parse_quantity(text: str | float, dimension: str, name: str = "value") -> fl
         if not math.isfinite(value):
             raise ValueError(f"{name}: must be a finite number; got {text}")
         return value
+    if str(text).strip().lower().lstrip("+-") in ("nan", "inf", "infinity"):
+        raise ValueError(f"{name}: must be a finite number; got {text!r}")
     match = _QUANTITY.match(str(text))
     if not match:
         raise ValueError(f"{name}: malformed value {text!r}; expected a number with an optional "

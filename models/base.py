@@ -51,7 +51,10 @@ class Parameter:
     def parse(self, text: str | float) -> float:
         """Parse (with unit suffix) and validate; returns SI.  Raises ValueError."""
         dimension = self.unit if self.unit in ("s", "m", "Pa") else "1"
-        value = parse_quantity(text, dimension, self.name)
+        try:
+            value = parse_quantity(text, dimension, self.name)
+        except ValueError as exc:
+            raise ValueError(f"{exc}; valid range {self.range_text}") from None
         return self.validate(value)
 
     def validate(self, value: float) -> float:

@@ -1,0 +1,46 @@
+"""The ``motility`` command (DESIGN.md's command-line contract).
+
+Exit status: 0 success; 1 a derivation check failed; 2 bad input (one line on stderr naming
+the parameter and its valid range); 3 numerical failure (a diagnostic on stderr).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from importlib.metadata import entry_points
+
+from continuation.errors import NumericalFailure
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's own errors: one line, exit 2
+        sys.stderr.write(f"motility: {message}\n")
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from continuation.cli import analysis, info
+    parser = _Parser(prog="motility", description="Bifurcation and continuation analysis of delay models.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    info.register(sub)
+    analysis.register(sub)
+    for ep in entry_points(group="motility.commands"):
+        ep.load()(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args) or 0)
+    except NumericalFailure as exc:
+        sys.stderr.write(f"motility: numerical failure: {exc}\n")
+        return 3
+    except ValueError as exc:
+        sys.stderr.write(f"motility: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}\n")
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,5 @@
+import sys
+
+from continuation.cli import main
+
+sys.exit(main())

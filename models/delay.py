@@ -1,0 +1,290 @@
+"""Define a delay model in a few lines, and generate its characteristic equation.
+
+A model is a system of first-order equations
+
+    x_i'(t) = F_i( x(t), x(t − τ_1), …, Memory(g(x), τ_m, τ_r), … )
+
+written with sympy: states are undefined functions of ``t``; a delayed value is the state
+applied to ``t - tau``; an exponential memory kernel (seed (3.3), (3.15))
+
+    Memory(g, τ_m, τ_r)(t) = (1/τ_m) ∫_{−∞}^{t−τ_r} e^{−(t−τ_r−s)/τ_m} g(x(s)) ds
+
+is written ``Memory(g, tau_m, tau_r)``.
+
+Example (the gravitropic pendulum (3.5), dimensionless)::
+
+    theta = sympy.Function("theta")
+    eqs = DelayEquations(
+        states=[theta],
+        rhs=[-(beta * tau2 / tau1) * Memory(sympy.sin(theta(t)), 1 / tau1, 1)
+             / (1 - y * sympy.cos(theta(t)))],
+        parameters=[y, tau1, tau2, beta])
+    eqs.characteristic_expression()   # ∝ (1−y)(ω² + τ1 ω) e^{ω} + β τ2   (3.11)
+
+Linearising about the equilibrium, a delayed term becomes e^{−ωτ} and a memory kernel its
+Laplace factor e^{−ωτ_r}/(1 + ωτ_m); the characteristic function is det(ωI − A(ω)), with
+denominators and negative exponentials cleared (a non-vanishing factor for Re ω > −1/τ_m).
+For the time stepper each kernel becomes an auxiliary state (seed (B.58)-(B.59)):
+M' = (g(x(t − τ_r)) − M)/τ_m.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+import sympy
+
+from continuation.delay_system import DelaySystem
+from models.compile import OMEGA, characteristic_from_sympy
+
+t = sympy.Symbol("t", real=True)
+
+
+class Memory(sympy.Function):
+    """Exponential memory kernel Memory(g, τ_m, τ_r); see the module docstring."""
+
+    nargs = 3
+
+
+@dataclass
+class DelayEquations:
+    """A nonlinear delay system in sympy.
+
+    Parameters
+    ----------
+    states : list of sympy undefined functions (``sympy.Function("theta")``)
+    rhs : list of sympy expressions, x_i' = rhs_i
+    parameters : list of sympy symbols the equations depend on
+    equilibrium : mapping state name → value (default 0 for every state)
+    """
+
+    states: Sequence[sympy.FunctionClass]
+    rhs: Sequence[sympy.Expr]
+    parameters: Sequence[sympy.Symbol]
+    equilibrium: Mapping[str, sympy.Expr] = field(default_factory=dict)
+
+    def __post_init__(self):
+        if len(self.states) != len(self.rhs):
+            raise ValueError("states and rhs must have the same length")
+        self._memories = sorted({m for e in self.rhs for m in e.atoms(Memory)}, key=sympy.default_sort_key)
+        self._delays = self._find_delays()
+
+    # -- structure ----------------------------------------------------------------------------
+    @property
+    def state_names(self) -> list[str]:
+        return [s.__name__ for s in self.states]
+
+    @property
+    def memories(self) -> list:
+        return list(self._memories)
+
+    @property
+    def delays(self) -> list[sympy.Expr]:
+        """Discrete delays τ appearing as x(t − τ), sorted."""
+        return list(self._delays)
+
+    def _find_delays(self):
+        delays = set()
+        for expr in self.rhs:
+            for call in expr.atoms(sympy.core.function.AppliedUndef):
+                if call.func in self.states:
+                    lag = sympy.simplify(t - call.args[0])
+                    if lag != 0:
+                        delays.add(lag)
+        return sorted(delays, key=sympy.default_sort_key)
+
+    def equilibrium_value(self, state) -> sympy.Expr:
+        return sympy.sympify(self.equilibrium.get(state.__name__, 0))
+
+    # -- linearisation ------------------------------------------------------------------------
+    def _placeholders(self):
+        """Symbols for x_i(t), x_i(t−τ_j) and each memory term."""
+        current = {s: sympy.Symbol(f"{s.__name__}__0") for s in self.states}
+        lagged = {(s, d): sympy.Symbol(f"{s.__name__}__lag{j + 1}")
+                  for j, d in enumerate(self._delays) for s in self.states}
+        memory = {m: sympy.Symbol(f"memory__{k}") for k, m in enumerate(self._memories)}
+        return current, lagged, memory
+
+    def _flatten(self, expr, current, lagged, memory):
+        expr = expr.xreplace(memory)
+        replacements = {}
+        for call in expr.atoms(sympy.core.function.AppliedUndef):
+            if call.func in self.states:
+                lag = sympy.simplify(t - call.args[0])
+                replacements[call] = current[call.func] if lag == 0 else lagged[(call.func, lag)]
+        return expr.xreplace(replacements)
+
+    def _memory_parts(self, current):
+        """For each memory term: (g in current placeholders, τ_m, τ_r)."""
+        parts = []
+        for m in self._memories:
+            g, tau_m, tau_r = m.args
+            g_flat = g
+            for call in g.atoms(sympy.core.function.AppliedUndef):
+                if call.func in self.states:
+                    if sympy.simplify(t - call.args[0]) != 0:
+                        raise ValueError("Memory(g, ...): g must use undelayed states; "
+                                         "the kernel's own delay τ_r applies")
+                    g_flat = g_flat.xreplace({call: current[call.func]})
+            parts.append((g_flat, tau_m, tau_r))
+        return parts
+
+    def _at_equilibrium(self, current, lagged, memory):
+        point = {current[s]: self.equilibrium_value(s) for s in self.states}
+        point.update({lagged[(s, d)]: self.equilibrium_value(s) for (s, d) in lagged})
+        for m, (g, _, _) in zip(self._memories, self._memory_parts(current)):
+            point[memory[m]] = g.xreplace({current[s]: self.equilibrium_value(s) for s in self.states})
+        return point
+
+    def check_equilibrium(self) -> list[sympy.Expr]:
+        """rhs at the equilibrium (all entries must simplify to 0)."""
+        current, lagged, memory = self._placeholders()
+        point = self._at_equilibrium(current, lagged, memory)
+        return [sympy.simplify(self._flatten(e, current, lagged, memory).xreplace(point)) for e in self.rhs]
+
+    def characteristic_matrix(self, omega: sympy.Symbol = OMEGA) -> sympy.Matrix:
+        """ωI − A_0 − Σ_j A_j e^{−ωτ_j} − Σ_k B_k G_k e^{−ωτ_{r,k}}/(1 + ωτ_{m,k})."""
+        current, lagged, memory = self._placeholders()
+        point = self._at_equilibrium(current, lagged, memory)
+        mem_parts = self._memory_parts(current)
+        n = len(self.states)
+        matrix = sympy.zeros(n, n)
+        for i, expr in enumerate(self.rhs):
+            flat = self._flatten(expr, current, lagged, memory)
+            for jdx, s in enumerate(self.states):
+                entry = sympy.diff(flat, current[s]).xreplace(point)
+                for d in self._delays:
+                    entry += sympy.diff(flat, lagged[(s, d)]).xreplace(point) * sympy.exp(-omega * d)
+                for m, (g, tau_m, tau_r) in zip(self._memories, mem_parts):
+                    dF_dM = sympy.diff(flat, memory[m]).xreplace(point)
+                    dg = sympy.diff(g, current[s]).xreplace(point)
+                    if dF_dM != 0 and dg != 0:
+                        entry += dF_dM * dg * sympy.exp(-omega * tau_r) / (1 + omega * tau_m)
+                matrix[i, jdx] = (omega if i == jdx else 0) - entry
+        return matrix
+
+    def characteristic_expression(self, omega: sympy.Symbol = OMEGA) -> sympy.Expr:
+        """det of the characteristic matrix, denominators and e^{−ω·} factors cleared."""
+        det = sympy.expand(self.characteristic_matrix(omega).det())
+        lags = {-sympy.simplify(e.args[0] / omega) for e in det.atoms(sympy.exp)}
+        lags = [lag for lag in lags if not (lag.is_number and lag <= 0)]
+        # delays are positive: clearing the largest makes every exponent non-negative
+        shift = sympy.Max(*lags) if lags else sympy.Integer(0)
+        shifted = sympy.expand(sympy.powsimp(sympy.expand(det * sympy.exp(omega * shift))))
+        numerator, _ = sympy.fraction(sympy.together(shifted))
+        cleared = sympy.expand(numerator)
+        return sympy.collect(cleared, sympy.exp(omega * shift))
+
+    # -- compiled objects ----------------------------------------------------------------------
+    def characteristic(self, values: Mapping[str, float], *, name: str, time_unit=lambda v: 1.0,
+                       expression: sympy.Expr | None = None):
+        """The engine's :class:`continuation.CharacteristicEquation` (complex128 + mpmath)."""
+        expr = self.characteristic_expression() if expression is None else expression
+        return characteristic_from_sympy(expr, OMEGA, list(self.parameters), values, name=name,
+                                         kind="quasi-polynomial",
+                                         delays=tuple(str(d) for d in self._delays),
+                                         time_unit=time_unit)
+
+    def delay_system(self, values: Mapping[str, float], *, name: str, time_unit: float = 1.0,
+                     derivatives: bool = True) -> DelaySystem:
+        """The nonlinear system for the time stepper: memory kernels become auxiliary states.
+
+        The state is (x_1..x_n, M_1..M_K); the delays are the discrete ones followed by each
+        kernel's τ_r (merged when equal).
+        """
+        subs = {p: float(values[p.name]) for p in self.parameters}
+        current, lagged, memory = self._placeholders()
+        mem_parts = self._memory_parts(current)
+        aux = [memory[m] for m in self._memories]
+        lags = list(self._delays)
+        for _, _, tau_r in mem_parts:
+            if not any(sympy.simplify(tau_r - d) == 0 for d in lags):
+                lags.append(tau_r)
+        lag_values = [float(sympy.sympify(d).xreplace(subs)) for d in lags]
+        n, k = len(self.states), len(self._memories)
+        # symbols for the full state at each lag (row 0 = now)
+        full = [[sympy.Symbol(f"z_{j}_{i}") for i in range(n + k)] for j in range(len(lags) + 1)]
+        exprs = []
+        for e in self.rhs:
+            flat = self._flatten(e, current, lagged, memory)
+            mapping = {current[s]: full[0][i] for i, s in enumerate(self.states)}
+            for (s, d), sym in lagged.items():
+                mapping[sym] = full[1 + _index(lags, d)][self.states.index(s)]
+            mapping.update({aux[q]: full[0][n + q] for q in range(k)})
+            exprs.append(flat.xreplace(mapping))
+        for q, (g, tau_m, tau_r) in enumerate(mem_parts):
+            row = full[1 + _index(lags, tau_r)]
+            g_lag = g.xreplace({current[s]: row[i] for i, s in enumerate(self.states)})
+            exprs.append((g_lag - full[0][n + q]) / tau_m)
+        exprs = [sympy.sympify(e).xreplace(subs) for e in exprs]
+        flat_syms = [sym for row in full for sym in row]
+        rhs_numeric = sympy.lambdify(flat_syms, exprs, modules="math")
+
+        def rhs(time, x, x_delayed):
+            return np.array(rhs_numeric(*x, *np.ravel(x_delayed)), dtype=float)
+
+        equilibrium = [float(self.equilibrium_value(s).xreplace(subs)) for s in self.states]
+        eq_point = {}
+        for q, (g, _, _) in enumerate(mem_parts):
+            gv = g.xreplace({current[s]: equilibrium[i] for i, s in enumerate(self.states)}).xreplace(subs)
+            equilibrium.append(float(gv))
+        for row in full:
+            for i, sym in enumerate(row):
+                eq_point[sym] = equilibrium[i]
+        jac = second = third = None
+        if derivatives:
+            jac, second, third = _derivative_forms(exprs, full, eq_point)
+        names = tuple(self.state_names) + tuple(f"memory_{q}" for q in range(k))
+        return DelaySystem(name=name, state_names=names, delays=tuple(lag_values), rhs=rhs,
+                           equilibrium=np.array(equilibrium), time_unit=time_unit,
+                           jacobians=jac, second=second, third=third)
+
+
+def _index(lags, d):
+    for i, lag in enumerate(lags):
+        if sympy.simplify(lag - d) == 0:
+            return i
+    raise KeyError(d)
+
+
+def _derivative_forms(exprs, full, point):
+    """Jacobians per lag and the bilinear/trilinear forms at the equilibrium, from sympy."""
+    rows, n = len(full), len(full[0])
+    flat = [sym for row in full for sym in row]
+    size = len(flat)
+    grad = [[sympy.diff(e, v) for v in flat] for e in exprs]
+    first = np.array([[float(g.xreplace(point)) for g in row] for row in grad])
+    hess = np.zeros((n, size, size))
+    tens = np.zeros((n, size, size, size))
+    for i, e in enumerate(exprs):
+        used = [a for a in range(size) if grad[i][a] != 0]
+        for a in used:
+            for b in used:
+                if b < a:
+                    continue
+                h = sympy.diff(grad[i][a], flat[b])
+                if h == 0:
+                    continue
+                hess[i, a, b] = hess[i, b, a] = float(h.xreplace(point))
+                for c in used:
+                    if c < b:
+                        continue
+                    tv = float(sympy.diff(h, flat[c]).xreplace(point))
+                    for perm in {(a, b, c), (a, c, b), (b, a, c), (b, c, a), (c, a, b), (c, b, a)}:
+                        tens[(i,) + perm] = tv
+    jacobians = tuple(first[:, j * n:(j + 1) * n] for j in range(rows))
+
+    def second(u, v):
+        return np.einsum("iab,a,b->i", hess, np.ravel(u), np.ravel(v))
+
+    def third(u, v, w):
+        return np.einsum("iabc,a,b,c->i", tens, np.ravel(u), np.ravel(v), np.ravel(w))
+
+    return jacobians, second, third
+
+
+def is_constant_multiple(expr_a: sympy.Expr, expr_b: sympy.Expr, omega: sympy.Symbol = OMEGA) -> bool:
+    """True when expr_a / expr_b is independent of ω and non-zero (same roots)."""
+    ratio = sympy.simplify(expr_a / expr_b)
+    return ratio != 0 and not ratio.has(omega) and ratio.is_finite is not False

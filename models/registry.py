@@ -1,0 +1,20 @@
+"""Every model the command line knows, by name."""
+from __future__ import annotations
+
+from models.base import Model
+
+
+def all_models() -> dict[str, type[Model]]:
+    """Name → model class (the ``motility.models`` entry point)."""
+    from models.pendulum import Pendulum, PendulumDiscrete
+    from models.rod_micro import RodMicro
+    classes = [Pendulum, PendulumDiscrete, RodMicro]
+    return {cls.name: cls for cls in classes}
+
+
+def get(name: str, **parameters) -> Model:
+    """``get("pendulum", y=0.99)``: a model instance with parameters set (unit strings allowed)."""
+    models = all_models()
+    if name not in models:
+        raise ValueError(f"model: unknown model {name!r}; valid: {', '.join(sorted(models))}")
+    return models[name](**parameters)
