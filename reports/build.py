@@ -1,9 +1,201 @@
-"""Report builder (skeleton; figures are added as their builders land)."""
+"""Build the report: figures (PNG + SVG + data), values.json, derivation checks, index.html.
+
+The report is written to a temporary folder beside ``out`` and moved into place at the end,
+so an interrupted build leaves the previous report whole.
+"""
 from __future__ import annotations
 
+import json
+import math
+import os
+import platform
+import shutil
 import sys
+import tempfile
+import time
+import traceback
+from pathlib import Path
+
+from reports import cache
+from reports.registry import EXPECTED_FIGURES, FIGURES, VALUES, load_all
+
+
+def _progress(message: str) -> None:
+    sys.stderr.write(f"[report] {message}\n")
+    sys.stderr.flush()
+
+
+def _cached(kind: str, id: str, quick: bool, compute):
+    data = cache.load(kind, id, quick)
+    if data is not None:
+        return data, True
+    data = compute()
+    cache.store(kind, id, quick, data)
+    return data, False
+
+
+def build_figures(folder: Path, quick: bool, only) -> list[dict]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    rows = []
+    for fid in EXPECTED_FIGURES + tuple(sorted(set(FIGURES) - set(EXPECTED_FIGURES))):
+        if only and fid not in only:
+            continue
+        spec = FIGURES.get(fid)
+        if spec is None:
+            rows.append({"id": fid, "status": "missing", "seconds": 0.0})
+            continue
+        start = time.perf_counter()
+        _progress(f"{fid}: {spec.title}")
+        try:
+            data, hit = _cached("figure", fid, quick, lambda: spec.compute(quick))
+            fig = spec.plot(data)
+            fig.savefig(folder / f"{fid}.png", dpi=110, bbox_inches="tight")
+            fig.savefig(folder / f"{fid}.svg", bbox_inches="tight")
+            plt.close(fig)
+            (folder / f"{fid}.json").write_text(json.dumps(data, default=_jsonable))
+            rows.append({"id": fid, "status": "built", "title": spec.title, "caption": spec.caption,
+                         "method": spec.method, "cached": hit,
+                         "seconds": round(time.perf_counter() - start, 3)})
+        except Exception as exc:  # a failed builder is reported, never hidden
+            rows.append({"id": fid, "status": "failed", "title": spec.title, "error": f"{type(exc).__name__}: {exc}",
+                         "traceback": traceback.format_exc(limit=5),
+                         "seconds": round(time.perf_counter() - start, 3)})
+            _progress(f"{fid}: FAILED {type(exc).__name__}: {exc}")
+    return rows
+
+
+def build_values(quick: bool, only) -> list[dict]:
+    rows = []
+    for vid, spec in VALUES.items():
+        if only and vid not in only:
+            continue
+        start = time.perf_counter()
+        _progress(f"value {vid}")
+        try:
+            data, hit = _cached("value", vid, quick, lambda: _computed_json(spec.compute(quick)))
+            computed = data["value"] / spec.scale
+            published = float(spec.published)
+            tolerance = spec.implied_tolerance()
+            agrees = bool(math.isfinite(computed) and abs(computed - published) <= tolerance)
+            second = data.get("second_value")
+            rows.append({"id": vid, "description": spec.description, "published": spec.published,
+                         "computed": computed, "unit": spec.unit, "tolerance": tolerance,
+                         "agrees": agrees, "reference": spec.reference, "method": data["method"],
+                         "second_value": None if second is None else second / spec.scale,
+                         "second_method": data.get("second_method", ""), "note": data.get("note", ""),
+                         "reason": spec.reason if not agrees else "", "cached": hit,
+                         "seconds": round(time.perf_counter() - start, 3)})
+        except Exception as exc:
+            rows.append({"id": vid, "description": spec.description, "published": spec.published,
+                         "computed": None, "unit": spec.unit, "tolerance": spec.implied_tolerance(),
+                         "agrees": False, "reference": spec.reference, "method": "",
+                         "reason": f"computation failed: {type(exc).__name__}: {exc}",
+                         "seconds": round(time.perf_counter() - start, 3)})
+            _progress(f"value {vid}: FAILED {exc}")
+    return rows
+
+
+def _computed_json(c) -> dict:
+    return {"value": c.value, "method": c.method, "second_value": c.second_value,
+            "second_method": c.second_method, "note": c.note}
+
+
+def build_checks() -> list[dict]:
+    from models.registry import all_models
+    rows = []
+    for name, cls in sorted(all_models().items()):
+        start = time.perf_counter()
+        _progress(f"derivation checks: {name}")
+        try:
+            checks = cls().derivation_checks()
+        except Exception as exc:
+            rows.append({"model": name, "name": "derivation_checks()", "identity": "", "passed": False,
+                         "detail": f"{type(exc).__name__}: {exc}", "reference": ""})
+            continue
+        for c in checks:
+            rows.append({"model": name, "name": c.name, "identity": c.identity, "passed": c.passed,
+                         "detail": c.detail, "reference": c.reference,
+                         "seconds": round(time.perf_counter() - start, 3)})
+    return rows
+
+
+def _jsonable(obj):
+    try:
+        import numpy as np
+        if isinstance(obj, np.ndarray):
+            return obj.tolist()
+        if isinstance(obj, np.generic):
+            return obj.item()
+    except ImportError:  # pragma: no cover
+        pass
+    if isinstance(obj, complex):
+        return [obj.real, obj.imag]
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def environment() -> dict:
+    import matplotlib
+    import mpmath
+    import numpy
+    import scipy
+    import sympy
+    env = {"python": platform.python_version(), "platform": platform.platform(),
+           "numpy": numpy.__version__, "scipy": scipy.__version__, "sympy": sympy.__version__,
+           "mpmath": mpmath.__version__, "matplotlib": matplotlib.__version__,
+           "cpus": os.cpu_count(), "code_version": cache.code_version()}
+    try:
+        import flint
+        env["python-flint"] = flint.__version__
+    except ImportError:
+        env["python-flint"] = None
+    return env
 
 
 def build_report(out: str, quick: bool = False, only=()) -> int:
-    sys.stderr.write("motility report: the report builder is not implemented yet; nothing was built\n")
-    return 1
+    """Build into ``out`` atomically; returns 0 when complete and consistent, else 1."""
+    load_all()
+    out_path = Path(out).resolve()
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_path.name}-", dir=out_path.parent))
+    try:
+        figures = build_figures(tmp, quick, set(only))
+        values = build_values(quick, set(only))
+        checks = build_checks() if not only else []
+        summary = {"quick": quick, "seconds": round(time.perf_counter() - started, 2),
+                   "environment": environment(), "figures": figures, "values": values,
+                   "derivation_checks": checks}
+        (tmp / "values.json").write_text(json.dumps({"values": values, "derivation_checks": checks},
+                                                    indent=1, default=_jsonable))
+        (tmp / "report.json").write_text(json.dumps(summary, indent=1, default=_jsonable))
+        from reports.html import render_index
+        (tmp / "index.html").write_text(render_index(summary))
+        _replace(tmp, out_path)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    missing = [f["id"] for f in figures if f["status"] != "built"]
+    disagree = [v["id"] for v in values if not v["agrees"] and not v.get("reason")]
+    failed_checks = [f"{c['model']}: {c['name']}" for c in checks if not c["passed"]]
+    _progress(f"wrote {out_path}/index.html in {summary['seconds']} s: "
+              f"{len(figures) - len(missing)}/{len(figures)} figures, "
+              f"{sum(v['agrees'] for v in values)}/{len(values)} values agree, "
+              f"{len(checks) - len(failed_checks)}/{len(checks)} derivation checks pass")
+    for label, items in (("figures not built", missing), ("values disagreeing without a stated reason", disagree),
+                         ("derivation checks failing", failed_checks)):
+        if items:
+            _progress(f"{label}: {', '.join(items)}")
+    return 0 if not (missing or disagree or failed_checks) else 1
+
+
+def _replace(new: Path, target: Path) -> None:
+    """Swap ``new`` into ``target``; the old report is kept until the new one is in place."""
+    old = None
+    if target.exists():
+        old = target.with_name(f".{target.name}-old-{os.getpid()}")
+        os.replace(target, old)
+    os.replace(new, target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)

@@ -1,0 +1,1 @@
+"""Figure and value builders; each module registers itself in :mod:`reports.registry`."""

@@ -1,0 +1,56 @@
+"""Fig. 3.4 and τg*, τ̃g (seed section 3.3.2)."""
+from __future__ import annotations
+
+import numpy as np
+
+from reports.builders.pendulum import _two_rightmost
+from reports.plotting import regions_from_events, root_locus_figure
+from reports.registry import Computed, figure, value
+
+HOUR = 3600.0
+
+
+def fig3_4_plot(data):
+    return root_locus_figure(data, "τg (h)")
+
+
+@figure("fig3_4", "Roots of (3.47) against τg (η = 20, τ̄r = τ̄m = 12 min)",
+        "Real (solid) and imaginary (dashed) parts of the two rightmost roots; exponential decay for "
+        "τg > τ̃g, damped oscillation between, growing oscillation for τg < τg*.", fig3_4_plot,
+        method="argument-principle roots at each τg; events by the tracker; closed forms (3.48)-(3.49) as second route")
+def fig3_4(quick: bool) -> dict:
+    from continuation.hopf import hopf_points, merger_points
+    from models.rod_micro import RodMicro
+    eq = RodMicro().characteristic()
+    hours = np.linspace(0.5, 50.0, 50 if quick else 250)
+    branches = [{"re": [], "im": []}, {"re": [], "im": []}]
+    for h in hours:
+        pair = _two_rightmost(eq.bind(tau_g=float(h * HOUR)), (-4.0, 3.0, -0.5, 8.0))
+        if len(pair) == 1 or abs(pair[0].imag) > 1e-9:
+            pair = [pair[0], pair[0].conjugate()]
+        for k in range(2):
+            branches[k]["re"].append(pair[k].real)
+            branches[k]["im"].append(pair[k].imag)
+    hopf = [p.value / HOUR for p in hopf_points(eq, "tau_g", (0.5 * HOUR, 50 * HOUR))]
+    merger = [m.value / HOUR for m in merger_points(eq, "tau_g", (0.5 * HOUR, 50 * HOUR))]
+    return {"x": hours.tolist(), "branches": branches, "hopf": hopf, "merger": merger,
+            "regions": regions_from_events(0.5, 50.0, merger, hopf, reverse=True)}
+
+
+@value("tau_g_star", "microgravity critical growth time τg*", "3.52", "h", "(3.48), Fig. 3.4", scale=HOUR)
+def tau_g_star_value(quick: bool) -> Computed:
+    from continuation.hopf import hopf_points
+    from models.rod_micro import RodMicro, tau_g_star
+    eq = RodMicro().characteristic()
+    tracked = hopf_points(eq, "tau_g", (1 * HOUR, 50 * HOUR))
+    return Computed(tracked[0].value, "root tracker on (3.47) in τg", tau_g_star(20, 720, 720), "closed form (3.48)")
+
+
+@value("tau_g_tilde", "microgravity real-root merger τ̃g", "24.83", "h", "(3.49), Fig. 3.4", scale=HOUR)
+def tau_g_tilde_value(quick: bool) -> Computed:
+    from continuation.hopf import merger_points
+    from models.rod_micro import RodMicro, tau_g_tilde
+    eq = RodMicro().characteristic()
+    merged = merger_points(eq, "tau_g", (1 * HOUR, 50 * HOUR))
+    return Computed(merged[0].value, "double real root Δ = Δ' = 0 found along τg", tau_g_tilde(20, 720, 720),
+                    "closed form (3.49)")

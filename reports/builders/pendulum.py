@@ -1,0 +1,73 @@
+"""Fig. 3.1b and the pendulum's published numbers (seed section 3.1)."""
+from __future__ import annotations
+
+import numpy as np
+
+from reports.plotting import regions_from_events, root_locus_figure
+from reports.registry import Computed, figure, value
+
+
+def _two_rightmost(fn, box):
+    """The two rightmost roots with Im ≥ 0 (a real pair, or a complex root and the next)."""
+    from continuation.roots import roots_in_box
+    roots = [r.omega for r in roots_in_box(fn, box).roots if r.omega.imag >= -1e-12]
+    roots.sort(key=lambda w: -w.real)
+    out = []
+    for w in roots:
+        out.append(complex(w.real, abs(w.imag)))
+        if len(out) == 2:
+            break
+    return out
+
+
+def fig3_1b_plot(data):
+    return root_locus_figure(data, "y")
+
+
+@figure("fig3_1b", "Roots of (3.11) against y (τ1 = 1, τ2 = 0.01, β = 0.8)",
+        "Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.11); regions: "
+        "stable node, stable spiral, unstable spiral, bounded by the real-root merger (B.40) and the "
+        "Hopf point (3.10).", fig3_1b_plot,
+        method="all roots in a box by the argument principle at each y; merger and Hopf points by the tracker "
+               "(refined as 2×2 real systems); closed forms (3.10), (B.40) as the second route")
+def fig3_1b(quick: bool) -> dict:
+    from continuation.hopf import hopf_points, merger_points
+    from models.pendulum import Pendulum
+    eq = Pendulum(tau1=1.0, tau2=0.01, beta=0.8).characteristic()
+    n = 30 if quick else 150   # denser near y = 1, where the merger and the Hopf point lie
+    ys = np.unique(np.concatenate([np.linspace(0.0, 0.9, n), np.linspace(0.9, 0.999, 2 * n)]))
+    branches = [{"re": [], "im": []}, {"re": [], "im": []}]
+    box = (-4.0, 2.5, -0.5, 6.0)
+    for yv in ys:
+        pair = _two_rightmost(eq.bind(y=float(yv)), box)
+        if len(pair) == 1 or abs(pair[0].imag) > 1e-9:   # complex pair: show the conjugate as root 2
+            pair = [pair[0], pair[0].conjugate()]
+        for k in range(2):
+            branches[k]["re"].append(pair[k].real)
+            branches[k]["im"].append(pair[k].imag)
+    hopf = [p.value for p in hopf_points(eq, "y", (0.5, 0.999))]
+    merger = [m.value for m in merger_points(eq, "y", (0.0, 0.999))]
+    return {"x": ys.tolist(), "branches": branches, "hopf": hopf, "merger": merger,
+            "regions": regions_from_events(0.0, 0.999, merger, hopf)}
+
+
+@value("y_star", "pendulum Hopf point y* (τ1 = 1, τ2 = 0.01, β = 0.8)", "0.993", "", "(3.10), Fig. 3.1b")
+def y_star(quick: bool) -> Computed:
+    from continuation.hopf import hopf_points
+    from models.pendulum import Pendulum, hopf_closed_form
+    eq = Pendulum(tau1=1.0, tau2=0.01, beta=0.8).characteristic()
+    tracked = hopf_points(eq, "y", (0.5, 0.999))
+    return Computed(tracked[0].value, "root tracker + Newton on Δ(iξ; y) = 0",
+                    hopf_closed_form(1.0, 0.01, 0.8)[0], "closed form (3.10)")
+
+
+@value("y_star_discrete", "discrete-delay pendulum Hopf point y0* (3.13), τ1 = 1, τ2 = 0.01, β = 0.8",
+       "0.99491", "", "(3.13)", tolerance=5e-6)
+def y_star_discrete(quick: bool) -> Computed:
+    from continuation.hopf import hopf_points
+    from models.pendulum import PendulumDiscrete, discrete_hopf_closed_form
+    eq = PendulumDiscrete(tau1=1.0, tau2=0.01, beta=0.8).characteristic()
+    tracked = hopf_points(eq, "y", (0.5, 0.9999))
+    return Computed(tracked[0].value, "root tracker on (1−y)ω e^ω + βτ2/τ1",
+                    discrete_hopf_closed_form(1.0, 0.01, 0.8), "closed form (3.13)",
+                    note="the thesis prints no number for (3.13); the published column is (3.13) evaluated")

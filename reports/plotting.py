@@ -1,0 +1,43 @@
+"""Shared plotting for root-locus figures of the thesis' kind (Figs. 3.1b, 3.3b, 3.4, 3.6)."""
+from __future__ import annotations
+
+REGION_COLOURS = {"stable node": "#bfe3f5", "stable spiral": "#fbd5a8", "unstable": "#c8ecc0"}
+
+
+def root_locus_figure(data: dict, xlabel: str, ylabel: str = "roots"):
+    """Re (solid) and Im (dashed) of the rightmost roots against a parameter, with the three
+    regions between the merger and Hopf points shaded."""
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    x = data["x"]
+    for region in data.get("regions", []):
+        ax.axvspan(region["from"], region["to"], color=REGION_COLOURS[region["kind"]], alpha=0.8,
+                   label=region["kind"], lw=0)
+    for k, branch in enumerate(data["branches"]):
+        ax.plot(x, branch["re"], "-", color=f"C{k}", lw=1.6, label=f"Re ω̂ (root {k + 1})")
+        ax.plot(x, branch["im"], "--", color=f"C{k}", lw=1.2, label=f"Im ω̂ (root {k + 1})")
+    ax.axhline(0, color="k", lw=0.6)
+    for key, style in (("hopf", ":"), ("merger", "-.")):
+        for v in data.get(key, []):
+            ax.axvline(v, color="k", ls=style, lw=0.8)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_xlim(min(x), max(x))
+    ax.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    return fig
+
+
+def regions_from_events(lo: float, hi: float, merger: list[float], hopf: list[float], *, reverse=False):
+    """The three regions of the thesis' root-locus figures from the event values.
+
+    ``reverse`` for parameters along which stability is lost as the parameter decreases
+    (τg in Fig. 3.4)."""
+    if not merger or not hopf:
+        return []
+    m, h = merger[0], hopf[0]
+    if not reverse:
+        return [{"kind": "stable node", "from": lo, "to": m}, {"kind": "stable spiral", "from": m, "to": h},
+                {"kind": "unstable", "from": h, "to": hi}]
+    return [{"kind": "unstable", "from": lo, "to": h}, {"kind": "stable spiral", "from": h, "to": m},
+            {"kind": "stable node", "from": m, "to": hi}]

@@ -1,0 +1,88 @@
+"""Registries of figure builders and published values.
+
+A figure is two functions: ``compute(quick) -> data`` (JSON-ready, cached) and
+``plot(data) -> matplotlib Figure``.  A published value is ``compute(quick) -> Computed``,
+compared with the thesis' number at the tolerance its printed digits imply.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from decimal import Decimal
+from typing import Callable
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    id: str
+    title: str
+    caption: str
+    compute: Callable[[bool], dict]
+    plot: Callable[[dict], object]
+    method: str = ""
+
+
+@dataclass(frozen=True)
+class Computed:
+    """A computed number with how it was obtained and its second route."""
+
+    value: float
+    method: str
+    second_value: float | None = None
+    second_method: str = ""
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class ValueSpec:
+    id: str
+    description: str
+    published: str          # as printed in the thesis, e.g. "0.993"
+    unit: str
+    reference: str          # where the thesis states it
+    compute: Callable[[bool], Computed]
+    scale: float = 1.0      # computed value (SI) / scale is compared with the published number
+    tolerance: float | None = None  # overrides the digits rule
+    reason: str = ""        # stated reason when the thesis' digits are not reproduced
+
+    def implied_tolerance(self) -> float:
+        """Half a unit in the last printed digit (``0.993`` → 5e-4)."""
+        if self.tolerance is not None:
+            return self.tolerance
+        exponent = Decimal(self.published).as_tuple().exponent
+        return 0.5 * 10.0 ** exponent
+
+
+FIGURES: dict[str, FigureSpec] = {}
+VALUES: dict[str, ValueSpec] = {}
+
+
+def figure(id: str, title: str, caption: str, plot: Callable[[dict], object], method: str = ""):
+    def wrap(compute):
+        FIGURES[id] = FigureSpec(id, title, caption, compute, plot, method)
+        return compute
+    return wrap
+
+
+def value(id: str, description: str, published: str, unit: str, reference: str, *, scale: float = 1.0,
+          tolerance: float | None = None, reason: str = ""):
+    def wrap(compute):
+        VALUES[id] = ValueSpec(id, description, published, unit, reference, compute, scale, tolerance, reason)
+        return compute
+    return wrap
+
+
+#: figure ids the thesis has with computed content (issue 7)
+EXPECTED_FIGURES = ("fig1_3", "fig1_5", "fig1_6", "fig1_8", "fig1_9", "fig1_10", "fig2_2", "fig2_3",
+                    "fig3_1b", "fig3_1c", "fig3_3b", "fig3_3c", "fig3_3d", "fig3_4", "fig3_5",
+                    "fig3_6a", "fig3_6b", "fig3_6c", "fig3_6d", "fig3_7a", "fig3_7b", "fig3_7c",
+                    "fig3_8", "fig3_9")
+
+
+def load_all() -> None:
+    """Import every builder module (each registers itself)."""
+    import importlib
+    import pkgutil
+
+    import reports.builders as package
+    for info in pkgutil.iter_modules(package.__path__):
+        importlib.import_module(f"reports.builders.{info.name}")
