@@ -1,0 +1,69 @@
+"""Users' own delay models in a few lines.
+
+    import sympy
+    from models.user import define_model
+    from models.delay import t, Memory
+
+    x, v = sympy.Function("x"), sympy.Function("v")
+    a, b = sympy.symbols("a b", positive=True)
+    model = define_model("b25", states=[x, v],
+                         rhs=[v(t), -a * v(t) - b * x(t - 1)],        # (B.26)
+                         values={"a": 0.5, "b": 0.8})
+    model.characteristic()      # ∝ (ω² + aω)e^ω + b   (B.28)
+
+Parameters are the free symbols of the right-hand sides; ``values`` gives each a default.
+Delays may be numbers or parameters; ``Memory(g, tau_m, tau_r)`` is an exponential kernel.
+"""
+from __future__ import annotations
+
+import math
+from typing import Mapping, Sequence
+
+import sympy
+
+from models.base import Model, Parameter
+from models.delay import DelayEquations, t
+
+
+class UserModel(Model):
+    """A model made by :func:`define_model`."""
+
+    def __init__(self, equations: DelayEquations, **overrides):
+        self.equations = equations
+        super().__init__(**overrides)
+
+    def characteristic(self):
+        return self.equations.characteristic(self.values, name=f"{self.name} (generated)",
+                                             time_unit=lambda v: self.time_unit)
+
+    def rhs(self):
+        return self.equations.delay_system(self.values, name=self.name, time_unit=self.time_unit)
+
+    def derivation_checks(self):
+        from continuation.records import DerivationCheck
+        residual = self.equations.check_equilibrium()
+        return [DerivationCheck("equilibrium", "rhs(x*) = 0", all(r == 0 for r in residual),
+                                detail=f"residuals {residual}")]
+
+
+def define_model(name: str, states: Sequence, rhs: Sequence[sympy.Expr], values: Mapping[str, float],
+                 *, equilibrium: Mapping[str, float] | None = None, time_unit: float = 1.0,
+                 ranges: Mapping[str, tuple[float, float]] | None = None,
+                 description: str = "user-defined delay model") -> UserModel:
+    """A :class:`Model` from sympy right-hand sides ``x_i' = rhs_i`` (see the module docstring)."""
+    symbols = sorted({s for e in rhs for s in sympy.sympify(e).free_symbols} - {t}, key=lambda s: s.name)
+    missing = [s.name for s in symbols if s.name not in values]
+    if missing:
+        raise ValueError(f"values: no default for parameter(s) {', '.join(missing)}")
+    extra = set(values) - {s.name for s in symbols}
+    if extra:
+        raise ValueError(f"values: {', '.join(sorted(extra))} do not appear in the equations")
+    ranges = dict(ranges or {})
+    params = tuple(Parameter(s.name, "1", float(values[s.name]), *ranges.get(s.name, (-math.inf, math.inf)),
+                             description="user parameter") for s in symbols)
+    equations = DelayEquations(states=list(states), rhs=list(rhs), parameters=symbols,
+                               equilibrium=dict(equilibrium or {}))
+    cls = type(f"UserModel_{name}", (UserModel,), {"name": name, "description": description,
+                                                   "reference": "user", "parameters": params,
+                                                   "time_unit": time_unit})
+    return cls(equations)
