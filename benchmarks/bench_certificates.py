@@ -1,0 +1,98 @@
+"""Certificate benchmarks: root counts for the pendulum (3.11) at y = y* + 1e-3, and ℓ1.
+
+Targets: one certificate (Pontryagin, or argument principle in double precision) ≤ 50 ms.
+Baseline: a naive argument principle (Δ'/Δ integrated by the trapezoidal rule on 20 000
+uniform points of the same rectangle, no error control).  Ball arithmetic (python-flint) is
+timed separately; so is the first Lyapunov coefficient (hand-written vs finite-difference
+forms).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+try:
+    from harness import Case
+except ImportError:  # pragma: no cover - imported as benchmarks.bench_certificates
+    from benchmarks.harness import Case
+
+from continuation.certificates import count_unstable, pontryagin
+from continuation.certificates.argument import rectangle
+from continuation.delay_system import DelaySystem
+from continuation.normal_form import first_lyapunov, numerical_multilinear
+from continuation.quasipolynomial import QuasiPolynomial
+
+TAU1, TAU2, BETA = 1.0, 0.01, 0.8
+XI = brentq(lambda x: x - TAU1 / math.tan(x), 1e-9, math.pi / 2 - 1e-12, xtol=1e-16)
+Y_STAR = 1 - BETA * TAU2 / TAU1 * math.sin(XI) / XI
+Y = Y_STAR + 1e-3
+QUASI = QuasiPolynomial({(2, 1): 1 - Y, (1, 1): TAU1 * (1 - Y), (0, 0): BETA * TAU2})
+
+
+def naive_count(points: int = 20_000) -> int:
+    R = QUASI.unstable_radius()
+    box = rectangle(0.0, R, -R, R)
+    z = np.concatenate([a + (b - a) * np.linspace(0, 1, points // 4, endpoint=False)
+                        for a, b in zip(box[:-1], box[1:])] + [box[-1:]])
+    ratio = QUASI.delay_form_derivative(z) / QUASI.delay_form(z)
+    integral = np.sum(0.5 * (ratio[1:] + ratio[:-1]) * np.diff(z))
+    return int(round((integral / (2j * math.pi)).real))
+
+
+def pendulum_system(y: float) -> DelaySystem:
+    bt = BETA * TAU2
+
+    def rhs(t, x, xd):
+        th, om = x
+        return np.array([om, -TAU1 * om - (y * om ** 2 * math.sin(th) + bt * math.sin(xd[0][0]))
+                         / (1 - y * math.cos(th))])
+
+    def third(u, v, w):
+        (u1, u2), ud = u[0], u[1][0]
+        (v1, v2), vd = v[0], v[1][0]
+        (w1, w2), wd = w[0], w[1][0]
+        g = (y / (1 - y) * 2 * (u1 * v2 * w2 + v1 * u2 * w2 + w1 * u2 * v2)
+             - bt / (1 - y) * ud * vd * wd
+             - bt * y / (1 - y) ** 2 * (ud * v1 * w1 + vd * u1 * w1 + wd * u1 * v1))
+        return np.array([0.0, -g])
+    return DelaySystem("pendulum", ("theta", "theta_dot"), (1.0,), rhs, np.zeros(2),
+                       jacobians=(np.array([[0.0, 1.0], [0.0, -TAU1]]),
+                                  np.array([[0.0, 0.0], [-bt / (1 - y), 0.0]])),
+                       second=lambda u, v: np.zeros(2, dtype=complex), third=third)
+
+
+def lyapunov_symbolic():
+    return first_lyapunov(pendulum_system(Y_STAR), XI, parameter="y", value=Y_STAR,
+                          system_at=pendulum_system, bracket=(Y_STAR - 1e-12, Y_STAR + 1e-12))
+
+
+def lyapunov_numerical():
+    base = pendulum_system(Y_STAR)
+    forms = numerical_multilinear(base.rhs, np.zeros(2), (1.0,))
+    system = DelaySystem("fd", base.state_names, base.delays, base.rhs, base.equilibrium,
+                         jacobians=forms.jacobians, second=forms.second, third=forms.third)
+    return first_lyapunov(system, XI)
+
+
+def _count(cert):
+    return f"{cert.unstable_roots} unstable ({cert.method}, proof={cert.proof})"
+
+
+def _ell(nf):
+    low, high = nf.lyapunov_interval
+    return f"l1 = {nf.lyapunov:.10g} in [{low:.10g}, {high:.10g}] {nf.criticality}"
+
+
+CASES = [
+    Case("certificate", "naive trapezoid 20k", naive_count, baseline=True,
+         summary=lambda n: f"{n} unstable (no error control)"),
+    Case("certificate", "pontryagin", lambda: pontryagin(QUASI), summary=_count, target=0.05),
+    Case("certificate", "argument principle", lambda: count_unstable(quasi=QUASI), summary=_count,
+         target=0.05),
+    Case("certificate", "argument principle + ball", lambda: count_unstable(quasi=QUASI, exact=True),
+         summary=_count),
+    Case("lyapunov", "hand-written forms", lyapunov_symbolic, baseline=True, summary=_ell),
+    Case("lyapunov", "finite-difference forms", lyapunov_numerical, summary=_ell),
+]

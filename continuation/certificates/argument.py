@@ -1,0 +1,237 @@
+"""Number of roots in Re ω > 0 by the argument principle, with error control.
+
+The roots of Δ in the closed right half-plane lie in |ω| < R (a proven bound, below).  The
+number of roots in Re ω > 0 is then the winding number of Δ along the boundary of the
+rectangle {0 ≤ Re ω ≤ R, |Im ω| ≤ R}, traversed counter-clockwise.
+
+Bound R
+    For a retarded quasi-polynomial in delay form D(ω) = p_M0 ω^M + Σ p_mk ω^m e^{−kω},
+    |D − p_M0 ω^M| ≤ Σ |p_mk||ω|^m on Re ω ≥ 0, which is < |p_M0||ω|^M for |ω| ≥ R
+    (:meth:`QuasiPolynomial.unstable_radius`; Rouché, seed Theorem B.2.11, as in the proof of
+    Lemma B.2.12(iv)).  For general transcendental functions (Airy determinants of the rod
+    models) the model supplies ``radius``.
+
+Winding with error control
+    The contour is split into segments [z1, z2].  A segment is accepted when
+    (a) |Arg(Δ(z2)/Δ(z1))| < π/4 and (b) L·|z2 − z1| < |Δ(z1)|, with L an upper bound of |Δ'|
+    on the segment.  (b) keeps Δ(z) for every z on the segment inside the disc of centre Δ(z1)
+    and radius < |Δ(z1)|, which lies in an open half-plane not containing 0; hence the change
+    of arg Δ along the segment is exactly Arg(Δ(z2)/Δ(z1)) and no winding is missed.  For
+    quasi-polynomials L is a proven coefficient bound; for general functions L is estimated
+    from |Δ'| at the segment ends and middle times a safety factor (then the count is not a
+    proof: use the ball-arithmetic mode, :mod:`continuation.certificates.ball`).
+    Failing segments are bisected; the total change of argument divided by 2π must be within
+    1e-6 of an integer, else :class:`NumericalFailure`.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from continuation.errors import NumericalFailure
+from continuation.quasipolynomial import QuasiPolynomial
+from continuation.records import Certificate
+
+ARG_STEP = math.pi / 4
+SAFETY = 4.0  # multiplies sampled |Δ'| when no proven derivative bound exists
+
+
+@dataclass(frozen=True)
+class Winding:
+    """Result of :func:`winding_number`: the count and the accepted partition of the contour."""
+
+    count: int
+    raw: float
+    points: np.ndarray
+    values: np.ndarray
+    min_abs: float
+    proven_lipschitz: bool
+
+
+def rectangle(re0: float, re1: float, im0: float, im1: float) -> np.ndarray:
+    """Vertices of a counter-clockwise rectangle, closed (first vertex repeated)."""
+    return np.array([re0 + 1j * im0, re1 + 1j * im0, re1 + 1j * im1, re0 + 1j * im1, re0 + 1j * im0])
+
+
+def _vectorised(func: Callable) -> Callable:
+    def call(z: np.ndarray) -> np.ndarray:
+        try:
+            out = np.asarray(func(z), dtype=complex)
+            if out.shape == z.shape:
+                return out
+        except Exception:  # scalar-only callables
+            pass
+        return np.array([complex(func(complex(x))) for x in z], dtype=complex)
+    return call
+
+
+def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = None,
+                   lipschitz: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+                   initial_points: int = 64, max_points: int = 200_000,
+                   what: str = "Δ") -> Winding:
+    """Winding number of ``f`` around 0 along the closed polygon ``vertices``.
+
+    Parameters
+    ----------
+    f : callable
+        ω ↦ Δ(ω), vectorised or scalar.
+    vertices : ndarray of complex
+        Closed polygon (last vertex equal to the first), counter-clockwise for a positive
+        count of enclosed zeros.
+    df : callable, optional
+        Δ'(ω); used for a (non-proven) Lipschitz estimate when ``lipschitz`` is None.
+    lipschitz : callable, optional
+        ``lipschitz(z1, z2) -> L`` with |Δ'| ≤ L on each segment [z1, z2] (proven bound).
+    initial_points, max_points : int
+        Samples per edge to start with; cap on the total before giving up.
+
+    Raises
+    ------
+    NumericalFailure
+        When the partition cannot be refined to meet both criteria (a zero on or very near
+        the contour), or the count is not within 1e-6 of an integer.
+    """
+    fv = _vectorised(f)
+    dfv = _vectorised(df) if df is not None else None
+    vertices = np.asarray(vertices, dtype=complex)
+    if initial_points < 2:
+        raise ValueError(f"initial_points must be >= 2; got {initial_points}")
+    pieces = []
+    for a, b in zip(vertices[:-1], vertices[1:]):
+        pieces.append(a + (b - a) * np.linspace(0.0, 1.0, initial_points, endpoint=False))
+    z = np.concatenate(pieces + [vertices[-1:]])
+    values = fv(z)
+    for _ in range(60):
+        if not np.all(np.isfinite(values)):
+            bad = z[~np.isfinite(values)][0]
+            raise NumericalFailure(f"{what} is not finite at ω = {bad:.6g} on the contour; "
+                                   "reduce the radius or use higher precision")
+        z1, z2, f1, f2 = z[:-1], z[1:], values[:-1], values[1:]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            darg = np.angle(f2 / f1)
+        h = np.abs(z2 - z1)
+        if lipschitz is not None:
+            bound = lipschitz(z1, z2)
+        elif dfv is not None:
+            mid = 0.5 * (z1 + z2)
+            d_mid = np.abs(dfv(mid))
+            d_end = np.abs(dfv(z))
+            bound = SAFETY * np.maximum(d_mid, np.maximum(d_end[:-1], d_end[1:]))
+        else:
+            # secant-based estimate from the samples themselves
+            slope = np.abs(f2 - f1) / np.where(h > 0, h, 1.0)
+            bound = SAFETY * np.maximum(slope, np.concatenate([slope[1:], slope[-1:]]))
+        ok = (np.abs(darg) < ARG_STEP) & (bound * h < np.abs(f1)) & (np.abs(f1) > 0)
+        if ok.all():
+            raw = float(np.sum(darg)) / (2 * math.pi)
+            count = int(round(raw))
+            if abs(raw - count) > 1e-6:
+                raise NumericalFailure(f"winding of {what} = {raw:.9f} is not an integer")
+            return Winding(count, raw, z, values, float(np.min(np.abs(values))),
+                           lipschitz is not None)
+        bad = np.nonzero(~ok)[0]
+        if len(z) + len(bad) > max_points:
+            where = z[bad[np.argmin(np.abs(f1[bad]))]]
+            raise NumericalFailure(
+                f"argument principle: {what} nearly vanishes on the contour near ω = {where:.8g} "
+                f"(|{what}| = {np.min(np.abs(f1[bad])):.3g}); a root is on or next to the "
+                "contour — move the parameter or raise max_points")
+        mids = 0.5 * (z1[bad] + z2[bad])
+        new_values = fv(mids)
+        z = np.insert(z, bad + 1, mids)
+        values = np.insert(values, bad + 1, new_values)
+    where = z[int(np.argmin(np.abs(values)))]
+    raise NumericalFailure(f"argument principle: {what} nearly vanishes on the contour near "
+                           f"ω = {where:.8g} (|{what}| = {np.min(np.abs(values)):.3g}); refinement "
+                           "did not converge — a root is on or next to the contour")
+
+
+def quasi_lipschitz(quasi: QuasiPolynomial) -> Callable:
+    """Proven |D'| bound on segments in Re ω ≥ 0 for the delay form of ``quasi``."""
+    def bound(z1, z2):
+        r = np.maximum(np.abs(z1), np.abs(z2))
+        return quasi.derivative_bound(r) * (1 + 1e-12)
+    return bound
+
+
+def _check_same_function(fn, quasi: QuasiPolynomial) -> None:
+    """``fn`` must equal c·e^{sω}·quasi for a constant c ≠ 0 and an integer s."""
+    points = np.array([0.31 + 0.17j, 0.77 - 0.45j, 0.12 + 1.3j])
+    ratio = np.array([fn.f(complex(w)) for w in points]) / quasi.evaluate(points)
+    for s in range(-quasi.N - 2, quasi.N + 3):
+        scaled = ratio * np.exp(-s * points)
+        if np.allclose(scaled, scaled[0], rtol=1e-8, atol=0) and scaled[0] != 0:
+            return
+    raise ValueError("quasi: the quasi-polynomial given does not match the characteristic "
+                     "function (ratio not c·e^{sω}); pass the quasi-polynomial of this function")
+
+
+def count_unstable(fn=None, *, radius: float | None = None, quasi: QuasiPolynomial | None = None,
+                   exact: bool = False, f_acb: Callable | None = None,
+                   initial_points: int = 64) -> Certificate:
+    """Number of roots with Re ω > 0, by the argument principle (seed Theorem B.2.11).
+
+    Parameters
+    ----------
+    fn : BoundCharacteristic or QuasiPolynomial, optional
+        The characteristic function (with ``f`` and ``df``).  May be omitted when ``quasi`` is
+        given.
+    radius : float, optional
+        Proven bound: no root with Re ω ≥ 0 has |ω| ≥ radius.  Required for non-quasi
+        functions; for quasi-polynomials it is computed from the coefficients.
+    quasi : QuasiPolynomial, optional
+        The same function as a retarded quasi-polynomial (checked against ``fn`` up to a
+        factor c·e^{sω}); gives the radius and a proven derivative bound.
+    exact : bool
+        Re-run the count in python-flint ball arithmetic (a proof); see
+        :mod:`continuation.certificates.ball`.
+    f_acb : callable, optional
+        ``f_acb(acb) -> acb`` ball evaluator of Δ for ``exact=True`` with a non-quasi function.
+
+    Returns
+    -------
+    Certificate
+        ``method`` is "argument-principle" (or "argument-principle-ball"); ``proof`` is True
+        for ball arithmetic, and for double precision with a quasi-polynomial (proven radius
+        and derivative bound; rounding errors are far below the accepted margins, which the
+        evidence reports as ``min_abs``).
+    """
+    if isinstance(fn, QuasiPolynomial):
+        quasi, fn = fn, None
+    if fn is None and quasi is None:
+        raise ValueError("fn: give a characteristic function or quasi=QuasiPolynomial")
+    if quasi is not None:
+        if fn is not None:
+            _check_same_function(fn, quasi)
+        # a larger user radius is harmless; a smaller one is not trusted
+        bound = max(quasi.unstable_radius(), float(radius or 0.0))
+        f, df, lip = quasi.delay_form, quasi.delay_form_derivative, quasi_lipschitz(quasi)
+        what = "D"
+    else:
+        if radius is None or not (radius > 0 and math.isfinite(radius)):
+            raise ValueError(f"radius must be a finite number > 0 for a non-quasi-polynomial "
+                             f"function (the model's bound on unstable roots); got {radius}")
+        bound = float(radius)
+        f, df, lip = fn.f, fn.df, None
+        what = "Δ"
+    box = rectangle(0.0, bound, -bound, bound)
+    wind = winding_number(f, box, df=df, lipschitz=lip, initial_points=initial_points, what=what)
+    if wind.count < 0:
+        raise NumericalFailure(f"argument principle gave a negative count {wind.count}")
+    evidence = {"contour": "rectangle 0 ≤ Re ω ≤ R, |Im ω| ≤ R", "radius": bound,
+                "radius_source": "coefficients (Rouché)" if quasi is not None else "supplied",
+                "winding": wind.raw, "segments": len(wind.points) - 1,
+                "min_abs": wind.min_abs, "lipschitz": "proven" if wind.proven_lipschitz else "sampled"}
+    if exact:
+        from continuation.certificates.ball import ball_winding
+        count, detail = ball_winding(box, quasi=quasi, f_acb=f_acb, start=wind.points)
+        if count != wind.count:
+            raise NumericalFailure(f"ball arithmetic count {count} differs from the double "
+                                   f"precision count {wind.count}")
+        evidence["ball"] = detail
+        # with a supplied radius the proof is conditional on that bound (see evidence)
+        return Certificate(count, "argument-principle-ball", True, evidence)
+    return Certificate(wind.count, "argument-principle", quasi is not None, evidence)

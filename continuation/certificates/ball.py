@@ -1,0 +1,130 @@
+"""Argument principle in ball arithmetic (python-flint ``acb``): a proof of the root count.
+
+Each contour segment S = [z1, z2] is enclosed in a complex box (an ``acb`` ball with the
+segment's midpoint and half-length radii) and Δ is evaluated on that box.  When the
+resulting enclosure of Δ(S) excludes 0 it is a convex set not containing 0, so it lies in an
+open half-plane through 0 and the change of arg Δ along S is exactly the principal
+Arg(Δ(z2)/Δ(z1)), which is computed as an ``arb`` enclosure.  Segments whose enclosure
+contains 0 are bisected.  The sum of the enclosures divided by 2π must contain exactly one
+integer: that integer is the winding number, rigorously.
+
+python-flint is imported lazily; without it :func:`ball_winding` raises ImportError.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+
+from continuation.errors import NumericalFailure
+from continuation.quasipolynomial import QuasiPolynomial
+
+
+def _flint():
+    try:
+        import flint  # noqa: F401
+    except ImportError as error:  # pragma: no cover - depends on the environment
+        raise ImportError("ball-arithmetic certificates need python-flint "
+                          "(`pip install python-flint`); use exact=False otherwise") from error
+    return flint
+
+
+def quasi_acb_evaluator(quasi: QuasiPolynomial) -> Callable:
+    """acb evaluator of the delay form D(ω) = Σ p ω^m e^{−kω} from the coefficients."""
+    flint = _flint()
+    acb, arb = flint.acb, flint.arb
+    terms = [(m, k, arb(p)) for m, k, p in quasi.delay_terms()]
+
+    def evaluate(z):
+        total = acb(0)
+        for m, k, p in terms:
+            term = acb(p) * (z ** m if m else acb(1))
+            if k:
+                term = term * (-k * z).exp()
+            total += term
+        return total
+    return evaluate
+
+
+def _segment_box(acb, arb, z1: complex, z2: complex):
+    mid = 0.5 * (z1 + z2)
+    rx = 0.5 * abs(z2.real - z1.real) * (1 + 1e-15) + 1e-300
+    ry = 0.5 * abs(z2.imag - z1.imag) * (1 + 1e-15) + 1e-300
+    return acb(arb(mid.real, rx), arb(mid.imag, ry))
+
+
+def _point(acb, z: complex):
+    return acb(z.real, z.imag)
+
+
+def ball_winding(vertices, *, quasi: QuasiPolynomial | None = None, f_acb: Callable | None = None,
+                 start: np.ndarray | None = None, prec: int = 53, max_segments: int = 200_000):
+    """Rigorous winding number of Δ around 0 along the closed polygon ``vertices``.
+
+    Parameters
+    ----------
+    vertices : ndarray of complex
+        Closed polygon (last = first).
+    quasi, f_acb :
+        The function: a quasi-polynomial (its delay form is evaluated) or an acb callable.
+    start : ndarray of complex, optional
+        An initial partition (e.g. the double-precision one); must begin and end at the first
+        vertex and contain all vertices.
+    prec : int
+        Working precision in bits (raised automatically on failure up to 4×).
+
+    Returns
+    -------
+    (int, dict)
+        The winding number and evidence (segments, bisections, enclosure of the sum).
+    """
+    flint = _flint()
+    acb, arb, ctx = flint.acb, flint.arb, flint.ctx
+    if f_acb is None:
+        if quasi is None:
+            raise ValueError("ball_winding needs quasi=QuasiPolynomial or f_acb=callable")
+        f_acb = quasi_acb_evaluator(quasi)
+    if start is None:
+        vertices = np.asarray(vertices, dtype=complex)
+        start = np.concatenate([a + (b - a) * np.linspace(0, 1, 32, endpoint=False)
+                                for a, b in zip(vertices[:-1], vertices[1:])] + [vertices[-1:]])
+    old = ctx.prec
+    try:
+        for attempt_prec in (prec, 2 * prec, 4 * prec):
+            ctx.prec = attempt_prec
+            result = _wind(acb, arb, f_acb, list(np.asarray(start, dtype=complex)), max_segments)
+            if result is not None:
+                count, detail = result
+                detail["prec_bits"] = attempt_prec
+                return count, detail
+    finally:
+        ctx.prec = old
+    raise NumericalFailure("ball-arithmetic winding: the enclosure of the total argument "
+                           "contains no unique integer even at 4× precision")
+
+
+def _wind(acb, arb, f_acb, points, max_segments):
+    total = arb(0)
+    stack = [(points[i], points[i + 1]) for i in range(len(points) - 1)][::-1]
+    segments = bisections = 0
+    while stack:
+        z1, z2 = stack.pop()
+        image = f_acb(_segment_box(acb, arb, z1, z2))
+        if image.contains(0) or not image.is_finite():
+            bisections += 1
+            if segments + len(stack) > max_segments or abs(z2 - z1) < 1e-13 * (1 + abs(z1)):
+                raise NumericalFailure(f"ball arithmetic: Δ cannot be separated from 0 near "
+                                       f"ω = {z1:.8g}; a root is on or next to the contour")
+            mid = 0.5 * (z1 + z2)
+            stack.append((mid, z2))
+            stack.append((z1, mid))
+            continue
+        segments += 1
+        total += (f_acb(_point(acb, z2)) / f_acb(_point(acb, z1))).arg()
+    turns = total / (2 * arb.pi())
+    low = math.ceil(float(turns.lower()))
+    high = math.floor(float(turns.upper()))
+    if low != high:
+        return None
+    return low, {"segments": segments, "bisections": bisections, "turns": str(turns)}
