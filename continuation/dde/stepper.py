@@ -1,0 +1,328 @@
+"""Explicit embedded Runge–Kutta time stepping for delay differential equations.
+
+    x'(t) = rhs(t, x(t), [x(t − τ_1), ..., x(t − τ_k)]),   x(t) = history(t) for t < t0.
+
+Design (scipy ``integrate._ivp`` template method): :meth:`RungeKuttaDDE.step` owns status and
+counters and returns the step's :class:`DenseOutput`; :meth:`RungeKuttaDDE._step_impl`
+returns ``(success, message)``.  The joined interpolants (:class:`Solution`) are the delay
+history.  Steps are restricted to h ≤ min τ, so every delayed argument t + c_i h − τ_j lies in
+the already computed past and all of them are looked up in one batch before the stages are
+formed.  The derivative discontinuities t0 + Σ m_j τ_j (see :mod:`.discontinuities`) are hit
+exactly by the step control.  Exponential memory kernels are auxiliary ODEs in the model
+(seed (B.58)-(B.59)); their initial values go in ``initial_value``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from continuation.delay_system import DelaySystem
+from continuation.dde.discontinuities import discontinuity_points
+from continuation.dde.solution import DenseOutput, Solution
+from continuation.dde.tableau import TABLEAUX, ButcherTableau
+from continuation.errors import NumericalFailure
+
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+
+
+def _as_history(history, n: int) -> Callable[[float], np.ndarray]:
+    if callable(history):
+        return lambda t: np.asarray(history(t), dtype=float).reshape(n)
+    value = np.asarray(history, dtype=float)
+    if value.shape not in ((n,), ()):
+        raise ValueError(f"history must be a callable or an array of shape ({n},); "
+                         f"got shape {value.shape}")
+    value = np.broadcast_to(value, (n,)).copy()
+    return lambda t: value
+
+
+class RungeKuttaDDE:
+    """Adaptive explicit Runge–Kutta stepper for a :class:`DelaySystem`.
+
+    Parameters
+    ----------
+    system : DelaySystem
+    history : callable ``history(t) -> (n,)`` or array (n,)
+        x(t) for t < t0 (and at t0 unless ``initial_value`` is given).
+    t0, t_bound : float
+        Time span in the system's time unit.
+    tableau : ButcherTableau
+    rtol, atol : float
+        Local error tolerances (mixed test |err_i| ≤ atol + rtol |x_i|, RMS norm).
+    max_step : float
+        Upper bound on h; h ≤ min τ is always imposed.
+    first_step : float, optional
+        Initial step (default: Hairer's estimate).
+    fixed_step : float, optional
+        Take steps of this size without error control (for convergence-order studies).
+    initial_value : array (n,), optional
+        x(t0) if it differs from ``history(t0)``.
+    discontinuity_order : int, optional
+        Track t0 + Σ m_j τ_j with Σ m_j ≤ this (default: the method's order).
+    """
+
+    def __init__(self, system: DelaySystem, history, t0: float, t_bound: float,
+                 tableau: ButcherTableau, rtol: float = 1e-6, atol: float = 1e-9,
+                 max_step: float = math.inf, first_step: float | None = None,
+                 fixed_step: float | None = None, initial_value=None,
+                 discontinuity_order: int | None = None):
+        if not (t_bound > t0):
+            raise ValueError(f"t_span must have t_end > t0; got t0={t0}, t_end={t_bound}")
+        if not (rtol > 0):
+            raise ValueError(f"rtol must be > 0; got {rtol}")
+        if not (atol >= 0):
+            raise ValueError(f"atol must be >= 0; got {atol}")
+        if not (max_step > 0):
+            raise ValueError(f"max_step must be > 0; got {max_step}")
+        if fixed_step is not None and not (fixed_step > 0):
+            raise ValueError(f"fixed_step must be > 0; got {fixed_step}")
+        self.system = system
+        self.tab = tableau
+        self.n = system.dimension
+        self.delays = np.asarray(system.delays, dtype=float)
+        self.rtol, self.atol = float(rtol), float(atol)
+        limit = float(np.min(self.delays)) if len(self.delays) else math.inf
+        self.max_step = min(float(max_step), limit)
+        self.fixed_step = fixed_step
+        if fixed_step is not None and fixed_step > self.max_step:
+            raise ValueError(f"fixed_step must be <= min(max_step, min delay) = "
+                             f"{self.max_step}; got {fixed_step}")
+        self.t0, self.t_bound = float(t0), float(t_bound)
+        hist = _as_history(history, self.n)
+        y0 = hist(t0) if initial_value is None else np.asarray(initial_value, float).reshape(self.n)
+        self.solution = Solution(t0, hist, y0, tableau.dense.shape[1])
+        order = tableau.order if discontinuity_order is None else discontinuity_order
+        self.discontinuities = np.append(
+            discontinuity_points(t0, system.delays, order, t_bound), t_bound)
+        self.discontinuities = np.unique(self.discontinuities)
+        self._next_disc = 0
+        # Stage layout: stage 0 is f(t, y) (FSAL); stages 1.. need delayed values.
+        self._c = tableau.c
+        self._a = [tableau.a[i, :i].copy() for i in range(tableau.stages)]
+        self._e = tableau.error_weights
+        self._b = tableau.b
+        self._dense_t = tableau.dense  # (s, d)
+        self._error_exponent = -1.0 / (tableau.error_order + 1)
+        self._pi_beta = 0.2 / (tableau.error_order + 1)
+        self._pi_alpha = self._error_exponent + 0.75 * self._pi_beta
+        self._err_old = 1e-4
+        self.t = self.t0
+        self.y = y0.copy()
+        self.K = np.empty((tableau.stages, self.n))
+        self.nfev = 0
+        self.K[0] = self._f(self.t, self.y, self._delayed(np.array([0.0]), 0.0)[0])
+        self.status, self.message = "running", ""
+        self.n_accepted = self.n_rejected = 0
+        self.hit_discontinuities: list[float] = []
+        if fixed_step is not None:
+            self.h = fixed_step
+        elif first_step is not None:
+            if not (first_step > 0):
+                raise ValueError(f"first_step must be > 0; got {first_step}")
+            self.h = min(first_step, self.max_step)
+        else:
+            self.h = self._initial_step()
+        self._last = None
+
+    # -- pieces -----------------------------------------------------------------------------
+    def _f(self, t, y, y_delayed):
+        self.nfev += 1
+        return np.asarray(self.system.rhs(t, y, y_delayed), dtype=float)
+
+    def _delayed(self, c_times: np.ndarray, h: float) -> np.ndarray:
+        """x(t + c h − τ_j) for all c in ``c_times`` and all delays: (len(c), k, n)."""
+        k = len(self.delays)
+        if k == 0:
+            return np.empty((len(c_times), 0, self.n))
+        times = (self.t + c_times * h)[:, None] - self.delays[None, :]
+        return self.solution.values(times.ravel()).reshape(len(c_times), k, self.n)
+
+    def _scale(self, y_new):
+        return self.atol + self.rtol * np.maximum(np.abs(self.y), np.abs(y_new))
+
+    def _initial_step(self) -> float:
+        """Hairer, Nørsett & Wanner (1993), II.4: h0 from |y0|, |f0| and a trial Euler step."""
+        scale = self.atol + self.rtol * np.abs(self.y)
+        d0 = np.sqrt(np.mean((self.y / scale) ** 2))
+        d1 = np.sqrt(np.mean((self.K[0] / scale) ** 2))
+        h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+        h0 = min(h0, self.max_step, self.t_bound - self.t)
+        y1 = self.y + h0 * self.K[0]
+        f1 = self._f(self.t + h0, y1, self._delayed(np.array([1.0]), h0)[0])
+        d2 = np.sqrt(np.mean(((f1 - self.K[0]) / scale) ** 2)) / h0
+        if max(d1, d2) <= 1e-15:
+            h1 = max(1e-6, h0 * 1e-3)
+        else:
+            h1 = (0.01 / max(d1, d2)) ** (1.0 / (self.tab.order + 1))
+        return min(100 * h0, h1, self.max_step)
+
+    # -- template method --------------------------------------------------------------------
+    def step(self) -> DenseOutput | None:
+        """Advance one accepted step; returns its interpolant, or None when it failed."""
+        if self.status != "running":
+            raise RuntimeError(f"step() called on a solver whose status is {self.status!r}")
+        success, message = self._step_impl()
+        if not success:
+            self.status, self.message = "failed", message
+            return None
+        self.n_accepted += 1
+        self.solution.append(self._last)
+        if self.t >= self.t_bound:
+            self.status, self.message = "finished", "reached t_end"
+        return self._last
+
+    def _step_impl(self) -> tuple[bool, str]:
+        tab, K, t, y = self.tab, self.K, self.t, self.y
+        min_step = 10 * math.ulp(t)
+        h = min(self.h, self.max_step)
+        while True:
+            if h < min_step:
+                return False, (f"step size {h:.3e} fell below the resolution at t={t:.6g}; "
+                               "loosen rtol/atol or check the right-hand side")
+            # Land exactly on the next discontinuity (or t_end) if this step would reach it.
+            target = self.discontinuities[self._next_disc]
+            landing = False
+            if t + h >= target or (self.fixed_step is None and t + 1.1 * h >= target):
+                h = target - t
+                landing = True
+            t_new = target if landing else t + h
+            delayed = self._delayed(self._c, h)
+            for i in range(1, tab.stages):
+                yi = y + h * (self._a[i] @ K[:i])
+                K[i] = self._f(t + self._c[i] * h, yi, delayed[i])
+            y_new = yi  # FSAL: the last stage is evaluated at y_new = y + h b·K
+            if not np.all(np.isfinite(y_new)):
+                if self.fixed_step is not None:
+                    return False, f"non-finite state at t={t_new:.6g} (fixed_step too large?)"
+                h *= MIN_FACTOR
+                self.n_rejected += 1
+                continue
+            if self.fixed_step is not None:
+                accept, factor = True, 1.0
+            else:
+                err = (h * (self._e @ K)) / (
+                    self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new)))
+                norm = math.sqrt(float(err @ err) / self.n)
+                if norm < 1.0:
+                    # PI control (Gustafsson; Hairer's DOPRI5 constants): fewer rejections.
+                    accept = True
+                    factor = MAX_FACTOR if norm == 0 else min(
+                        MAX_FACTOR, SAFETY * norm ** self._pi_alpha
+                        * self._err_old ** self._pi_beta)
+                    self._err_old = max(norm, 1e-4)
+                else:
+                    accept = False
+                    factor = max(MIN_FACTOR, SAFETY * norm ** self._error_exponent)
+            if accept:
+                break
+            self.n_rejected += 1
+            h *= factor
+        q = h * (K.T @ self._dense_t)
+        self._last = DenseOutput(t, h, y.copy(), q)
+        if landing:
+            self._next_disc += 1
+            self.hit_discontinuities.append(t_new)
+        self.t, self.y = t_new, y_new.copy()
+        K[0] = K[-1]
+        if self.fixed_step is None:
+            self.h = h * factor
+        return True, ""
+
+
+@dataclass(frozen=True, eq=False)
+class DDEResult:
+    """Result of :func:`solve_dde` (non-convergence is data: check ``status``).
+
+    Attributes
+    ----------
+    solution : Solution
+        x(t) for any t ≤ t_last (history for t < t0).
+    t : ndarray (m,)      step boundaries
+    y : ndarray (m, n)    states at the step boundaries
+    status : str          "finished" or "failed"
+    message : str
+    nfev, n_accepted, n_rejected : int
+    discontinuities : ndarray   points hit exactly by the step control
+    """
+
+    solution: Solution
+    t: np.ndarray
+    y: np.ndarray
+    status: str
+    message: str
+    nfev: int
+    n_accepted: int
+    n_rejected: int
+    discontinuities: np.ndarray = field(default_factory=lambda: np.empty(0))
+    system_name: str = ""
+
+    @property
+    def success(self) -> bool:
+        return self.status == "finished"
+
+    def sample(self, times: Sequence[float]) -> np.ndarray:
+        """x at ``times``, shape (len(times), n)."""
+        return self.solution.values(np.asarray(times, dtype=float))
+
+
+def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
+              rtol: float = 1e-6, atol: float = 1e-9, max_step: float = math.inf,
+              method: str | ButcherTableau = "DP5", first_step: float | None = None,
+              fixed_step: float | None = None, initial_value=None,
+              discontinuity_order: int | None = None, max_steps: int = 10 ** 7,
+              raise_on_failure: bool = False) -> DDEResult:
+    """Integrate a :class:`DelaySystem` over ``t_span``.
+
+    Parameters
+    ----------
+    system : DelaySystem
+    history : callable ``history(t) -> (n,)`` or array (n,)
+        Initial function on t < t0.
+    t_span : (t0, t_end)
+        System time unit.
+    rtol, atol, max_step, first_step, fixed_step, initial_value, discontinuity_order
+        See :class:`RungeKuttaDDE`.
+    method : "DP5" (Dormand–Prince 5(4), 4th-order dense output) or "BS3"
+        (Bogacki–Shampine 3(2), cubic Hermite), or a :class:`ButcherTableau`.
+    max_steps : int
+        Give up (status "failed") after this many accepted steps.
+    raise_on_failure : bool
+        Raise :class:`NumericalFailure` instead of returning a failed result.
+
+    Returns
+    -------
+    DDEResult
+    """
+    if isinstance(method, str):
+        if method not in TABLEAUX:
+            raise ValueError(f"method must be one of {sorted(TABLEAUX)}; got {method!r}")
+        method = TABLEAUX[method]
+    if not (max_steps >= 1):
+        raise ValueError(f"max_steps must be >= 1; got {max_steps}")
+    t0, t_end = map(float, t_span)
+    solver = RungeKuttaDDE(system, history, t0, t_end, method, rtol=rtol, atol=atol,
+                           max_step=max_step, first_step=first_step, fixed_step=fixed_step,
+                           initial_value=initial_value, discontinuity_order=discontinuity_order)
+    step = solver.step
+    try:
+        while solver.status == "running":
+            step()
+            if solver.n_accepted >= max_steps and solver.status == "running":
+                solver.status = "failed"
+                solver.message = (f"max_steps={max_steps} reached at t={solver.t:.6g} "
+                                  f"before t_end={t_end:.6g}; raise max_steps")
+    except NumericalFailure as exc:
+        solver.status, solver.message = "failed", str(exc)
+    if solver.status == "failed" and raise_on_failure:
+        raise NumericalFailure(f"{system.name}: {solver.message}")
+    sol = solver.solution
+    t = sol.breakpoints
+    y = np.vstack([sol._y_start[: sol.n_steps], solver.y[None, :]])
+    return DDEResult(solution=sol, t=t, y=y, status=solver.status, message=solver.message,
+                     nfev=solver.nfev, n_accepted=solver.n_accepted,
+                     n_rejected=solver.n_rejected,
+                     discontinuities=np.array(solver.hit_discontinuities),
+                     system_name=system.name)

@@ -1,0 +1,136 @@
+"""Nonlinear planar graviceptive rod (3.22)-(3.24), quasi-static, as a DelaySystem.
+
+Time t̂ = t/τr (delay 1), ŝ = s/ℓ, κ = ℓ u1*.  The memory kernel of (3.22b) is the auxiliary
+field w_g (seed (B.58)-(B.59), planar):
+
+    dw_g/dt̂ = τ1 (sin θ(ŝ, t̂ − 1) − w_g),      dκ/dt̂ = −β μ (τ2/τ1) w_g,
+
+with τ1 = τr/τm, τ2 = τr²/(τg τm), μ = ℓ/r (3.29).  The state is (κ, w_g) at the Chebyshev
+nodes of :mod:`models.rods.quasistatic`; θ(·, t̂ − 1) is the quasi-static shape of the delayed
+κ, solved by Newton inside the right-hand side (warm-started from the previous call).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from continuation.dde import DDEResult, solve_dde
+from continuation.delay_system import DelaySystem
+from continuation.limit_cycle import LimitCycleAnalysis, analyse_time_series
+from models.rods import parameters as P
+from models.rods.greenhill import alpha0
+from models.rods.quasistatic import QuasiStaticPlanarRod
+
+
+def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
+                      tau_g: float = P.TAU_G.default, tau_r: float = P.TAU_R.default,
+                      tau_m: float = P.TAU_M.default, beta: float = P.BETA.default,
+                      r: float = P.RADIUS.default, E: float = P.YOUNG.default,
+                      rho: float = P.DENSITY.default, g: float = P.GRAVITY.default
+                      ) -> tuple[DelaySystem, QuasiStaticPlanarRod]:
+    """The planar rod as a DelaySystem (time unit τr, seconds) and its shape solver.
+
+    Parameters (SI, defaults from seed Table 3.1 with τg = 20 h)
+    ----------
+    ell_over_ell_c : float, ℓ/ℓc > 0
+    n_nodes : int, Chebyshev nodes in ŝ
+    tau_g, tau_r, tau_m : float, seconds
+    beta : float
+    r : float, metres;  E : float, Pa;  rho : kg/m³;  g : m/s²
+    """
+    P.ELL_OVER_ELL_C.validate(ell_over_ell_c)
+    for par, value in ((P.TAU_G, tau_g), (P.TAU_R, tau_r), (P.TAU_M, tau_m), (P.BETA, beta),
+                       (P.RADIUS, r), (P.YOUNG, E), (P.DENSITY, rho), (P.GRAVITY, g)):
+        par.validate(value)
+    ell = ell_over_ell_c * P.critical_length(E, r, rho, g)
+    groups = P.dimensionless_groups(ell, tau_g, tau_r, tau_m, r, E, rho, g)
+    tau1, tau2, mu = groups["tau1"], groups["tau2"], groups["mu"]
+    rod = QuasiStaticPlanarRod(groups["y"], n_nodes)
+    n = n_nodes
+    gain = beta * mu * tau2 / tau1
+    cache = {"theta": np.zeros(n)}
+    sin = np.sin
+
+    def rhs(t, x, x_delayed):
+        theta_d = rod.solve(x_delayed[0, :n], cache["theta"])
+        cache["theta"] = theta_d
+        w = x[n:]
+        out = np.empty(2 * n)
+        out[:n] = -gain * w
+        out[n:] = tau1 * (sin(theta_d) - w)
+        return out
+
+    names = tuple(f"kappa_{j}" for j in range(n)) + tuple(f"w_g_{j}" for j in range(n))
+    observables = {
+        "tip_angle": lambda x: float(rod.solve(x[:n])[-1]),
+        "tip_x": lambda x: rod.tip_position(rod.solve(x[:n]))[0] * ell,
+    }
+    system = DelaySystem(name="rod-gravi-planar", state_names=names, delays=(1.0,), rhs=rhs,
+                         equilibrium=np.zeros(2 * n), time_unit=tau_r, observables=observables)
+    return system, rod
+
+
+@dataclass(frozen=True, eq=False)
+class PlanarRodRun:
+    """A planar rod simulation: the stepper result, the shape solver and the tip series.
+
+    ``t`` in seconds; ``tip_angle`` in radians; ``tip_x`` in metres; ``analysis`` of the tip
+    angle with times in seconds.
+    """
+
+    result: DDEResult
+    rod: QuasiStaticPlanarRod
+    t: np.ndarray
+    tip_angle: np.ndarray
+    tip_x: np.ndarray
+    analysis: LimitCycleAnalysis
+    ell: float
+
+
+def simulate_planar_rod(ell_over_ell_c: float, t_end: float, *, n_nodes: int = 24,
+                        perturbation: float = 0.01, rtol: float = 1e-6, atol: float = 1e-9,
+                        samples_per_unit: int = 20, growth_window: tuple[float, float] | None = None,
+                        raise_on_failure: bool = True, **physical) -> PlanarRodRun:
+    """Simulate from a uniformly curved history κ ≡ ``perturbation`` (t̂ ≤ 0).
+
+    The memory starts steady, w_g(0) = sin θ(κ ≡ perturbation): the history is a rest
+    state that the gravitropic response then corrects.
+
+    Parameters
+    ----------
+    ell_over_ell_c : float
+    t_end : float, seconds
+    n_nodes : int
+    perturbation : float, tip-scale curvature ℓ u1* of the initial history
+    rtol, atol : float, stepper tolerances
+    samples_per_unit : int, samples per τr for the analysis
+    growth_window : (t_a, t_b) seconds, for the growth-rate fit
+    physical : SI overrides for :func:`planar_rod_system`
+    """
+    system, rod = planar_rod_system(ell_over_ell_c, n_nodes=n_nodes, **physical)
+    tau_r = system.time_unit
+    n = n_nodes
+    kappa0 = np.full(n, float(perturbation))
+    theta0 = rod.solve(kappa0)
+    history = np.concatenate([kappa0, np.sin(theta0)])
+    result = solve_dde(system, history, (0.0, t_end / tau_r), rtol=rtol, atol=atol,
+                       raise_on_failure=raise_on_failure)
+    t_hat = np.linspace(0.0, result.t[-1], int(samples_per_unit * result.t[-1]) + 1)
+    states = result.sample(t_hat)
+    theta = np.empty(len(t_hat))
+    tip_x = np.empty(len(t_hat))
+    guess = theta0
+    for i, x in enumerate(states):
+        guess = rod.solve(x[:n], guess)
+        theta[i] = guess[-1]
+        tip_x[i] = rod.tip_position(guess)[0]
+    ell = ell_over_ell_c * P.critical_length(physical.get("E", P.YOUNG.default),
+                                             physical.get("r", P.RADIUS.default),
+                                             physical.get("rho", P.DENSITY.default),
+                                             physical.get("g", P.GRAVITY.default))
+    t = t_hat * tau_r
+    analysis = analyse_time_series(t, theta, growth_window=growth_window)
+    return PlanarRodRun(result=result, rod=rod, t=t, tip_angle=theta, tip_x=tip_x * ell,
+                        analysis=analysis, ell=ell)

@@ -1,0 +1,140 @@
+"""The DDE stepper: tableaux, convergence order, tolerance proportionality, discontinuities."""
+import math
+
+import numpy as np
+import pytest
+from numpy.polynomial import Polynomial
+
+from continuation.dde import BS3, DP5, ButcherTableau, discontinuity_points, rooted_trees, solve_dde
+from continuation.dde.tableau import order_defects, stage_weights, tree_density
+from continuation.delay_system import DelaySystem
+from continuation.errors import NumericalFailure
+
+LINEAR = DelaySystem("x'=-x(t-1)", ("x",), (1.0,), lambda t, x, xd: -xd[0], np.zeros(1))
+
+
+def _exact_pieces(n):
+    """x' = −x(t−1), x = 1 on t ≤ 0: x(k + u) = q_k(u), q_k(u) = q_{k−1}(1) − ∫_0^u q_{k−1}."""
+    q = [Polynomial([1.0, -1.0])]
+    for _ in range(1, n):
+        q.append(q[-1](1.0) - q[-1].integ())
+    return q
+
+
+PIECES = _exact_pieces(10)
+
+
+def exact_linear(t):
+    t = np.asarray(t, float)
+    k = np.minimum(np.floor(t).astype(int), 9)
+    return np.array([PIECES[kk](tt - kk) for kk, tt in zip(k, t)])
+
+
+def test_tree_counts():
+    assert [len(rooted_trees(n)) for n in range(1, 7)] == [1, 1, 2, 4, 9, 20]
+
+
+@pytest.mark.parametrize("tab", [DP5, BS3], ids=lambda t: t.name)
+def test_tableau_order_conditions(tab):
+    np.testing.assert_allclose(tab.a.sum(axis=1), tab.c, atol=1e-15)
+    assert abs(tab.b.sum() - 1) < 1e-15 and abs(tab.b @ tab.c - 0.5) < 1e-15
+    assert max(abs(d) for _, d in order_defects(tab.a, tab.b, tab.order)) < 1e-14
+    assert max(abs(d) for _, d in order_defects(tab.a, tab.b_hat, tab.error_order)) < 1e-14
+    # the propagated solution is not of order p + 1 (the order is sharp)
+    assert max(abs(d) for _, d in order_defects(tab.a, tab.b, tab.order + 1)) > 1e-6
+    # continuous extension: b(θ)·Φ(t) = θ^|t|/γ(t) up to dense_order
+    theta = 0.37
+    bt = tab.dense @ theta ** np.arange(1, tab.dense.shape[1] + 1)
+    for n in range(1, tab.dense_order + 1):
+        for tree in rooted_trees(n):
+            assert abs(bt @ stage_weights(tab.a, tree) - theta ** n / tree_density(tree)) < 1e-13
+
+
+def test_broken_tableau_refuses_to_build():
+    a = DP5.a.copy()
+    a[2, 1] += 1e-3
+    a[2, 0] -= 1e-3          # rows still sum to c; an order condition breaks
+    with pytest.raises(ValueError, match="fails the order"):
+        ButcherTableau("broken", DP5.c, a, DP5.b, DP5.b_hat, DP5.dense, 5, 4, 4)
+    with pytest.raises(ValueError, match="rows of A do not sum to c"):
+        ButcherTableau("bad-c", DP5.c + 0.01, DP5.a, DP5.b, DP5.b_hat, DP5.dense, 5, 4, 4)
+
+
+@pytest.mark.parametrize("method,order", [("DP5", 5), ("BS3", 3)])
+def test_fixed_step_convergence_order(method, order):
+    errors = []
+    for h in (0.5, 0.25, 0.125):
+        r = solve_dde(LINEAR, 1.0, (0.0, 10.0), fixed_step=h, method=method)
+        errors.append(np.max(np.abs(r.y[:, 0] - exact_linear(np.minimum(r.t, 10 - 1e-12)))))
+    rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(np.abs(rates - order) < 0.35), rates
+
+
+def test_smooth_exponential_solution_and_dense_output():
+    # x' = −2x + e^{−1} x(t−1) has the solution e^{−t} for history e^{−t}: no discontinuity.
+    system = DelaySystem("exp", ("x",), (1.0,), lambda t, x, xd: -2 * x + math.exp(-1) * xd[0],
+                         np.zeros(1))
+    r = solve_dde(system, lambda t: [math.exp(-t)], (0.0, 8.0), rtol=1e-9, atol=1e-12,
+                  discontinuity_order=0)
+    tt = np.linspace(-1.0, 8.0, 901)
+    err = np.abs(r.solution(tt)[0] - np.exp(-tt)) / np.exp(-tt)
+    assert err.max() < 1e-7
+
+
+def test_error_proportional_to_tolerance_and_discontinuities_hit():
+    tt = np.linspace(0.0, 10.0, 2001)
+    ratios = []
+    for tol in (1e-5, 1e-7, 1e-9):
+        r = solve_dde(LINEAR, 1.0, (0.0, 10.0), rtol=tol, atol=tol)
+        assert r.success
+        ratios.append(np.max(np.abs(r.sample(tt)[:, 0] - exact_linear(tt))) / tol)
+        breakpoints = set(r.t.tolist())
+        assert {1.0, 2.0, 3.0, 4.0, 5.0} <= breakpoints       # hit exactly, bit for bit
+        np.testing.assert_array_equal(r.discontinuities[:5], [1.0, 2.0, 3.0, 4.0, 5.0])
+    assert all(0.05 < q < 30 for q in ratios), ratios
+    assert max(ratios) / min(ratios) < 10, ratios
+
+
+def test_discontinuity_points_two_delays():
+    pts = discontinuity_points(0.0, (1.0, 1.5), 2, 10.0)
+    np.testing.assert_allclose(pts, [1.0, 1.5, 2.0, 2.5, 3.0])
+
+
+def test_history_initial_value_and_auxiliary_state():
+    # x' = −w,  w' = (x(t−1) − w)/τm  (memory kernel as an auxiliary ODE);  w(0) given.
+    tau_m = 0.5
+    system = DelaySystem("aux", ("x", "w"), (1.0,),
+                         lambda t, x, xd: np.array([-x[1], (xd[0, 0] - x[1]) / tau_m]),
+                         np.zeros(2))
+    r = solve_dde(system, [1.0, 0.0], (0.0, 1.0), initial_value=[1.0, 1.0], rtol=1e-10,
+                  atol=1e-12)
+    # on [0, 1]: x(t − 1) = 1, so w = 1 exactly and x = 1 − t
+    np.testing.assert_allclose(r.solution(0.7), [0.3, 1.0], atol=1e-10)
+    np.testing.assert_allclose(r.solution(-0.5), [1.0, 0.0])     # the history
+    np.testing.assert_allclose(r.solution(np.array([-0.2, 0.5])), [[1.0, 0.5], [0.0, 1.0]],
+                               atol=1e-10)
+
+
+def test_failure_is_data_or_raises():
+    r = solve_dde(LINEAR, 1.0, (0.0, 10.0), rtol=1e-10, max_steps=5)
+    assert r.status == "failed" and "max_steps" in r.message and not r.success
+    with pytest.raises(NumericalFailure, match="max_steps"):
+        solve_dde(LINEAR, 1.0, (0.0, 10.0), rtol=1e-10, max_steps=5, raise_on_failure=True)
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match=r"rtol must be > 0; got -1"):
+        solve_dde(LINEAR, 1.0, (0.0, 1.0), rtol=-1)
+    with pytest.raises(ValueError, match=r"t_end > t0"):
+        solve_dde(LINEAR, 1.0, (1.0, 0.0))
+    with pytest.raises(ValueError, match=r"method must be one of"):
+        solve_dde(LINEAR, 1.0, (0.0, 1.0), method="RK4")
+    with pytest.raises(ValueError, match=r"fixed_step must be <= min\(max_step, min delay\)"):
+        solve_dde(LINEAR, 1.0, (0.0, 3.0), fixed_step=2.0)
+    with pytest.raises(ValueError, match=r"history must be a callable or an array of shape"):
+        solve_dde(LINEAR, [1.0, 2.0], (0.0, 1.0))
+
+
+def test_steps_never_exceed_min_delay():
+    r = solve_dde(LINEAR, 1.0, (0.0, 30.0), rtol=1e-3, atol=1e-3)
+    assert np.max(np.diff(r.t)) <= 1.0
