@@ -50,8 +50,15 @@ class CharacteristicEquation:
         The equation as text (for display and reports).
     leading : callable, optional
         ``leading(omega, *p)``: the principal term of a retarded quasi-polynomial (the term
-        with the highest power of ω, without delay), used by certificates to bound the
-        region that can hold unstable roots.
+        with the highest power of ω, without delay).
+    quasi_coefficients : callable, optional
+        ``quasi_coefficients(*p) -> {(m, n): p_mn}`` when Δ = Σ p_mn ω^m e^{nω} (commensurate
+        delays); certificates then prove their own bounds (Pontryagin, proven radius).
+    unstable_radius : callable, optional
+        ``unstable_radius(*p) -> R``: a proven bound, no root with Re ω ≥ 0 has |ω| ≥ R, for
+        transcendental Δ (e.g. the Airy determinants); supplied by the model.
+    f_acb : callable, optional
+        ``f_acb(omega_acb, *p) -> acb``: ball-arithmetic evaluator (python-flint) for exact counts.
     """
 
     name: str
@@ -67,6 +74,9 @@ class CharacteristicEquation:
     time_unit: Callable[[Mapping[str, float]], float] = lambda values: 1.0
     expression: str = ""
     leading: ComplexFunction | None = None
+    quasi_coefficients: Callable[..., dict] | None = None
+    unstable_radius: Callable[..., float] | None = None
+    f_acb: Callable | None = None
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -151,6 +161,19 @@ class BoundCharacteristic:
 
     def time_unit(self) -> float:
         return float(self.equation.time_unit(self.values))
+
+    def quasi_coefficients(self) -> dict | None:
+        q = self.equation.quasi_coefficients
+        return None if q is None else q(*self.args)
+
+    def unstable_radius(self) -> float | None:
+        r = self.equation.unstable_radius
+        return None if r is None else float(r(*self.args))
+
+    def f_acb(self, omega):
+        if self.equation.f_acb is None:
+            raise NotImplementedError(f"{self.equation.name}: no ball-arithmetic evaluator")
+        return self.equation.f_acb(omega, *self.args)
 
     def _index(self, name: str) -> int:
         try:

@@ -163,6 +163,21 @@ class Model:
         """The nonlinear delay system for the time stepper."""
         raise NotImplementedError(f"{self.name}: no time-stepper right-hand side yet")
 
+    def with_values(self, **values) -> "Model":
+        """A copy with some parameter values (SI numbers or unit strings) replaced."""
+        return type(self)(**{**self.values, **values})
+
+    def system_at(self, parameter: str):
+        """``value -> DelaySystem`` along ``parameter`` (for normal forms), or None when the model
+        has no time-stepper system with symbolic derivatives."""
+        try:
+            system = self.rhs()
+        except NotImplementedError:
+            return None
+        if getattr(system, "jacobians", None) is None or parameter not in self.values:
+            return None
+        return lambda value: self.with_values(**{parameter: value}).rhs()
+
     def summary(self) -> dict:
         return {"name": self.name, "description": self.description, "reference": self.reference,
                 "parameters": self.describe_parameters()}

@@ -38,7 +38,8 @@ def characteristic_from_sympy(expr: sympy.Expr, omega: sympy.Symbol,
                               values: Mapping[str, float], *, name: str,
                               kind: str = "quasi-polynomial", delays: tuple = (),
                               time_unit: Callable[[Mapping[str, float]], float] = lambda v: 1.0,
-                              leading: sympy.Expr | None = None) -> CharacteristicEquation:
+                              leading: sympy.Expr | None = None,
+                              unstable_radius: Callable | None = None) -> CharacteristicEquation:
     """Build a :class:`CharacteristicEquation` from Δ(ω; p) with symbolic ∂/∂ω and ∂/∂p."""
     args = [omega, *parameters]
     d_omega = sympy.diff(expr, omega)
@@ -56,7 +57,38 @@ def characteristic_from_sympy(expr: sympy.Expr, omega: sympy.Symbol,
         time_unit=time_unit,
         expression=sympy.sstr(expr),
         leading=lambdify_complex(args, leading) if leading is not None else None,
+        quasi_coefficients=quasi_coefficients(expr, omega, parameters) if kind == "quasi-polynomial" else None,
+        unstable_radius=unstable_radius,
     )
+
+
+def quasi_coefficients(expr: sympy.Expr, omega: sympy.Symbol, parameters: Sequence[sympy.Symbol]):
+    """``(*p) -> {(m, n): p_mn}`` for Δ = Σ p_mn ω^m e^{nω}, or None when the delays are not
+    integers (incommensurate or symbolic)."""
+    terms: dict[tuple[int, int], sympy.Expr] = {}
+    for term in sympy.Add.make_args(sympy.expand(expr)):
+        m, n, coeff = 0, 0, sympy.Integer(1)
+        for factor in sympy.Mul.make_args(term):
+            if isinstance(factor, sympy.exp):
+                k = sympy.simplify(factor.args[0] / omega)
+                if not (k.is_number and k.is_integer):
+                    return None
+                n += int(k)
+            elif factor == omega:
+                m += 1
+            elif isinstance(factor, sympy.Pow) and factor.base == omega and factor.exp.is_integer:
+                m += int(factor.exp)
+            elif factor.has(omega):
+                return None
+            else:
+                coeff *= factor
+        terms[(m, n)] = terms.get((m, n), 0) + coeff
+    keys = list(terms)
+    compiled = sympy.lambdify(list(parameters), [terms[k] for k in keys], modules="math")
+
+    def coefficients(*p):
+        return {k: float(v) for k, v in zip(keys, compiled(*p))}
+    return coefficients
 
 
 __all__ = ["OMEGA", "characteristic_from_sympy", "lambdify_complex", "lambdify_mp", "mpmath"]

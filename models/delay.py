@@ -227,7 +227,7 @@ class DelayEquations:
         equilibrium = [float(self.equilibrium_value(s).xreplace(subs)) for s in self.states]
         eq_point = {}
         for q, (g, _, _) in enumerate(mem_parts):
-            gv = g.xreplace({current[s]: equilibrium[i] for i, s in enumerate(self.states)}).xreplace(subs)
+            gv = sympy.sympify(g).xreplace({current[s]: sympy.Float(equilibrium[i]) for i, s in enumerate(self.states)}).xreplace(subs)
             equilibrium.append(float(gv))
         for row in full:
             for i, sym in enumerate(row):

@@ -29,9 +29,25 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: options whose values may start with a minus sign (``--box -6,1,0,60``)
+_SIGNED = ("--box", "--range", "--x-range", "--y-range", "--grid", "--set")
+
+
+def _join_signed_values(argv: list[str]) -> list[str]:
+    out, i = [], 0
+    while i < len(argv):
+        if argv[i] in _SIGNED and i + 1 < len(argv) and argv[i + 1][:1] == "-" and argv[i + 1][1:2].isdigit():
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_join_signed_values(list(sys.argv[1:] if argv is None else argv)))
     try:
         return int(args.handler(args) or 0)
     except NumericalFailure as exc:

@@ -17,6 +17,14 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=run_roots)
 
+    p = sub.add_parser("check", help="certified number of unstable roots (Pontryagin checks)")
+    p.add_argument("model")
+    p.add_argument("--set", action="append", metavar="K=V", default=[])
+    p.add_argument("--exact", action="store_true", help="ball arithmetic (python-flint): a proof")
+    p.add_argument("--method", default="auto", choices=["auto", "argument-principle", "pontryagin"])
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(handler=run_check)
+
     p = sub.add_parser("hopf", help="Hopf points along a parameter range")
     p.add_argument("model")
     p.add_argument("--param", required=True)
@@ -67,6 +75,22 @@ def run_roots(args) -> int:
     return 0
 
 
+def run_check(args) -> int:
+    from continuation.analysis import certify
+    model = make_model(args.model, args.set)
+    fn = model.characteristic().bind()
+    cert = certify(fn, exact=args.exact, method=args.method)
+    payload = {"model": model.name, "unstable_roots": cert.unstable_roots, "method": cert.method,
+               "certified": bool(cert.proof), "stable": cert.unstable_roots == 0,
+               "parameters": model.values, "evidence": cert.evidence}
+    if args.json:
+        emit_json(payload)
+    else:
+        verdict = "stable" if cert.unstable_roots == 0 else f"{cert.unstable_roots} unstable root(s)"
+        print(f"{model.name}: {verdict} — {cert.method} ({'proof' if cert.proof else 'not a proof'})")
+    return 0
+
+
 def run_hopf(args) -> int:
     from continuation.hopf import hopf_points
     model = make_model(args.model, args.set)
@@ -92,9 +116,16 @@ def run_hopf(args) -> int:
 
 
 def _decorate(model, equation, points):
-    """Certificates and criticality, when the model and the engine support them."""
-    decorate = getattr(model, "decorate_hopf", None)
-    return decorate(equation, points) if decorate is not None else points
+    """Every Hopf point is checked against certified root counts (a disagreement raises
+    CertificateDisagreement → exit 3) and, where the model has a nonlinear system with
+    symbolic derivatives, classified by its first Lyapunov coefficient."""
+    from continuation.analysis import certify_hopf_points, classify_hopf_points
+    points = certify_hopf_points(equation, points)
+    if points:
+        system_at = model.system_at(points[0].parameter)
+        if system_at is not None:
+            points = classify_hopf_points(points, system_at)
+    return points
 
 
 def _hopf_row(model, equation, name, point) -> dict:
