@@ -178,6 +178,14 @@ class Model:
             return None
         return lambda value: self.with_values(**{parameter: value}).rhs()
 
+    #: "s" when the model's simulations run in SI time, "1" when dimensionless
+    time_dimension: str = "s"
+
+    def parse_t_end(self, text: str) -> float:
+        """``--t-end`` in the model's time (unit suffixes for SI models)."""
+        t_end = Parameter("t_end", self.time_dimension, 0.0, 0.0, float("inf"), low_open=True).parse(text)
+        return t_end
+
     def summary(self) -> dict:
         return {"name": self.name, "description": self.description, "reference": self.reference,
                 "parameters": self.describe_parameters()}

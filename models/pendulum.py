@@ -59,6 +59,7 @@ class _PendulumBase(Model):
     parameters = DIMENSIONLESS
     default_hopf_parameter = "y"
     default_box = (-6.0, 1.0, 0.0, 40.0)
+    time_dimension = "1"
 
     def resolve(self, overrides: Mapping[str, str | float]) -> dict[str, float]:
         physical = {p.name: p for p in PHYSICAL}
@@ -100,6 +101,24 @@ class _PendulumBase(Model):
         return self.tau_r
 
 
+def _simulate(model, t_end, history_theta, memory0, rtol):
+    """Constant history θ = ``history_theta`` for t ≤ 0 (Fig. 3.1c); θ(t) analysed."""
+    import numpy as np
+
+    from continuation.dde import solve_dde
+    from continuation.limit_cycle import analyse_time_series
+    from continuation.simulation import Simulation
+    system = model.rhs()
+    history = np.array([history_theta] + [memory0] * (system.dimension - 1))
+    result = solve_dde(system, history, (0.0, t_end), rtol=rtol, atol=1e-10, raise_on_failure=True)
+    t = np.linspace(0.0, t_end, int(20 * t_end) + 1)
+    theta = result.sample(t)[:, 0]
+    analysis = analyse_time_series(t, theta)
+    return Simulation(model=model.name, t=t, observable=theta, observable_name="θ (rad)", analysis=analysis,
+                      time_unit=model.tau_r, units="dimensionless (t/τr)", parameters=dict(model.values),
+                      stepper={"method": "DP5", "rtol": rtol, "steps": result.n_accepted, "nfev": result.nfev})
+
+
 class Pendulum(_PendulumBase):
     name = "pendulum"
     description = "gravitropic spring-pendulum with delay and exponential memory"
@@ -118,6 +137,11 @@ class Pendulum(_PendulumBase):
     def rhs(self):
         """(3.5) with its memory kernel as an auxiliary ODE (equivalent to (3.6))."""
         return self.equations.delay_system(self.values, name=self.name, time_unit=self.tau_r)
+
+    def simulate(self, t_end: float | None = None, *, history_theta: float = 0.01, rtol: float = 1e-8):
+        """(3.5) from θ = ``history_theta`` for t ≤ 0.  The memory starts at 0, which is θ'(0) = 0:
+        the same initial data as (3.6) with a constant history (Fig. 3.1c)."""
+        return _simulate(self, 2000.0 if t_end is None else t_end, history_theta, 0.0, rtol)
 
     def derivation_checks(self):
         from models.pendulum_checks import pendulum_checks
@@ -141,6 +165,10 @@ class PendulumDiscrete(_PendulumBase):
 
     def rhs(self):
         return self.equations.delay_system(self.values, name=self.name, time_unit=self.tau_r)
+
+    def simulate(self, t_end: float | None = None, *, history_theta: float = 0.01, rtol: float = 1e-8):
+        """(3.12) from θ = ``history_theta`` for t ≤ 0."""
+        return _simulate(self, 500.0 if t_end is None else t_end, history_theta, 0.0, rtol)
 
     def derivation_checks(self):
         from models.pendulum_checks import discrete_checks

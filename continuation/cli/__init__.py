@@ -19,11 +19,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from continuation.cli import analysis, info
+    from continuation.cli import analysis, info, simulate
     parser = _Parser(prog="motility", description="Bifurcation and continuation analysis of delay models.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     info.register(sub)
     analysis.register(sub)
+    simulate.register(sub)
     for ep in entry_points(group="motility.commands"):
         ep.load()(sub)
     return parser
@@ -50,6 +51,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(_join_signed_values(list(sys.argv[1:] if argv is None else argv)))
     try:
         return int(args.handler(args) or 0)
+    except BrokenPipeError:  # output piped into head & co.
+        sys.stderr.close()
+        return 0
     except NumericalFailure as exc:
         sys.stderr.write(f"motility: numerical failure: {exc}\n")
         return 3

@@ -69,17 +69,21 @@ def emit_json(payload: dict) -> None:
 
 
 def equation_parameter(model, equation, name: str, raw_values: tuple[str, ...]):
-    """Map a CLI parameter (maybe an alias with units) to the equation's parameter and values.
+    """Map a CLI parameter (maybe an alias, with units) to the equation's parameter and values.
 
-    A model may define ``equation_parameter(name, raw) -> (equation_name, value)``; otherwise
-    ``name`` must be one of the equation's parameters and is parsed by the model's Parameter.
+    A model may define ``equation_parameter(name)`` returning an object with ``equation_name``
+    and ``to_equation(value_SI)`` (rods: ``ell`` in metres ↦ ``ell_over_ell_c``); otherwise
+    ``name`` must be one of the equation's parameters.
     """
+    parameter = model.parameter_map.get(name)
+    if parameter is None:
+        parameter = next((a.parameter for a in model.aliases if a.name == name and a.parameter), None)
     hook = getattr(model, "equation_parameter", None)
     if hook is not None:
-        converted = [hook(name, raw) for raw in raw_values]
-        return converted[0][0], tuple(v for _, v in converted)
-    if name not in equation.parameters:
+        mapping = hook(name)
+        parse = parameter.parse if parameter is not None else float
+        return mapping.equation_name, tuple(mapping.to_equation(parse(raw)) for raw in raw_values)
+    if name not in equation.parameters or parameter is None:
         raise UsageError(f"--param: {name!r} is not a parameter of {model.name}'s characteristic "
                          f"equation; valid: {', '.join(equation.parameters)}")
-    parameter = model.parameter_map[name]
     return name, tuple(parameter.parse(raw) for raw in raw_values)

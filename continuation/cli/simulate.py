@@ -1,0 +1,39 @@
+"""``motility simulate MODEL [--set K=V]... [--t-end T] [--json] [--plot F]``."""
+from __future__ import annotations
+
+from continuation.cli._common import UsageError, emit_json, make_model
+from continuation.simulation import Simulation
+
+
+def register(sub) -> None:
+    p = sub.add_parser("simulate", help="run the nonlinear model with the DDE time stepper")
+    p.add_argument("model")
+    p.add_argument("--set", action="append", metavar="K=V", default=[])
+    p.add_argument("--t-end", help="end time (model units; unit suffix for SI models)")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", metavar="F", help="write a PNG of the run")
+    p.set_defaults(handler=run_simulate)
+
+
+def run_simulate(args) -> int:
+    model = make_model(args.model, args.set)
+    simulate = getattr(model, "simulate", None)
+    if simulate is None:
+        raise UsageError(f"model: {model.name} has no time-stepper simulation")
+    t_end = model.parse_t_end(args.t_end) if args.t_end is not None else None
+    run = simulate(t_end=t_end)
+    if isinstance(run, Simulation):
+        summary = run.summary()
+        if args.plot:
+            run.plot(args.plot)
+    else:  # models whose simulation is not a delay system (tip growth) return a summary
+        summary = run
+        if args.plot and hasattr(model, "plot_simulation"):
+            model.plot_simulation(run, args.plot)
+    if args.json:
+        emit_json(summary)
+    else:
+        for key in ("verdict", "period", "amplitude", "growth_rate", "orbit", "time_units"):
+            if key in summary:
+                print(f"{key:>12}: {summary[key]}")
+    return 0
