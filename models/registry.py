@@ -6,9 +6,11 @@ from models.base import Model
 
 def all_models() -> dict[str, type[Model]]:
     """Name → model class (the ``motility.models`` entry point)."""
+    from models.crawler.model import CrawlerModel
+    from models.growth.model import GrowthModel
     from models.pendulum import Pendulum, PendulumDiscrete
     from models.rod_micro import RodMicro
-    classes = [Pendulum, PendulumDiscrete, RodMicro]
+    classes = [Pendulum, PendulumDiscrete, RodMicro, CrawlerModel, GrowthModel]
     return {cls.name: cls for cls in classes}
 
 

@@ -16,7 +16,32 @@ class GrowthModel(Model):
         Parameter("ell_0", "m", 0.01, 0.0, math.inf, "initial organ length", "ℓ0", low_open=True),
         Parameter("ell_g", "m", 0.03, 0.0, math.inf, "growth-zone length", "ℓg", low_open=True),
         Parameter("tau_g", "s", 12 * 3600.0, 0.0, math.inf, "growth time 1/k", "τg", low_open=True),
+        Parameter("example", "1", 1, 1, 5, "growth-rate profile: Example 1-5 of section 2.4", "example"),
     )
+
+    def simulate(self, t_end: float | None = None, *, h: float = 0.05 * 3600.0):
+        """Scheme (2.31) for Example ``example`` (``motility simulate growth``); SI summary."""
+        from models.growth.cli import simulate_growth
+        example = self.values["example"]
+        if example != int(example):
+            raise ValueError(f"example must be an integer in [1, 5]; got {example:g}")
+        kwargs = {"ell_0": self.values["ell_0"], "ell_g": self.values["ell_g"], "k": 1.0 / self.values["tau_g"]}
+        return simulate_growth(int(example), t_end=60 * 3600.0 if t_end is None else t_end, h=h, **kwargs)
+
+    def plot_simulation(self, run: dict, path: str) -> None:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6, 3.6))
+        hours = [t / 3600 for t in run["t"]]
+        ax.plot(hours, [v * 100 for v in run["ell_v"]], label="ℓ_v (cm)")
+        ax.plot(hours, [v * 100 for v in run["P"]], label="P (cm)")
+        ax.set_xlabel("t (h)")
+        ax.legend()
+        ax.set_title(f"tip growth, Example {run['example']}")
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
 
     def derivation_checks(self):
         from models.growth.symbolic import derivation_checks
