@@ -19,12 +19,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from continuation.cli import analysis, info, simulate
+    from continuation.cli import analysis, atlas, info, simulate
     parser = _Parser(prog="motility", description="Bifurcation and continuation analysis of delay models.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     info.register(sub)
     analysis.register(sub)
     simulate.register(sub)
+    atlas.register(sub)
     for ep in entry_points(group="motility.commands"):
         ep.load()(sub)
     return parser

@@ -1,0 +1,111 @@
+"""Stability boundaries and per-point stability analyses built from the engine's parts.
+
+- :func:`stability_boundary`: find a Hopf point on the box edge (or inside) and trace the
+  boundary Δ(iξ; p1, p2) = 0 through it by pseudo-arclength (Fig. 3.7);
+- :func:`point_analysis`: at one parameter point, the certified number of unstable roots, the
+  spectral abscissa and the rightmost root (the sweep's per-point analysis).
+"""
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+
+from continuation.boundary import BoundaryOptions, BoundaryProblem, classify_regions, trace_boundary
+from continuation.errors import NumericalFailure
+from continuation.hopf import hopf_points
+from continuation.roots import rightmost_roots
+
+DEFAULT_BOX = (-3.0, 3.0, -0.25, 12.0)
+
+
+def rightmost_root(fn, box=DEFAULT_BOX) -> complex:
+    """The rightmost root of ``fn`` in ``box`` (real roots included)."""
+    roots = rightmost_roots(fn, box, 1)
+    if not roots:
+        raise NumericalFailure(f"{fn.equation.name}: no root in box {box} at {fn.values}; widen the box")
+    return roots[0].omega
+
+
+def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
+                       values: Mapping[str, float] | None = None, *, box=DEFAULT_BOX,
+                       points: int | None = None, scan: int = 5):
+    """Trace every Hopf boundary in the box ``x × y`` that meets a scan line.
+
+    Starting points: Hopf points along y at ``scan`` values of x, then along x at ``scan``
+    values of y (a vertical boundary, like the microgravity τg*, meets only the latter).  Each
+    start whose point is not already on a traced curve is traced both ways.
+
+    ``points`` sets the step so that a curve crossing the box has about that many points.
+    Returns a list of :class:`continuation.boundary.BoundaryCurve` (empty when the box holds
+    no boundary).
+    """
+    problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
+    options = BoundaryOptions() if points is None else _options_for(points)
+    curves = []
+    base = dict(values or {})
+    for fixed, free in ((x, y), (y, x)):
+        for v in np.linspace(fixed[1], fixed[2], scan):
+            try:
+                found = hopf_points(equation, free[0], (free[1], free[2]), values={**base, fixed[0]: float(v)},
+                                    box=box)
+            except NumericalFailure:
+                continue
+            for hp in found:
+                px, py = (float(v), hp.value) if fixed is x else (hp.value, float(v))
+                if any(_near(curve, px, py, problem) for curve in curves):
+                    continue
+                start = start_from_hopf_at(problem, hp, px, py)
+                curves.append(trace_boundary(problem, start, options))
+        if curves:
+            break
+    return curves
+
+
+def start_from_hopf_at(problem: BoundaryProblem, hp, px: float, py: float):
+    """A tracer start at the Hopf point ``hp`` found at (px, py)."""
+    from continuation.boundary import BoundaryPoint
+    return BoundaryPoint(px, py, abs(hp.omega), abs(problem.bind(px, py).f(1j * abs(hp.omega))))
+
+
+def _options_for(points: int) -> BoundaryOptions:
+    if not (2 <= points <= 100000):
+        raise ValueError(f"points must be in [2, 100000]; got {points}")
+    h = 1.5 / points
+    return BoundaryOptions(step=h, max_step=h, min_step=min(1e-7, h / 10))
+
+
+def _near(curve, px, py, problem) -> bool:
+    """Is (px, py) on ``curve`` (distance to its polyline, in box-scaled units, < 1e-4)?"""
+    sx = problem.x.hi - problem.x.lo
+    sy = problem.y.hi - problem.y.lo
+    pts = np.column_stack([curve.x / sx, curve.y / sy])
+    p = np.array([px / sx, py / sy])
+    if len(pts) == 1:
+        return bool(np.hypot(*(pts[0] - p)) < 1e-4)
+    a, b = pts[:-1], pts[1:]
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
+    d = np.hypot(*(a + t[:, None] * ab - p).T)
+    return bool(d.min() < 1e-4)
+
+
+def regions(equation, x, y, values=None, *, n: int = 24, box=DEFAULT_BOX):
+    """Stable node / stable spiral / unstable on an n × n grid (plots of Figs. 3.1b, 3.3b)."""
+    problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
+    return classify_regions(problem, lambda fn: rightmost_root(fn, box), nx=n, ny=n)
+
+
+def point_analysis(equation, point: Mapping[str, float], *, box=DEFAULT_BOX) -> dict:
+    """Certified unstable-root count, spectral abscissa and rightmost root at ``point``."""
+    from continuation.analysis import certify
+    fn = equation.bind(dict(point))
+    cert = certify(fn, method="argument-principle")
+    root = rightmost_root(fn, box)
+    return {**{k: float(v) for k, v in point.items()}, "unstable_roots": cert.unstable_roots,
+            "spectral_abscissa": root.real, "rightmost_re": root.real, "rightmost_im": abs(root.imag),
+            "certified": bool(cert.proof), "method": cert.method}
+
+
+__all__ = ["stability_boundary", "regions", "point_analysis", "rightmost_root", "math"]
