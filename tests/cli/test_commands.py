@@ -1,0 +1,98 @@
+"""The command-line contract of DESIGN.md, command by command (JSON shapes and exit codes)."""
+import json
+import math
+
+import pytest
+
+from continuation.cli import main
+from models.pendulum import hopf_closed_form
+
+
+def run_json(capsys, *argv):
+    code = main(list(argv) + ["--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    return json.loads(out)
+
+
+def test_models_lists_every_model(capsys):
+    names = {m["name"] for m in run_json(capsys, "models")["models"]}
+    assert {"pendulum", "pendulum-discrete", "rod-micro", "crawler", "growth"} <= names
+
+
+def test_derive_passes_and_json(capsys):
+    payload = run_json(capsys, "derive", "pendulum")
+    assert payload["all_passed"] and len(payload["checks"]) >= 8
+
+
+def test_roots_expr_qpmr_box(capsys):
+    payload = run_json(capsys, "roots", "--expr", "s + (1+s)*exp(-s) + exp(-2*s)", "--box", "-6,1,0,60")
+    assert len(payload["roots"]) == 20
+    axis = [r for r in payload["roots"] if r["on_imaginary_axis"]]
+    assert len(axis) == 10
+    assert {"re", "im", "multiplicity"} <= set(payload["roots"][0])
+
+
+def test_hopf_pendulum_json_contract(capsys):
+    payload = run_json(capsys, "hopf", "pendulum", "--param", "y", "--range", "0.5:0.999")
+    (point,) = payload["hopf_points"]
+    y_star, xi = hopf_closed_form(1.0, 0.01, 0.8)
+    assert point["value"] == pytest.approx(y_star, rel=1e-12)
+    assert point["omega_hat"] == pytest.approx(xi, rel=1e-12)
+    assert point["omega"] == pytest.approx(xi / 720.0, rel=1e-12)      # rad/s, τr = 12 min
+    assert point["period"] == pytest.approx(2 * math.pi * 720.0 / xi, rel=1e-12)
+    assert point["crossing"] == "to_unstable"
+    assert point["criticality"] == "supercritical"
+    assert point["certified"] is True
+    assert point["transversality"] > 0
+
+
+def test_hopf_rod_micro_in_hours(capsys):
+    payload = run_json(capsys, "hopf", "rod-micro", "--param", "tau_g", "--range", "1h:50h")
+    (point,) = payload["hopf_points"]
+    assert point["value"] / 3600 == pytest.approx(3.5245, abs=1e-4)
+    assert point["crossing"] == "to_stable" and point["certified"] is True
+
+
+def test_check_counts(capsys):
+    below = run_json(capsys, "check", "pendulum", "--set", "y=0.99")
+    above = run_json(capsys, "check", "pendulum", "--set", "y=0.995")
+    assert (below["unstable_roots"], above["unstable_roots"]) == (0, 2)
+    assert below["certified"] and above["certified"]
+
+
+def test_simulate_pendulum_limit_cycle(capsys):
+    payload = run_json(capsys, "simulate", "pendulum", "--set", "y=0.995", "--t-end", "1500")
+    assert payload["verdict"] == "limit_cycle"
+    assert payload["period"] == pytest.approx(7.31, abs=0.02)       # dimensionless (t/τr)
+
+
+def test_boundary_csv_and_closed_form(capsys, tmp_path):
+    csv = tmp_path / "b.csv"
+    payload = run_json(capsys, "boundary", "pendulum", "--x", "tau2", "--x-range", "0.001:0.05", "--y", "y",
+                       "--y-range", "0.9:0.9999", "--points", "30", "--csv", str(csv))
+    first = payload["curves"][0]["points"]
+    for p in first:
+        assert p["y"] == pytest.approx(hopf_closed_form(1.0, p["tau2"], 0.8)[0], abs=1e-10)
+    assert csv.read_text().startswith("curve,tau2,y,xi")
+
+
+def test_sweep_resumes(capsys, tmp_path):
+    out = tmp_path / "s.jsonl"
+    argv = ["sweep", "pendulum", "--grid", "tau2=0.001:0.05:3", "--grid", "y=0.9:0.999:3", "--out", str(out)]
+    first = run_json(capsys, *argv)
+    second = run_json(capsys, *argv)
+    assert first["computed"] == 9 and second["computed"] == 0 and second["reused"] == 9
+    rows = [json.loads(line) for line in out.read_text().splitlines()]
+    assert {"tau2", "y", "unstable_roots", "spectral_abscissa", "certified"} <= set(rows[0])
+
+
+def test_crawler_gait_periodic(capsys):
+    payload = run_json(capsys, "crawler", "gait", "--N", "15", "--p", "100", "--w", "1", "--periodic")
+    assert 1 <= payload["wavenumber"] <= 7
+    assert len(payload["moduli"]) == 15 and payload["mu_max"] > 0
+
+
+def test_crawler_gait_bad_input(capsys):
+    assert main(["crawler", "gait", "--N", "1", "--p", "100", "--w", "1"]) == 2
+    assert "N must be" in capsys.readouterr().err
