@@ -24,6 +24,11 @@ class Root:
     precision: str = "double"
     on_imaginary_axis: bool = False
 
+    def __repr__(self) -> str:
+        axis = ", on the imaginary axis" if self.on_imaginary_axis else ""
+        return (f"Root({self.omega.real:+.12g}{self.omega.imag:+.12g}j, multiplicity {self.multiplicity}, "
+                f"|Δ|={self.residual:.1e}, {self.precision}{axis})")
+
     def as_json(self) -> dict:
         return {"re": self.omega.real, "im": self.omega.imag, "multiplicity": self.multiplicity,
                 "residual": self.residual, "on_imaginary_axis": self.on_imaginary_axis}
@@ -47,6 +52,10 @@ class Certificate:
     @property
     def stable(self) -> bool:
         return self.unstable_roots == 0
+
+    def __repr__(self) -> str:
+        return (f"Certificate({self.unstable_roots} unstable root(s), {self.method}, "
+                f"{'proof' if self.proof else 'not a proof'})")
 
 
 @dataclass(frozen=True)
@@ -73,6 +82,10 @@ class HopfPoint:
     certified: bool = False
     certificates: tuple = ()
     kind: str = "hopf"
+
+    def __repr__(self) -> str:
+        return (f"HopfPoint({self.parameter}={self.value:.12g}, ξ={self.omega:.12g}, {self.crossing}, "
+                f"dRe ω/dp={self.transversality:.4g}, criticality={self.criticality}, certified={self.certified})")
 
     @classmethod
     def from_crossing(cls, parameter, value, omega, transversality, bracket, **extra) -> "HopfPoint":

@@ -188,6 +188,25 @@ class Branch:
     def __len__(self) -> int:
         return len(self.values)
 
+    def __repr__(self) -> str:
+        if not len(self):
+            return f"Branch({self.parameter}: empty, {self.status})"
+        return (f"Branch({self.parameter} from {self.values[0]:.6g} to {self.values[-1]:.6g}, "
+                f"{len(self)} points, {self.roots.shape[1]} root(s), {self.status})")
+
+    def plot(self, ax=None):
+        """Re ω (solid) and Im ω (dashed) of each tracked root against the parameter."""
+        import matplotlib.pyplot as plt
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 3.6))
+        for k in range(self.roots.shape[1]):
+            ax.plot(self.values, self.roots[:, k].real, "-", color=f"C{k}", label=f"Re ω (root {k + 1})")
+            ax.plot(self.values, self.roots[:, k].imag, "--", color=f"C{k}", label=f"Im ω (root {k + 1})")
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_xlabel(self.parameter)
+        ax.legend(fontsize=7)
+        return ax
+
 
 class Tracker:
     """Iterator over :class:`TrackPoint` from ``problem.start`` to ``problem.stop``.

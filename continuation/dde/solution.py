@@ -62,13 +62,17 @@ class Solution:
         self._h = np.empty(capacity)
         self._y_start = np.empty((capacity, self.n))
         self._q = np.empty((capacity, self.n, degree))
-        self._powers = np.arange(1, degree + 1)
+        # Monomial coefficient rows [y_old; Qᵀ] (d + 1, n) and 1/h per step: a batch of
+        # queries is one searchsorted, two gathers and one batched (1, d+1) @ (d+1, n) product.
+        self._coef = np.empty((capacity, degree + 1, self.n))
+        self._inv_h = np.empty(capacity)
+        self._powers0 = np.arange(0, degree + 1)
 
     # -- building ---------------------------------------------------------------------------
     def append(self, piece: DenseOutput) -> None:
         if self._m == len(self._h):
             grow = 2 * self._m
-            for name in ("_t_start", "_h", "_y_start", "_q"):
+            for name in ("_t_start", "_h", "_y_start", "_q", "_coef", "_inv_h"):
                 old = getattr(self, name)
                 new = np.empty((grow,) + old.shape[1:])
                 new[: self._m] = old[: self._m]
@@ -78,6 +82,10 @@ class Solution:
         self._h[m] = piece.h
         self._y_start[m] = piece.y_old
         self._q[m] = piece.q
+        coef = self._coef[m]
+        coef[0] = piece.y_old
+        coef[1:] = piece.q.T
+        self._inv_h[m] = 1.0 / piece.h
         self._m = m + 1
         self._t_last = piece.t_old + piece.h
 
@@ -123,9 +131,20 @@ class Solution:
             return np.broadcast_to(self.y0, (len(times), self.n)).copy()
         idx = np.searchsorted(self._t_start[:m], times, side="right") - 1
         idx[idx < 0] = 0
-        theta = (times - self._t_start[idx]) / self._h[idx]
-        powers = theta[:, None] ** self._powers
-        return self._y_start[idx] + (self._q[idx] @ powers[:, :, None])[:, :, 0]
+        return self._evaluate(idx, times)
+
+    def _evaluate(self, idx: np.ndarray, times: np.ndarray) -> np.ndarray:
+        theta = (times - self._t_start[idx]) * self._inv_h[idx]
+        powers = theta[:, None, None] ** self._powers0
+        return (powers @ self._coef[idx])[:, 0, :]
+
+    def values_after_start(self, times: np.ndarray) -> np.ndarray:
+        """x at ``times`` (1-D, all in [t0, t_last], at least one step taken): (len, n).
+
+        The stepper's fast path, without the history branch; the caller guarantees the range."""
+        idx = self._t_start[: self._m].searchsorted(times, side="right")
+        idx -= 1
+        return self._evaluate(idx, times)
 
     def __call__(self, t):
         """x(t): shape (n,) for scalar t, (n, len(t)) for an array (scipy's convention)."""

@@ -98,19 +98,30 @@ class RungeKuttaDDE:
         self.discontinuities = np.append(
             discontinuity_points(t0, system.delays, order, t_bound), t_bound)
         self.discontinuities = np.unique(self.discontinuities)
+        self._disc_list = [float(d) for d in self.discontinuities]   # Python floats: fast
         self._next_disc = 0
         # Stage layout: stage 0 is f(t, y) (FSAL); stages 1.. need delayed values.
         self._c = tableau.c
+        self._c_list = [float(c) for c in tableau.c]
         self._a = [tableau.a[i, :i].copy() for i in range(tableau.stages)]
+        self._A = tableau.a.copy()
         self._e = tableau.error_weights
         self._b = tableau.b
         self._dense_t = tableau.dense  # (s, d)
-        self._error_exponent = -1.0 / (tableau.error_order + 1)
-        self._pi_beta = 0.2 / (tableau.error_order + 1)
+        self._fsal = bool(tableau.fsal)
+        self._main_stages = tableau.stages - tableau.extra_stages   # through the FSAL stage
+        self._e_low = tableau.error_weights_low
+        # Delayed arguments of all stages: t + c_i h − τ_j = (t + c_i h) + (−τ_j).
+        self._minus_delays = -self.delays
+        self._max_delay = float(np.max(self.delays)) if len(self.delays) else 0.0
+        self._rhs = system.rhs
+        self._error_exponent = -1.0 / (tableau.control_order + 1)
+        self._pi_beta = 0.2 / (tableau.control_order + 1)
         self._pi_alpha = self._error_exponent + 0.75 * self._pi_beta
         self._err_old = 1e-4
         self.t = self.t0
         self.y = y0.copy()
+        self._abs_y = np.abs(self.y)
         self.K = np.empty((tableau.stages, self.n))
         self.nfev = 0
         self.K[0] = self._f(self.t, self.y, self._delayed(np.array([0.0]), 0.0)[0])
@@ -137,8 +148,14 @@ class RungeKuttaDDE:
         k = len(self.delays)
         if k == 0:
             return np.empty((len(c_times), 0, self.n))
-        times = (self.t + c_times * h)[:, None] - self.delays[None, :]
-        return self.solution.values(times.ravel()).reshape(len(c_times), k, self.n)
+        times = np.add.outer(self.t + c_times * h, self._minus_delays).ravel()
+        sol = self.solution
+        if sol._m and self.t - self._max_delay >= sol.t0:
+            # All arguments lie in [t0, t]: skip the history branch (one batched lookup).
+            values = sol.values_after_start(times)
+        else:
+            values = sol.values(times)
+        return values.reshape(len(c_times), k, self.n)
 
     def _scale(self, y_new):
         return self.atol + self.rtol * np.maximum(np.abs(self.y), np.abs(y_new))
@@ -175,7 +192,9 @@ class RungeKuttaDDE:
         return self._last
 
     def _step_impl(self) -> tuple[bool, str]:
-        tab, K, t, y = self.tab, self.K, self.t, self.y
+        K, t, y = self.K, self.t, self.y
+        rhs, c, stages, n = self._rhs, self._c_list, self._main_stages, self.n
+        fixed = self.fixed_step is not None
         min_step = 10 * math.ulp(t)
         h = min(self.h, self.max_step)
         while True:
@@ -183,29 +202,45 @@ class RungeKuttaDDE:
                 return False, (f"step size {h:.3e} fell below the resolution at t={t:.6g}; "
                                "loosen rtol/atol or check the right-hand side")
             # Land exactly on the next discontinuity (or t_end) if this step would reach it.
-            target = self.discontinuities[self._next_disc]
+            target = self._disc_list[self._next_disc]
             landing = False
-            if t + h >= target or (self.fixed_step is None and t + 1.1 * h >= target):
+            if t + h >= target or (not fixed and t + 1.1 * h >= target):
                 h = target - t
                 landing = True
             t_new = target if landing else t + h
             delayed = self._delayed(self._c, h)
-            for i in range(1, tab.stages):
-                yi = y + h * (self._a[i] @ K[:i])
-                K[i] = self._f(t + self._c[i] * h, yi, delayed[i])
-            y_new = yi  # FSAL: the last stage is evaluated at y_new = y + h b·K
-            if not np.all(np.isfinite(y_new)):
-                if self.fixed_step is not None:
+            hA = h * self._A
+            for i in range(1, stages):
+                yi = y + hA[i, :i] @ K[:i]
+                K[i] = rhs(t + c[i] * h, yi, delayed[i])
+            self.nfev += stages - 1
+            if self._fsal:
+                y_new = yi  # the last stage is evaluated at y_new = y + h b·K
+            else:
+                y_new = y + h * (self._b @ K)
+            if fixed:
+                if not math.isfinite(float(y_new.sum())):
                     return False, f"non-finite state at t={t_new:.6g} (fixed_step too large?)"
-                h *= MIN_FACTOR
-                self.n_rejected += 1
-                continue
-            if self.fixed_step is not None:
                 accept, factor = True, 1.0
             else:
-                err = (h * (self._e @ K)) / (
-                    self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new)))
-                norm = math.sqrt(float(err @ err) / self.n)
+                abs_y_new = np.abs(y_new)
+                err = self._e @ K
+                scale = np.maximum(self._abs_y, abs_y_new)
+                scale *= self.rtol
+                scale += self.atol
+                err /= scale
+                err2 = float(err @ err)
+                if self._e_low is None:
+                    norm = h * math.sqrt(err2 / n)
+                else:   # DOP853's combination of the 5th- and 3rd-order estimates
+                    low = self._e_low @ K
+                    low /= scale
+                    denom = err2 + 0.01 * float(low @ low)
+                    norm = 0.0 if denom == 0 else h * err2 / math.sqrt(denom * n)
+                if not math.isfinite(norm) or not math.isfinite(float(abs_y_new.sum())):
+                    h *= MIN_FACTOR
+                    self.n_rejected += 1
+                    continue
                 if norm < 1.0:
                     # PI control (Gustafsson; Hairer's DOPRI5 constants): fewer rejections.
                     accept = True
@@ -220,14 +255,24 @@ class RungeKuttaDDE:
                 break
             self.n_rejected += 1
             h *= factor
-        q = h * (K.T @ self._dense_t)
-        self._last = DenseOutput(t, h, y.copy(), q)
+        for i in range(stages, self.tab.stages):   # dense-output-only stages
+            K[i] = rhs(t + c[i] * h, y + hA[i, :i] @ K[:i], delayed[i])
+        self.nfev += self.tab.stages - stages
+        q = (K.T @ self._dense_t)
+        q *= h
+        self._last = DenseOutput(t, h, y, q)   # y is never modified in place
         if landing:
             self._next_disc += 1
             self.hit_discontinuities.append(t_new)
-        self.t, self.y = t_new, y_new.copy()
-        K[0] = K[-1]
-        if self.fixed_step is None:
+        self.t, self.y = t_new, y_new
+        if not fixed:
+            self._abs_y = abs_y_new
+        if self._fsal:
+            K[0] = K[stages - 1]
+        else:
+            K[0] = rhs(t_new, y_new, self._delayed(np.zeros(1), 0.0)[0])
+            self.nfev += 1
+        if not fixed:
             self.h = h * factor
         return True, ""
 
@@ -285,7 +330,8 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
         System time unit.
     rtol, atol, max_step, first_step, fixed_step, initial_value, discontinuity_order
         See :class:`RungeKuttaDDE`.
-    method : "DP5" (Dormand–Prince 5(4), 4th-order dense output) or "BS3"
+    method : "DP5" (Dormand–Prince 5(4), 4th-order dense output), "DOP853" (Dormand–Prince
+        8(5,3), 7th-order dense output; fewest steps at tight tolerances) or "BS3"
         (Bogacki–Shampine 3(2), cubic Hermite), or a :class:`ButcherTableau`.
     max_steps : int
         Give up (status "failed") after this many accepted steps.

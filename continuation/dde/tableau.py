@@ -77,7 +77,13 @@ class ButcherTableau:
     b : ndarray (s,)        weights of the propagated solution, order ``order``
     b_hat : ndarray (s,)    embedded weights, order ``error_order``
     dense : ndarray (s, d)  b_i(θ) = Σ_j dense[i, j] θ^{j+1}, order ``dense_order``
-    fsal : bool             the last stage is evaluated at (t + h, y_new)
+    fsal : bool             the last stage before the extras is evaluated at (t + h, y_new)
+    extra_stages : int      trailing stages evaluated only after an accepted step, for the
+                            continuous extension (their ``b`` weights are zero)
+    b_hat_low : ndarray (s,), optional
+        A second, lower-order embedded solution (order ``low_order``).  When given, the error
+        norm is Hairer's DOP853 combination ‖e₅‖² / √(‖e₅‖² + 0.01 ‖e₃‖²), which behaves like
+        the local error of the order-``error_order`` estimate (HNW I, §II.10).
     """
 
     name: str
@@ -90,9 +96,13 @@ class ButcherTableau:
     error_order: int
     dense_order: int
     fsal: bool = True
+    extra_stages: int = 0
+    b_hat_low: np.ndarray | None = None
+    low_order: int | None = None
 
     def __post_init__(self):
-        for field in ("c", "a", "b", "b_hat", "dense"):
+        for field in ("c", "a", "b", "b_hat", "dense") + (
+                ("b_hat_low",) if self.b_hat_low is not None else ()):
             object.__setattr__(self, field, np.asarray(getattr(self, field), dtype=float))
         s = len(self.c)
         if self.a.shape != (s, s) or self.b.shape != (s,) or self.b_hat.shape != (s,):
@@ -103,6 +113,15 @@ class ButcherTableau:
             raise ValueError(f"{self.name}: rows of A do not sum to c")
         self._check(self.b, self.order, "b")
         self._check(self.b_hat, self.error_order, "b_hat")
+        if self.b_hat_low is not None:
+            if self.b_hat_low.shape != (s,) or self.low_order is None:
+                raise ValueError(f"{self.name}: b_hat_low needs shape ({s},) and low_order")
+            self._check(self.b_hat_low, self.low_order, "b_hat_low")
+        if not 0 <= self.extra_stages < s:
+            raise ValueError(f"{self.name}: extra_stages must be in [0, {s}); "
+                             f"got {self.extra_stages}")
+        if self.extra_stages and np.any(self.b[s - self.extra_stages:] != 0):
+            raise ValueError(f"{self.name}: the extra (dense-output) stages must have b = 0")
         if np.max(np.abs(self.dense.sum(axis=1) - self.b)) > _TOL:
             raise ValueError(f"{self.name}: continuous extension b(1) differs from b")
         for theta in (0.25, 0.5, 0.8):
@@ -113,8 +132,11 @@ class ButcherTableau:
                     if abs(defect) > 1e-12:
                         raise ValueError(f"{self.name}: continuous extension fails the order-{n} "
                                          f"condition of tree {tree} at θ={theta} ({defect:.2e})")
-        if self.fsal and not (self.c[-1] == 1.0 and np.allclose(self.a[-1], self.b, atol=_TOL)):
-            raise ValueError(f"{self.name}: FSAL requires c[-1] = 1 and A[-1] = b")
+        last = self.fsal_stage
+        if self.fsal and not (self.c[last] == 1.0
+                              and np.allclose(self.a[last], self.b, atol=_TOL)):
+            raise ValueError(f"{self.name}: FSAL requires c = 1 and A[stage] = b for the stage "
+                             f"before the extras (stage {last})")
 
     def _check(self, weights, order, label):
         for tree, defect in order_defects(self.a, weights, order):
@@ -125,6 +147,22 @@ class ButcherTableau:
     @property
     def stages(self) -> int:
         return len(self.c)
+
+    @property
+    def fsal_stage(self) -> int:
+        """Index of the stage evaluated at (t + h, y_new) when ``fsal``."""
+        return self.stages - self.extra_stages - 1
+
+    @property
+    def control_order(self) -> int:
+        """q in the step-size law h_new = h · err^(−1/(q+1)): ``error_order``, or ``order − 1``
+        for the combined DOP853 estimate (scipy's ``error_estimator_order = 7``)."""
+        return self.error_order if self.b_hat_low is None else self.order - 1
+
+    @property
+    def error_weights_low(self) -> np.ndarray | None:
+        """b − b_hat_low, or None."""
+        return None if self.b_hat_low is None else self.b - self.b_hat_low
 
     @property
     def error_weights(self) -> np.ndarray:
@@ -170,6 +208,14 @@ def _bogacki_shampine() -> ButcherTableau:
     return ButcherTableau("BS3", c, a, b, b_hat, dense, order=3, error_order=2, dense_order=3)
 
 
+def _dop853() -> ButcherTableau:
+    from continuation.dde import dop853 as d
+    return ButcherTableau("DOP853", d.C, d.A, d.B, d.B - d.E5, d.DENSE, order=8,
+                          error_order=5, dense_order=7, fsal=True, extra_stages=3,
+                          b_hat_low=d.B - d.E3, low_order=3)
+
+
 DP5 = _dormand_prince()
 BS3 = _bogacki_shampine()
-TABLEAUX = {"DP5": DP5, "BS3": BS3}
+DOP853 = _dop853()
+TABLEAUX = {"DP5": DP5, "BS3": BS3, "DOP853": DOP853}
