@@ -32,6 +32,9 @@ class UserModel(Model):
         self.equations = equations
         super().__init__(**overrides)
 
+    def with_values(self, **values) -> "UserModel":
+        return type(self)(self.equations, **{**self.values, **values})
+
     def characteristic(self):
         return self.equations.characteristic(self.values, name=f"{self.name} (generated)",
                                              time_unit=lambda v: self.time_unit)
