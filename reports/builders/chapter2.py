@@ -4,60 +4,17 @@ The field s_v(S, t) of 17 material points is computed by the scheme (2.31)
 (:func:`models.growth.kinematics.simulate_tip_growth`) and compared with the closed forms
 (2.36), (2.46) (Examples 1-2) and with ℓ_v(t) from the length equation (2.29) (all examples).
 
-:func:`models.growth.figures.example_field` is not used: at the time of writing it indexes
-its material grid with the requested node count (the ``"tip"`` grid has fewer points after
-de-duplication, so it raises IndexError) and its quick grid is under-resolved for Examples 1
-and 4; :func:`_example_field` below is the same computation on a grid whose uniform half
-contains the 17 material points exactly.
+The 17 material points are nodes of the material grid (:func:`models.growth.figures.grid_nodes`).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from continuation.errors import NumericalFailure
 
 from reports.builders.chapter1 import json_ready
 from reports.registry import Computed, figure, value
 
-POINTS = 17
-
-
-def _grid_nodes(quick: bool) -> int:
-    """Node count whose uniform half (nodes // 2 points) holds S_i = iℓ_0/16, i = 0..16."""
-    m = 64 if quick else 128
-    return 2 * (16 * m + 1)
-
-
-def _example_field(example: int, t_end: float, quick: bool) -> dict:
-    from models.growth.examples import (example1_s_v, example1_t_star, example2_s_v, example2_t_star,
-                                        example_parameters, example_profile)
-    from models.growth.kinematics import length_ode, simulate_tip_growth
-    pr = example_parameters(example)
-    prof = example_profile(example, pr["k"], pr["ell_g"], pr.get("ell_1"), pr.get("k_1"))
-    h = 0.05 if quick else 0.01
-    t_out = np.linspace(0.0, t_end, 121 if quick else 481)
-    sol = simulate_tip_growth(prof, pr["ell_0"], t_end, h, nodes=_grid_nodes(quick), t_out=t_out)
-    targets = np.linspace(0.0, pr["ell_0"], POINTS)
-    pick = np.array([int(np.argmin(np.abs(sol.S - s))) for s in targets])
-    if np.max(np.abs(sol.S[pick] - targets)) > 1e-12 * pr["ell_0"]:
-        raise NumericalFailure("the 17 material points are not nodes of the material grid; change _grid_nodes")
-    # the exit curve: (t*(S), s_v(S, t*(S))) = (t*, ℓ_v(t*) − ℓ_g) over every node that exits
-    exits = np.isfinite(sol.t_star) & (sol.t_star > 0)
-    t_exit = np.unique(sol.t_star[exits])
-    ell_v_out = sol.s_v[:, -1]
-    out = {"example": example, "params": pr, "profile": prof.name, "h": h, "S": sol.S[pick],
-           "t": sol.t_out, "s_v": sol.s_v[:, pick], "t_star": sol.t_star[pick],
-           "exit_t": t_exit, "exit_s_v": np.interp(t_exit, sol.t, sol.ell_v) - pr["ell_g"],
-           "ell_v_ode": length_ode(prof, pr["ell_0"], sol.t_out)}
-    out["ell_v_ode_max_difference"] = float(np.max(np.abs(out["ell_v_ode"] - ell_v_out)))
-    if example in (1, 2):
-        args = ((pr["ell_0"], pr["ell_g"], pr["k"]) if example == 1 else
-                (pr["ell_0"], pr["ell_g"], pr["ell_1"], pr["k"], pr["k_1"]))
-        s_fn, t_fn = (example1_s_v, example1_t_star) if example == 1 else (example2_s_v, example2_t_star)
-        out["s_v_closed"] = s_fn(out["S"][None, :], out["t"][:, None], *args)
-        out["t_star_closed"] = t_fn(out["S"], *args)
-        out["closed_form_max_difference"] = float(np.nanmax(np.abs(out["s_v_closed"] - out["s_v"])))
-    return out
+from models.growth.figures import example_field as _example_field, grid_nodes as _grid_nodes
 
 
 def _panel(ax, d, title):
