@@ -7,7 +7,6 @@ point, and findroot from a grid of starting points for the box.
 from __future__ import annotations
 
 import cmath
-import math
 
 import mpmath
 

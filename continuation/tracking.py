@@ -15,7 +15,7 @@ or raises :class:`NumericalFailure` if ``raise_on_failure``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Iterator, Sequence
 
 import numpy as np

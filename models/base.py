@@ -8,7 +8,7 @@ and its derivation checks.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Mapping
 
 from continuation.units import parse_quantity

@@ -6,7 +6,7 @@ compared with the thesis' number at the tolerance its printed digits imply.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from decimal import Decimal
 from typing import Callable
 

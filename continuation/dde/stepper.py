@@ -8,7 +8,8 @@ returns ``(success, message)``.  The joined interpolants (:class:`Solution`) are
 history.  Steps are restricted to h ≤ min τ, so every delayed argument t + c_i h − τ_j lies in
 the already computed past and all of them are looked up in one batch before the stages are
 formed.  The derivative discontinuities t0 + Σ m_j τ_j (see :mod:`.discontinuities`) are hit
-exactly by the step control.  Exponential memory kernels are auxiliary ODEs in the model
+exactly by the step control.  Pairs with dense-output-only stages (DOP853) evaluate those
+after acceptance, from the same batch of delayed values.  Exponential memory kernels are auxiliary ODEs in the model
 (seed (B.58)-(B.59)); their initial values go in ``initial_value``.
 """
 from __future__ import annotations

@@ -111,17 +111,17 @@ class ButcherTableau:
             raise ValueError(f"{self.name}: A must be strictly lower triangular (explicit method)")
         if np.max(np.abs(self.a.sum(axis=1) - self.c)) > _TOL:
             raise ValueError(f"{self.name}: rows of A do not sum to c")
+        if not 0 <= self.extra_stages < s:
+            raise ValueError(f"{self.name}: extra_stages must be in [0, {s}); "
+                             f"got {self.extra_stages}")
+        if self.extra_stages and np.any(self.b[s - self.extra_stages:] != 0):
+            raise ValueError(f"{self.name}: the extra (dense-output) stages must have b = 0")
         self._check(self.b, self.order, "b")
         self._check(self.b_hat, self.error_order, "b_hat")
         if self.b_hat_low is not None:
             if self.b_hat_low.shape != (s,) or self.low_order is None:
                 raise ValueError(f"{self.name}: b_hat_low needs shape ({s},) and low_order")
             self._check(self.b_hat_low, self.low_order, "b_hat_low")
-        if not 0 <= self.extra_stages < s:
-            raise ValueError(f"{self.name}: extra_stages must be in [0, {s}); "
-                             f"got {self.extra_stages}")
-        if self.extra_stages and np.any(self.b[s - self.extra_stages:] != 0):
-            raise ValueError(f"{self.name}: the extra (dense-output) stages must have b = 0")
         if np.max(np.abs(self.dense.sum(axis=1) - self.b)) > _TOL:
             raise ValueError(f"{self.name}: continuous extension b(1) differs from b")
         for theta in (0.25, 0.5, 0.8):

@@ -6,6 +6,7 @@ import pytest
 from numpy.polynomial import Polynomial
 
 from continuation.dde import BS3, DP5, ButcherTableau, discontinuity_points, rooted_trees, solve_dde
+from continuation.dde.tableau import DOP853
 from continuation.dde.tableau import order_defects, stage_weights, tree_density
 from continuation.delay_system import DelaySystem
 from continuation.errors import NumericalFailure
@@ -34,7 +35,7 @@ def test_tree_counts():
     assert [len(rooted_trees(n)) for n in range(1, 7)] == [1, 1, 2, 4, 9, 20]
 
 
-@pytest.mark.parametrize("tab", [DP5, BS3], ids=lambda t: t.name)
+@pytest.mark.parametrize("tab", [DP5, BS3, DOP853], ids=lambda t: t.name)
 def test_tableau_order_conditions(tab):
     np.testing.assert_allclose(tab.a.sum(axis=1), tab.c, atol=1e-15)
     assert abs(tab.b.sum() - 1) < 1e-15 and abs(tab.b @ tab.c - 0.5) < 1e-15
@@ -48,6 +49,29 @@ def test_tableau_order_conditions(tab):
     for n in range(1, tab.dense_order + 1):
         for tree in rooted_trees(n):
             assert abs(bt @ stage_weights(tab.a, tree) - theta ** n / tree_density(tree)) < 1e-13
+    if tab.b_hat_low is not None:
+        assert max(abs(d) for _, d in order_defects(tab.a, tab.b_hat_low, tab.low_order)) < 1e-14
+        assert max(abs(d) for _, d in order_defects(tab.a, tab.b_hat_low,
+                                                    tab.low_order + 1)) > 1e-6
+
+
+def test_dop853_structure_and_refusals():
+    assert DOP853.stages == 16 and DOP853.fsal_stage == 12 and DOP853.control_order == 7
+    np.testing.assert_array_equal(DOP853.b[12:], 0.0)     # FSAL and dense-only stages
+    d = DOP853
+    with pytest.raises(ValueError, match="extra"):          # a dense stage with weight in b
+        b = d.b.copy()
+        b[13], b[0] = 1e-3, b[0] - 1e-3
+        ButcherTableau("x", d.c, d.a, b, d.b_hat, d.dense, 8, 5, 7, extra_stages=3,
+                       b_hat_low=d.b_hat_low, low_order=3)
+    with pytest.raises(ValueError, match="b_hat_low fails the order"):
+        low = d.b_hat_low.copy()
+        low[0], low[1] = low[0] + 1e-3, low[1] - 1e-3
+        ButcherTableau("x", d.c, d.a, d.b, d.b_hat, d.dense, 8, 5, 7, extra_stages=3,
+                       b_hat_low=low, low_order=3)
+    with pytest.raises(ValueError, match="FSAL requires"):
+        ButcherTableau("x", d.c, d.a, d.b, d.b_hat, d.dense, 8, 5, 7, extra_stages=2,
+                       b_hat_low=d.b_hat_low, low_order=3)
 
 
 def test_broken_tableau_refuses_to_build():
@@ -60,10 +84,12 @@ def test_broken_tableau_refuses_to_build():
         ButcherTableau("bad-c", DP5.c + 0.01, DP5.a, DP5.b, DP5.b_hat, DP5.dense, 5, 4, 4)
 
 
-@pytest.mark.parametrize("method,order", [("DP5", 5), ("BS3", 3)])
-def test_fixed_step_convergence_order(method, order):
+@pytest.mark.parametrize("method,order,steps", [("DP5", 5, (0.5, 0.25, 0.125)),
+                                                 ("BS3", 3, (0.5, 0.25, 0.125)),
+                                                 ("DOP853", 8, (1.0, 0.5, 0.25))])
+def test_fixed_step_convergence_order(method, order, steps):
     errors = []
-    for h in (0.5, 0.25, 0.125):
+    for h in steps:
         r = solve_dde(LINEAR, 1.0, (0.0, 10.0), fixed_step=h, method=method)
         errors.append(np.max(np.abs(r.y[:, 0] - exact_linear(np.minimum(r.t, 10 - 1e-12)))))
     rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
@@ -93,6 +119,43 @@ def test_error_proportional_to_tolerance_and_discontinuities_hit():
         np.testing.assert_array_equal(r.discontinuities[:5], [1.0, 2.0, 3.0, 4.0, 5.0])
     assert all(0.05 < q < 30 for q in ratios), ratios
     assert max(ratios) / min(ratios) < 10, ratios
+
+
+@pytest.mark.parametrize("method", ["DP5", "DOP853"])
+def test_error_proportional_to_tolerance_smooth(method):
+    # x' = −2x + e^{−1} x(t−1), history e^{−t}: solution e^{−t} (no polynomial pieces, so the
+    # error is not accidentally zero for the 8th-order method).
+    system = DelaySystem("exp", ("x",), (1.0,), lambda t, x, xd: -2 * x + math.exp(-1) * xd[0],
+                         np.zeros(1))
+    tt = np.linspace(0.0, 8.0, 801)
+    ratios = []
+    for tol in (1e-6, 1e-8, 1e-10):
+        r = solve_dde(system, lambda t: [math.exp(-t)], (0.0, 8.0), rtol=tol, atol=1e-3 * tol,
+                      method=method)
+        np.testing.assert_array_equal(r.discontinuities[:5], [1.0, 2.0, 3.0, 4.0, 5.0])
+        ratios.append(np.max(np.abs(r.solution(tt)[0] - np.exp(-tt)) / np.exp(-tt)) / tol)
+    assert all(0.05 < q < 30 for q in ratios), ratios
+    assert max(ratios) / min(ratios) < 10, ratios
+
+
+def test_dop853_discontinuities_hit_and_agrees_with_dp5():
+    tt = np.linspace(0.0, 10.0, 2001)
+    r = solve_dde(LINEAR, 1.0, (0.0, 10.0), rtol=1e-8, atol=1e-8, method="DOP853")
+    assert set(np.arange(1.0, 9.0).tolist()) <= set(r.t.tolist())    # order-8 tracking
+    np.testing.assert_allclose(r.sample(tt)[:, 0], exact_linear(tt), atol=1e-8)
+    r5 = solve_dde(LINEAR, 1.0, (0.0, 10.0), rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(r.sample(tt)[:, 0], r5.sample(tt)[:, 0], atol=1e-8)
+
+
+def test_fast_history_lookup_matches_general_path():
+    r = solve_dde(LINEAR, 1.0, (0.0, 6.0), rtol=1e-6, atol=1e-6, method="DOP853")
+    sol = r.solution
+    times = np.sort(np.random.default_rng(1).uniform(0.0, 6.0, 200))
+    fast = sol.values_after_start(times)
+    # second route: each step's own DenseOutput, found by a plain scan
+    slow = np.array([sol.pieces(max(0, int(np.sum(r.t[:-1] <= s)) - 1))(s) for s in times])
+    np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(fast, sol.values(times), rtol=0, atol=1e-13)
 
 
 def test_discontinuity_points_two_delays():

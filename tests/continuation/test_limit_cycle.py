@@ -1,6 +1,5 @@
 """Limit-cycle analysis on synthetic signals and on the spring-pendulum (3.6), seed Fig. 3.1."""
 import json
-import math
 
 import numpy as np
 import pytest
