@@ -1,0 +1,65 @@
+"""What the two rod models share: parameter mapping to their characteristic equations."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Mapping
+
+from continuation.characteristic import CharacteristicEquation
+from models.base import Model
+from models.rods.parameters import critical_length_of, ell_alias
+
+
+@dataclass(frozen=True)
+class EquationParameter:
+    """How a model parameter (as the command line names it) maps to an equation parameter.
+
+    ``to_equation(value_SI)`` gives the value the characteristic equation takes, and
+    ``from_equation`` the inverse; e.g. ``ell`` (metres) ↦ ``ell_over_ell_c = ell / ℓc``.
+    """
+
+    name: str
+    equation_name: str
+    to_equation: Callable[[float], float]
+    from_equation: Callable[[float], float]
+
+
+class RodModel(Model):
+    """Base of the rod models: ``ell`` in metres with the alias ``ell_over_ell_c``."""
+
+    aliases = (ell_alias(),)
+    default_hopf_parameter = "ell_over_ell_c"
+    #: names of the characteristic equation's parameters, in order (subclasses)
+    equation_parameters: tuple[str, ...] = ()
+
+    @property
+    def ell_c(self) -> float:
+        """Self-buckling length ℓc (m) at the current E, r, ρ, g (seed (3.36))."""
+        return critical_length_of(self.values)
+
+    def equation_values(self, values: Mapping[str, float] | None = None) -> dict[str, float]:
+        """Model values (SI) → the characteristic equation's values (``ell`` → ℓ/ℓc)."""
+        values = dict(self.values if values is None else values)
+        values["ell_over_ell_c"] = values.pop("ell") / critical_length_of(values)
+        return {name: values[name] for name in self.equation_parameters}
+
+    def equation_parameter(self, name: str) -> EquationParameter:
+        """Map a command-line parameter name to the equation's parameter.
+
+        ``equation_parameter("ell")`` converts metres to ℓ/ℓc with ℓc at the current
+        E, r, ρ, g; equation parameters map to themselves.  Raises ValueError otherwise.
+        """
+        if name == "ell":
+            ell_c = self.ell_c
+            return EquationParameter("ell", "ell_over_ell_c", lambda ell: ell / ell_c,
+                                     lambda x: x * ell_c)
+        if name in self.equation_parameters:
+            return EquationParameter(name, name, lambda v: v, lambda v: v)
+        raise ValueError(f"parameter {name!r} of model {self.name} is not a parameter of its "
+                         f"characteristic equation; valid: ell, "
+                         f"{', '.join(self.equation_parameters)}")
+
+    def _equation(self, **kwargs) -> CharacteristicEquation:
+        return CharacteristicEquation(parameters=self.equation_parameters,
+                                      values=self.equation_values(),
+                                      time_unit=lambda values: float(values["tau_r"]),
+                                      kind="transcendental", **kwargs)
