@@ -68,9 +68,11 @@ def run_roots(args) -> int:
         emit_json(payload)
     else:
         print(f"{equation.name}: {result.count} root(s) in box {result.box} ({label})")
-        for root in result.roots:
+        ordered = sorted(result.roots, key=lambda r: (0.0 if r.on_imaginary_axis else -r.omega.real, r.omega.imag))
+        for root in ordered:
             axis = "  (on the imaginary axis)" if root.on_imaginary_axis else ""
-            print(f"  {root.omega.real:+.15g} {root.omega.imag:+.15g}i  multiplicity {root.multiplicity}"
+            re = "0" if root.on_imaginary_axis else f"{root.omega.real:+.15g}"
+            print(f"  {re:>22} {root.omega.imag:+.15g}i  multiplicity {root.multiplicity}"
                   f"  |Δ| = {root.residual:.1e}{axis}")
     return 0
 
