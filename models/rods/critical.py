@@ -31,7 +31,13 @@ def newton_root(bound: BoundCharacteristic, omega0: complex, tol: float = 1e-13,
 
 
 def track_root(bound: BoundCharacteristic, parameter: str, values, omega0: complex):
-    """Follow a root along ``values`` of ``parameter``; returns the list of roots.
+    """Follow a root along ``values`` of ``parameter``; returns the list of roots."""
+    return [omega for _, omega in iter_roots(bound, parameter, values, omega0)]
+
+
+def iter_roots(bound: BoundCharacteristic, parameter: str, values, omega0: complex,
+               max_halvings: int = 20):
+    """Iterate over ``(value, root)`` following a root along ``values`` of ``parameter``.
 
     Each step is predicted with dω/dp = −Δ_p/Δ_ω and corrected by Newton; a corrected root
     that lands farther than a quarter of the distance to the previous root's neighbourhood is
@@ -39,12 +45,12 @@ def track_root(bound: BoundCharacteristic, parameter: str, values, omega0: compl
     """
     values = list(values)
     omega = newton_root(bound.with_param(parameter, values[0]), omega0)
-    roots = [omega]
+    yield values[0], omega
     p = values[0]
     for target in values[1:]:
         while p != target:
             h = target - p
-            for _ in range(20):
+            for _ in range(max_halvings):
                 here = bound.with_param(parameter, p)
                 slope = -here.dp(parameter, omega) / here.df(omega)
                 predicted = omega + slope * h
@@ -61,8 +67,7 @@ def track_root(bound: BoundCharacteristic, parameter: str, values, omega0: compl
                 raise NumericalFailure(f"root tracking in {parameter} stalled at {p}")
             p = target if h == target - p else p + h
             omega = corrected
-        roots.append(omega)
-    return roots
+        yield target, omega
 
 
 def hopf_newton(bound: BoundCharacteristic, parameter: str, xi0: float, p0: float,
@@ -106,19 +111,22 @@ def critical_point(bound: BoundCharacteristic, parameter: str, bracket: tuple[fl
         If Re ω does not change sign in the bracket.
     """
     grid = np.linspace(bracket[0], bracket[1], steps + 1)
-    roots = track_root(bound, parameter, grid, omega0)
-    for i in range(steps):
-        r0, r1 = roots[i].real, roots[i + 1].real
-        if r0 == 0 or r0 * r1 < 0:
-            t = r0 / (r0 - r1) if r0 != r1 else 0.0
-            p_guess = grid[i] + t * (grid[i + 1] - grid[i])
-            xi_guess = abs(roots[i].imag + t * (roots[i + 1].imag - roots[i].imag))
-            xi, p = hopf_newton(bound, parameter, xi_guess, p_guess)
-            here = bound.with_param(parameter, p)
-            omega = 1j * xi
-            slope = -here.dp(parameter, omega) / here.df(omega)
-            return HopfPoint.from_crossing(parameter, p, xi, slope.real,
-                                           (float(grid[i]), float(grid[i + 1])),
-                                           residual=abs(here.f(omega)))
+    previous = None
+    for p1, root1 in iter_roots(bound, parameter, grid, omega0):
+        if previous is not None:
+            p0, root0 = previous
+            r0, r1 = root0.real, root1.real
+            if r0 == 0 or r0 * r1 < 0:
+                t = r0 / (r0 - r1) if r0 != r1 else 0.0
+                p_guess = p0 + t * (p1 - p0)
+                xi_guess = abs(root0.imag + t * (root1.imag - root0.imag))
+                xi, p = hopf_newton(bound, parameter, xi_guess, p_guess)
+                here = bound.with_param(parameter, p)
+                omega = 1j * xi
+                slope = -here.dp(parameter, omega) / here.df(omega)
+                return HopfPoint.from_crossing(parameter, p, xi, slope.real,
+                                               (float(p0), float(p1)),
+                                               residual=abs(here.f(omega)))
+        previous = (p1, root1)
     raise NumericalFailure(f"no crossing of the imaginary axis for {parameter} in {bracket} "
                            f"(root followed from omega={omega0}); widen the bracket")

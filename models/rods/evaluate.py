@@ -23,7 +23,9 @@ Double precision uses the exponentially scaled Airy functions ``scipy.special.ai
 carries the exponent −ζ0 + |Re ζ1| or |Re ζ0| − ζ1 (ζ = (2/3) z^{3/2}), which are combined
 before exponentiating, so F is finite whenever it is representable.  A cancellation estimate
 (rounding of the two products compared with |F| and with |∂F/∂ω|) triggers an mpmath
-fallback in the model evaluators (:func:`make_evaluators`).
+fallback in the model evaluators (:func:`make_evaluators`): first the other two cube-root
+branches are tried (they rotate x by ±120°, out of the sectors where Ai and Bi both grow),
+then mpmath with precision raised by the measured cancellation.
 """
 from __future__ import annotations
 
@@ -44,7 +46,7 @@ AIRY_EPS = 4e-15
 #: (relative to 1 + |ω|) or is below this fraction of |F|
 CANCELLATION_TOL = 1e-10
 #: digits of the mpmath fallback
-FALLBACK_DPS = 40
+FALLBACK_DPS = 20
 _MAX_EXP = 700.0
 
 
@@ -55,7 +57,11 @@ def _cube_root(g: complex) -> complex:
     return g ** (1.0 / 3.0)
 
 
-def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = True):
+_ROTATIONS = (1.0, cmath.exp(2j * math.pi / 3), cmath.exp(-2j * math.pi / 3))
+
+
+def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = True,
+                     branch: int = 0):
     """F(a, b, c) of the module docstring in double precision, with partials and error.
 
     Parameters
@@ -64,6 +70,11 @@ def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = Tru
         Coefficients of (*); a ≠ 0, c ≠ 0.
     derivatives : bool
         Also return ∂F/∂a, ∂F/∂b, ∂F/∂c (from Ai'' = x Ai).
+    branch : int
+        Which cube root k of c/a (0: the real one for real c/a, else principal; 1, 2: times
+        e^{±2πi/3}).  F does not depend on it, the rounding error does: where Ai and Bi
+        both grow (|arg x| > π/3) the products cancel, and another branch rotates x by
+        ±120° (used by :func:`make_evaluators` when the error estimate is too large).
 
     Returns
     -------
@@ -85,7 +96,7 @@ def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = Tru
                                "degenerates; use the shooting route (continuation.bvp)")
     p = b / (2.0 * a)
     g = c / a
-    k = _cube_root(g)
+    k = _cube_root(g) * _ROTATIONS[branch]
     x1 = p * p / (k * k)
     x0 = x1 - k
     # A signed zero −0.0 in Im x puts cmath's z^{3/2} and AMOS's scaling on opposite sides of
@@ -137,12 +148,32 @@ def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = Tru
     return F, F_a, F_b, F_c, err
 
 
-def airy_determinant_mp(a, b, c, derivatives: bool = True):
-    """F(a, b, c) and its partials in mpmath at the working precision.
+def airy_determinant_mp(a, b, c, derivatives: bool = True, max_tries: int = 8):
+    """F(a, b, c) and its partials in mpmath, accurate to the working precision.
 
     Same formulas as :func:`airy_determinant`; mpmath's exponent range makes scaling
-    unnecessary.  Returns ``(F, F_a, F_b, F_c)``.
+    unnecessary.  The products Ai(x0)Bi(x1), Bi(x0)Ai(x1) can cancel by many digits (both Ai
+    and Bi grow where |arg x| > π/3), so the computation is repeated with extra precision
+    (the measured cancellation plus guard bits) until the result is good to the working
+    precision.  Returns ``(F, F_a, F_b, F_c)`` rounded to the working precision.
     """
+    target = mpmath.mp.prec
+    extra = 20
+    for _ in range(max_tries):
+        with mpmath.extraprec(extra):
+            values, magnitude = _airy_determinant_mp(a, b, c, derivatives)
+            F = values[0]
+            loss = (mpmath.log(magnitude / abs(F), 2) if F != 0 else mpmath.inf)
+            if loss + 10 <= extra:
+                break
+            extra = 2 * extra if loss == mpmath.inf else int(loss) + 30
+    else:
+        raise NumericalFailure(f"Airy determinant (mpmath): cancellation not resolved with "
+                               f"{extra} extra bits; raise max_tries")
+    return tuple(None if v is None else +v for v in values)
+
+
+def _airy_determinant_mp(a, b, c, derivatives):
     a = mpmath.mpmathify(a)
     b = mpmath.mpmathify(b)
     c = mpmath.mpmathify(c)
@@ -160,13 +191,15 @@ def airy_determinant_mp(a, b, c, derivatives: bool = True):
     ai0, bi0 = mpmath.airyai(x0), mpmath.airybi(x0)
     ai1, bi1 = mpmath.airyai(x1), mpmath.airybi(x1)
     aip1, bip1 = mpmath.airyai(x1, derivative=1), mpmath.airybi(x1, derivative=1)
-    psi = ai0 * bi1 - bi0 * ai1
-    dpsi = ai0 * bip1 - bi0 * aip1
     pk = p / k
+    u1, u2, v1, v2 = ai0 * bi1, bi0 * ai1, ai0 * bip1, bi0 * aip1
+    magnitude = abs(mpmath.pi * a) * (abs(pk) * (abs(u1) + abs(u2)) + abs(v1) + abs(v2))
+    psi = u1 - u2
+    dpsi = v1 - v2
     G = pk * psi + dpsi
     F = mpmath.pi * a * G
     if not derivatives:
-        return F, None, None, None
+        return (F, None, None, None), magnitude
     aip0, bip0 = mpmath.airyai(x0, derivative=1), mpmath.airybi(x0, derivative=1)
     psi_0 = aip0 * bi1 - bip0 * ai1
     dpsi_0 = aip0 * bip1 - bip0 * aip1
@@ -177,7 +210,8 @@ def airy_determinant_mp(a, b, c, derivatives: bool = True):
     G_p = psi / k + pk * (psi_0 + dpsi) * x_p + (dpsi_0 + dpsi_1) * x_p
     G_k = -pk / k * psi + pk * (psi_0 * x0_k + dpsi * x1_k) + dpsi_0 * x0_k + dpsi_1 * x1_k
     G_g = G_k / (3 * k * k)
-    return F, mpmath.pi * (G - p * G_p - g * G_g), mpmath.pi * G_p / 2, mpmath.pi * G_g
+    return (F, mpmath.pi * (G - p * G_p - g * G_g), mpmath.pi * G_p / 2,
+            mpmath.pi * G_g), magnitude
 
 
 #: coefficient functions: ``coeff(omega, *params) -> (a, b, c, da, db, dc)`` (d/dω)
@@ -197,9 +231,13 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
     def _double(omega, *params):
         omega = complex(omega)
         a, b, c, da, db, dc = coeff(omega, *params)
-        F, Fa, Fb, Fc, err = airy_determinant(a, b, c)
-        dF = Fa * da + Fb * db + Fc * dc
-        if err > CANCELLATION_TOL * max(abs(F), abs(dF) * (1.0 + abs(omega))):
+        for branch in (0, 1, 2):
+            F, Fa, Fb, Fc, err = airy_determinant(a, b, c, branch=branch)
+            dF = Fa * da + Fb * db + Fc * dc
+            ok = err <= CANCELLATION_TOL * max(abs(F), abs(dF) * (1.0 + abs(omega)))
+            if ok:
+                break
+        if not ok:
             with mpmath.workdps(FALLBACK_DPS):
                 F_mp, dF_mp = _mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in params])
             F, dF = complex(F_mp), complex(dF_mp)

@@ -1,0 +1,135 @@
+"""Airy determinant evaluation: derivatives, branches, scaling, mpmath (models/rods/evaluate.py)."""
+import cmath
+
+import mpmath
+import pytest
+from scipy.special import airy, airye
+
+from continuation.errors import NumericalFailure
+from models.rods import evaluate
+from models.rods.evaluate import airy_determinant, airy_determinant_mp
+from models.rods.gravi import RodGravi
+from models.rods.pg import RodPG
+
+POINTS = [0.86j, 0.3 + 0.9j, -0.5 + 0.3j, -3 + 2j, 2.5 - 1j]
+
+
+@pytest.mark.parametrize("model", [RodGravi, RodPG])
+@pytest.mark.parametrize("omega", POINTS)
+def test_df_domega_against_finite_differences(model, omega):
+    bound = model().characteristic().bind(ell_over_ell_c=0.85)
+    h = 1e-5
+    fd = (-bound.f(omega + 2 * h) + 8 * bound.f(omega + h) - 8 * bound.f(omega - h)
+          + bound.f(omega - 2 * h)) / (12 * h)
+    assert abs(bound.df(omega) - fd) < 1e-7 * max(1.0, abs(fd))
+
+
+@pytest.mark.parametrize("model", [RodGravi, RodPG])
+def test_parameter_derivatives_against_finite_differences(model):
+    bound = model().characteristic().bind(ell_over_ell_c=0.85)
+    for name in ("ell_over_ell_c", "tau_g"):
+        exact = bound.equation.df_dparams[name](0.4 + 0.8j, *bound.args)
+        p = bound.param(name)
+        h = 1e-6 * p
+        fd = (bound.with_param(name, p + h).f(0.4 + 0.8j)
+              - bound.with_param(name, p - h).f(0.4 + 0.8j)) / (2 * h)
+        assert abs(exact - fd) < 1e-6 * max(abs(fd), 1e-12 / h)
+
+
+@pytest.mark.parametrize("omega", POINTS)
+def test_double_agrees_with_mpmath(omega):
+    bound = RodPG().characteristic().bind(ell_over_ell_c=0.85)
+    with mpmath.workdps(30):   # f_mp raises its own precision by the measured cancellation
+        ref, dref = complex(bound.f_mp(omega)), complex(bound.df_mp(omega))
+    with mpmath.workdps(60):
+        assert abs(complex(bound.f_mp(omega)) - ref) < 1e-25
+    assert abs(bound.f(omega) - ref) < 1e-12 * max(1.0, abs(ref))
+    assert abs(bound.df(omega) - dref) < 1e-11 * max(1.0, abs(dref))
+
+
+def test_cube_root_branch_does_not_matter():
+    a, b, c = 0.3 + 0.8j, -1.2 + 0.4j, 2.0 - 1.5j
+    ref = airy_determinant(a, b, c)[0]
+    with mpmath.workdps(30):
+        for j in range(3):
+            k = mpmath.root(mpmath.mpc(c / a), 3, j)       # the three cube roots
+            p = mpmath.mpc(b / (2 * a))
+            x1 = p * p / (k * k)
+            x0 = x1 - k
+            F = mpmath.pi * a * (p / k * (mpmath.airyai(x0) * mpmath.airybi(x1)
+                                          - mpmath.airybi(x0) * mpmath.airyai(x1))
+                                 + mpmath.airyai(x0) * mpmath.airybi(x1, 1)
+                                 - mpmath.airybi(x0) * mpmath.airyai(x1, 1))
+            assert abs(complex(F) - ref) < 1e-12 * abs(ref)
+
+
+def test_large_arguments_stay_finite():
+    # scipy's airy gives nan for Bi at z = 150, airye stays finite (DESIGN.md)
+    assert cmath.isnan(airy(150 + 0j)[2]) and cmath.isfinite(airye(150 + 0j)[2])
+    # small ℓ: x ~ c²/(4y^{2/3}) is huge; F stays finite and agrees with mpmath
+    bound = RodGravi().characteristic().bind(ell_over_ell_c=0.02)
+    omega = 0.05 + 0.2j
+    value = bound.f(omega)
+    with mpmath.workdps(30):
+        ref = complex(bound.f_mp(omega))
+    assert cmath.isfinite(value) and abs(value - ref) < 1e-10 * abs(ref)
+
+
+def test_overflow_raises_instead_of_inf():
+    with pytest.raises(NumericalFailure, match="exceeds double precision"):
+        airy_determinant(1.0, 3000.0, 1.0)
+
+
+def test_cancellation_falls_back_to_mpmath(monkeypatch):
+    calls = []
+    original = evaluate.airy_determinant_mp
+
+    def spy(*args, **kwargs):
+        calls.append(args)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(evaluate, "airy_determinant_mp", spy)
+    monkeypatch.setattr(evaluate, "CANCELLATION_TOL", 1e-30)   # force the fallback
+    bound = RodGravi().characteristic().bind(ell_over_ell_c=0.85)
+    value = bound.f(0.3 + 0.9j)
+    assert calls
+    monkeypatch.setattr(evaluate, "CANCELLATION_TOL", 1e-10)
+    assert abs(value - bound.f(0.3 + 0.9j)) < 1e-13
+
+
+def test_pg_with_eta_zero_is_omega_times_gravi():
+    omega = 0.3 + 0.8j
+    pg = RodPG().characteristic().bind(ell_over_ell_c=0.8, eta=0.0)
+    gravi = RodGravi().characteristic().bind(ell_over_ell_c=0.8)
+    assert abs(pg.f(omega) - omega * gravi.f(omega)) < 1e-13
+
+
+def test_microgravity_limit_is_quasi_polynomial_347():
+    # q → 0, β = 0: the normalised determinant tends to a(ω); with τs = τ̄r its zeros are those
+    # of (3.47): ω² + (τ̄r/τ̄m) ω + (η τ̄r²/(τ̄m τg)) e^{−ω}.
+    eta, tau_rp, tau_mp, tau_g = 20.0, 720.0, 720.0, 3.5 * 3600
+    for omega in (0.4 + 1.1j, -0.2 + 0.5j):
+        a = omega + eta * tau_rp / tau_g * cmath.exp(-omega) / (tau_mp / tau_rp * omega + 1)
+        F = airy_determinant(a, 0.0, 1e-10 * omega)[0]
+        assert abs(F - a) < 1e-8 * abs(a)
+        qp = omega ** 2 + tau_rp / tau_mp * omega + eta * tau_rp ** 2 / (tau_mp * tau_g) * \
+            cmath.exp(-omega)
+        assert abs(a * (tau_mp * omega + tau_rp) / tau_mp - qp) < 1e-13
+
+
+def test_mp_evaluator_resolves_cancellation_at_low_working_precision():
+    # at ω = −0.5 + 0.3i (rod-pg) the Ai/Bi products cancel by ~20 digits
+    bound = RodPG().characteristic().bind(ell_over_ell_c=0.85)
+    with mpmath.workdps(15):
+        low = complex(bound.f_mp(-0.5 + 0.3j))
+    with mpmath.workdps(80):
+        high = complex(bound.f_mp(-0.5 + 0.3j))
+    assert abs(low - high) < 1e-13 * abs(high)
+    assert abs(bound.f(-0.5 + 0.3j) - high) < 1e-12 * abs(high)
+
+
+def test_mp_evaluator_at_high_precision():
+    with mpmath.workdps(50):
+        F = airy_determinant_mp(mpmath.mpc(1), mpmath.mpc("0.3", "0.1"), mpmath.mpf(2))[0]
+        F2 = airy_determinant_mp(mpmath.mpc(1), mpmath.mpc("0.3", "0.1"), mpmath.mpf(2))[0]
+    assert F == F2 and abs(complex(F) - airy_determinant(1, 0.3 + 0.1j, 2)[0]) < 1e-13
