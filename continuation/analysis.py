@@ -41,9 +41,51 @@ def certify(fn, *, exact: bool = False, method: str = "auto") -> Certificate:
     if radius is None:
         raise ValueError(f"{fn.equation.name}: no proven bound on unstable roots (the model supplies "
                          "quasi-polynomial coefficients or unstable_radius)")
+    if any(abs(z) < 1e-12 for z in fn.singular_points()):
+        return notched_count(fn, radius, exact=exact)
     if exact:
         return count_unstable(fn, radius=radius, exact=True, f_acb=fn.f_acb)
     return count_unstable(fn, radius=radius)
+
+
+def notched_contour(radius: float, notch: float):
+    """The rectangle [0, R] × [−R, R] with the square [0, δ] × [−δ, δ] cut out (counter-clockwise)."""
+    import numpy as np
+    r, d = float(radius), float(notch)
+    return np.array([-1j * r, r - 1j * r, r + 1j * r, 1j * r, 1j * d, d + 1j * d, d - 1j * d, -1j * d, -1j * r])
+
+
+def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False) -> Certificate:
+    """Roots with Re ω > 0 for Δ with an essential singularity at ω = 0 (the rod models' Airy
+    determinants): winding number on :func:`notched_contour`, repeated at twice the radius.
+
+    The square of half-width ``notch`` around ω = 0 is not searched, and the radius is the
+    model's estimate, so the certificate is not a proof (``proof=False``) even in ball
+    arithmetic; the evidence records both.
+    """
+    from continuation.certificates.argument import winding_number
+    counts, evidence = [], {"notch": notch, "radius": radius, "excluded": f"[0, {notch}] x [-{notch}, {notch}]"}
+    partitions = []
+    for r in (radius, 2 * radius):
+        w = winding_number(fn.f, notched_contour(r, notch), df=fn.df)
+        counts.append(w.count)
+        partitions.append(w.points)
+        evidence[f"count_at_{r:g}"] = w.count
+        evidence[f"min_abs_at_{r:g}"] = w.min_abs
+    if counts[0] != counts[1]:
+        raise NumericalFailure(f"{fn.equation.name}: unstable-root count {counts[0]} inside radius {radius:g} "
+                               f"but {counts[1]} inside {2 * radius:g}; the model's radius is too small")
+    method = "argument-principle (notched contour)"
+    if exact:
+        from continuation.certificates.ball import ball_winding
+        ball_count, ball_evidence = ball_winding(notched_contour(radius, notch), f_acb=fn.f_acb,
+                                                 start=partitions[0])
+        if ball_count != counts[0]:
+            raise CertificateDisagreement(f"{fn.equation.name}: ball arithmetic counts {ball_count} unstable "
+                                          f"roots, double precision {counts[0]}")
+        evidence["ball"] = {k: str(v) for k, v in ball_evidence.items()}
+        method = "argument-principle-ball (notched contour)"
+    return Certificate(counts[0], method, False, evidence)
 
 
 def certify_hopf_points(equation, points: Sequence[HopfPoint], *, values=None,

@@ -59,6 +59,10 @@ class CharacteristicEquation:
         transcendental Δ (e.g. the Airy determinants); supplied by the model.
     f_acb : callable, optional
         ``f_acb(omega_acb, *p) -> acb``: ball-arithmetic evaluator (python-flint) for exact counts.
+    singular_points : callable, optional
+        ``singular_points(*p) -> tuple of complex``: essential singularities of Δ (not roots),
+        e.g. ω = 0 and ω = −τr/τm for the rod models' Airy determinants.  Contours keep away
+        from them.
     """
 
     name: str
@@ -77,6 +81,7 @@ class CharacteristicEquation:
     quasi_coefficients: Callable[..., dict] | None = None
     unstable_radius: Callable[..., float] | None = None
     f_acb: Callable | None = None
+    singular_points: Callable[..., tuple] | None = None
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -141,7 +146,11 @@ class BoundCharacteristic:
         """∂Δ/∂p at ω: symbolic when the model supplied it, else a central difference."""
         exact = self.equation.df_dparams.get(name)
         if exact is not None:
-            return complex(exact(omega, *self.args))
+            from continuation.errors import NumericalFailure
+            try:
+                return complex(exact(omega, *self.args))
+            except NumericalFailure:
+                pass   # the model's formula cancelled: difference the (robust) function instead
         index = self._index(name)
         p = self.args[index]
         h = 1e-6 * max(abs(p), 1e-3)
@@ -169,6 +178,10 @@ class BoundCharacteristic:
     def unstable_radius(self) -> float | None:
         r = self.equation.unstable_radius
         return None if r is None else float(r(*self.args))
+
+    def singular_points(self) -> tuple:
+        s = self.equation.singular_points
+        return () if s is None else tuple(complex(z) for z in s(*self.args))
 
     def f_acb(self, omega):
         if self.equation.f_acb is None:

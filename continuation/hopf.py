@@ -120,7 +120,8 @@ class _Follow:
                 (pa, wa), (pb, wb) = sorted([previous, (point.value, w)], key=lambda t: t[0])
                 self.crossings.append((pa, wa, pb, wb))
             previous = (point.value, w)
-            if w.real < re0 - margin or w.real > re1 + margin or w.imag > im1 + margin:
+            if (w.real < re0 - margin or w.real > re1 + margin or w.imag > im1 + margin
+                    or (im0 > 0 and w.imag < im0 - margin)):
                 self.state = "left_box"
                 break
             if w.imag <= options.real_tol * max(1.0, abs(w)):
@@ -131,6 +132,10 @@ class _Follow:
                 w = previous[1]
                 if abs(w.imag) <= 1e-3 * max(1.0, abs(w)):
                     self.state = "became_real"   # met its conjugate on the real axis
+                elif im0 > 0 and w.imag < im0 + 0.1 * (im1 - im0) and w.real < 0:
+                    # lost at a branch point just above a bottom edge that excludes the real
+                    # axis: the root leaves the box; checkpoint recounts confirm the crossings
+                    self.state = "left_box"
                 else:
                     raise NumericalFailure(f"hopf: {tracker.message} (root {w})")
         self.end = previous
@@ -200,8 +205,11 @@ def _nonresonant(fn, xi, options: HopfOptions) -> bool:
     box_options = options.roots
     if count_roots(fn, (-r, r, xi - r, xi + r), box_options) != 1:
         return False
+    singular = fn.singular_points()
     for k in [0] + list(range(2, options.resonance_orders + 1)):
         c = k * xi
+        if any(abs(1j * c - s) < 2 * r for s in singular):
+            continue   # an essential singularity of Δ (e.g. ω = 0 for the Airy determinants) is no root
         if count_roots(fn, (-r, r, c - r, c + r), box_options) != 0:
             return False
     return True
@@ -300,10 +308,13 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
     margin = 1e-6 * math.hypot(re1 - re0, im1 - im0)
     match_tol = 1e-6
     grid = [a + (b - a) * k / options.checkpoints for k in range(options.checkpoints + 1)]
-    real = _real_on_axis(fn0.with_param(parameter, a), re0, re1)
+    # births of complex pairs from real roots are looked for only when the box holds the real axis
+    real = im0 <= 0 and _real_on_axis(fn0.with_param(parameter, a), re0, re1)
     # second route: the number of roots with Re > 0 and Im in (0, im1), by the argument
     # principle, must change across each sub-interval by the crossings tracked in it
-    upper = (0.0, max(re1, options.unstable_extent), 1e-6 * max(1.0, im1), im1)
+    # (a box with im0 > 0 keeps the count away from the real axis, e.g. from the essential
+    # singularity at ω = 0 of the rod models' Airy determinants)
+    upper = (0.0, max(re1, options.unstable_extent), max(1e-6 * max(1.0, im1), im0), im1)
 
     def unstable(p):
         return count_roots(fn0.with_param(parameter, p), upper, options.roots)

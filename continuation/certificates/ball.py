@@ -91,9 +91,17 @@ def ball_winding(vertices, *, quasi: QuasiPolynomial | None = None, f_acb: Calla
                                 for a, b in zip(vertices[:-1], vertices[1:])] + [vertices[-1:]])
     old = ctx.prec
     try:
-        for attempt_prec in (prec, 2 * prec, 4 * prec):
+        precisions = (prec, 2 * prec, 4 * prec, 8 * prec)
+        for attempt_prec in precisions:
             ctx.prec = attempt_prec
-            result = _wind(acb, arb, f_acb, list(np.asarray(start, dtype=complex)), max_segments)
+            try:
+                result = _wind(acb, arb, f_acb, list(np.asarray(start, dtype=complex)), max_segments)
+            except NumericalFailure:
+                # cancellation (e.g. Airy products near an essential singularity) can make the
+                # enclosures too wide to exclude 0: more bits, unless this was the last try
+                if attempt_prec == precisions[-1]:
+                    raise
+                continue
             if result is not None:
                 count, detail = result
                 detail["prec_bits"] = attempt_prec
@@ -101,7 +109,7 @@ def ball_winding(vertices, *, quasi: QuasiPolynomial | None = None, f_acb: Calla
     finally:
         ctx.prec = old
     raise NumericalFailure("ball-arithmetic winding: the enclosure of the total argument "
-                           "contains no unique integer even at 4× precision")
+                           "contains no unique integer even at 8× precision")
 
 
 def _wind(acb, arb, f_acb, points, max_segments):

@@ -28,6 +28,16 @@ class RodModel(Model):
 
     aliases = (ell_alias(),)
     default_hopf_parameter = "ell_over_ell_c"
+    #: where Hopf roots are followed: Im ω̂ ≥ 0.3 keeps contours away from the essential
+    #: singularity of the Airy determinant at ω = 0 (the flutter frequency is ξ ≈ 0.86)
+    hopf_box = (-0.6, 0.6, 0.3, 3.0)
+    default_box = (-0.6, 0.6, 0.3, 3.0)
+
+    def hopf_extra(self, name: str, point) -> dict:
+        """``ell_over_ell_c`` and ``ell`` (m) of a Hopf point along ℓ (DESIGN.md's hopf --json)."""
+        if name != "ell_over_ell_c":
+            return {}
+        return {"ell_over_ell_c": point.value, "ell": point.value * self.ell_c}
     #: names of the characteristic equation's parameters, in order (subclasses)
     equation_parameters: tuple[str, ...] = ()
 

@@ -214,6 +214,28 @@ def _airy_determinant_mp(a, b, c, derivatives):
             mpmath.pi * G_g), magnitude
 
 
+def robust_partials(a: complex, b: complex, c: complex):
+    """(F, F_a, F_b, F_c) from the cube-root branch with the smallest rounding estimate
+    relative to the size of the partials (the branch choice of :func:`make_evaluators`), for
+    derivatives with respect to parameters.  Raises NumericalFailure when every branch
+    cancels below 1e-6 relative accuracy (callers then difference the robust F)."""
+    best = None
+    for branch in (0, 1, 2):
+        try:
+            F, Fa, Fb, Fc, err = airy_determinant(a, b, c, branch=branch)
+        except NumericalFailure:
+            continue
+        scale = max(abs(F), abs(Fa), abs(Fb), abs(Fc))
+        rel = err / scale if scale > 0 else math.inf
+        if best is None or rel < best[0]:
+            best = (rel, F, Fa, Fb, Fc)
+        if rel <= CANCELLATION_TOL:
+            break
+    if best is None or best[0] > 1e-6:
+        raise NumericalFailure("Airy determinant partials cancel on every branch")
+    return best[1:]
+
+
 #: coefficient functions: ``coeff(omega, *params) -> (a, b, c, da, db, dc)`` (d/dω)
 Coefficients = Callable[..., tuple]
 

@@ -19,7 +19,8 @@ import mpmath
 from continuation.characteristic import CharacteristicEquation
 from models.rods import parameters as P
 from models.rods.common import RodModel
-from models.rods.evaluate import airy_determinant, make_evaluators
+from models.rods.evaluate import make_evaluators, robust_partials
+from models.rods import ball
 from models.rods.greenhill import alpha0, alpha0_bessel
 
 EQUATION_PARAMETERS = ("ell_over_ell_c", "tau_g", "tau_r", "tau_m", "beta", "r", "E", "rho",
@@ -59,14 +60,14 @@ def coefficients_mp(omega, ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho,
 def _df_dell_over_ell_c(omega, ell_over_ell_c, *rest):
     """∂F/∂(ℓ/ℓc): b ∝ ℓ, c = y ∝ ℓ³."""
     a, b, c, *_ = coefficients(complex(omega), ell_over_ell_c, *rest)
-    _, _, Fb, Fc, _ = airy_determinant(a, b, c)
+    _, _, Fb, Fc = robust_partials(a, b, c)
     return (Fb * b + 3.0 * Fc * c) / ell_over_ell_c
 
 
 def _df_dtau_g(omega, ell_over_ell_c, tau_g, *rest):
     """∂F/∂τg: b ∝ 1/τg."""
     a, b, c, *_ = coefficients(complex(omega), ell_over_ell_c, tau_g, *rest)
-    _, _, Fb, _, _ = airy_determinant(a, b, c)
+    _, _, Fb, _ = robust_partials(a, b, c)
     return -Fb * b / tau_g
 
 
@@ -90,6 +91,7 @@ class RodGravi(RodModel):
             name="rod-gravi (3.35)", f=f, df_domega=df_domega, f_mp=f_mp,
             df_domega_mp=df_domega_mp,
             df_dparams={"ell_over_ell_c": _df_dell_over_ell_c, "tau_g": _df_dtau_g},
+            f_acb=ball.gravi_acb, unstable_radius=ball.unstable_radius, singular_points=ball.gravi_singular_points,
             expression=("pi/(2 y^(1/3)) [Ai(x0)(c Bi(x1) + 2 y^(1/3) Bi'(x1)) - "
                         "Bi(x0)(c Ai(x1) + 2 y^(1/3) Ai'(x1))], "
                         "c = beta mu tau2 exp(-w)/(w^2 + tau1 w), "

@@ -21,7 +21,8 @@ import mpmath
 from continuation.characteristic import CharacteristicEquation
 from models.rods import parameters as P
 from models.rods.common import RodModel
-from models.rods.evaluate import airy_determinant, make_evaluators
+from models.rods.evaluate import make_evaluators, robust_partials
+from models.rods import ball
 from models.rods.greenhill import alpha0, alpha0_bessel
 
 EQUATION_PARAMETERS = ("ell_over_ell_c", "tau_g", "tau_r", "tau_m", "tau_rp", "tau_mp", "beta",
@@ -64,14 +65,14 @@ def coefficients_mp(omega, ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, 
 
 def _df_dell_over_ell_c(omega, ell_over_ell_c, *rest):
     a, b, c, *_ = coefficients(complex(omega), ell_over_ell_c, *rest)
-    _, _, Fb, Fc, _ = airy_determinant(a, b, c)
+    _, _, Fb, Fc = robust_partials(a, b, c)
     return (Fb * b + 3.0 * Fc * c) / ell_over_ell_c
 
 
 def _df_dtau_g(omega, ell_over_ell_c, tau_g, *rest):
     omega = complex(omega)
     a, b, c, *_ = coefficients(omega, ell_over_ell_c, tau_g, *rest)
-    _, Fa, Fb, _, _ = airy_determinant(a, b, c)
+    _, Fa, Fb, _ = robust_partials(a, b, c)
     return -(Fa * (a - omega) + Fb * b) / tau_g
 
 
@@ -95,6 +96,7 @@ class RodPG(RodModel):
             name="rod-pg (3.60)", f=f, df_domega=df_domega, f_mp=f_mp,
             df_domega_mp=df_domega_mp,
             df_dparams={"ell_over_ell_c": _df_dell_over_ell_c, "tau_g": _df_dtau_g},
+            f_acb=ball.pg_acb, unstable_radius=ball.pg_unstable_radius, singular_points=ball.pg_singular_points,
             expression=("pi/(2k) [Ai(x0)(b Bi(x1) + 2 a k Bi'(x1)) - "
                         "Bi(x0)(b Ai(x1) + 2 a k Ai'(x1))], k^3 = c/a, "
                         "x1 = b^2/(4 a^2 k^2), x0 = x1 - k, (a, b, c) of (3.59), tau_s = tau_r"))

@@ -133,3 +133,14 @@ def test_mp_evaluator_at_high_precision():
         F = airy_determinant_mp(mpmath.mpc(1), mpmath.mpc("0.3", "0.1"), mpmath.mpf(2))[0]
         F2 = airy_determinant_mp(mpmath.mpc(1), mpmath.mpc("0.3", "0.1"), mpmath.mpf(2))[0]
     assert F == F2 and abs(complex(F) - airy_determinant(1, 0.3 + 0.1j, 2)[0]) < 1e-13
+
+
+def test_parameter_derivatives_match_differences_where_branch_zero_cancels():
+    """Regression (rod-pg tracker crawled at 6e-8 steps): ∂F/∂(ℓ/ℓc) used the principal cube
+    root without the cancellation check and was wrong by four orders of magnitude here."""
+    from models.rods.pg import RodPG
+    w, ell = -0.4542 + 0.3467j, 0.8442
+    b = RodPG().characteristic().bind(ell_over_ell_c=ell)
+    h = 1e-6
+    numeric = (b.with_param("ell_over_ell_c", ell + h).f(w) - b.with_param("ell_over_ell_c", ell - h).f(w)) / (2 * h)
+    assert abs(b.dp("ell_over_ell_c", w) - numeric) < 1e-7 * abs(numeric) + 1e-9

@@ -1,0 +1,102 @@
+"""Ball-arithmetic (python-flint ``acb``) evaluation of the rods' normalised Airy determinant,
+for argument-principle counts that are proofs (``motility check rod-gravi --exact``).
+
+F(a, b, c) = (π/(2k)) {b Ψ(x1) + 2 a k Ψ'(x1)},  p = b/(2a), k³ = c/a, x1 = p²/k², x0 = x1 − k,
+Ψ(x) = Ai(x0) Bi(x) − Bi(x0) Ai(x)  — the same function as :mod:`models.rods.evaluate`
+(independent of the cube root taken).  The coefficients (a, b, c) are those of (3.33) and
+(3.59); α0 is enclosed from its Bessel closed form.
+"""
+from __future__ import annotations
+
+import math
+
+
+def _flint():
+    try:
+        import flint
+    except ImportError as exc:  # pragma: no cover - optional extra
+        raise ImportError("ball arithmetic needs python-flint: pip install 'motility[certified]'") from exc
+    return flint
+
+
+def _alpha0_ball(flint):
+    from models.rods.greenhill import alpha0_bessel
+    value = alpha0_bessel(40)
+    return flint.arb(str(value), 1e-30)
+
+
+def _determinant(flint, a, b, c):
+    acb = flint.acb
+    p = b / (2 * a)
+    k = (c / a) ** (acb(1) / 3)
+    x1 = p * p / (k * k)
+    x0 = x1 - k
+    ai0, _, bi0, _ = x0.airy()
+    ai1, aip1, bi1, bip1 = x1.airy()
+    psi = ai0 * bi1 - bi0 * ai1
+    dpsi = ai0 * bip1 - bi0 * aip1
+    return acb.pi() / (2 * k) * (b * psi + 2 * a * k * dpsi)
+
+
+def _groups(flint, ell_over_ell_c, r, E, rho, g):
+    arb = flint.arb
+    a0 = _alpha0_ball(flint)
+    ell_c = (a0 * arb(E) * arb(r) ** 2 / (4 * arb(rho) * arb(g))) ** (arb(1) / 3)
+    y = a0 * arb(ell_over_ell_c) ** 3
+    mu = arb(ell_over_ell_c) * ell_c / arb(r)
+    return y, mu
+
+
+def gravi_acb(omega, ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g):
+    """F of (3.35) (normalised) at the ball ``omega``."""
+    flint = _flint()
+    arb = flint.arb
+    y, mu = _groups(flint, ell_over_ell_c, r, E, rho, g)
+    tau1 = arb(tau_r) / arb(tau_m)
+    tau2 = arb(tau_r) ** 2 / (arb(tau_g) * arb(tau_m))
+    b = arb(beta) * mu * tau2 * (-omega).exp() / (omega * (omega + tau1))
+    return _determinant(flint, flint.acb(1), b, flint.acb(y))
+
+
+def pg_acb(omega, ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, beta, eta, r, E, rho, g):
+    """F of (3.60) (normalised) at the ball ``omega``."""
+    flint = _flint()
+    arb = flint.arb
+    y, mu = _groups(flint, ell_over_ell_c, r, E, rho, g)
+    gamma = arb(tau_r) / arb(tau_g)
+    rm, rmp, rrp = arb(tau_m) / arb(tau_r), arb(tau_mp) / arb(tau_r), arb(tau_rp) / arb(tau_r)
+    prop = arb(eta) * gamma * (-rrp * omega).exp() / (rmp * omega + 1)
+    b = arb(beta) * mu * gamma * (-omega).exp() / (rm * omega + 1)
+    return _determinant(flint, omega + prop, b, omega * y)
+
+
+def unstable_radius(ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g, *more) -> float:
+    """Radius outside which no root with Re ω ≥ 0 is expected.
+
+    For |ω| → ∞ in Re ω ≥ 0 the coupling b/a ~ βμτ2/ω² → 0 and F tends to Greenhill's
+    determinant, which vanishes only at ℓ = ℓc; roots can lie far out only where
+    |βμτ2/ω²| is comparable with the distance α0(1 − (ℓ/ℓc)³) from self-buckling.  This is an
+    estimate, not a proven bound: certificates built on it say so (``proof=False``); the
+    count is repeated at twice the radius as a check.
+    """
+    from models.rods.greenhill import alpha0
+    from models.rods.parameters import critical_length
+    a0 = alpha0()
+    mu = ell_over_ell_c * critical_length(E, r, rho, g) / r
+    tau2 = tau_r ** 2 / (tau_g * tau_m)
+    gap = max(a0 * (1 - ell_over_ell_c ** 3), 1e-3)
+    return 4.0 + 10.0 * math.sqrt(beta * mu * tau2 / gap)
+
+
+def pg_unstable_radius(ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, beta, eta, r, E, rho, g):
+    return unstable_radius(ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g) + 2.0 * eta * tau_r / tau_g
+
+
+def gravi_singular_points(ell_over_ell_c, tau_g, tau_r, tau_m, *rest):
+    """Essential singularities of F: ω = 0 and ω = −τr/τm (poles of b)."""
+    return (0.0, -tau_r / tau_m)
+
+
+def pg_singular_points(ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, *rest):
+    """ω = 0 (c = 0), ω = −τr/τm and ω = −τr/τ̄m (poles of b and a)."""
+    return (0.0, -tau_r / tau_m, -tau_r / tau_mp)
