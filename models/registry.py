@@ -10,7 +10,10 @@ def all_models() -> dict[str, type[Model]]:
     from models.growth.model import GrowthModel
     from models.pendulum import Pendulum, PendulumDiscrete
     from models.rod_micro import RodMicro
-    classes = [Pendulum, PendulumDiscrete, RodMicro, CrawlerModel, GrowthModel]
+    from models.rods.gravi import RodGravi
+    from models.rods.dynamic import Rod3D, Shoot
+    from models.rods.pg import RodPG
+    classes = [Pendulum, PendulumDiscrete, RodMicro, RodGravi, RodPG, Rod3D, Shoot, CrawlerModel, GrowthModel]
     return {cls.name: cls for cls in classes}
 
 

@@ -97,6 +97,11 @@ class RodGravi(RodModel):
                         "c = beta mu tau2 exp(-w)/(w^2 + tau1 w), "
                         "x(s) = (c^2/4 - y(1-s))/y^(2/3)"))
 
+    def simulate(self, t_end: float | None = None):
+        """Planar nonlinear rod (3.22)-(3.24), quasi-static (``motility simulate rod-gravi``)."""
+        from models.rods.dynamic import planar_simulation
+        return planar_simulation(self, t_end)
+
     def derivation_checks(self):
         from models.rods.checks import gravi_checks
         return gravi_checks()

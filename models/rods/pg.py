@@ -101,6 +101,11 @@ class RodPG(RodModel):
                         "Bi(x0)(b Ai(x1) + 2 a k Ai'(x1))], k^3 = c/a, "
                         "x1 = b^2/(4 a^2 k^2), x0 = x1 - k, (a, b, c) of (3.59), tau_s = tau_r"))
 
+    def simulate(self, t_end: float | None = None):
+        """3D nonlinear rod (3.20)-(3.21) with α = 0 from a near-planar start (Fig. 3.5)."""
+        from models.rods.dynamic import PHYSICAL_PG, rod3d_simulation
+        return rod3d_simulation(self, t_end, PHYSICAL_PG)
+
     def derivation_checks(self):
         from models.rods.checks import pg_checks
         return pg_checks()

@@ -96,3 +96,24 @@ def test_crawler_gait_periodic(capsys):
 def test_crawler_gait_bad_input(capsys):
     assert main(["crawler", "gait", "--N", "1", "--p", "100", "--w", "1"]) == 2
     assert "N must be" in capsys.readouterr().err
+
+
+def test_simulate_rod_gravi_period_88_minutes(capsys):
+    payload = run_json(capsys, "simulate", "rod-gravi", "--set", "ell_over_ell_c=0.91", "--t-end", "30h")
+    assert payload["verdict"] == "limit_cycle"
+    assert payload["period"] / 60 == pytest.approx(88, rel=0.01)      # seed: ≈ 88 min
+
+
+def test_hopf_rod_gravi_contract(capsys):
+    payload = run_json(capsys, "hopf", "rod-gravi", "--param", "ell_over_ell_c", "--range", "0.5:0.97")
+    (point,) = payload["hopf_points"]
+    assert round(point["ell_over_ell_c"], 3) == 0.895                  # seed Fig. 3.3b
+    assert point["ell"] == pytest.approx(0.071, abs=5e-4)               # ≈ 7.1 cm
+    assert point["crossing"] == "to_unstable" and point["certified"] is True
+
+
+def test_check_rod_gravi_counts(capsys):
+    below = run_json(capsys, "check", "rod-gravi", "--set", "ell_over_ell_c=0.85")
+    above = run_json(capsys, "check", "rod-gravi", "--set", "ell_over_ell_c=0.95")
+    assert (below["unstable_roots"], above["unstable_roots"]) == (0, 2)
+    assert below["certified"] is False     # notched contour around ω = 0 and an estimated radius: not a proof
