@@ -54,7 +54,7 @@ def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
                 continue
             for hp in found:
                 px, py = (float(v), hp.value) if fixed is x else (hp.value, float(v))
-                if any(_near(curve, px, py, problem) for curve in curves):
+                if any(_near(curve, px, py, problem, hp.omega) for curve in curves):
                     continue
                 start = start_from_hopf_at(problem, hp, px, py)
                 curves.append(trace_boundary(problem, start, options))
@@ -76,19 +76,22 @@ def _options_for(points: int) -> BoundaryOptions:
     return BoundaryOptions(step=h, max_step=h, min_step=min(1e-7, h / 10))
 
 
-def _near(curve, px, py, problem) -> bool:
-    """Is (px, py) on ``curve`` (distance to its polyline, in box-scaled units, < 1e-4)?"""
+def _near(curve, px, py, problem, xi) -> bool:
+    """Is (px, py) with frequency ξ on ``curve``?  Distance to its polyline in box-scaled units
+    below 5e-3 (chords of a curved boundary miss it by ~h²κ/8) and the same ξ to 1e-3."""
     sx = problem.x.hi - problem.x.lo
     sy = problem.y.hi - problem.y.lo
     pts = np.column_stack([curve.x / sx, curve.y / sy])
     p = np.array([px / sx, py / sy])
+    if np.min(np.abs(curve.xi - xi)) > 1e-3 * max(1.0, abs(xi)):
+        return False
     if len(pts) == 1:
-        return bool(np.hypot(*(pts[0] - p)) < 1e-4)
+        return bool(np.hypot(*(pts[0] - p)) < 5e-3)
     a, b = pts[:-1], pts[1:]
     ab = b - a
     t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
     d = np.hypot(*(a + t[:, None] * ab - p).T)
-    return bool(d.min() < 1e-4)
+    return bool(d.min() < 5e-3)
 
 
 def regions(equation, x, y, values=None, *, n: int = 24, box=DEFAULT_BOX):
@@ -98,14 +101,21 @@ def regions(equation, x, y, values=None, *, n: int = 24, box=DEFAULT_BOX):
 
 
 def point_analysis(equation, point: Mapping[str, float], *, box=DEFAULT_BOX) -> dict:
-    """Certified unstable-root count, spectral abscissa and rightmost root at ``point``."""
+    """Certified unstable-root count, spectral abscissa and rightmost root at ``point``.
+
+    The spectral abscissa is that of the roots in ``box`` (None when the box holds none)."""
     from continuation.analysis import certify
     fn = equation.bind(dict(point))
     cert = certify(fn, method="argument-principle")
-    root = rightmost_root(fn, box)
+    try:
+        root = rightmost_root(fn, box)
+    except NumericalFailure:   # no root in the box (e.g. the rods' box excludes the real axis)
+        root = None
     return {**{k: float(v) for k, v in point.items()}, "unstable_roots": cert.unstable_roots,
-            "spectral_abscissa": root.real, "rightmost_re": root.real, "rightmost_im": abs(root.imag),
-            "certified": bool(cert.proof), "method": cert.method}
+            "spectral_abscissa": None if root is None else root.real,
+            "rightmost_re": None if root is None else root.real,
+            "rightmost_im": None if root is None else abs(root.imag),
+            "certified": bool(cert.proof), "method": cert.method, "box": list(box)}
 
 
 __all__ = ["stability_boundary", "regions", "point_analysis", "rightmost_root", "math"]

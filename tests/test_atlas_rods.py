@@ -1,0 +1,49 @@
+"""A sweep over (τg, ℓ/ℓc) for rod-gravi agrees with `motility boundary` (issue 8): a grid edge
+changes unstable-root count (0 ↔ 2) exactly when the Hopf boundary crosses it."""
+import functools
+
+import numpy as np
+
+from continuation.cli.atlas import sweep_point
+from continuation.stability import stability_boundary
+from continuation.sweep import grid, sweep
+from models.rods.gravi import RodGravi
+
+HOUR = 3600.0
+
+
+def _crosses(p, q, xs, ys):
+    """Does segment p–q cross the polyline (xs, ys)?"""
+    def orient(a, b, c):
+        return np.sign((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+    for a, b in zip(zip(xs[:-1], ys[:-1]), zip(xs[1:], ys[1:])):
+        if orient(p, q, a) != orient(p, q, b) and orient(a, b, p) != orient(a, b, q):
+            return True
+    return False
+
+
+def test_sweep_cells_change_count_exactly_where_the_boundary_crosses(tmp_path):
+    taus = (10 * HOUR, 50 * HOUR, 4)
+    ells = (0.8, 0.97, 4)
+    points = grid(tau_g=taus, ell_over_ell_c=ells)
+    analysis = functools.partial(sweep_point, "rod-gravi", (), (("tau_g", "tau_g"), ("ell_over_ell_c", "ell_over_ell_c")))
+    result = sweep(points, analysis, out=tmp_path / "atlas.jsonl")
+    counts = {(r["tau_g"], r["ell_over_ell_c"]): r["unstable_roots"] for r in result.rows}
+    assert set(counts.values()) == {0, 2}
+    (curve,) = stability_boundary(RodGravi().characteristic(), ("tau_g", taus[0], taus[1]),
+                                  ("ell_over_ell_c", ells[0], ells[1]), box=RodGravi.hopf_box, points=40)
+    xs, ys = np.linspace(*taus), np.linspace(*ells)
+    scale = (taus[1] - taus[0], ells[1] - ells[0])
+    cx, cy = curve.x / scale[0], curve.y / scale[1]
+    edges = 0
+    for i, x in enumerate(xs):
+        for j, yv in enumerate(ys):
+            for di, dj in ((1, 0), (0, 1)):
+                if i + di >= len(xs) or j + dj >= len(ys):
+                    continue
+                x2, y2 = xs[i + di], ys[j + dj]
+                changed = counts[(x, yv)] != counts[(x2, y2)]
+                crossed = _crosses((x / scale[0], yv / scale[1]), (x2 / scale[0], y2 / scale[1]), cx, cy)
+                assert changed == crossed, ((x / HOUR, yv), (x2 / HOUR, y2), changed, crossed)
+                edges += crossed
+    assert edges >= 3
