@@ -42,27 +42,9 @@ def naive_count(points: int = 20_000) -> int:
 
 
 def pendulum_system(y: float) -> DelaySystem:
-    bt = BETA * TAU2
-
-    def rhs(t, x, xd):
-        th, om = x
-        return np.array([om, -TAU1 * om - (y * om ** 2 * math.sin(th) + bt * math.sin(xd[0][0]))
-                         / (1 - y * math.cos(th))])
-
-    def third(u, v, w):
-        (u1, u2), ud = u[0], u[1][0]
-        (v1, v2), vd = v[0], v[1][0]
-        (w1, w2), wd = w[0], w[1][0]
-        g = (y / (1 - y) * 2 * (u1 * v2 * w2 + v1 * u2 * w2 + w1 * u2 * v2)
-             - bt / (1 - y) * ud * vd * wd
-             - bt * y / (1 - y) ** 2 * (ud * v1 * w1 + vd * u1 * w1 + wd * u1 * v1))
-        return np.array([0.0, -g])
-    return DelaySystem("pendulum", ("theta", "theta_dot"), (1.0,), rhs, np.zeros(2),
-                       jacobians=(np.array([[0.0, 1.0], [0.0, -TAU1]]),
-                                  np.array([[0.0, 0.0], [-bt / (1 - y), 0.0]])),
-                       second=lambda u, v: np.zeros(2, dtype=complex), third=third)
-
-
+    """(3.5) with its memory as an auxiliary state, generated symbolically by models.pendulum."""
+    from models.pendulum import Pendulum
+    return Pendulum(y=y, tau1=TAU1, tau2=TAU2, beta=BETA).rhs()
 def lyapunov_symbolic():
     return first_lyapunov(pendulum_system(Y_STAR), XI, parameter="y", value=Y_STAR,
                           system_at=pendulum_system, bracket=(Y_STAR - 1e-12, Y_STAR + 1e-12))
@@ -93,6 +75,6 @@ CASES = [
          target=0.05),
     Case("certificate", "argument principle + ball", lambda: count_unstable(quasi=QUASI, exact=True),
          summary=_count),
-    Case("lyapunov", "hand-written forms", lyapunov_symbolic, baseline=True, summary=_ell),
+    Case("lyapunov", "symbolic forms from models.pendulum", lyapunov_symbolic, baseline=True, summary=_ell),
     Case("lyapunov", "finite-difference forms", lyapunov_numerical, summary=_ell),
 ]

@@ -75,23 +75,10 @@ def mpmath_scan_bisection():
 
 
 def qpmr():
-    def h(s):
-        e = cmath.exp(-s)
-        return s + (1 + s) * e + e * e
-
-    def dh(s):
-        e = cmath.exp(-s)
-        return 1 + e - (1 + s) * e - 2 * e * e
-
-    def h_mp(s):
-        e = mpmath.exp(-s)
-        return s + (1 + s) * e + e * e
-
-    def dh_mp(s):
-        e = mpmath.exp(-s)
-        return 1 + e - (1 + s) * e - 2 * e * e
-
-    return from_callables(h, dh, f_mp=h_mp, df_mp=dh_mp).bind()
+    """QPmR's classic h(s) through the command line's whitelist parser (the tests use a
+    hand-written copy, so that the root engine and the parser are checked separately)."""
+    from continuation.expr import parse_expression
+    return parse_expression("s + (1+s)*exp(-s) + exp(-2*s)", "s").bind()
 
 
 QPMR = qpmr()

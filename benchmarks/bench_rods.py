@@ -1,15 +1,34 @@
-"""Timing of the rod characteristic functions (not part of the test run).
+"""Rod characteristic functions and certificates (seed (3.35), (3.60)).
 
-Run: ``.venv/bin/python benchmarks/bench_rods.py``.  Prints µs per evaluation of Δ and
-dΔ/dω in double precision (points near the Hopf root, in the left half plane where the Airy
-products cancel, and at small ℓ), of the mpmath evaluator, and of one shooting evaluation.
+Groups (``.venv/bin/python benchmarks/harness.py rods -n 7``):
+
+- ``<model> Δ, 20 evaluations``: 20 calls of the double-precision Δ (at the four points of
+  :data:`POINTS`: near the Hopf root, in the left half plane where the Airy products cancel,
+  far left, near the essential singularity at 0) and of dΔ/dω near the Hopf root, of the mpmath
+  evaluator at 30 digits (the baseline) and of the shooting determinant
+  (:func:`continuation.bvp.shooting_characteristic`, the second route), all at ℓ = 0.85 ℓc,
+  ω̂ = 0.86i unless the case says otherwise.  Same number of calls in every case, so the ratio
+  column is the per-evaluation cost ratio; the summary gives µs per call of the last run.
+- ``certify rod-gravi 0.95 lc``: :func:`continuation.analysis.certify` in double precision
+  (target ≤ 0.5 s) and, as its own group, with ``exact=True`` (ball arithmetic on the notched
+  contour).  Both must report 2 unstable roots.
+
+Run this file directly for the same table plus the per-point µs listing of the old script.
 """
 from __future__ import annotations
 
+import sys
+import time
 import timeit
 
 import mpmath
 
+try:
+    from harness import Case
+except ImportError:  # pragma: no cover - imported as benchmarks.bench_rods
+    from benchmarks.harness import Case
+
+from continuation.analysis import certify
 from continuation.bvp import shooting_characteristic
 from models.rods import gravi, pg
 from models.rods.gravi import RodGravi
@@ -17,26 +36,98 @@ from models.rods.pg import RodPG
 
 POINTS = {"near Hopf": 0.86j, "left half plane": -0.5 + 0.3j, "far left": -3 + 2j,
           "near 0": 0.05 + 0.2j}
+CALLS = 20
+ELL = 0.85
+MODELS = {"rod-gravi": (RodGravi, gravi.coefficients), "rod-pg": (RodPG, pg.coefficients)}
+
+
+def _bound(name, ell=ELL):
+    return MODELS[name][0]().characteristic().bind(ell_over_ell_c=ell)
+
+
+def _shooting(name):
+    bound = _bound(name)
+    coeff, args = MODELS[name][1], bound.args
+    return shooting_characteristic(lambda w: coeff(w, *args)[:3], lambda w: (1.0, 0.0),
+                                   lambda w: (coeff(w, *args)[1], coeff(w, *args)[0]))
+
+
+def _per_call(fn, w):
+    """Run ``fn(w)`` CALLS times; return µs per call."""
+    start = time.perf_counter()
+    for _ in range(CALLS):
+        fn(w)
+    return (time.perf_counter() - start) / CALLS * 1e6
+
+
+def _mp_call(fn, w):
+    def run():
+        with mpmath.workdps(30):
+            return _per_call(fn, mpmath.mpc(w))
+    return run
+
+
+def _us(value) -> str:
+    return f"{value:.1f} us/call"
+
+
+def _evaluation_cases(name):
+    bound = _bound(name)
+    shoot = _shooting(name)
+    group = f"{name} Delta, {CALLS} evaluations"
+    cases = [Case(group, f"double f, {label}", (lambda w=w: _per_call(bound.f, w)), summary=_us)
+             for label, w in POINTS.items()]
+    cases.append(Case(group, "double df/domega, near Hopf", lambda: _per_call(bound.df, 0.86j), summary=_us))
+    cases.append(Case(group, "mpmath f_mp (30 digits), near Hopf", _mp_call(bound.f_mp, 0.86j),
+                      baseline=True, summary=_us, repeats=3))
+    cases.append(Case(group, "shooting D(omega), near Hopf", lambda: _per_call(shoot, 0.86j), summary=_us,
+                      repeats=3))
+    return cases
+
+
+CERT_BOUND = _bound("rod-gravi", 0.95)
+
+
+def _cert_summary(cert) -> str:
+    return f"{cert.unstable_roots} unstable, {cert.method}, proof={cert.proof}"
+
+
+CASES = [
+    *_evaluation_cases("rod-gravi"),
+    *_evaluation_cases("rod-pg"),
+    Case("certify rod-gravi 0.95 lc", "certify (double)", lambda: certify(CERT_BOUND),
+         summary=_cert_summary, target=0.5),
+    Case("certify rod-gravi 0.95 lc, ball", "certify(exact=True) (ball arithmetic)",
+         lambda: certify(CERT_BOUND, exact=True), summary=_cert_summary, repeats=3),
+]
 
 
 def _time(fn, number):
     return timeit.timeit(fn, number=number) / number * 1e6
 
 
-def main():
-    for model, coeff in ((RodGravi(), gravi.coefficients), (RodPG(), pg.coefficients)):
-        bound = model.characteristic().bind(ell_over_ell_c=0.85)
+def listing():
+    """The old script's listing: µs per evaluation at each point."""
+    for name in MODELS:
+        bound = _bound(name)
         for label, w in POINTS.items():
-            print(f"{model.name:10s} {label:16s} f {_time(lambda: bound.f(w), 3000):6.1f} us"
+            print(f"{name:10s} {label:16s} f {_time(lambda: bound.f(w), 3000):6.1f} us"
                   f"   df {_time(lambda: bound.df(w), 3000):6.1f} us")
         with mpmath.workdps(30):
-            print(f"{model.name:10s} f_mp (30 digits)      "
-                  f"{_time(lambda: bound.f_mp(0.86j), 50):8.1f} us")
-        args = bound.args
-        shoot = shooting_characteristic(lambda w: coeff(w, *args)[:3], lambda w: (1.0, 0.0),
-                                        lambda w: (coeff(w, *args)[1], coeff(w, *args)[0]))
-        print(f"{model.name:10s} shooting D(omega)     {_time(lambda: shoot(0.86j), 10):8.1f} us")
+            print(f"{name:10s} f_mp (30 digits)      "
+                  f"{_time(lambda: bound.f_mp(mpmath.mpc(0.86j)), 50):8.1f} us")
+        shoot = _shooting(name)
+        print(f"{name:10s} shooting D(omega)     {_time(lambda: shoot(0.86j), 10):8.1f} us")
+
+
+def main(repeats: int = 7) -> int:
+    from harness import run_cases, table
+    print(table(run_cases(CASES, repeats=repeats)))
+    print()
+    listing()
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
+    sys.exit(main(int(sys.argv[1]) if len(sys.argv) > 1 else 7))
