@@ -3,7 +3,7 @@
 Targets: one certificate (Pontryagin, or argument principle in double precision) ≤ 50 ms.
 Baseline: a naive argument principle (Δ'/Δ integrated by the trapezoidal rule on 20 000
 uniform points of the same rectangle, no error control).  Ball arithmetic (python-flint) is
-timed separately; so is the first Lyapunov coefficient (hand-written vs finite-difference
+timed separately; so is the first Lyapunov coefficient (symbolic vs finite-difference
 forms).
 """
 from __future__ import annotations

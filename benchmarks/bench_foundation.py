@@ -15,7 +15,7 @@ try:
 except ImportError:  # pragma: no cover - imported as benchmarks.bench_foundation
     from benchmarks.harness import Case
 
-from continuation.characteristic import CharacteristicEquation, from_callables
+from continuation.characteristic import CharacteristicEquation
 from continuation.hopf import hopf_points
 from continuation.roots import RootOptions, roots_in_box
 
