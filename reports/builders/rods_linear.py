@@ -1,0 +1,454 @@
+"""Linear analysis of the rod models: Figs. 3.3b, 3.6a-d, 3.7a-c and the critical lengths.
+
+Seed Sections 3.3.1-3.3.3 and Appendix B.2.7: roots of (3.35) (rod-gravi) and (3.60) (rod-pg)
+against ℓ/ℓc, and the stability boundaries in (τg, ℓ/ℓc).
+
+The Airy determinants have essential singularities at ω̂ = 0 and ω̂ = −τr/τm (−τr/τ̄m for
+rod-pg): no contour is put near them.  Complex roots are followed by Newton continuation
+(:func:`models.rods.critical.iter_roots`) from the Hopf point found in ``model.hopf_box``;
+real roots are the sign changes of F on a real grid kept ≥ 0.02 away from the singular points,
+refined by Newton; the real-root merger is the double real root F = F' = 0
+(:func:`continuation.hopf.merger_points` on that real range).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from reports.builders.chapter1 import json_ready
+from reports.registry import Computed, figure, value
+
+HOUR, MINUTE = 3600.0, 60.0
+LO, HI = 0.05, 0.97          # ℓ/ℓc range of Figs. 3.3b, 3.6
+HOPF_RANGE = (0.3, 0.97)     # where ℓ* is looked for (box = model.hopf_box)
+SINGULAR_GAP = 0.02          # real grid stays this far from the essential singularities
+PG_CASES = {"a": (12, 12), "b": (1, 12), "c": (12, 6), "d": (6, 6)}   # (τ̄r, τ̄m) in min
+PG_PUBLISHED = {"a": "0.827", "b": "0.896", "c": "0.838", "d": "0.883"}
+
+
+def _failures():
+    from continuation.errors import NumericalFailure
+    return (NumericalFailure, ArithmeticError, ValueError)
+
+
+# ---------------------------------------------------------------------------------------------
+# models
+
+
+def _gravi(**kw):
+    from models.rods.gravi import RodGravi
+    return RodGravi(**kw)
+
+
+def _pg(case: str | None = None, **kw):
+    from models.rods.pg import RodPG
+    if case is not None:
+        tau_rp, tau_mp = PG_CASES[case]
+        kw = {"tau_rp": tau_rp * MINUTE, "tau_mp": tau_mp * MINUTE, **kw}
+    return RodPG(**kw)
+
+
+def _real_range(bound) -> tuple[float, float]:
+    """(−τ1 + gap, −gap): the real interval between the singular points 0 and −τr/τm."""
+    values = dict(zip(bound.equation.parameters, bound.args))
+    left = -values["tau_r"] / values["tau_m"]
+    if "tau_mp" in values:
+        left = max(left, -values["tau_r"] / values["tau_mp"])
+    return left + SINGULAR_GAP, -SINGULAR_GAP
+
+
+# ---------------------------------------------------------------------------------------------
+# roots
+
+
+def hopf_of(model):
+    """ℓ*/ℓc: the engine's Hopf search in ℓ/ℓc (box = model.hopf_box)."""
+    from continuation.hopf import hopf_points
+    found = hopf_points(model.characteristic(), "ell_over_ell_c", HOPF_RANGE, box=model.hopf_box)
+    if not found:
+        from continuation.errors import NumericalFailure
+        raise NumericalFailure(f"{model.name}: no Hopf point for ell_over_ell_c in {HOPF_RANGE}")
+    return found[0]
+
+
+def real_roots(bound, n: int = 193) -> list[float]:
+    """Real roots of F on the real range, by sign changes refined with Newton (largest first)."""
+    from models.rods.critical import newton_root
+    lo, hi = _real_range(bound)
+    grid = np.linspace(lo, hi, n)
+    vals = []
+    for w in grid:
+        try:
+            vals.append(bound.f(complex(w)).real)
+        except _failures():
+            vals.append(math.nan)
+    roots = []
+    for k in range(n - 1):
+        if np.isfinite(vals[k]) and np.isfinite(vals[k + 1]) and vals[k] * vals[k + 1] < 0:
+            guess = grid[k] - vals[k] * (grid[k + 1] - grid[k]) / (vals[k + 1] - vals[k])
+            try:
+                w = newton_root(bound, complex(guess))
+            except _failures():
+                continue
+            if abs(w.imag) < 1e-9 and grid[k] - 1e-9 <= w.real <= grid[k + 1] + 1e-9:
+                roots.append(float(w.real))
+    return sorted(roots, reverse=True)
+
+
+def follow_complex(bound, start_p: float, start_omega: complex, targets, im_stop: float = 0.02):
+    """Follow a complex root from (start_p, start_omega) through ``targets`` (monotone).
+
+    Stops (silently) where Newton continuation fails or Im ω falls below ``im_stop`` (the root
+    is about to meet the real axis).  Returns {p: ω}.
+    """
+    from models.rods.critical import iter_roots
+    out = {}
+    values = [start_p] + list(targets)
+    try:
+        for k, (p, w) in enumerate(iter_roots(bound, "ell_over_ell_c", values, start_omega)):
+            if abs(w.imag) < im_stop:
+                break
+            if k > 0:
+                out[float(p)] = complex(w.real, abs(w.imag))
+    except _failures():
+        pass
+    return out
+
+
+def mergers_of(model, lo: float, hi: float) -> tuple[list[float], list[float], str]:
+    """Real-root merger in [lo, hi] (a bracket from the root locus): (ℓ values, ω values, method).
+
+    First F = F' = 0 on the real range (:func:`continuation.hopf.merger_points`); where that
+    overflows, bisection in ℓ on "two real roots on the grid" (the merger to 1e-6)."""
+    from continuation.hopf import MergerOptions, merger_points
+    bound = model.characteristic().bind()
+    try:
+        found = merger_points(model.characteristic(), "ell_over_ell_c", (lo, hi),
+                              real_range=_real_range(bound),
+                              options=MergerOptions(checkpoints=8, grid=200))
+        found = [m for m in found if m.direction == "real_to_complex"]
+        if found:
+            return [m.value for m in found], [m.omega for m in found], "F = F' = 0 (merger_points)"
+    except _failures():
+        pass
+    a, b = lo, hi
+    if len(real_roots(bound.with_param("ell_over_ell_c", a))) < 2:
+        return [], [], "none found"
+    while b - a > 1e-6:
+        mid = 0.5 * (a + b)
+        if len(real_roots(bound.with_param("ell_over_ell_c", mid))) >= 2:
+            a = mid
+        else:
+            b = mid
+    pair = real_roots(bound.with_param("ell_over_ell_c", a))
+    return [0.5 * (a + b)], [0.5 * (pair[0] + pair[1])], "bisection in ℓ on two real roots (grid)"
+
+
+def root_locus(model, quick: bool) -> dict:
+    """Data of a root-locus figure (Figs. 3.3b, 3.6): the two rightmost roots against ℓ/ℓc."""
+    bound = model.characteristic().bind()
+    xs = np.linspace(LO, HI, 47 if quick else 185)
+    hp = hopf_of(model)
+    star, xi = hp.value, abs(hp.omega)
+    complex_roots = {}
+    complex_roots.update(follow_complex(bound, star, 1j * xi, [x for x in xs if x > star]))
+    complex_roots.update(follow_complex(bound, star, 1j * xi, [x for x in xs[::-1] if x < star]))
+    branches = [{"re": [], "im": []}, {"re": [], "im": []}]
+    kinds = []
+    previous = [math.nan, math.nan]
+    for x in xs[::-1]:   # downward, so that a lone real root joins the branch it continues
+        w = complex_roots.get(float(x))
+        reals = [] if w is not None else real_roots(bound.with_param("ell_over_ell_c", float(x)))
+        if w is not None:
+            pair = [w, w.conjugate()]
+            kinds.append("complex")
+        elif len(reals) >= 2:
+            pair = [complex(reals[0]), complex(reals[1])]
+            kinds.append("real")
+        elif len(reals) == 1:   # the other real root is within the gap of a singular point
+            d = [abs(reals[0] - v) if math.isfinite(v) else math.inf for v in previous]
+            pair = [complex(reals[0]), complex(math.nan)] if d[0] <= d[1] else [complex(math.nan), complex(reals[0])]
+            kinds.append("real")
+        else:
+            pair = [complex(math.nan, math.nan)] * 2
+            kinds.append("none")
+        previous = [pair[k].real if math.isfinite(pair[k].real) else previous[k] for k in range(2)]
+        for k in range(2):
+            branches[k]["re"].append(pair[k].real)
+            branches[k]["im"].append(pair[k].imag)
+    kinds.reverse()
+    for b in branches:
+        b["re"].reverse()
+        b["im"].reverse()
+    # the tracked complex root's lowest ℓ and the highest ℓ with real roots bracket the merger
+    lowest_complex = min(complex_roots) if complex_roots else None
+    last_real = max((float(x) for x, k in zip(xs, kinds) if k == "real" and float(x) < star), default=None)
+    merger_values, merger_omega, merger_method = [], [], "no real roots on the grid"
+    if last_real is not None and lowest_complex is not None:
+        merger_values, merger_omega, merger_method = mergers_of(model, last_real, lowest_complex)
+    regions = []
+    if merger_values:
+        regions.append({"kind": "stable node", "from": LO, "to": merger_values[0]})
+        regions.append({"kind": "stable spiral", "from": merger_values[0], "to": star})
+    else:
+        regions.append({"kind": "stable spiral", "from": LO, "to": star})
+    regions.append({"kind": "unstable", "from": star, "to": HI})
+    return json_ready({
+        "x": xs, "branches": branches, "kinds": kinds, "hopf": [star], "hopf_xi": xi,
+        "hopf_transversality": hp.transversality, "merger": merger_values,
+        "merger_omega": merger_omega, "merger_method": merger_method,
+        "merger_bracket_from_tracking": [last_real, lowest_complex],
+        "regions": regions, "ell_c_m": model.ell_c,
+        "singular_points": [0.0, _real_range(bound)[0] - SINGULAR_GAP],
+    })
+
+
+def _locus_plot(data, title):
+    from reports.plotting import root_locus_figure
+    clean = dict(data)
+    clean["branches"] = [{k: [math.nan if v is None else v for v in b[k]] for k in ("re", "im")}
+                         for b in data["branches"]]
+    fig = root_locus_figure(clean, "ℓ/ℓc", "Re ω̂ (solid), Im ω̂ (dashed)")
+    fig.axes[0].set_title(title, fontsize=9)
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------
+# Fig. 3.3b
+
+
+def fig3_3b_plot(data):
+    return _locus_plot(data, f"rod-gravi (3.35): ℓ* ≈ {data['hopf'][0]:.3f} ℓc")
+
+
+@figure("fig3_3b", "Roots of (3.35) against ℓ/ℓc (rod-gravi, Table 3.1, τg = 20 h)",
+        "Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.35); regions: "
+        "exponential decay (two real roots), damped oscillation, growing oscillation for ℓ > ℓ* ≈ 0.895 ℓc.",
+        fig3_3b_plot,
+        method="Hopf point by the engine's tracker in model.hopf_box; the complex root followed from it by "
+               "Newton continuation; real roots by sign changes of F on (−1, 0) kept 0.02 from the essential "
+               "singularities, Newton-refined; merger as F = F' = 0 on the real axis")
+def fig3_3b(quick: bool) -> dict:
+    return root_locus(_gravi(), quick)
+
+
+# ---------------------------------------------------------------------------------------------
+# Fig. 3.6a-d
+
+
+def _register_pg(case: str):
+    tau_rp, tau_mp = PG_CASES[case]
+
+    def plot(data):
+        return _locus_plot(data, f"rod-pg (3.60), τ̄r = {tau_rp} min, τ̄m = {tau_mp} min: "
+                                 f"ℓ* ≈ {data['hopf'][0]:.3f} ℓc")
+
+    def compute(quick: bool) -> dict:
+        return root_locus(_pg(case), quick)
+
+    figure(f"fig3_6{case}", f"Roots of (3.60) against ℓ/ℓc (rod-pg, τ̄r = {tau_rp} min, τ̄m = {tau_mp} min)",
+           f"Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.60); "
+           f"ℓ* ≈ {PG_PUBLISHED[case]} ℓc (seed Fig. 3.6{case}).", plot,
+           method="as Fig. 3.3b, on (3.60)")(compute)
+    return compute
+
+
+fig3_6a, fig3_6b, fig3_6c, fig3_6d = (_register_pg(c) for c in "abcd")
+
+
+# ---------------------------------------------------------------------------------------------
+# Fig. 3.7a-c
+
+
+def _boundary(model, points: int) -> list[dict]:
+    from continuation.stability import stability_boundary
+    curves = stability_boundary(model.characteristic(), ("tau_g", 1 * HOUR, 50 * HOUR),
+                                ("ell_over_ell_c", 0.3, 0.97), box=model.hopf_box, points=points)
+    curves = _distinct_curves(curves, (49 * HOUR, 0.67))
+    return [{"tau_g_h": (c.x / HOUR).tolist(), "ell_over_ell_c": c.y.tolist(), "xi": c.xi.tolist(),
+             "status": list(c.status), "max_residual": float(np.max(c.residual)) if len(c) else None}
+            for c in curves]
+
+
+def _distinct_curves(curves, widths):
+    """Drop a curve whose points all lie on an earlier one (the scan can start a curve twice)."""
+    kept = []
+    for curve in curves:
+        pts = np.column_stack([curve.x / widths[0], curve.y / widths[1]])
+        duplicate = False
+        for other in kept:
+            a = np.column_stack([other.x / widths[0], other.y / widths[1]])
+            if len(a) < 2 or not len(pts):
+                continue
+            seg = a[1:] - a[:-1]
+            worst = 0.0
+            for p in pts:
+                t = np.clip(np.einsum("ij,ij->i", p - a[:-1], seg)
+                            / np.maximum(np.einsum("ij,ij->i", seg, seg), 1e-300), 0, 1)
+                worst = max(worst, float(np.hypot(*(a[:-1] + t[:, None] * seg - p).T).min()))
+            duplicate = duplicate or worst < 1e-3
+        if not duplicate:
+            kept.append(curve)
+    return kept
+
+
+def boundaries(quick: bool) -> dict:
+    """The three boundaries of Fig. 3.7 (τg in hours) and the (B.54) check of rod-pg's."""
+    from continuation.hopf import hopf_points
+    from models.rod_micro import RodMicro, tau_g_star
+    from models.rods.separated import tau_g_critical_separated
+    points = 30 if quick else 100
+    gravi = _boundary(_gravi(), points)
+    pg_model = _pg(tau_rp=720.0, tau_mp=720.0, tau_r=720.0, tau_m=720.0)
+    pg = _boundary(pg_model, points)
+    micro = hopf_points(RodMicro().characteristic(), "tau_g", (1 * HOUR, 50 * HOUR))
+    micro_h = micro[0].value / HOUR
+    # second route for rod-pg: (B.54) at a few ℓ on the traced curve
+    checks = []
+    for curve in pg:
+        ys = np.array(curve["ell_over_ell_c"])
+        ts = np.array(curve["tau_g_h"])
+        for k in np.linspace(0, len(ys) - 1, 4 if quick else 8).astype(int):
+            try:
+                sep = tau_g_critical_separated(float(ys[k])) / HOUR
+            except _failures():
+                continue
+            checks.append({"ell_over_ell_c": float(ys[k]), "tau_g_traced_h": float(ts[k]),
+                           "tau_g_b54_h": sep})
+    diff = max((abs(c["tau_g_traced_h"] - c["tau_g_b54_h"]) for c in checks), default=None)
+    red_dot = {"ell_cm": 6.59, "tau_g_h": 20.0, "ell_over_ell_c": 0.0659 / pg_model.ell_c}
+    return json_ready({"gravi": gravi, "pg": pg, "micro_tau_g_star_h": micro_h,
+                       "micro_closed_form_h": tau_g_star(20.0, 720.0, 720.0) / HOUR,
+                       "b54_checks": checks, "b54_max_difference_h": diff, "red_dot": red_dot,
+                       "tau_g_range_h": [1.0, 50.0], "ell_range": [0.3, 0.97]})
+
+
+COLOURS = {"gravi": "C0", "micro": "C1", "pg": "C2"}
+LABELS = {"gravi": "graviceptive", "micro": "microgravity", "pg": "proprio-graviceptive"}
+
+
+def _fig3_7_plot(data, solid: str):
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5.6, 4.2))
+    for case in ("gravi", "micro", "pg"):
+        style = "-" if case == solid else "--"
+        lw = 2.0 if case == solid else 1.2
+        if case == "micro":
+            ax.axvline(data["micro_tau_g_star_h"], color=COLOURS[case], ls=style, lw=lw,
+                       label=f"{LABELS[case]} (τg* = {data['micro_tau_g_star_h']:.2f} h)")
+            continue
+        for k, curve in enumerate(data[case]):
+            ax.plot(curve["tau_g_h"], curve["ell_over_ell_c"], style, color=COLOURS[case], lw=lw,
+                    label=LABELS[case] if k == 0 else None)
+    if solid == "pg":
+        dot = data["red_dot"]
+        ax.plot([dot["tau_g_h"]], [dot["ell_over_ell_c"]], "o", color="red", ms=6,
+                label=f"ℓ = {dot['ell_cm']} cm, τg = {dot['tau_g_h']:.0f} h (Fig. 3.5)")
+    ax.set_xlim(*data["tau_g_range_h"])
+    ax.set_ylim(*data["ell_range"])
+    ax.set_xlabel("τg (h)")
+    ax.set_ylabel("ℓ/ℓc")
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    return fig
+
+
+_CAPTION_37 = ("Stability boundaries in (τg, ℓ/ℓc): graviceptive (blue), microgravity (orange), "
+               "proprio-graviceptive (green, τ̄m = τ̄r = τm = τr = 12 min); the {} case solid, the others "
+               "dashed; unstable above/left of each curve.")
+_METHOD_37 = ("continuation.stability.stability_boundary in (τg, ℓ/ℓc) with box = model.hopf_box; microgravity "
+              "τg* by the tracker on (3.47) with (3.48) as second route; rod-pg checked against (B.54)")
+
+
+def _register_37(panel: str, solid: str):
+    def compute(quick: bool) -> dict:
+        return boundaries(quick)
+
+    figure(f"fig3_7{panel}", f"Stability boundaries in (τg, ℓ/ℓc), {LABELS[solid]} case solid",
+           _CAPTION_37.format(LABELS[solid]), lambda data: _fig3_7_plot(data, solid),
+           method=_METHOD_37)(compute)
+    return compute
+
+
+fig3_7a, fig3_7b, fig3_7c = (_register_37(p, s) for p, s in (("a", "gravi"), ("b", "micro"), ("c", "pg")))
+
+
+# ---------------------------------------------------------------------------------------------
+# values
+
+
+def _shooting_confirmed_critical(model, coefficients) -> tuple[float, str]:
+    """ℓ*/ℓc by the local root-following solver, its root confirmed by shooting (continuation.bvp)."""
+    from continuation.bvp import confirm_root, shooting_characteristic
+    from models.rods.critical import critical_point
+    bound = model.characteristic().bind()
+    hp = critical_point(bound, "ell_over_ell_c", (0.7, 0.95), 0.6j)
+    here = bound.with_param("ell_over_ell_c", hp.value)
+
+    def coeff(w):
+        return coefficients(w, *here.args)[:3]
+    shooting = shooting_characteristic(coeff, lambda w: (1.0, 0.0), lambda w: (coeff(w)[1], coeff(w)[0]))
+    root = confirm_root(shooting, 1j * hp.omega, rtol=1e-8)
+    return hp.value, (f"root followed from 0.6i by Newton continuation, Hopf by Newton on Re/Im Δ(iξ) "
+                      f"(models.rods.critical); the Hopf root iξ confirmed by shooting (|Δω| = "
+                      f"{abs(root - 1j * hp.omega):.1e})")
+
+
+_ENGINE = "continuation.hopf.hopf_points in ℓ/ℓc (box = model.hopf_box), refined in mpmath"
+
+
+@value("ell_star_gravi", "rod-gravi critical length ℓ*/ℓc (Table 3.1, τg = 20 h)", "0.895", "",
+       "Fig. 3.3b, Section 3.3.1")
+def ell_star_gravi(quick: bool) -> Computed:
+    from models.rods import gravi
+    model = _gravi()
+    second, method = _shooting_confirmed_critical(model, gravi.coefficients)
+    return Computed(hopf_of(model).value, _ENGINE, second, method)
+
+
+@value("ell_star_gravi_cm", "rod-gravi critical length ℓ*", "7.1", "cm", "Section 3.3.1", scale=0.01)
+def ell_star_gravi_cm(quick: bool) -> Computed:
+    from models.rods import gravi
+    model = _gravi()
+    second, method = _shooting_confirmed_critical(model, gravi.coefficients)
+    return Computed(hopf_of(model).value * model.ell_c, _ENGINE + " × ℓc (3.36)", second * model.ell_c,
+                    method + " × ℓc")
+
+
+def _register_pg_value(case: str):
+    tau_rp, tau_mp = PG_CASES[case]
+
+    def compute(quick: bool) -> Computed:
+        from models.rods import pg
+        model = _pg(case)
+        if case == "a":
+            from models.rods.separated import critical_length_separated
+            second = critical_length_separated(20 * HOUR)
+            method = "separated variables: τg*(ℓ) of (B.54) = 20 h solved for ℓ by Brent's method"
+        else:
+            second, method = _shooting_confirmed_critical(model, pg.coefficients)
+        return Computed(hopf_of(model).value, _ENGINE, second, method)
+
+    value(f"ell_star_pg_{case}", f"rod-pg critical length ℓ*/ℓc, τ̄r = {tau_rp} min, τ̄m = {tau_mp} min",
+          PG_PUBLISHED[case], "", f"Fig. 3.6{case}")(compute)
+    return compute
+
+
+ell_star_pg_a, ell_star_pg_b, ell_star_pg_c, ell_star_pg_d = (_register_pg_value(c) for c in "abcd")
+
+
+@value("ell_star_pg_cm", "rod-pg critical length ℓ* (τ̄r = τ̄m = 12 min, τg = 20 h)", "6.56", "cm",
+       "Fig. 3.5 caption", scale=0.01)
+def ell_star_pg_cm(quick: bool) -> Computed:
+    from models.rods.separated import critical_length_separated
+    model = _pg("a")
+    return Computed(hopf_of(model).value * model.ell_c, _ENGINE + " × ℓc (3.36)",
+                    critical_length_separated(20 * HOUR) * model.ell_c, "(B.54) solved for ℓ, × ℓc")
+
+
+@value("alpha0", "Greenhill's self-buckling constant α0", "7.837", "", "(3.36)")
+def alpha0_value(quick: bool) -> Computed:
+    from models.rods.greenhill import alpha0, alpha0_shooting
+    return Computed(alpha0(), "(9/4) j²_{−1/3,1} (first zero of J_{−1/3}, mpmath-polished)",
+                    alpha0_shooting(), "shooting on θ'' + α(1 − s)θ = 0, θ(0) = θ'(1) = 0, Brent on θ'(1)")
