@@ -47,3 +47,15 @@ def test_sweep_cells_change_count_exactly_where_the_boundary_crosses(tmp_path):
                 assert changed == crossed, ((x / HOUR, yv), (x2 / HOUR, y2), changed, crossed)
                 edges += crossed
     assert edges >= 3
+
+
+def test_rod_sweep_identical_across_executors(tmp_path):
+    import pytest
+    points = grid(tau_g=(15 * HOUR, 40 * HOUR, 2), ell_over_ell_c=(0.85, 0.95, 2))
+    analysis = functools.partial(sweep_point, "rod-gravi", (), (("tau_g", "tau_g"), ("ell_over_ell_c", "ell_over_ell_c")))
+    serial = sweep(points, analysis, executor="serial").rows
+    processes = sweep(points, analysis, executor="processes", max_workers=2).rows
+    assert processes == serial
+    pytest.importorskip("dask.distributed")
+    dask_rows = sweep(points, analysis, executor="dask", cluster_kwargs={"processes": False, "n_workers": 1}).rows
+    assert dask_rows == serial

@@ -23,3 +23,16 @@ def test_characteristic_equation_values():
     expected = (w * w + w) * cmath.exp(w) + b
     assert abs(f.f(w) - expected) < 1e-14 * abs(expected)
     assert f.time_unit() == 720.0
+
+
+def test_tracker_hopf_equals_closed_form_348_to_1e10():
+    from continuation.hopf import hopf_points
+    (point,) = hopf_points(RodMicro().characteristic(), "tau_g", (3600.0, 50 * 3600.0))
+    assert abs(point.value - tau_g_star(20, 720, 720)) <= 1e-10 * point.value
+    assert point.crossing == "to_stable"
+
+
+def test_tracker_merger_equals_closed_form_349():
+    from continuation.hopf import merger_points
+    (merger,) = merger_points(RodMicro().characteristic(), "tau_g", (3600.0, 50 * 3600.0))
+    assert abs(merger.value - tau_g_tilde(20, 720, 720)) <= 1e-10 * merger.value
