@@ -749,7 +749,12 @@ def classify_regions(problem: BoundaryProblem, rightmost: Callable[[BoundCharact
     roots = np.empty((len(ys), len(xs)), dtype=complex)
     for j, yv in enumerate(ys):
         for i, xv in enumerate(xs):
-            root = complex(rightmost(problem.bind(xv, yv)))
+            try:
+                root = complex(rightmost(problem.bind(xv, yv)))
+            except NumericalFailure:   # e.g. Δ beyond double range there: left unclassified (-1)
+                roots[j, i] = complex("nan")
+                labels[j, i] = -1
+                continue
             roots[j, i] = root
             labels[j, i] = classify(root, real_tol)
     return RegionMap(problem.x.name, problem.y.name, xs, ys, labels, roots)
@@ -773,7 +778,7 @@ def plot_boundary(curves: Sequence[BoundaryCurve] | BoundaryCurve, regions: Regi
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     handles = []
     if regions is not None:
-        ax.pcolormesh(regions.x, regions.y, regions.labels, cmap=ListedColormap(REGION_COLOURS),
+        ax.pcolormesh(regions.x, regions.y, np.ma.masked_less(regions.labels, 0), cmap=ListedColormap(REGION_COLOURS),
                       vmin=-0.5, vmax=2.5, shading="nearest")
         handles += [Patch(color=c, label=n) for c, n in zip(REGION_COLOURS, regions.names)]
     for k, curve in enumerate(curves):
