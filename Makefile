@@ -27,7 +27,10 @@ report: $(STAMP)
 report-quick: $(STAMP)
 	$(VENV)/bin/motility report --out report --quick
 
+# jitcdde and ddeint are compared side by side in benchmarks/bench_stepper.py only; they are
+# not dependencies of the package.
 bench: $(STAMP)
+	$(PY) -m pip install --quiet --disable-pip-version-check jitcdde ddeint
 	$(PY) -m benchmarks.run
 
 # Loads report/index.html in headless Chromium (Debian's package) and checks every image.
