@@ -89,6 +89,23 @@ def jitc(t_end, rtol, atol, grid, repeats=1):
     return compile_time, statistics.median(walls), out
 
 
+def ddeint_run(t_end, dt, grid):
+    """ddeint (scipy odeint on a fixed grid with interpolated history), step ``dt``."""
+    from ddeint import ddeint
+
+    def model(X, t):
+        th, om = X(t)
+        th_d = X(t - 1.0)[0]
+        return np.array([om, -TAU1 * om - (Y * om ** 2 * np.sin(th) + BETA * TAU2 * np.sin(th_d))
+                         / (1 - Y * np.cos(th))])
+
+    tt = np.arange(0.0, t_end + dt / 2, dt)
+    start = time.perf_counter()
+    out = ddeint(model, lambda t: np.array([0.01, 0.0]), tt)
+    wall = time.perf_counter() - start
+    return wall, np.interp(grid, tt, out[:, 0])
+
+
 def bench_rod(quick):
     from models.rods.simulate_planar import simulate_planar_rod
     periods = 20
@@ -135,6 +152,11 @@ def main(argv=None):
         report["reference_vs_jitcdde_1e-11"] = float(np.max(np.abs(tight - ref)))
     except ImportError as exc:  # pragma: no cover - optional
         report["jitcdde"] = f"not available ({exc})"
+    try:
+        wall, val = ddeint_run(t_end, 0.05, grid)
+        report["ddeint_fixed_step_0.05"] = {"wall_s": wall, "max_err": float(np.max(np.abs(val - ref)))}
+    except ImportError as exc:  # pragma: no cover - optional
+        report["ddeint"] = f"not available ({exc})"
     if not args.no_rod:
         report.update(bench_rod(args.quick))
     if args.json:
