@@ -101,13 +101,17 @@ class _Counted:
         def f(w):
             self.calls += 1
             return bound.f_mp(w)
-        return mpmath.findroot(f, guess)
+        try:
+            return mpmath.findroot(f, guess)
+        except ValueError:  # the secant stalled: Muller's method from the same start
+            return mpmath.findroot(f, (guess, guess * (1 + 1e-4), guess * (1 - 1e-4)), solver="muller")
 
 
 def mpmath_ell_star(name: str, tau_g: float, guess, step: float = 0.02, tol: float = 1e-6):
     """ℓ*(τg) by a findroot scan in ℓ/ℓc (30 digits) and bisection on Re ω.
 
-    Returns (ℓ*, ω at ℓ = 0.3 (the next τg's start), f_mp calls).
+    Returns (ℓ*, ω at ℓ = 0.3 (the next τg's start), f_mp calls).  When findroot fails the
+    step is halved (down to 1e-4) and the step retried.
     """
     counted = _Counted(name, tau_g)
     with mpmath.workdps(30):
@@ -116,9 +120,17 @@ def mpmath_ell_star(name: str, tau_g: float, guess, step: float = 0.02, tol: flo
         first = w
         lo, w_lo = ell, w
         hi = None
+        h = mpmath.mpf(step)
         while ell < ELL[2]:
-            ell = min(ell + step, mpmath.mpf(ELL[2]))
-            w = counted.root(ell, w_lo)
+            ell = min(lo + h, mpmath.mpf(ELL[2]))
+            try:
+                w = counted.root(ell, w_lo)
+            except ValueError:  # findroot lost the root: halve the step, as one would by hand
+                if h < 1e-4:
+                    raise
+                h /= 2
+                ell = lo
+                continue
             if w.real > 0:
                 hi = ell
                 break

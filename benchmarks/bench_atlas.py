@@ -1,0 +1,96 @@
+"""The (τg, ℓ/ℓc) atlas of rod-gravi (issue 8): points per second, serial vs processes vs dask.
+
+Per point: :func:`continuation.cli.atlas.sweep_point` (what ``motility sweep`` runs: the
+notched-contour unstable-root count and the rightmost root in the model's Hopf box) over
+``grid(tau_g=(3600, 180000, n), ell_over_ell_c=(0.3, 0.97, n))``, rows written as JSON lines to
+a temporary directory.  The full 100 x 100 atlas would take ~17-30 min serially here (6-10 pt/s), so
+the cases use 20 x 20 and 40 x 40 and report the rate; ``on_error="record"`` because the
+τg = 1 h column fails (the certificate's double-precision Airy determinant overflows there;
+the summary counts those rows).
+
+Run: ``.venv/bin/python benchmarks/bench_atlas.py`` (one timed run per case, no warm-up run:
+the cases are long) — or through the harness (one warm-up run first, so twice as long).
+"""
+from __future__ import annotations
+
+import functools
+import importlib.util
+import sys
+import tempfile
+from pathlib import Path
+
+try:
+    from harness import Case
+except ImportError:  # pragma: no cover - imported as benchmarks.bench_atlas
+    from benchmarks.harness import Case
+
+from continuation.cli.atlas import sweep_point
+from continuation.sweep import grid, sweep
+
+ANALYSIS = functools.partial(sweep_point, "rod-gravi", (),
+                             (("tau_g", "tau_g"), ("ell_over_ell_c", "ell_over_ell_c")))
+HAVE_DASK = importlib.util.find_spec("dask") is not None and importlib.util.find_spec("distributed") is not None
+_OUT: list[Path] = []
+
+
+def out_dir() -> Path:
+    """A temporary directory for the rows, made on first use (not by worker imports)."""
+    if not _OUT:
+        _OUT.append(Path(tempfile.mkdtemp(prefix="motility-bench-atlas-")))
+    return _OUT[0]
+
+
+def points(n: int):
+    return grid(tau_g=(3600.0, 180000.0, n), ell_over_ell_c=(0.3, 0.97, n))
+
+
+def run(n: int, executor: str):
+    def call():
+        return sweep(points(n), ANALYSIS, executor=executor, max_workers=2, on_error="record",
+                     out=out_dir() / f"atlas-{n}-{executor}.jsonl", resume=False, progress=False)
+    return call
+
+
+def summary(result) -> str:
+    counts = {}
+    for row in result.rows:
+        key = "error" if row.get("error") else row["unstable_roots"]
+        counts[key] = counts.get(key, 0) + 1
+    return f"{result.total} points, {result.rate:.1f} pt/s, rows by unstable count {counts}"
+
+
+def _cases():
+    cases = []
+    for n, executors in ((20, ("serial", "processes", "dask")), (40, ("serial", "processes", "dask"))):
+        for executor in executors:
+            if executor == "dask" and not HAVE_DASK:
+                continue
+            label = {"serial": "serial", "processes": "processes (2)",
+                     "dask": "dask LocalCluster per call (2 workers)"}[executor]
+            cases.append(Case(f"rod-gravi atlas {n}x{n}", label, run(n, executor),
+                              baseline=executor == "serial", summary=summary, repeats=1))
+    return cases
+
+
+CASES = _cases()
+
+
+def main(skip: tuple = ()) -> int:
+    from harness import table, time_case
+    results = [time_case(c, c.repeats or 1, warmup=0) for c in CASES
+               if (c.group, c.name) not in skip]
+    print(table(results))
+    print(f"\nrows in {out_dir()}\npoints per second (whole call) and speed-up over serial:")
+    serial = {r.case.group: r.median for r in results if r.case.baseline}
+    for r in results:
+        n = len(points(int(r.case.group.split()[-1].split("x")[0])))
+        base = serial.get(r.case.group)
+        print(f"  {r.case.group:20s} {r.case.name:40s} {n / r.median:6.1f} pt/s"
+              + (f"  x{base / r.median:.2f}" if base else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    skip = (("rod-gravi atlas 40x40", "serial"),) if "--skip-serial-40" in sys.argv else ()
+    sys.exit(main(skip))
