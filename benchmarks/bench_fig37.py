@@ -22,7 +22,6 @@ table plus the scaled ratio, the evaluations per point and the agreement of the 
 from __future__ import annotations
 
 import sys
-import time
 
 import mpmath
 import numpy as np
@@ -193,7 +192,6 @@ def micro_baseline():
     calls = 0
     with mpmath.workdps(30):
         def root(tau, guess):
-            nonlocal calls
             bound = equation.bind(tau_g=tau)
 
             def f(w):

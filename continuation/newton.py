@@ -84,9 +84,12 @@ def newton(f: Callable[[complex], complex], df: Callable[[complex], complex], z0
         ``status == "stalled"`` when the corrections stop decreasing while already small
         (≤ 1e-8 relative): the root is limited by rounding in double precision.
     """
+    from continuation.errors import NumericalFailure
     try:
         return _newton(f, df, complex(z0), tol, max_iter, multiplicity)
-    except (OverflowError, ZeroDivisionError):
+    except (OverflowError, ZeroDivisionError, NumericalFailure):
+        # an iterate left the region where Δ can be evaluated (e.g. towards an essential
+        # singularity): a failed Newton run, reported as data
         return NewtonResult(complex(z0), "diverged", 0, math.inf, complex("nan"), math.inf)
 
 

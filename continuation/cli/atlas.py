@@ -8,6 +8,7 @@ import numpy as np
 
 from continuation.cli._common import (UsageError, emit_json, equation_parameter, load_models,
                                       make_model, parse_range, parse_settings)
+from continuation.errors import NumericalFailure
 
 
 def register(sub) -> None:
@@ -135,19 +136,27 @@ def run_sweep(args) -> int:
     points = grid(**{name: values for name, _, values in axes})
     settings = tuple(sorted(parse_settings(args.set).items()))
     analysis = functools.partial(sweep_point, model.name, settings, tuple((n, e) for n, e, _ in axes))
-    result = sweep(points, analysis, executor=args.executor, out=args.out)
+    # a point whose analysis fails numerically is recorded with its error (and redone on resume);
+    # the sweep goes on, and the command exits 3 at the end naming the failed points
+    result = sweep(points, analysis, executor=args.executor, out=args.out, on_error="record")
     if args.plot and len(axes) == 2:
         _plot_sweep(model, equation, axes, result, args.plot)
     summary = {"model": model.name, "parameters": [a[0] for a in axes], "points": result.total,
                "computed": result.computed, "reused": result.reused, "complete": result.complete,
                "seconds": result.elapsed, "executor": args.executor, "out": args.out,
-               "unstable_counts": sorted({r["unstable_roots"] for r in result.rows})}
+               "unstable_counts": sorted({r["unstable_roots"] for r in result.rows if "unstable_roots" in r})}
+    failed = [r for r in result.rows if r.get("error")]
+    summary["failed"] = len(failed)
     if args.json:
         summary["rows"] = result.rows
         emit_json(summary)
     else:
         print(f"{model.name}: {result.total} points ({result.computed} computed, {result.reused} reused) "
               f"in {result.elapsed:.2f} s; unstable-root counts seen: {summary['unstable_counts']}")
+    if failed:
+        first = {k: failed[0][k] for k in (a[0] for a in axes)}
+        raise NumericalFailure(f"{len(failed)} of {result.total} points failed (first at {first}: "
+                               f"{str(failed[0]['error'])[:200]}); their rows carry the error")
     return 0
 
 
@@ -159,6 +168,8 @@ def _plot_sweep(model, equation, axes, result, path):
     (xn, xe, xs), (yn, ye, ys) = axes
     counts = np.full((len(ys), len(xs)), np.nan)
     for row in result.rows:
+        if "unstable_roots" not in row:
+            continue   # failed point: left blank
         i = int(np.argmin(np.abs(np.array(xs) - row[xn])))
         j = int(np.argmin(np.abs(np.array(ys) - row[yn])))
         counts[j, i] = row["unstable_roots"]
