@@ -41,13 +41,21 @@ def rod3d_simulation(model: Model, t_end: float | None, names, **extra) -> Simul
     Default t_end 300 h: 30 cm of tip path near ℓ* takes a few hundred hours to go circular."""
     from models.rods.simulate3d import simulate_rod3d
     t_end = 300 * HOUR if t_end is None else t_end
-    # near-pendular start: an elliptic swirl with axis ratio 0.1 (a planar start stays planar by symmetry)
-    run = simulate_rod3d(model.values["ell"], t_end, perturbation=(0.01, 0.001), swirl_period=88 * MINUTE,
+    # near-pendular start: an elliptic swirl with axis ratio 0.1 (a planar start stays planar by
+    # symmetry), turning at the linear flutter period 2πτr/ξ, ξ tan ξ = τr/τm (separated modes, B.51)
+    run = simulate_rod3d(model.values["ell"], t_end, perturbation=(0.01, 0.001), swirl_period=_flutter_period(model),
                          **{k: model.values[k] for k in names}, **extra)
     return Simulation(model=model.name, t=run.t, observable=run.tip[:, 0], observable_name="tip · e1 (m)",
                       analysis=run.analysis, time_unit=1.0, units="s", parameters=dict(model.values),
                       extra={"tip_e1": run.tip[:, 0], "tip_e3": run.tip[:, 2], "max_twist": run.max_twist},
                       stepper={"steps": run.result.n_accepted, "nfev": run.result.nfev})
+
+
+def _flutter_period(model) -> float:
+    from scipy.optimize import brentq
+    ratio = model.values["tau_r"] / model.values["tau_m"]
+    xi = brentq(lambda x: x * math.tan(x) - ratio, 1e-9, math.pi / 2 - 1e-9)
+    return 2 * math.pi * model.values["tau_r"] / xi
 
 
 class Rod3D(Model):
