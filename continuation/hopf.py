@@ -151,6 +151,24 @@ def _complex_roots(fn, box, options):
     return [r.omega for r in rs if r.omega.imag > options.real_tol * max(1.0, abs(r.omega))]
 
 
+def _polish_2x2_mp(residual_mp, jacobian, x, y, dps: int, max_iter: int, what: str):
+    """Chord Newton in mpmath for two real equations in (x, y), with the double-precision
+    Jacobian at the starting point (the Hopf and merger refinements both end with this)."""
+    (a11, a12), (a21, a22) = jacobian(x, y)
+    det = a11 * a22 - a12 * a21
+    u, v = mpmath.mpf(x), mpmath.mpf(y)
+    tol = mpmath.mpf(10) ** (-dps)
+    for _ in range(max_iter):
+        r1, r2 = residual_mp(u, v)
+        du = (r1 * a22 - a12 * r2) / det
+        dv = (a11 * r2 - a21 * r1) / det
+        u -= du
+        v -= dv
+        if abs(du) <= tol * max(1, abs(u)) and abs(dv) <= tol * max(1, abs(v)):
+            return u, v
+    raise NumericalFailure(f"{what}: mp{dps} polish did not converge near ({x}, {y}); raise refine_dps")
+
+
 def _refine_hopf(fn0, parameter, xi, p, options: HopfOptions):
     """Solve Δ(iξ; p) = 0 for (ξ, p): Newton in double, then mp polish with a double Jacobian."""
     equation = fn0.equation
@@ -174,22 +192,12 @@ def _refine_hopf(fn0, parameter, xi, p, options: HopfOptions):
     label = "double"
     if options.refine_dps is not None and fn0.has_mp:
         precision = Precision(options.refine_dps)
-        (a11, a12), (a21, a22) = jacobian(xi, p)
-        det = a11 * a22 - a12 * a21
         with precision.guard():
-            x, y = mpmath.mpf(xi), mpmath.mpf(p)
-            tol = mpmath.mpf(10) ** (-options.refine_dps)
-            for _ in range(12):
-                g = equation.f_mp(mpmath.mpc(0, x), *_mp_args(fn0, parameter, y))
-                dx = (g.real * a22 - a12 * g.imag) / det
-                dy = (a11 * g.imag - a21 * g.real) / det
-                x -= dx
-                y -= dy
-                if abs(dx) <= tol * max(1, abs(x)) and abs(dy) <= tol * max(1, abs(y)):
-                    break
-            else:
-                raise NumericalFailure(f"hopf: mp{options.refine_dps} polish of ξ={xi}, {parameter}={p} "
-                                       "did not converge; raise refine_dps")
+            def residual_mp(u, v):
+                g = equation.f_mp(mpmath.mpc(0, u), *_mp_args(fn0, parameter, v))
+                return g.real, g.imag
+            x, y = _polish_2x2_mp(residual_mp, jacobian, xi, p, options.refine_dps, 12,
+                                  f"hopf (ξ={xi}, {parameter}={p})")
             residual_value = float(abs(equation.f_mp(mpmath.mpc(0, x), *_mp_args(fn0, parameter, y))))
             if abs(float(x) - xi) > 1e-8 * max(1.0, xi) or abs(float(y) - p) > 1e-8 * max(1.0, abs(p)):
                 raise NumericalFailure(f"hopf: double and mp{options.refine_dps} Hopf points differ "
@@ -469,24 +477,13 @@ def _refine_merger(fn0, parameter, x, p, options: MergerOptions):
                                f"ω={x}, {parameter}={p}")
     if options.refine_dps is not None and fn0.has_mp:
         precision = Precision(options.refine_dps)
-        (a11, a12), (a21, a22) = jacobian(x, p)
-        det = a11 * a22 - a12 * a21
         with precision.guard():
-            u, v = mpmath.mpf(x), mpmath.mpf(p)
-            tol = mpmath.mpf(10) ** (-options.refine_dps)
-            for _ in range(40):
-                args = _mp_args(fn0, parameter, v)
-                f1 = equation.f_mp(mpmath.mpf(u), *args).real
-                f2 = equation.df_domega_mp(mpmath.mpf(u), *args).real
-                du = (f1 * a22 - a12 * f2) / det
-                dv = (a11 * f2 - a21 * f1) / det
-                u -= du
-                v -= dv
-                if abs(du) <= tol * max(1, abs(u)) and abs(dv) <= tol * max(1, abs(v)):
-                    break
-            else:
-                raise NumericalFailure(f"merger: mp{options.refine_dps} polish did not converge near "
-                                       f"ω={x}, {parameter}={p}; raise refine_dps")
+            def residual_mp(a, b):
+                args = _mp_args(fn0, parameter, b)
+                return (equation.f_mp(mpmath.mpf(a), *args).real,
+                        equation.df_domega_mp(mpmath.mpf(a), *args).real)
+            u, v = _polish_2x2_mp(residual_mp, jacobian, x, p, options.refine_dps, 40,
+                                  f"merger (ω={x}, {parameter}={p})")
             if abs(float(u) - x) > 1e-6 * max(1.0, abs(x)) or abs(float(v) - p) > 1e-8 * max(1.0, abs(p)):
                 raise NumericalFailure(f"merger: double and mp polish differ (ω {x} vs {float(u)}, "
                                        f"{parameter} {p} vs {float(v)})")
