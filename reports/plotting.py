@@ -1,6 +1,23 @@
 """Shared plotting for root-locus figures of the thesis' kind (Figs. 3.1b, 3.3b, 3.4, 3.6)."""
 from __future__ import annotations
 
+def two_rightmost_branches(fns, box) -> list[dict]:
+    """Re and Im of the two rightmost roots (Im ≥ 0) of each characteristic function in ``fns``:
+    a real pair, or a complex root and its conjugate (the curves of Figs. 3.1b, 3.4)."""
+    from continuation.roots import roots_in_box
+    branches = [{"re": [], "im": []}, {"re": [], "im": []}]
+    for fn in fns:
+        roots = sorted((r.omega for r in roots_in_box(fn, box).roots if r.omega.imag >= -1e-12),
+                       key=lambda w: -w.real)
+        pair = [complex(w.real, abs(w.imag)) for w in roots[:2]]
+        if len(pair) == 1 or abs(pair[0].imag) > 1e-9:   # complex pair: the conjugate is root 2
+            pair = [pair[0], pair[0].conjugate()]
+        for k in range(2):
+            branches[k]["re"].append(pair[k].real)
+            branches[k]["im"].append(pair[k].imag)
+    return branches
+
+
 REGION_COLOURS = {"stable node": "#bfe3f5", "stable spiral": "#fbd5a8", "unstable": "#c8ecc0"}
 
 

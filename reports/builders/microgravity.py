@@ -3,8 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from reports.builders.pendulum import _two_rightmost
-from reports.plotting import regions_from_events, root_locus_figure
+from reports.plotting import regions_from_events, root_locus_figure, two_rightmost_branches
 from reports.registry import Computed, figure, value
 
 HOUR = 3600.0
@@ -23,14 +22,7 @@ def fig3_4(quick: bool) -> dict:
     from models.rod_micro import RodMicro
     eq = RodMicro().characteristic()
     hours = np.linspace(0.5, 50.0, 50 if quick else 250)
-    branches = [{"re": [], "im": []}, {"re": [], "im": []}]
-    for h in hours:
-        pair = _two_rightmost(eq.bind(tau_g=float(h * HOUR)), (-4.0, 3.0, -0.5, 8.0))
-        if len(pair) == 1 or abs(pair[0].imag) > 1e-9:
-            pair = [pair[0], pair[0].conjugate()]
-        for k in range(2):
-            branches[k]["re"].append(pair[k].real)
-            branches[k]["im"].append(pair[k].imag)
+    branches = two_rightmost_branches((eq.bind(tau_g=float(h * HOUR)) for h in hours), (-4.0, 3.0, -0.5, 8.0))
     hopf = [p.value / HOUR for p in hopf_points(eq, "tau_g", (0.5 * HOUR, 50 * HOUR))]
     merger = [m.value / HOUR for m in merger_points(eq, "tau_g", (0.5 * HOUR, 50 * HOUR))]
     return {"x": hours.tolist(), "branches": branches, "hopf": hopf, "merger": merger,

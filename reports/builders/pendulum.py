@@ -3,21 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from reports.plotting import regions_from_events, root_locus_figure
+from reports.plotting import regions_from_events, root_locus_figure, two_rightmost_branches
 from reports.registry import Computed, figure, value
-
-
-def _two_rightmost(fn, box):
-    """The two rightmost roots with Im ≥ 0 (a real pair, or a complex root and the next)."""
-    from continuation.roots import roots_in_box
-    roots = [r.omega for r in roots_in_box(fn, box).roots if r.omega.imag >= -1e-12]
-    roots.sort(key=lambda w: -w.real)
-    out = []
-    for w in roots:
-        out.append(complex(w.real, abs(w.imag)))
-        if len(out) == 2:
-            break
-    return out
 
 
 def fig3_1b_plot(data):
@@ -36,15 +23,7 @@ def fig3_1b(quick: bool) -> dict:
     eq = Pendulum(tau1=1.0, tau2=0.01, beta=0.8).characteristic()
     n = 30 if quick else 150   # denser near y = 1, where the merger and the Hopf point lie
     ys = np.unique(np.concatenate([np.linspace(0.0, 0.9, n), np.linspace(0.9, 0.999, 2 * n)]))
-    branches = [{"re": [], "im": []}, {"re": [], "im": []}]
-    box = (-4.0, 2.5, -0.5, 6.0)
-    for yv in ys:
-        pair = _two_rightmost(eq.bind(y=float(yv)), box)
-        if len(pair) == 1 or abs(pair[0].imag) > 1e-9:   # complex pair: show the conjugate as root 2
-            pair = [pair[0], pair[0].conjugate()]
-        for k in range(2):
-            branches[k]["re"].append(pair[k].real)
-            branches[k]["im"].append(pair[k].imag)
+    branches = two_rightmost_branches((eq.bind(y=float(yv)) for yv in ys), (-4.0, 2.5, -0.5, 6.0))
     hopf = [p.value for p in hopf_points(eq, "y", (0.5, 0.999))]
     merger = [m.value for m in merger_points(eq, "y", (0.0, 0.999))]
     return {"x": ys.tolist(), "branches": branches, "hopf": hopf, "merger": merger,
