@@ -27,12 +27,13 @@ of the effect is measured, not assumed (tests: |U3| ≪ |U1,2| on the circular c
 
 **Representation: Euler angles (φ, ψ, χ) of (3.17).**  d3 = (sin ψ cos φ, sin ψ sin φ,
 cos ψ); the polar singularity is at ψ ∈ {0, π}, i.e. d3 = ±e3 — a horizontal tangent.  The
-vertical base d3 = e2 is ψ = φ = π/2, as far from it as possible, and nutating shoots stay
-well above the horizontal, so the singularity is never approached (the solver raises
-NumericalFailure if |sin ψ| < 1e-3).  Compared with the alternatives: directors or
-quaternions need constraints (|q| = 1) or a redundant unknown; the tangent d3 alone does not
-carry the material frame, which the spontaneous curvature (u1*, u2* are material components)
-and the twist need.  Inverting (3.18),
+vertical base d3 = e2 is ψ = φ = π/2, as far from it as possible, and the fixed-length rods
+near ℓ* stay well above the horizontal; the solver raises NumericalFailure if
+|sin ψ| < 1e-3.  The growing shoot does reach the horizontal (after ~22 h with the
+parameters of Fig. 3.9), so the simulations use the chart-free unit quaternions of
+:mod:`models.rods.quaternion_rod` (a subclass of this solver: same balance, same Newton,
+4N unknowns) by default; this class stays as the second route and for the planar reduction.
+Inverting (3.18),
 
     ψ' = λ (U1 sin χ + U2 cos χ),   φ' = λ (−U1 cos χ + U2 sin χ)/sin ψ,   χ' = λ U3 − φ' cos ψ,
 
@@ -88,6 +89,10 @@ class QuasiStatic3DRod:
         (same residual, same tolerance), only cheaper.
     """
 
+    #: base state: the straight rest shape (3.37) in this representation
+    BASE = BASE_ANGLES
+    representation = "euler"
+
     def __init__(self, y: float, n_nodes: int = 16, torsion_ratio: float = 1.0 / (1.0 + NU),
                  tol: float = 1e-11, max_iter: int = 40, chord: bool = True):
         if not (y >= 0):
@@ -100,11 +105,11 @@ class QuasiStatic3DRod:
         self.c1 = self.weights[None, :] - self.c0           # ∫_σ^1
         self.inv_gamma = 0.0 if math.isinf(torsion_ratio) else 1.0 / float(torsion_ratio)
         self.tol, self.max_iter = tol, max_iter
-        self.base = np.array(BASE_ANGLES)[:, None] * np.ones(n_nodes)
+        self.base = np.array(self.BASE)[:, None] * np.ones(n_nodes)
         self._ones = np.ones(n_nodes)
         self.load = self.load_matrix(None)
-        n3 = 3 * n_nodes
-        self._probe = (1e-30j * np.eye(n3)).reshape(n3, 3, n_nodes)
+        n3 = self.base.size
+        self._probe = (1e-30j * np.eye(n3)).reshape((n3,) + self.base.shape)
         self.chord = chord
         self.refresh = 0.1
         self._lu = None
@@ -115,6 +120,10 @@ class QuasiStatic3DRod:
     @property
     def n_nodes(self) -> int:
         return len(self.nodes)
+
+    def directors(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """d1, d2, d3 at the nodes, each (N, 3), of a solved shape (3, N) = (φ, ψ, χ)."""
+        return directors(state)
 
     def load_matrix(self, stretch: np.ndarray | None) -> np.ndarray:
         """M with m̂ = M (e2 × d3): y ∫_σ^1 [∫_ρ^1 λ] λ(ρ) (·) dρ (λ ≡ 1: y ∫_σ^1 (1 − ρ))."""
@@ -205,7 +214,7 @@ class QuasiStatic3DRod:
                 rates, _ = self._rates_real(x, k1, k2, load, lam, inv_stiff)
                 residual = x - self.base - rates @ self.c0.T
                 fresh = False
-            delta = (lu @ residual.ravel()).reshape(3, self.n_nodes)
+            delta = (lu @ residual.ravel()).reshape(self.base.shape)
             size = float(np.max(np.abs(delta)))
             x -= delta
             if not np.all(np.isfinite(x)) or size > 1.0:
@@ -217,8 +226,17 @@ class QuasiStatic3DRod:
             previous = size
         return self._damped_newton(start, k1, k2, load, lam, inv_stiff)
 
+    def _admissible(self, x) -> bool:
+        """False within 1e-3 of the chart's singularity (|sin ψ| < 1e-3)."""
+        return float(np.min(np.abs(np.sin(x[1])))) >= 1e-3
+
+    def _chart_note(self, x) -> str:
+        return (f"; the shape is near the Euler-angle singularity (min |sin ψ| = "
+                f"{float(np.min(np.abs(np.sin(x[1])))):.2g}; representation='quaternion' "
+                "has none)")
+
     def _check_singularity(self, x):
-        if np.min(np.abs(np.sin(x[1]))) < 1e-3:
+        if not self._admissible(x):
             raise NumericalFailure("3D rod: tangent reached ±e3 (Euler-angle singularity "
                                    "ψ = 0 or π); the shape is far beyond nutation amplitudes")
 
@@ -231,12 +249,12 @@ class QuasiStatic3DRod:
             residual, jac = self._residual_and_jacobian(x, k1, k2, load, lam, inv_stiff)
             self.jacobians += 1
             inv = np.linalg.inv(jac)
-            delta = (inv @ residual.ravel()).reshape(3, self.n_nodes)
+            delta = (inv @ residual.ravel()).reshape(self.base.shape)
             norm0 = float(np.max(np.abs(residual)))
             step = 1.0
             while step > 1e-4:
                 trial = x - step * delta
-                if np.all(np.isfinite(trial)) and np.min(np.abs(np.sin(trial[1]))) >= 1e-3:
+                if np.all(np.isfinite(trial)) and self._admissible(trial):
                     r_trial = self.residual(trial, k1, k2, load=(lam, load, inv_stiff))
                     if float(np.max(np.abs(r_trial))) < (1 - 0.25 * step) * norm0 or norm0 < 1e-13:
                         break
@@ -247,11 +265,12 @@ class QuasiStatic3DRod:
                 return x
         raise NumericalFailure(f"3D rod: Newton did not converge (chord, then damped Newton "
                                f"in {2 * self.max_iter} iterations); no quasi-static shape near "
-                               "the warm start — lower max_step, or the load exceeds buckling")
+                               "the warm start — lower max_step, or the load exceeds buckling"
+                               + self._chart_note(x))
 
     def _residual_and_jacobian(self, x, k1, k2, load, lam, inv_stiff):
         """Residual (3, N) and its Jacobian (3N, 3N) by one batched complex-step evaluation."""
-        n3 = 3 * self.n_nodes
+        n3 = self.base.size
         xb = x[None] + self._probe
         rates, _ = self._rates(xb, k1, k2, load, lam, inv_stiff)
         res_b = xb - self.base - rates @ self.c0.T
@@ -274,9 +293,9 @@ class QuasiStatic3DRod:
     def centre_line(self, angles, stretch=None) -> np.ndarray:
         """p(σ)/ℓ_ref at the nodes, (N, 3): ∫_0^σ λ d3 (B.63)."""
         lam = self._ones if stretch is None else np.asarray(stretch, float)
-        return self.c0 @ (lam[:, None] * directors(np.asarray(angles, float))[2])
+        return self.c0 @ (lam[:, None] * self.directors(np.asarray(angles, float))[2])
 
     def tip_position(self, angles, stretch=None) -> np.ndarray:
         """p(ℓ)/ℓ_ref, (3,): Clenshaw–Curtis weights on λ d3 (B.63)."""
         lam = self._ones if stretch is None else np.asarray(stretch, float)
-        return self.weights @ (lam[:, None] * directors(np.asarray(angles, float))[2])
+        return self.weights @ (lam[:, None] * self.directors(np.asarray(angles, float))[2])
