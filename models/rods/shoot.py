@@ -45,7 +45,8 @@ from continuation.limit_cycle import windowed_dominant_period
 from models.growth.lignification import young_modulus_material
 from models.growth.motion import exit_time, shoot_length
 from models.rods import parameters as P
-from models.rods.quasistatic3d import NU, QuasiStatic3DRod, directors
+from models.rods.quasistatic3d import NU, QuasiStatic3DRod
+from models.rods.quaternion_rod import shape_solver
 from models.rods.simulate3d import _check_positive
 
 MINUTE, HOUR, DAY = 60.0, 3600.0, 86400.0
@@ -102,7 +103,7 @@ def shoot_system(ell_0: float = 0.068, ell_g: float = 0.07, *, n_nodes: int = 12
                  endogenous_sense: int = 1, statoliths: bool = True,
                  r: float = P.RADIUS.default, E: float = P.YOUNG.default,
                  rho: float = P.DENSITY.default, g: float = P.GRAVITY.default,
-                 torsion_ratio: float = 1.0 / (1.0 + NU)):
+                 torsion_ratio: float = 1.0 / (1.0 + NU), representation: str = "quaternion"):
     """The growing shoot (3.16) as a DelaySystem (time unit τr), its geometry and shape solver.
 
     Parameters (SI; defaults: Fig. 3.9 — ℓ0 = 6.8 cm, ℓg = 7 cm, α = 0.2, τe = 24 min,
@@ -115,6 +116,8 @@ def shoot_system(ell_0: float = 0.068, ell_g: float = 0.07, *, n_nodes: int = 12
     tau_r, tau_m, tau_rp, tau_mp : float, seconds;  beta, eta : float
     statoliths : bool — (3.16f) as ODE states (True) or the quasi-steady h = e2 (False)
     r, E (= E0), rho, g : SI;  torsion_ratio : GJ/(EI)
+    representation : "quaternion" (default) or "euler" shape unknowns; the Euler angles stop
+        when the tip tangent turns horizontal (:mod:`models.rods.quaternion_rod`)
 
     Returns
     -------
@@ -135,8 +138,8 @@ def shoot_system(ell_0: float = 0.068, ell_g: float = 0.07, *, n_nodes: int = 12
     if endogenous_sense not in (1, -1):
         raise ValueError(f"endogenous_sense must be +1 or -1; got {endogenous_sense}")
     y = P.load_per_length(rho, g, r) * ell_0 ** 3 / (E * P.second_moment(r))
-    rod_now = QuasiStatic3DRod(y, n_nodes, torsion_ratio=torsion_ratio)
-    rod_past = QuasiStatic3DRod(y, n_nodes, torsion_ratio=torsion_ratio)
+    rod_now, rod_past = (shape_solver(y, n_nodes, torsion_ratio=torsion_ratio,
+                                      representation=representation) for _ in range(2))
     geometry = ShootGeometry(rod_now.nodes.copy(), float(ell_0), float(ell_g), float(tau_g),
                              float(tau_ell), float(stiffening))
     n = n_nodes
@@ -173,14 +176,14 @@ def shoot_system(ell_0: float = 0.068, ell_g: float = 0.07, *, n_nodes: int = 12
         if statoliths:
             now = rod_now.solve(x[:n], x[n:2 * n], cache["now"], stretch=lam, stiffness=stiff)
             cache["now"] = now
-            d = directors(now)
+            d = rod_now.directors(now)
             h = x[6 * n:9 * n].reshape(3, n)
             dj2 = np.stack([d[0][:, 1], d[1][:, 1], d[2][:, 1]])
             along = np.sum(h * dj2, axis=0)
             out[6 * n:] = (rate_a * (dj2 - along[None, :] * h)).ravel()
             h1_d, h2_d = xd[6 * n:7 * n], xd[7 * n:8 * n]
         else:
-            d1, d2, _ = directors(past)
+            d1, d2, _ = rod_past.directors(past)
             h1_d, h2_d = d1[:, 1], d2[:, 1]
             out[6 * n:] = 0.0
         out[2 * n:3 * n] = rate_g * (h2_d - wg1)
@@ -237,7 +240,8 @@ class ShootRun:
     """A growing-shoot simulation.
 
     ``t`` (M,) s; ``tip`` (M, 3) m; ``length`` (M,) m = ℓ(t) from the motion (B.56);
-    ``length_check`` (M,) m = ℓ0 ∫ λ dσ (second route); ``angles`` (M, 3, N);
+    ``length_check`` (M,) m = ℓ0 ∫ λ dσ (second route); ``angles`` (M, 4, N) quaternions
+    (M, 3, N) Euler angles with ``representation="euler"``);
     ``stretch``, ``stiffness`` (M, N); ``window_centres``, ``window_periods`` (s) from
     :func:`windowed_dominant_period` of the tip's e1 coordinate.
     """
@@ -285,7 +289,7 @@ def simulate_shoot(t_end: float, *, window: float = 4 * HOUR, samples_per_unit: 
     n = rod_now.n_nodes
     m = len(t_hat)
     tip = np.empty((m, 3))
-    angles = np.empty((m, 3, n))
+    angles = np.empty((m,) + rod_now.base.shape)
     stretch = np.empty((m, n))
     stiffness = np.empty((m, n))
     length = np.empty(m)

@@ -9,7 +9,7 @@ fields (seed (B.58)-(B.59), with h ≈ e2 as in Section 3.3 so that h_j = d_j2):
     dκ2/dt̂ = (τr/τg)[α (ℓ/r) σ_e sin(2π t/τe)   + β (ℓ/r) w_g2 − η w_p2],
 
 with d_ij = d_i·e_j and U_j = ℓ u_j of the actual (quasi-static) shape of the delayed κ,
-solved by :class:`models.rods.quasistatic3d.QuasiStatic3DRod` inside the right-hand side
+solved by :func:`models.rods.quaternion_rod.shape_solver` (quaternions) inside the right-hand side
 (Newton warm-started per delay).  σ_e = ±1 (``endogenous_sense``) reverses the sense in which
 the endogenous oscillator turns the spontaneous curvature (Fig. 3.8a/b: concordant or
 discordant with the flutter rotation).  In the planar case (κ2 = 0) the system is the planar
@@ -29,7 +29,8 @@ from continuation.dde import DDEResult, solve_dde
 from continuation.delay_system import DelaySystem
 from continuation.limit_cycle import LimitCycleAnalysis, analyse_time_series
 from models.rods import parameters as P
-from models.rods.quasistatic3d import NU, QuasiStatic3DRod, directors
+from models.rods.quasistatic3d import NU, QuasiStatic3DRod
+from models.rods.quaternion_rod import shape_solver
 
 MINUTE, HOUR = 60.0, 3600.0
 BLOCKS = ("kappa1", "kappa2", "w_g1", "w_g2", "w_p1", "w_p2")
@@ -51,7 +52,7 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
                  tau_e: float = 20 * MINUTE, endogenous_sense: int = 1,
                  r: float = P.RADIUS.default, E: float = P.YOUNG.default,
                  rho: float = P.DENSITY.default, g: float = P.GRAVITY.default,
-                 torsion_ratio: float = 1.0 / (1.0 + NU)
+                 torsion_ratio: float = 1.0 / (1.0 + NU), representation: str = "quaternion"
                  ) -> tuple[DelaySystem, QuasiStatic3DRod]:
     """The 3D rod (3.20) as a DelaySystem (time unit τr) and its shape solver.
 
@@ -65,6 +66,8 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
     endogenous_sense : +1 or −1 — sense of rotation of the endogenous oscillator
     r : m;  E : Pa;  rho : kg/m³;  g : m/s²
     torsion_ratio : GJ/(EI) (default 1/(1+ν) = 2/3; ``math.inf`` for no twist)
+    representation : "quaternion" (default) or "euler" — unknowns of the shape solver
+        (:func:`models.rods.quaternion_rod.shape_solver`)
     """
     P.ELL.validate(ell)
     for par, value in ((P.TAU_G, tau_g), (P.TAU_R, tau_r), (P.TAU_M, tau_m), (P.BETA, beta),
@@ -80,7 +83,8 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
     if n_nodes < 4:
         raise ValueError(f"n_nodes must be >= 4; got {n_nodes}")
     groups = P.dimensionless_groups(ell, tau_g, tau_r, tau_m, r, E, rho, g)
-    rod = QuasiStatic3DRod(groups["y"], n_nodes, torsion_ratio=torsion_ratio)
+    rod = shape_solver(groups["y"], n_nodes, torsion_ratio=torsion_ratio,
+                       representation=representation)
     n = n_nodes
     mu = ell / r
     growth = tau_r / tau_g
@@ -105,7 +109,7 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
         wg1, wg2, wp1, wp2 = x[2 * n:3 * n], x[3 * n:4 * n], x[4 * n:5 * n], x[5 * n:]
         out = np.empty(6 * n)
         angles = shape(0, x_delayed[0])
-        d1, d2, _ = directors(angles)
+        d1, d2, _ = rod.directors(angles)
         out[2 * n:3 * n] = rate_g * (d2[:, 1] - wg1)
         out[3 * n:4 * n] = rate_g * (d1[:, 1] - wg2)
         if proprio:
@@ -141,7 +145,7 @@ def consistent_state(rod: QuasiStatic3DRod, kappa1, kappa2) -> np.ndarray:
     k1 = np.broadcast_to(np.asarray(kappa1, float), (n,))
     k2 = np.broadcast_to(np.asarray(kappa2, float), (n,))
     angles = rod.solve(k1, k2)
-    d1, d2, _ = directors(angles)
+    d1, d2, _ = rod.directors(angles)
     u1, u2, _ = rod.curvatures(angles, k1, k2)
     return np.concatenate([k1, k2, d2[:, 1], d1[:, 1], u1, u2])
 
@@ -158,7 +162,8 @@ class Rod3DRun:
     """A 3D rod simulation.
 
     ``t`` (M,) seconds; ``tip`` (M, 3) metres (e1, e2, e3 components of p(ℓ, t), (B.63));
-    ``angles`` (M, 3, N) Euler angles (φ, ψ, χ) at the nodes; ``kappa`` (M, 2, N);
+    ``angles`` (M, 4, N) quaternions (or (M, 3, N) Euler angles (φ, ψ, χ), by the rod's
+    ``representation``) at the nodes; ``kappa`` (M, 2, N);
     ``analysis`` of the tip's e1 coordinate with the (e1, e3) orbit classified over the last
     cycles; ``max_twist`` = max |U3| / max |(U1, U2)| over the run.
     """
@@ -183,7 +188,7 @@ def sample_run(result: DDEResult, rod: QuasiStatic3DRod, ell: float, t_hat: np.n
     n = rod.n_nodes
     states = result.sample(t_hat)
     tip = np.empty((len(t_hat), 3))
-    angles = np.empty((len(t_hat), 3, n))
+    angles = np.empty((len(t_hat),) + rod.base.shape)
     guess = None
     bend = twist = 0.0
     for i, x in enumerate(states):

@@ -267,12 +267,13 @@ def fig3_9_plot(data):
         "Shapes, tip trajectory and its (e1, e3) projection of the growing shoot (3.16) with "
         "lignification and statolith dynamics; right: dominant period in sliding windows.",
         fig3_9_plot,
-        method="material-point Chebyshev grid on S ∈ [0, ℓ0], stretch from the growth motion "
-               "(B.55)-(B.57), lignification (3.16e), statoliths (3.16f) as ODE states; "
-               "windowed_dominant_period of the tip's e1 coordinate")
+        method="material-point Chebyshev grid on S ∈ [0, ℓ0], shape in unit quaternions (no "
+               "chart singularity: the tip tangent passes the horizontal after ~22 h), stretch "
+               "from the growth motion (B.55)-(B.57), lignification (3.16e), statoliths (3.16f) "
+               "as ODE states; windowed_dominant_period of the tip's e1 coordinate")
 def fig3_9(quick: bool) -> dict:
     from models.rods.shoot import simulate_shoot
-    hours, n, window = (3, 8, 1.5) if quick else (20, 12, 3.0)
+    hours, n, window = (3, 8, 1.5) if quick else (40, 12, 3.0)
     run = simulate_shoot(hours * HOUR, n_nodes=n, window=window * HOUR)
     idx = np.linspace(0, len(run.t) - 1, 12).astype(int)
     step = max(1, len(run.t) // 1500)

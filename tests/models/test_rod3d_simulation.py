@@ -70,11 +70,16 @@ def test_bad_input_messages():
         rod3d_system(0.06, alpha=-0.1)
 
 
-def test_planar_start_stays_planar_and_matches_planar_period_smoke():
-    """Fast smoke: 12 h of the graviceptive 3D rod at 0.91 ℓc from a planar start."""
-    run = simulate_rod3d(0.91 * ELL_C, 12 * HOUR, n_nodes=8, eta=0.0, perturbation=(0.3, 0.0))
+@pytest.mark.parametrize("representation, n_nodes", [("euler", 8), ("quaternion", 12)])
+def test_planar_start_stays_planar_and_matches_planar_period_smoke(representation, n_nodes):
+    """Fast smoke: 12 h of the graviceptive 3D rod at 0.91 ℓc from a planar start.  The Euler
+    angles reduce to the planar unknowns (θ = π/2 − φ: the same discretisation, measured
+    5e-7); quaternions interpolate cos, sin of θ/2 instead, a different discretisation whose
+    difference is the spatial error (1e-3 at 8 nodes, 1.2e-6 at 12)."""
+    run = simulate_rod3d(0.91 * ELL_C, 12 * HOUR, n_nodes=n_nodes, eta=0.0,
+                         perturbation=(0.3, 0.0), representation=representation)
     assert np.max(np.abs(run.tip[:, 2])) < 1e-12 * np.max(np.abs(run.tip[:, 0]))
-    planar = simulate_planar_rod(0.91, 12 * HOUR, n_nodes=8, perturbation=0.3)
+    planar = simulate_planar_rod(0.91, 12 * HOUR, n_nodes=n_nodes, perturbation=0.3)
     tip_planar = np.interp(run.t, planar.t, planar.tip_x)
     np.testing.assert_allclose(run.tip[:, 0], tip_planar, atol=2e-5 * np.max(np.abs(tip_planar)))
 
