@@ -46,7 +46,7 @@ def rod3d_simulation(model: Model, t_end: float | None, names, **extra) -> Simul
     run = simulate_rod3d(model.values["ell"], t_end, perturbation=(0.01, 0.001), swirl_period=_flutter_period(model),
                          **{k: model.values[k] for k in names}, **extra)
     return Simulation(model=model.name, t=run.t, observable=run.tip[:, 0], observable_name="tip · e1 (m)",
-                      analysis=run.analysis, time_unit=1.0, units="s", parameters=dict(model.values),
+                      analysis=run.analysis, time_unit=1.0, units="s", parameters={**model.values, **extra},
                       extra={"tip_e1": run.tip[:, 0], "tip_e3": run.tip[:, 2], "max_twist": run.max_twist},
                       stepper={"steps": run.result.n_accepted, "nfev": run.result.nfev})
 

@@ -97,10 +97,19 @@ class RodGravi(RodModel):
                         "c = beta mu tau2 exp(-w)/(w^2 + tau1 w), "
                         "x(s) = (c^2/4 - y(1-s))/y^(2/3)"))
 
-    def simulate(self, t_end: float | None = None):
-        """Planar nonlinear rod (3.22)-(3.24), quasi-static (``motility simulate rod-gravi``)."""
-        from models.rods.dynamic import planar_simulation
-        return planar_simulation(self, t_end)
+    #: ``motility simulate rod-gravi --dimension 2|3``
+    simulation_dimensions = (2, 3)
+
+    def simulate(self, t_end: float | None = None, dimension: int = 2):
+        """Quasi-static nonlinear rod: planar (3.22)-(3.24) (``dimension=2``, Fig. 3.3) or the
+        3D rod (3.20)-(3.21) with η = 0 from a near-pendular start (``dimension=3``)."""
+        from models.rods.dynamic import planar_simulation, rod3d_simulation, PHYSICAL
+        if dimension == 2:
+            return planar_simulation(self, t_end)
+        if dimension == 3:
+            return rod3d_simulation(self, 60 * 3600.0 if t_end is None else t_end, PHYSICAL,
+                                    eta=0.0)
+        raise ValueError(f"dimension must be 2 or 3; got {dimension}")
 
     def derivation_checks(self):
         from models.rods.checks import gravi_checks

@@ -104,6 +104,25 @@ def test_simulate_rod_gravi_period_88_minutes(capsys):
     assert payload["period"] / 60 == pytest.approx(88, rel=0.01)      # seed: ≈ 88 min
 
 
+def test_simulate_rod_gravi_in_3d_goes_circular(capsys):
+    """--dimension 3: the 3D rod (3.20) with η = 0 from a near-pendular start; the orbit turns
+    circular at the planar flutter period (≈ 88 min)."""
+    payload = run_json(capsys, "simulate", "rod-gravi", "--set", "ell_over_ell_c=0.91",
+                       "--dimension", "3")
+    assert payload["verdict"] == "limit_cycle" and payload["orbit"] == "circular"
+    assert payload["period"] / 60 == pytest.approx(88, rel=0.01)
+    assert payload["parameters"]["eta"] == 0.0 and payload["axis_ratio"] > 0.9
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["simulate", "rod-gravi", "--dimension", "4"], "dimension must be one of 2, 3 for rod-gravi; got 4"),
+    (["simulate", "pendulum", "--dimension", "3"], "dimension: pendulum has a single simulation"),
+])
+def test_simulate_dimension_bad_input(capsys, argv, message):
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+
+
 def test_hopf_rod_gravi_contract(capsys):
     payload = run_json(capsys, "hopf", "rod-gravi", "--param", "ell_over_ell_c", "--range", "0.5:0.97")
     (point,) = payload["hopf_points"]
