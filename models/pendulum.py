@@ -114,7 +114,10 @@ def _simulate(model, t_end, history_theta, memory0, rtol):
     t = np.linspace(0.0, t_end, int(20 * t_end) + 1)
     theta = result.sample(t)[:, 0]
     analysis = analyse_time_series(t, theta)
+    phase = {"x": theta, "y": np.gradient(theta, t), "xlabel": "θ (rad)",
+             "ylabel": "dθ/dt̂ (centred differences)"}
     return Simulation(model=model.name, t=t, observable=theta, observable_name="θ (rad)", analysis=analysis,
+                      extra={"phase": phase},
                       time_unit=model.tau_r, units="dimensionless (t/τr)", parameters=dict(model.values),
                       stepper={"method": "DP5", "rtol": rtol, "steps": result.n_accepted, "nfev": result.nfev})
 

@@ -46,7 +46,8 @@ def run_simulate(args) -> int:
     if args.json:
         emit_json(summary)
     else:
-        for key in ("verdict", "period", "amplitude", "growth_rate", "orbit", "time_units"):
+        for key in ("verdict", "settled", "message", "period", "amplitude", "growth_rate",
+                    "orbit", "time_units"):
             if key in summary:
                 print(f"{key:>12}: {summary[key]}")
     return 0

@@ -31,7 +31,9 @@ def planar_simulation(model: RodModel, t_end: float | None) -> Simulation:
     run = simulate_planar_rod(ell_over, t_end, **{k: model.values[k] for k in PHYSICAL})
     return Simulation(model=model.name, t=run.t, observable=run.tip_angle, observable_name="tip angle θ(ℓ) (rad)",
                       analysis=run.analysis, time_unit=1.0, units="s", parameters=dict(model.values),
-                      extra={"tip_x": run.tip_x.tolist()},
+                      extra={"tip_x": run.tip_x.tolist(), "shapes": run.last_period_shapes(9, 0.5),
+                             "phase": {"x": run.tip_angle, "y": np.gradient(run.tip_angle, run.t / MINUTE),
+                                       "xlabel": "tip angle θ(ℓ) (rad)", "ylabel": "dθ(ℓ)/dt (rad/min)"}},
                       stepper={"steps": run.result.n_accepted, "nfev": run.result.nfev})
 
 
@@ -47,7 +49,8 @@ def rod3d_simulation(model: Model, t_end: float | None, names, **extra) -> Simul
                          **{k: model.values[k] for k in names}, **extra)
     return Simulation(model=model.name, t=run.t, observable=run.tip[:, 0], observable_name="tip · e1 (m)",
                       analysis=run.analysis, time_unit=1.0, units="s", parameters={**model.values, **extra},
-                      extra={"tip_e1": run.tip[:, 0], "tip_e3": run.tip[:, 2], "max_twist": run.max_twist},
+                      extra={"tip_e1": run.tip[:, 0], "tip_e3": run.tip[:, 2], "max_twist": run.max_twist,
+                             "tip": run.tip, "shapes": run.last_period_shapes()},
                       stepper={"steps": run.result.n_accepted, "nfev": run.result.nfev})
 
 
@@ -95,12 +98,17 @@ class Shoot(Model):
 
     def simulate(self, t_end: float | None = None) -> Simulation:
         from models.rods.shoot import simulate_shoot
-        run = simulate_shoot(20 * HOUR if t_end is None else t_end, **self.values)
+        run = simulate_shoot(40 * HOUR if t_end is None else t_end, **self.values)
         from continuation.limit_cycle import analyse_time_series
         analysis = analyse_time_series(run.t, run.tip[:, 0] - np.mean(run.tip[:, 0]))
         return Simulation(model=self.name, t=run.t, observable=run.tip[:, 0], observable_name="tip · e1 (m)",
                           analysis=analysis, time_unit=1.0, units="s", parameters=dict(self.values),
-                          extra={"tip_e1": run.tip[:, 0], "tip_e3": run.tip[:, 2],
-                                 "window_centres_s": run.window_centres.tolist(),
-                                 "window_periods_s": run.window_periods.tolist()},
+                          extra={"tip_e1": run.tip[:, 0], "tip_e3": run.tip[:, 2], "tip": run.tip,
+                                 "shapes": [np.vstack([np.zeros(3), run.shape(int(i))])
+                                            for i in np.linspace(0, len(run.t) - 1, 12)],
+                                 },
+                          measurements={"window_centres_s": run.window_centres.tolist(),
+                                        "window_periods_s": run.window_periods.tolist(),
+                                        "length_start_m": float(run.length[0]),
+                                        "length_end_m": float(run.length[-1])},
                           stepper={"steps": run.result.n_accepted})

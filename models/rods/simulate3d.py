@@ -182,6 +182,19 @@ class Rod3DRun:
         """Centre line (N, 3) in metres at sample ``index``."""
         return self.rod.centre_line(self.angles[index]) * self.ell
 
+    def last_period_shapes(self, count: int = 8) -> list[np.ndarray]:
+        """Centre lines (N + 1, 3), base point first, at ``count`` instants of the last period
+        (of the last tenth of the run when no period was measured), metres."""
+        return last_period_shapes(self, self.analysis.period, count)
+
+
+def last_period_shapes(run, period: float, count: int = 8) -> list[np.ndarray]:
+    """``count`` shapes of a run with ``t`` and ``shape(i)`` over its last ``period`` (s)."""
+    period = period if np.isfinite(period) else (run.t[-1] - run.t[0]) / 10
+    idx = np.searchsorted(run.t, np.linspace(run.t[-1] - period, run.t[-1], count,
+                                             endpoint=False))
+    return [np.vstack([np.zeros(3), run.shape(int(i))]) for i in idx]
+
 
 def sample_run(result: DDEResult, rod: QuasiStatic3DRod, ell: float, t_hat: np.ndarray):
     """Shapes, tips and twist ratio at the times ``t_hat`` (units of τr)."""

@@ -77,7 +77,7 @@ class PlanarRodRun:
     """A planar rod simulation: the stepper result, the shape solver and the tip series.
 
     ``t`` in seconds; ``tip_angle`` in radians; ``tip_x`` in metres; ``analysis`` of the tip
-    angle with times in seconds.
+    angle with times in seconds; ``time_unit`` = τr, the stepper's time unit.
     """
 
     result: DDEResult
@@ -87,6 +87,25 @@ class PlanarRodRun:
     tip_x: np.ndarray
     analysis: LimitCycleAnalysis
     ell: float
+    time_unit: float          # τr (s): the stepper's time unit
+
+    def shapes(self, times: np.ndarray) -> list[np.ndarray]:
+        """Centre lines (N + 1, 3) in metres (e1, e2, e3 = 0; the base point first) of the
+        quasi-static shapes at ``times`` (seconds)."""
+        states = self.result.sample(np.asarray(times, float) / self.time_unit)
+        n = self.rod.n_nodes
+        out = []
+        for x in states:
+            sx, sz = self.rod.shape(self.rod.solve(x[:n]))
+            out.append(np.column_stack([np.append(0.0, sx), np.append(0.0, sz),
+                                        np.zeros(n + 1)]) * self.ell)
+        return out
+
+    def last_period_shapes(self, count: int = 9, fraction: float = 0.5) -> list[np.ndarray]:
+        """``count`` shapes over the first ``fraction`` of the last period (Fig. 3.3c: half)."""
+        period = self.analysis.period if np.isfinite(self.analysis.period) else self.t[-1] / 10
+        start = self.t[-1] - period
+        return self.shapes(np.linspace(start, start + fraction * period, count))
 
 
 def simulate_planar_rod(ell_over_ell_c: float, t_end: float, *, n_nodes: int = 24,
@@ -133,4 +152,4 @@ def simulate_planar_rod(ell_over_ell_c: float, t_end: float, *, n_nodes: int = 2
     t = t_hat * tau_r
     analysis = analyse_time_series(t, theta, growth_window=growth_window)
     return PlanarRodRun(result=result, rod=rod, t=t, tip_angle=theta, tip_x=tip_x * ell,
-                        analysis=analysis, ell=ell)
+                        analysis=analysis, ell=ell, time_unit=tau_r)

@@ -91,19 +91,9 @@ def fig3_3c_plot(data):
 def fig3_3c(quick: bool) -> dict:
     run = _planar_run(quick)
     a = run.analysis
-    tau_r = 12 * MINUTE
-    start = run.t[-1] - a.period
-    times = np.linspace(start, start + a.period / 2, 9) / tau_r
-    states = run.result.sample(times)
-    n = run.rod.n_nodes
-    xs, zs = [], []
-    for x in states:
-        theta = run.rod.solve(x[:n])
-        sx, sz = run.rod.shape(theta)
-        xs.append((np.concatenate([[0.0], sx]) * run.ell).tolist())
-        zs.append((np.concatenate([[0.0], sz]) * run.ell).tolist())
-    return {"x": xs, "z": zs, "period_min": a.period / MINUTE, "verdict": a.verdict,
-            "ell_m": run.ell}
+    shapes = run.last_period_shapes(9, 0.5)
+    return {"x": [s[:, 0].tolist() for s in shapes], "z": [s[:, 1].tolist() for s in shapes],
+            "period_min": a.period / MINUTE, "verdict": a.verdict, "ell_m": run.ell}
 
 
 def fig3_3d_plot(data):
@@ -138,14 +128,6 @@ def fig3_3d(quick: bool) -> dict:
 
 
 # -- Fig. 3.5 -------------------------------------------------------------------------------
-def _shapes(run, count=8):
-    """Centre lines (with the base point) over the last period of a 3D run, metres."""
-    period = run.analysis.period
-    period = period if np.isfinite(period) else 88 * MINUTE
-    idx = np.searchsorted(run.t, np.linspace(run.t[-1] - period, run.t[-1], count, endpoint=False))
-    return [np.vstack([np.zeros(3), run.shape(i)]).tolist() for i in idx]
-
-
 def _plot_3d_runs(data, keys, titles):
     import matplotlib.pyplot as plt
     fig = plt.figure(figsize=(5.0 * len(keys), 4.6))
@@ -174,7 +156,7 @@ def _run_summary(run, last_hours):
     sel = run.t >= run.t[-1] - last_hours * HOUR
     step = max(1, int(sel.sum() // 600))
     a = run.analysis
-    return {"shapes": _shapes(run), "tip": run.tip[sel][::step].tolist(), "orbit": a.orbit,
+    return {"shapes": [x.tolist() for x in run.last_period_shapes()], "tip": run.tip[sel][::step].tolist(), "orbit": a.orbit,
             "axis_ratio": a.axis_ratio, "period_min": a.period / MINUTE, "verdict": a.verdict,
             "amplitude_m": a.amplitude, "max_twist": run.max_twist}
 
@@ -184,7 +166,7 @@ def _run_summary(run, last_hours):
         "the reduced nonlinear 3D rod (3.20) (β = 0.8, η = 20, τ̄r = τ̄m = 12 min): a planar "
         "start keeps a pendular orbit only by symmetry; the orbit measured from an elliptic/"
         "circular start is circular (stable).", fig3_5_plot,
-        method="Euler-angle Chebyshev collocation of (3.20a) + DP5 DDE stepper with the memory "
+        method="quaternion Chebyshev collocation of (3.20a) + DP5 DDE stepper with the memory "
                "kernels as ODEs (B.58)-(B.59); orbit = principal-axis ratio of the tip projection")
 def fig3_5(quick: bool) -> dict:
     from models.rods.simulate3d import simulate_rod3d

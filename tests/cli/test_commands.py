@@ -114,6 +114,17 @@ def test_simulate_rod_gravi_in_3d_goes_circular(capsys):
     assert payload["parameters"]["eta"] == 0.0 and payload["axis_ratio"] > 0.9
 
 
+def test_simulate_shoot_reports_window_periods(capsys):
+    """The growing shoot's JSON summary carries the window-by-window dominant period (τe =
+    24 min in the first hours) and the length, which must follow the growth motion (B.56)."""
+    from models.growth.motion import shoot_length
+    payload = run_json(capsys, "simulate", "shoot", "--t-end", "3h")
+    assert payload["window_periods_s"] and all(
+        abs(p / 60 - 24.0) < 0.05 * 24.0 for p in payload["window_periods_s"])
+    assert payload["length_end_m"] == pytest.approx(
+        float(shoot_length(3 * 3600.0, 0.068, 0.07, 40 * 3600.0)), rel=1e-12)
+
+
 @pytest.mark.parametrize("argv, message", [
     (["simulate", "rod-gravi", "--dimension", "4"], "dimension must be one of 2, 3 for rod-gravi; got 4"),
     (["simulate", "pendulum", "--dimension", "3"], "dimension: pendulum has a single simulation"),
