@@ -240,8 +240,8 @@ class ShootRun:
     """A growing-shoot simulation.
 
     ``t`` (M,) s; ``tip`` (M, 3) m; ``length`` (M,) m = ℓ(t) from the motion (B.56);
-    ``length_check`` (M,) m = ℓ0 ∫ λ dσ (second route); ``angles`` (M, 4, N) quaternions
-    (M, 3, N) Euler angles with ``representation="euler"``);
+    ``length_check`` (M,) m = ℓ0 ∫ λ dσ (second route); ``frames`` (M, 4, N) quaternions
+    (or (M, 3, N) Euler angles with ``representation="euler"``);
     ``stretch``, ``stiffness`` (M, N); ``window_centres``, ``window_periods`` (s) from
     :func:`windowed_dominant_period` of the tip's e1 coordinate.
     """
@@ -253,7 +253,7 @@ class ShootRun:
     tip: np.ndarray
     length: np.ndarray
     length_check: np.ndarray
-    angles: np.ndarray
+    frames: np.ndarray
     stretch: np.ndarray
     stiffness: np.ndarray
     window_centres: np.ndarray
@@ -261,7 +261,7 @@ class ShootRun:
 
     def shape(self, index: int) -> np.ndarray:
         """Centre line (N, 3) in metres at sample ``index`` (B.63)."""
-        return self.rod.centre_line(self.angles[index], self.stretch[index]) * self.geometry.ell_0
+        return self.rod.centre_line(self.frames[index], self.stretch[index]) * self.geometry.ell_0
 
 
 def simulate_shoot(t_end: float, *, window: float = 4 * HOUR, samples_per_unit: int = 6,
@@ -289,7 +289,7 @@ def simulate_shoot(t_end: float, *, window: float = 4 * HOUR, samples_per_unit: 
     n = rod_now.n_nodes
     m = len(t_hat)
     tip = np.empty((m, 3))
-    angles = np.empty((m,) + rod_now.base.shape)
+    frames = np.empty((m,) + rod_now.base.shape)
     stretch = np.empty((m, n))
     stiffness = np.empty((m, n))
     length = np.empty(m)
@@ -297,12 +297,12 @@ def simulate_shoot(t_end: float, *, window: float = 4 * HOUR, samples_per_unit: 
     for i, (th, x) in enumerate(zip(t_hat, states)):
         lam, _, stiff, ell = geometry.at(th * tau_r)
         guess = rod_now.solve(x[:n], x[n:2 * n], guess, stretch=lam, stiffness=stiff)
-        angles[i], stretch[i], stiffness[i], length[i] = guess, lam, stiff, ell
+        frames[i], stretch[i], stiffness[i], length[i] = guess, lam, stiff, ell
         tip[i] = rod_now.tip_position(guess, lam) * geometry.ell_0
     length_check = stretch @ rod_now.weights * geometry.ell_0
     t = t_hat * tau_r
     span = t[-1] - t[0]
     centres, periods = windowed_dominant_period(t, tip[:, 0], min(window, span))
     return ShootRun(result=result, geometry=geometry, rod=rod_now, t=t, tip=tip, length=length,
-                    length_check=length_check, angles=angles, stretch=stretch,
+                    length_check=length_check, frames=frames, stretch=stretch,
                     stiffness=stiffness, window_centres=centres, window_periods=periods)

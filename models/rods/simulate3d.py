@@ -101,22 +101,22 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
     cache = [None] * len(delays)
 
     def shape(j, kappa):
-        angles = rod.solve(kappa[:n], kappa[n:2 * n], cache[j])
-        cache[j] = angles
-        return angles
+        frames = rod.solve(kappa[:n], kappa[n:2 * n], cache[j])
+        cache[j] = frames
+        return frames
 
     def rhs(t, x, x_delayed):
         wg1, wg2, wp1, wp2 = x[2 * n:3 * n], x[3 * n:4 * n], x[4 * n:5 * n], x[5 * n:]
         out = np.empty(6 * n)
-        angles = shape(0, x_delayed[0])
-        d1, d2, _ = rod.directors(angles)
+        frames = shape(0, x_delayed[0])
+        d1, d2, _ = rod.directors(frames)
         out[2 * n:3 * n] = rate_g * (d2[:, 1] - wg1)
         out[3 * n:4 * n] = rate_g * (d1[:, 1] - wg2)
         if proprio:
             xp = x_delayed[index_p]
             if index_p:
-                angles = shape(index_p, xp)
-            u1, u2, _ = rod.curvatures(angles, xp[:n], xp[n:2 * n])
+                frames = shape(index_p, xp)
+            u1, u2, _ = rod.curvatures(frames, xp[:n], xp[n:2 * n])
             out[4 * n:5 * n] = rate_p * (u1 - wp1)
             out[5 * n:] = rate_p * (u2 - wp2)
         else:
@@ -144,9 +144,9 @@ def consistent_state(rod: QuasiStatic3DRod, kappa1, kappa2) -> np.ndarray:
     n = rod.n_nodes
     k1 = np.broadcast_to(np.asarray(kappa1, float), (n,))
     k2 = np.broadcast_to(np.asarray(kappa2, float), (n,))
-    angles = rod.solve(k1, k2)
-    d1, d2, _ = rod.directors(angles)
-    u1, u2, _ = rod.curvatures(angles, k1, k2)
+    frames = rod.solve(k1, k2)
+    d1, d2, _ = rod.directors(frames)
+    u1, u2, _ = rod.curvatures(frames, k1, k2)
     return np.concatenate([k1, k2, d2[:, 1], d1[:, 1], u1, u2])
 
 
@@ -162,7 +162,7 @@ class Rod3DRun:
     """A 3D rod simulation.
 
     ``t`` (M,) seconds; ``tip`` (M, 3) metres (e1, e2, e3 components of p(ℓ, t), (B.63));
-    ``angles`` (M, 4, N) quaternions (or (M, 3, N) Euler angles (φ, ψ, χ), by the rod's
+    ``frames`` (M, 4, N) quaternions (or (M, 3, N) Euler angles (φ, ψ, χ), by the rod's
     ``representation``) at the nodes; ``kappa`` (M, 2, N);
     ``analysis`` of the tip's e1 coordinate with the (e1, e3) orbit classified over the last
     cycles; ``max_twist`` = max |U3| / max |(U1, U2)| over the run.
@@ -172,7 +172,7 @@ class Rod3DRun:
     rod: QuasiStatic3DRod
     t: np.ndarray
     tip: np.ndarray
-    angles: np.ndarray
+    frames: np.ndarray
     kappa: np.ndarray
     analysis: LimitCycleAnalysis
     ell: float
@@ -180,7 +180,7 @@ class Rod3DRun:
 
     def shape(self, index: int) -> np.ndarray:
         """Centre line (N, 3) in metres at sample ``index``."""
-        return self.rod.centre_line(self.angles[index]) * self.ell
+        return self.rod.centre_line(self.frames[index]) * self.ell
 
     def last_period_shapes(self, count: int = 8) -> list[np.ndarray]:
         """Centre lines (N + 1, 3), base point first, at ``count`` instants of the last period
@@ -201,18 +201,18 @@ def sample_run(result: DDEResult, rod: QuasiStatic3DRod, ell: float, t_hat: np.n
     n = rod.n_nodes
     states = result.sample(t_hat)
     tip = np.empty((len(t_hat), 3))
-    angles = np.empty((len(t_hat),) + rod.base.shape)
+    frames = np.empty((len(t_hat),) + rod.base.shape)
     guess = None
     bend = twist = 0.0
     for i, x in enumerate(states):
         guess = rod.solve(x[:n], x[n:2 * n], guess)
-        angles[i] = guess
+        frames[i] = guess
         tip[i] = rod.tip_position(guess) * ell
         u1, u2, u3 = rod.curvatures(guess, x[:n], x[n:2 * n])
         bend = max(bend, float(np.max(np.hypot(u1, u2))))
         twist = max(twist, float(np.max(np.abs(u3))))
     kappa = np.stack([states[:, :n], states[:, n:2 * n]], axis=1)
-    return tip, angles, kappa, (twist / bend if bend > 0 else 0.0)
+    return tip, frames, kappa, (twist / bend if bend > 0 else 0.0)
 
 
 def rotating_history(rod: QuasiStatic3DRod, amplitude: tuple[float, float],
@@ -282,10 +282,10 @@ def simulate_rod3d(ell: float, t_end: float, *, n_nodes: int = 12,
     result = solve_dde(system, history, (0.0, t_end / tau_r), rtol=rtol, atol=atol,
                        initial_value=x0, raise_on_failure=raise_on_failure)
     t_hat = np.linspace(0.0, result.t[-1], int(samples_per_unit * result.t[-1]) + 1)
-    tip, angles, kappa, twist = sample_run(result, rod, ell, t_hat)
+    tip, frames, kappa, twist = sample_run(result, rod, ell, t_hat)
     t = t_hat * tau_r
     analysis = analyse_time_series(t, tip[:, 0], cycles=cycles, tip=(tip[:, 0], tip[:, 2]))
-    return Rod3DRun(result=result, rod=rod, t=t, tip=tip, angles=angles, kappa=kappa,
+    return Rod3DRun(result=result, rod=rod, t=t, tip=tip, frames=frames, kappa=kappa,
                     analysis=analysis, ell=ell, max_twist=twist)
 
 

@@ -79,13 +79,13 @@ def test_shoot_period_moves_from_endogenous_to_flutter():
 @pytest.mark.slow
 def test_shoot_runs_past_the_horizontal_tangent_with_quaternions():
     """With the parameters of Fig. 3.9 the flutter of the growing shoot turns its tip tangent
-    horizontal after ~22 h, the singular shape of the Euler angles (3.17): that run stops
+    horizontal after ~22 h, the singular shape of the Euler frames (3.17): that run stops
     with NumericalFailure, the quaternion run reaches 40 h (ℓ = 13.8 cm).  Second route where
     both exist: the tips agree (measured 3.6e-7 m to 5 h, 6e-5 m to 20 h; the motion is
     strongly amplifying, so the n = 12 discretisation difference grows)."""
     quat = simulate_shoot(40 * HOUR, n_nodes=12, window=3 * HOUR)
     assert quat.t[-1] == pytest.approx(40 * HOUR)
-    tangent_e2 = np.array([quat.rod.directors(q)[2][-1, 1] for q in quat.angles])
+    tangent_e2 = np.array([quat.rod.directors(q)[2][-1, 1] for q in quat.frames])
     assert tangent_e2.min() < 0.05                       # the tip tangent reaches the horizontal
     np.testing.assert_allclose(quat.length[-1], float(shoot_length(40 * HOUR, 0.068, 0.07,
                                                                    40 * HOUR)), rtol=1e-12)
@@ -97,7 +97,7 @@ def test_shoot_runs_past_the_horizontal_tangent_with_quaternions():
     assert 18 * HOUR < euler.t[-1] < 23 * HOUR
     # where the Euler run stops, the quaternion shape's tangent is near the chart's pole ±e3
     k = int(np.searchsorted(quat.t, euler.t[-1]))
-    near_pole = max(np.max(np.abs(quat.rod.directors(quat.angles[j])[2][:, 2]))
+    near_pole = max(np.max(np.abs(quat.rod.directors(quat.frames[j])[2][:, 2]))
                     for j in range(k - 3, k + 1))
     assert near_pole > 0.95
     # same sample times (6 per τr from t = 0) where the Euler run succeeds
