@@ -6,7 +6,9 @@
 Accuracy is the max |θ − θ_ref| on t ∈ [10, t_end] (sampled every 0.5; jitcdde's samples
 before its first steps past the initial discontinuity are extrapolations, hence t ≥ 10), with
 θ_ref from our DOP853 at rtol 1e-12, checked against our DP5 at 1e-12 and against jitcdde at
-1e-11 when available.  Wall times are medians of ``--repeats`` runs.  "baseline" is the
+1e-11 when available.  Wall times are medians of ``--repeats`` runs.  ``matched_jitcdde_*``
+compares at equal accuracy: for each jitcdde tolerance, the cheapest of our runs whose max_err
+is not larger, and the wall-time ratio (computed in the run).  "baseline" is the
 stepper as committed at git ``BASELINE_REV`` (``--baseline-rev``; 4290f39, before the speed
 work), loaded read-only with ``git show`` into a temporary package, so before/after are
 measured in the same run.  jitcdde (C code,
@@ -36,6 +38,9 @@ Y, TAU1, TAU2, BETA = 0.995, 1.0, 0.01, 0.8
 REPO = Path(__file__).resolve().parents[1]
 BASELINE_REV = "4290f39"   # the stepper before the speed work (DP5/BS3, numpy per stage)
 _BASELINES: dict = {}
+# Our tolerances per (label, method); DOP853 runs tighter so that every jitcdde error level
+# (rtol 1e-8 .. 1e-10) has a run of ours at least as accurate (see ``matched_accuracy``).
+RTOLS = {("ours", "DOP853"): (1e-6, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 1e-10)}
 
 
 def baseline_solver(rev=BASELINE_REV):
@@ -115,6 +120,26 @@ def bench_rod(quick):
             "rod_steps": run.result.n_accepted, "rod_period_min": run.analysis.period / 60}
 
 
+def matched_accuracy(report: dict) -> dict:
+    """For each jitcdde run: the cheapest of our runs (``ours_*``) whose max_err is not larger,
+    and its wall time over jitcdde's (jitcdde's compile time excluded)."""
+    out = {}
+    for key, jit in report.items():
+        if not key.startswith("jitcdde_rtol"):
+            continue
+        fits = [(v["wall_s"], k) for k, v in report.items()
+                if k.startswith("ours_") and v["max_err"] <= jit["max_err"]]
+        if not fits:
+            out[f"matched_{key}"] = f"none of our runs reaches max_err {jit['max_err']:.3g}"
+            continue
+        wall, k = min(fits)
+        out[f"matched_{key}"] = {"ours": k.removeprefix("ours_"), "ours_wall_s": wall,
+                                 "ours_err": report[k]["max_err"], "jitcdde_wall_s":
+                                 jit["wall_s"], "jitcdde_err": jit["max_err"],
+                                 "ratio": wall / jit["wall_s"]}
+    return out
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="t_end = 600")
@@ -137,7 +162,7 @@ def main(argv=None):
     if args.baseline_rev:
         runs.insert(0, ("baseline", baseline_solver(args.baseline_rev), "DP5"))
     for label, solver, method in runs:
-        for rtol in (1e-6, 1e-7, 1e-8):
+        for rtol in RTOLS.get((label, method), (1e-6, 1e-7, 1e-8)):
             wall, val, steps, nfev = ours(t_end, rtol, rtol * 1e-2, grid, method, solver,
                                           args.repeats)
             report[f"{label}_{method}_rtol{rtol:.0e}"] = {
@@ -152,6 +177,7 @@ def main(argv=None):
         report["reference_vs_jitcdde_1e-11"] = float(np.max(np.abs(tight - ref)))
     except ImportError as exc:  # pragma: no cover - optional
         report["jitcdde"] = f"not available ({exc})"
+    report.update(matched_accuracy(report))
     try:
         wall, val = ddeint_run(t_end, 0.05, grid)
         report["ddeint_fixed_step_0.05"] = {"wall_s": wall, "max_err": float(np.max(np.abs(val - ref)))}
@@ -164,7 +190,8 @@ def main(argv=None):
     else:
         for k, v in report.items():
             if isinstance(v, dict):
-                v = "  ".join(f"{kk}={vv:.3g}" for kk, vv in v.items())
+                v = "  ".join(f"{kk}={vv}" if isinstance(vv, str) else f"{kk}={vv:.3g}"
+                              for kk, vv in v.items())
             print(f"{k:30s} {v}")
 
 

@@ -2,8 +2,11 @@
 
 ``Solution(t)`` answers x(t) for every t in (−∞, t_last]: the initial history function for
 t < t0, the initial value at t0, and the step interpolants after.  The step polynomials are
-kept in growing numpy buffers so that a whole batch of delayed arguments (all stages of a
-step, all delays) is answered by one ``searchsorted`` and one contraction.
+kept in growing numpy buffers (start time, h, 1/h and the monomial coefficient rows
+[y_old; Qᵀ] of each step) so that a whole batch of delayed arguments (all stages of a step,
+all delays) is answered by one ``searchsorted``, two gathers and one batched product.  The
+stepper appends its steps straight from the stage derivatives (:meth:`Solution.append_stages`);
+a :class:`DenseOutput` is built only when one is asked for (:meth:`Solution.pieces`).
 """
 from __future__ import annotations
 
@@ -58,36 +61,66 @@ class Solution:
         self.n = len(self.y0)
         self.degree = degree
         self._m = 0
+        self._t_last = self.t0
+        # Per step: start time, h, 1/h and the monomial coefficient rows [y_old; Qᵀ]
+        # (d + 1, n); y_old and Q are views of the coefficient rows.
         self._t_start = np.empty(capacity)
         self._h = np.empty(capacity)
-        self._y_start = np.empty((capacity, self.n))
-        self._q = np.empty((capacity, self.n, degree))
-        # Monomial coefficient rows [y_old; Qᵀ] (d + 1, n) and 1/h per step: a batch of
-        # queries is one searchsorted, two gathers and one batched (1, d+1) @ (d+1, n) product.
-        self._coef = np.empty((capacity, degree + 1, self.n))
         self._inv_h = np.empty(capacity)
+        self._coef = np.empty((capacity, degree + 1, self.n))
         self._powers0 = np.arange(0, degree + 1)
 
     # -- building ---------------------------------------------------------------------------
+    def _grow(self) -> None:
+        size = 2 * self._m
+        for name in ("_t_start", "_h", "_inv_h", "_coef"):
+            old = getattr(self, name)
+            new = np.empty((size,) + old.shape[1:])
+            new[: self._m] = old[: self._m]
+            setattr(self, name, new)
+
     def append(self, piece: DenseOutput) -> None:
-        if self._m == len(self._h):
-            grow = 2 * self._m
-            for name in ("_t_start", "_h", "_y_start", "_q", "_coef", "_inv_h"):
-                old = getattr(self, name)
-                new = np.empty((grow,) + old.shape[1:])
-                new[: self._m] = old[: self._m]
-                setattr(self, name, new)
+        """Append one step's interpolant (x(t_old + θh) = y_old + Q [θ, ..., θ^d]ᵀ)."""
         m = self._m
+        if m == len(self._h):
+            self._grow()
         self._t_start[m] = piece.t_old
         self._h[m] = piece.h
-        self._y_start[m] = piece.y_old
-        self._q[m] = piece.q
+        self._inv_h[m] = 1.0 / piece.h
         coef = self._coef[m]
         coef[0] = piece.y_old
         coef[1:] = piece.q.T
-        self._inv_h[m] = 1.0 / piece.h
         self._m = m + 1
         self._t_last = piece.t_old + piece.h
+
+    def append_stages(self, t_old: float, h: float, y_old: np.ndarray, stages: np.ndarray,
+                      dense_transposed: np.ndarray) -> None:
+        """Append the step [t_old, t_old + h] from its stage derivatives ``stages`` (s, n) and
+        the tableau's dense matrix transposed (d, s): Qᵀ = h Pᵀ K, written in place (the
+        stepper's path: no per-step :class:`DenseOutput`)."""
+        m = self._m
+        if m == len(self._h):
+            self._grow()
+        self._t_start[m] = t_old
+        self._h[m] = h
+        self._inv_h[m] = 1.0 / h
+        coef = self._coef[m]
+        coef[0] = y_old
+        q_t = coef[1:]
+        np.dot(dense_transposed, stages, out=q_t)
+        q_t *= h
+        self._m = m + 1
+        self._t_last = t_old + h
+
+    @property
+    def _y_start(self) -> np.ndarray:
+        """x at the start of every step (a view of the coefficient buffer): (capacity, n)."""
+        return self._coef[:, 0, :]
+
+    @property
+    def _q(self) -> np.ndarray:
+        """Q of every step (a view of the coefficient buffer): (capacity, n, d)."""
+        return self._coef[:, 1:, :].transpose(0, 2, 1)
 
     # -- queries ----------------------------------------------------------------------------
     @property
@@ -96,7 +129,7 @@ class Solution:
 
     @property
     def t_last(self) -> float:
-        return self._t_last if self._m else self.t0
+        return self._t_last
 
     @property
     def breakpoints(self) -> np.ndarray:
@@ -106,8 +139,13 @@ class Solution:
         return np.append(self._t_start[: self._m], self.t_last)
 
     def pieces(self, index: int) -> DenseOutput:
-        return DenseOutput(self._t_start[index], self._h[index], self._y_start[index],
-                           self._q[index])
+        """The interpolant of step ``index`` (negative indices count from the last step)."""
+        if not -self._m <= index < self._m:
+            raise IndexError(f"index must be in [-{self._m}, {self._m}); got {index}")
+        index %= self._m
+        coef = self._coef[index]
+        return DenseOutput(float(self._t_start[index]), float(self._h[index]), coef[0].copy(),
+                           coef[1:].T.copy())
 
     def values(self, times: np.ndarray) -> np.ndarray:
         """x at each of ``times`` (1-D), shape (len(times), n).  Times beyond t_last are
@@ -129,22 +167,30 @@ class Solution:
         m = self._m
         if m == 0:
             return np.broadcast_to(self.y0, (len(times), self.n)).copy()
-        idx = np.searchsorted(self._t_start[:m], times, side="right") - 1
-        idx[idx < 0] = 0
-        return self._evaluate(idx, times)
+        return self._evaluate(self._step_index(times), times)
 
-    def _evaluate(self, idx: np.ndarray, times: np.ndarray) -> np.ndarray:
-        theta = (times - self._t_start[idx]) * self._inv_h[idx]
+    def _step_index(self, times: np.ndarray) -> np.ndarray:
+        """Index j of the step holding each time (t_start[j] ≤ t < t_start[j+1]; 0 before the
+        first step): j = #{k ≥ 1 : t_start[k] ≤ t}, one ``searchsorted``."""
+        return self._t_start[1: self._m].searchsorted(times, side="right")
+
+    def _evaluate(self, idx: np.ndarray, times: np.ndarray, out: np.ndarray | None = None
+                  ) -> np.ndarray:
+        theta = times - self._t_start[idx]
+        theta *= self._inv_h[idx]
         powers = theta[:, None, None] ** self._powers0
-        return (powers @ self._coef[idx])[:, 0, :]
+        if out is None:
+            return np.matmul(powers, self._coef[idx])[:, 0, :]
+        return np.matmul(powers, self._coef[idx], out=out)
 
-    def values_after_start(self, times: np.ndarray) -> np.ndarray:
-        """x at ``times`` (1-D, all in [t0, t_last], at least one step taken): (len, n).
+    def values_after_start(self, times: np.ndarray, out: np.ndarray | None = None
+                           ) -> np.ndarray:
+        """x at ``times`` (1-D, all in [t0, t_last], at least one step taken): (len, n), or
+        written into ``out`` of shape (len, 1, n) and returned.
 
         The stepper's fast path, without the history branch; the caller guarantees the range."""
-        idx = self._t_start[: self._m].searchsorted(times, side="right")
-        idx -= 1
-        return self._evaluate(idx, times)
+        return self._evaluate(self._t_start[1: self._m].searchsorted(times, side="right"),
+                              times, out)
 
     def __call__(self, t):
         """x(t): shape (n,) for scalar t, (n, len(t)) for an array (scipy's convention)."""

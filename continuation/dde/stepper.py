@@ -9,8 +9,16 @@ history.  Steps are restricted to h ≤ min τ, so every delayed argument t + c_
 the already computed past and all of them are looked up in one batch before the stages are
 formed.  The derivative discontinuities t0 + Σ m_j τ_j (see :mod:`.discontinuities`) are hit
 exactly by the step control.  Pairs with dense-output-only stages (DOP853) evaluate those
-after acceptance, from the same batch of delayed values.  Exponential memory kernels are auxiliary ODEs in the model
-(seed (B.58)-(B.59)); their initial values go in ``initial_value``.
+after acceptance, from the same batch of delayed values.  Exponential memory kernels are
+auxiliary ODEs in the model (seed (B.58)-(B.59)); their initial values go in ``initial_value``.
+
+Per-step overhead (the right-hand sides are small, so numpy call counts dominate): the
+delayed values of all stages are written into one buffer whose per-stage views are fixed;
+each stage state is one ``ndarray.dot`` of a row [1, h a_i0, ...] with the block [y; k_0; ...];
+both embedded estimates come from one product; accepted steps go straight into the
+:class:`Solution` buffers (:meth:`Solution.append_stages`), and :func:`solve_dde` never builds
+a :class:`DenseOutput` (only :meth:`RungeKuttaDDE.step` returns one).  The arithmetic is the
+tableau's; only the summation order of a few sums differs (rounding level).
 """
 from __future__ import annotations
 
@@ -102,19 +110,31 @@ class RungeKuttaDDE:
         self._disc_list = [float(d) for d in self.discontinuities]   # Python floats: fast
         self._next_disc = 0
         # Stage layout: stage 0 is f(t, y) (FSAL); stages 1.. need delayed values.
+        s = tableau.stages
         self._c = tableau.c
         self._c_list = [float(c) for c in tableau.c]
-        self._a = [tableau.a[i, :i].copy() for i in range(tableau.stages)]
         self._A = tableau.a.copy()
-        self._e = tableau.error_weights
         self._b = tableau.b
-        self._dense_t = tableau.dense  # (s, d)
+        self._dense_T = np.ascontiguousarray(tableau.dense.T)   # (d, s): Qᵀ = h Pᵀ K
         self._fsal = bool(tableau.fsal)
-        self._main_stages = tableau.stages - tableau.extra_stages   # through the FSAL stage
+        self._main_stages = s - tableau.extra_stages   # through the FSAL stage
         self._e_low = tableau.error_weights_low
-        # Delayed arguments of all stages: t + c_i h − τ_j = (t + c_i h) + (−τ_j).
+        # Error weights stacked so that one product gives both DOP853 estimates: (1 or 2, s).
+        self._E = np.array([tableau.error_weights] if self._e_low is None
+                           else [tableau.error_weights, self._e_low])
+        self._ones_n = np.ones(self.n)
+        # Delayed arguments of all stages: t + c_i h − τ_j, flattened stage-major (s k,).
         self._minus_delays = -self.delays
-        self._max_delay = float(np.max(self.delays)) if len(self.delays) else 0.0
+        k = len(self.delays)
+        self._c_flat = np.repeat(tableau.c, k)
+        self._minus_delays_flat = np.tile(self._minus_delays, s)
+        self._single_delay = float(self._minus_delays[0]) if k == 1 else None
+        self._max_delay = float(np.max(self.delays)) if k else 0.0
+        # Delayed values of all stages are written into one buffer per attempt; the stages
+        # get fixed views x_delayed[i] of shape (k, n) (no per-stage indexing).
+        self._delayed_buffer = np.empty((s * k, 1, self.n))
+        stacked = self._delayed_buffer.reshape(s, k, self.n)
+        self._delayed_views = [stacked[i] for i in range(s)]
         self._rhs = system.rhs
         self._error_exponent = -1.0 / (tableau.control_order + 1)
         self._pi_beta = 0.2 / (tableau.control_order + 1)
@@ -123,7 +143,17 @@ class RungeKuttaDDE:
         self.t = self.t0
         self.y = y0.copy()
         self._abs_y = np.abs(self.y)
-        self.K = np.empty((tableau.stages, self.n))
+        # Stage i's state y + h Σ_{j<i} a_ij k_j as one ndarray.dot per stage: the rows
+        # [1, h a_i0, ..., h a_i,i-1] (a fixed buffer, refilled per step) times the block
+        # [y; k_0; ...; k_{i-1}] of the buffer whose row 0 is the step's y and rows 1.. are K.
+        self._yK = np.zeros((s + 1, self.n))
+        self.K = self._yK[1:]
+        self._row_buffer = np.zeros((s, s + 1))
+        self._row_buffer[:, 0] = 1.0
+        self._hA = self._row_buffer[:, 1:]
+        self._stage_rows = [self._row_buffer[i, : i + 1] for i in range(s)]
+        self._stage_blocks = [self._yK[: i + 1] for i in range(s)]
+        self._n_stages = s
         self.nfev = 0
         self.K[0] = self._f(self.t, self.y, self._delayed(np.array([0.0]), 0.0)[0])
         self.status, self.message = "running", ""
@@ -137,7 +167,6 @@ class RungeKuttaDDE:
             self.h = min(first_step, self.max_step)
         else:
             self.h = self._initial_step()
-        self._last = None
 
     # -- pieces -----------------------------------------------------------------------------
     def _f(self, t, y, y_delayed):
@@ -180,21 +209,46 @@ class RungeKuttaDDE:
     # -- template method --------------------------------------------------------------------
     def step(self) -> DenseOutput | None:
         """Advance one accepted step; returns its interpolant, or None when it failed."""
+        if not self._advance():
+            return None
+        return self.solution.pieces(self.solution.n_steps - 1)
+
+    def _advance(self) -> bool:
+        """:meth:`step` without building the step's :class:`DenseOutput` (the driver's path)."""
         if self.status != "running":
             raise RuntimeError(f"step() called on a solver whose status is {self.status!r}")
         success, message = self._step_impl()
         if not success:
             self.status, self.message = "failed", message
-            return None
+            return False
         self.n_accepted += 1
-        self.solution.append(self._last)
         if self.t >= self.t_bound:
             self.status, self.message = "finished", "reached t_end"
-        return self._last
+        return True
+
+    def _delayed_stages(self, t: float, h: float) -> list[np.ndarray]:
+        """x(t + c_i h − τ_j) for all stages i and delays j, one batched lookup: a list of
+        (k, n) views, one per stage, of a buffer that the next lookup overwrites."""
+        sol = self.solution
+        times = self._c_flat * h
+        if self._single_delay is not None:
+            times += t + self._single_delay
+        else:
+            times += t
+            times += self._minus_delays_flat
+        if sol._m and t - self._max_delay >= sol.t0:
+            # All arguments lie in [t0, t]: skip the history branch.
+            sol.values_after_start(times, out=self._delayed_buffer)
+        else:
+            self._delayed_buffer[:, 0, :] = sol.values(times)
+        return self._delayed_views
 
     def _step_impl(self) -> tuple[bool, str]:
         K, t, y = self.K, self.t, self.y
-        rhs, c, stages, n = self._rhs, self._c_list, self._main_stages, self.n
+        rhs, c, stages = self._rhs, self._c_list, self._main_stages
+        hA, rows, blocks = self._hA, self._stage_rows, self._stage_blocks
+        self._yK[0] = y
+        no_delays = not len(self.delays)
         fixed = self.fixed_step is not None
         min_step = 10 * math.ulp(t)
         h = min(self.h, self.max_step)
@@ -209,36 +263,36 @@ class RungeKuttaDDE:
                 h = target - t
                 landing = True
             t_new = target if landing else t + h
-            delayed = self._delayed(self._c, h)
-            hA = h * self._A
+            delayed = self._delayed_views if no_delays else self._delayed_stages(t, h)
+            np.multiply(self._A, h, out=hA)
             for i in range(1, stages):
-                yi = y + hA[i, :i] @ K[:i]
+                yi = rows[i].dot(blocks[i])
                 K[i] = rhs(t + c[i] * h, yi, delayed[i])
             self.nfev += stages - 1
             if self._fsal:
                 y_new = yi  # the last stage is evaluated at y_new = y + h b·K
             else:
-                y_new = y + h * (self._b @ K)
+                y_new = y + h * self._b.dot(K)
             if fixed:
                 if not math.isfinite(float(y_new.sum())):
                     return False, f"non-finite state at t={t_new:.6g} (fixed_step too large?)"
                 accept, factor = True, 1.0
             else:
                 abs_y_new = np.abs(y_new)
-                err = self._e @ K
                 scale = np.maximum(self._abs_y, abs_y_new)
                 scale *= self.rtol
                 scale += self.atol
-                err /= scale
-                err2 = float(err @ err)
+                est = self._E.dot(K)   # rows: e·K (and e_low·K)
+                est /= scale
+                err = est[0]
+                err2 = float(err.dot(err))
                 if self._e_low is None:
-                    norm = h * math.sqrt(err2 / n)
+                    norm = h * math.sqrt(err2 / self.n)
                 else:   # DOP853's combination of the 5th- and 3rd-order estimates
-                    low = self._e_low @ K
-                    low /= scale
-                    denom = err2 + 0.01 * float(low @ low)
-                    norm = 0.0 if denom == 0 else h * err2 / math.sqrt(denom * n)
-                if not math.isfinite(norm) or not math.isfinite(float(abs_y_new.sum())):
+                    low = est[1]
+                    denom = err2 + 0.01 * float(low.dot(low))
+                    norm = 0.0 if denom == 0 else h * err2 / math.sqrt(denom * self.n)
+                if not math.isfinite(norm) or not math.isfinite(abs_y_new.dot(self._ones_n)):
                     h *= MIN_FACTOR
                     self.n_rejected += 1
                     continue
@@ -256,12 +310,10 @@ class RungeKuttaDDE:
                 break
             self.n_rejected += 1
             h *= factor
-        for i in range(stages, self.tab.stages):   # dense-output-only stages
-            K[i] = rhs(t + c[i] * h, y + hA[i, :i] @ K[:i], delayed[i])
-        self.nfev += self.tab.stages - stages
-        q = (K.T @ self._dense_t)
-        q *= h
-        self._last = DenseOutput(t, h, y, q)   # y is never modified in place
+        for i in range(stages, self._n_stages):   # dense-output-only stages
+            K[i] = rhs(t + c[i] * h, rows[i].dot(blocks[i]), delayed[i])
+        self.nfev += self._n_stages - stages
+        self.solution.append_stages(t, h, y, K, self._dense_T)   # y is never modified in place
         if landing:
             self._next_disc += 1
             self.hit_discontinuities.append(t_new)
@@ -353,10 +405,10 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
     solver = RungeKuttaDDE(system, history, t0, t_end, method, rtol=rtol, atol=atol,
                            max_step=max_step, first_step=first_step, fixed_step=fixed_step,
                            initial_value=initial_value, discontinuity_order=discontinuity_order)
-    step = solver.step
+    advance = solver._advance
     try:
         while solver.status == "running":
-            step()
+            advance()
             if solver.n_accepted >= max_steps and solver.status == "running":
                 solver.status = "failed"
                 solver.message = (f"max_steps={max_steps} reached at t={solver.t:.6g} "

@@ -201,3 +201,90 @@ def test_bad_input():
 def test_steps_never_exceed_min_delay():
     r = solve_dde(LINEAR, 1.0, (0.0, 30.0), rtol=1e-3, atol=1e-3)
     assert np.max(np.diff(r.t)) <= 1.0
+
+
+# -- the fast paths of the stepper and of Solution (buffers, batched lookups) ----------------
+TWO_DELAYS = DelaySystem("x'=-x(t-1)-0.5 x(t-0.3)+sin x2", ("x", "x2"), (1.0, 0.3),
+                         lambda t, x, xd: np.array([-xd[0, 0] - 0.5 * xd[1, 1], xd[1, 0]]),
+                         np.zeros(2))
+
+
+def _history(t):
+    return np.array([math.cos(t), math.sin(2.0 * t)])
+
+
+def _reference_values(sol, times):
+    """Second route for Solution.values: the history for t < t0, else the DenseOutput of the
+    step found by the plain ``searchsorted(t_start, side='right') − 1`` (clipped at 0)."""
+    starts = sol.breakpoints[:-1]
+    out = []
+    for s in times:
+        if s < sol.t0:
+            out.append(sol.history(s))
+        else:
+            out.append(sol.pieces(max(0, int(np.searchsorted(starts, s, side="right")) - 1))(s))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("method", ["DP5", "DOP853", "BS3"])
+def test_lookup_matches_plain_search_on_random_queries(method):
+    r = solve_dde(TWO_DELAYS, _history, (0.0, 4.0), rtol=1e-7, atol=1e-9, method=method)
+    sol = r.solution
+    rng = np.random.default_rng(7)
+    times = np.concatenate([rng.uniform(-1.5, 4.0, 300), r.t[:-1], [-1.0, 0.0, 4.0]])
+    ref = _reference_values(sol, times)
+    np.testing.assert_allclose(sol.values(times), ref, rtol=0, atol=1e-13)
+    inside = times[times >= 0.0]
+    np.testing.assert_allclose(sol.values_after_start(inside), _reference_values(sol, inside),
+                               rtol=0, atol=1e-13)
+    out = np.empty((len(inside), 1, 2))
+    assert sol.values_after_start(inside, out=out) is out
+    np.testing.assert_allclose(out[:, 0], sol.values_after_start(inside), rtol=0, atol=0)
+
+
+def test_stage_lookup_two_delays_before_and_after_t0():
+    from continuation.dde.stepper import RungeKuttaDDE
+    solver = RungeKuttaDDE(TWO_DELAYS, _history, 0.0, 3.0, DOP853, rtol=1e-8, atol=1e-10)
+    checked_history = checked_inside = 0
+    while solver.status == "running" and solver.t < 2.5:
+        t, h = solver.t, min(solver.h, solver.max_step)
+        views = solver._delayed_stages(t, h)
+        for i, c in enumerate(DOP853.c):
+            times = t + c * h - np.array(TWO_DELAYS.delays)
+            np.testing.assert_allclose(views[i], solver.solution.values(times), rtol=0,
+                                       atol=1e-14)
+            checked_history += int(np.any(times < 0.0))
+            checked_inside += int(np.all(times >= 0.0))
+        solver.step()
+    assert checked_history > 0 and checked_inside > 0
+
+
+def test_append_stages_equals_dense_output_append():
+    from continuation.dde import DenseOutput, Solution
+    rng = np.random.default_rng(3)
+    K = rng.normal(size=(DOP853.stages, 3))
+    y0, h = rng.normal(size=3), 0.37
+    a = Solution(0.0, lambda t: y0, y0, DOP853.dense.shape[1], capacity=1)
+    b = Solution(0.0, lambda t: y0, y0, DOP853.dense.shape[1], capacity=1)
+    for j in range(3):   # capacity 1: the buffers grow twice
+        a.append_stages(j * h, h, y0 + j, K, np.ascontiguousarray(DOP853.dense.T))
+        b.append(DenseOutput(j * h, h, y0 + j, h * K.T @ DOP853.dense))
+    tt = np.linspace(-0.1, 3 * h, 50)
+    np.testing.assert_allclose(a.values(tt), b.values(tt), rtol=1e-12, atol=1e-12)
+    assert a.n_steps == 3 and a.t_last == pytest.approx(3 * h)
+    piece = a.pieces(-1)
+    np.testing.assert_allclose(piece(2.5 * h), a(2.5 * h), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(piece.q, h * K.T @ DOP853.dense, rtol=1e-12, atol=1e-12)
+    with pytest.raises(IndexError, match="index must be in"):
+        a.pieces(3)
+
+
+def test_step_returns_the_appended_interpolant():
+    from continuation.dde.stepper import RungeKuttaDDE
+    solver = RungeKuttaDDE(LINEAR, 1.0, 0.0, 2.0, DP5, rtol=1e-8, atol=1e-8)
+    piece = solver.step()
+    assert piece.t_old == 0.0 and piece.t == pytest.approx(solver.t)
+    np.testing.assert_allclose(piece(0.5 * piece.t), solver.solution(0.5 * piece.t), atol=1e-15)
+    r = solve_dde(LINEAR, 1.0, (0.0, 2.0), rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(r.y[:, 0], exact_linear(r.t), atol=1e-8)
+    np.testing.assert_allclose(r.y[:-1], r.solution._y_start[: r.solution.n_steps], atol=0)
