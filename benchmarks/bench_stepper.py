@@ -40,7 +40,7 @@ BASELINE_REV = "4290f39"   # the stepper before the speed work (DP5/BS3, numpy p
 _BASELINES: dict = {}
 # Our tolerances per (label, method); DOP853 runs tighter so that every jitcdde error level
 # (rtol 1e-8 .. 1e-10) has a run of ours at least as accurate (see ``matched_accuracy``).
-RTOLS = {("ours", "DOP853"): (1e-6, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 1e-10)}
+RTOLS = {("ours", "DOP853"): (1e-6, 1e-7, 3e-8, 2e-8, 1.5e-8, 1e-8, 3e-9, 1e-9, 1e-10)}
 
 
 def baseline_solver(rev=BASELINE_REV):
@@ -165,7 +165,7 @@ def main(argv=None):
         for rtol in RTOLS.get((label, method), (1e-6, 1e-7, 1e-8)):
             wall, val, steps, nfev = ours(t_end, rtol, rtol * 1e-2, grid, method, solver,
                                           args.repeats)
-            report[f"{label}_{method}_rtol{rtol:.0e}"] = {
+            report[f"{label}_{method}_rtol{rtol:g}"] = {
                 "wall_s": wall, "max_err": float(np.max(np.abs(val - ref))), "steps": steps,
                 "nfev": nfev, "us_per_step": 1e6 * wall / steps}
     try:
