@@ -40,6 +40,7 @@ import numpy as np
 
 from continuation.characteristic import BoundCharacteristic, CharacteristicEquation
 from continuation.errors import NumericalFailure
+from continuation.options import check_int, check_step_factors, check_steps, finite
 from continuation.records import HopfPoint
 
 __all__ = ["Axis", "BoundaryProblem", "BoundaryOptions", "BoundaryPoint", "BoundaryTracer",
@@ -171,25 +172,18 @@ class BoundaryOptions:
     on_failure: str = "raise"
 
     def __post_init__(self):
-        if not (0 < self.min_step <= self.step <= self.max_step):
-            raise ValueError("steps: need 0 < min_step <= step <= max_step; got "
-                             f"min_step={self.min_step}, step={self.step}, max_step={self.max_step}")
-        if not self.grow > 1:
-            raise ValueError(f"grow must be in (1, inf); got {self.grow}")
-        if not 0 < self.shrink < 1:
-            raise ValueError(f"shrink must be in (0, 1); got {self.shrink}")
-        if not (isinstance(self.max_newton, int) and self.max_newton >= 2):
-            raise ValueError(f"max_newton must be an integer in [2, inf); got {self.max_newton}")
-        if not 0 < self.tol < 1e-3:
-            raise ValueError(f"tol must be in (0, 1e-3); got {self.tol}")
-        if not (isinstance(self.max_points, int) and self.max_points >= 1):
-            raise ValueError(f"max_points must be an integer in [1, inf); got {self.max_points}")
-        if not 0 < self.max_angle < math.pi / 2:
-            raise ValueError(f"max_angle must be in (0, pi/2) radians; got {self.max_angle}")
-        if not 0 <= self.xi_min < 1:
-            raise ValueError(f"xi_min must be in [0, 1); got {self.xi_min}")
+        check_steps(self.min_step, self.step, self.max_step)
+        check_step_factors(self.grow, self.shrink)
+        check_int("max_newton", self.max_newton, 2)
+        if not 0 < finite("tol", self.tol) < 1e-3:
+            raise ValueError(f"tol: must be in (0, 1e-3); got {self.tol}")
+        check_int("max_points", self.max_points, 1)
+        if not 0 < finite("max_angle", self.max_angle) < math.pi / 2:
+            raise ValueError(f"max_angle: must be in (0, pi/2) radians; got {self.max_angle}")
+        if not 0 <= finite("xi_min", self.xi_min) < 1:
+            raise ValueError(f"xi_min: must be in [0, 1); got {self.xi_min}")
         if self.on_failure not in ("raise", "stop"):
-            raise ValueError(f"on_failure must be 'raise' or 'stop'; got {self.on_failure!r}")
+            raise ValueError(f"on_failure: must be 'raise' or 'stop'; got {self.on_failure!r}")
 
 
 @dataclass(frozen=True)

@@ -22,14 +22,9 @@ import numpy as np
 
 from continuation.errors import NumericalFailure
 from continuation.newton import newton, newton_mp
+from continuation.options import check_int, check_step_factors, check_steps, finite
 from continuation.precision import Precision
 from continuation.records import Root
-
-
-def _finite(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ValueError(f"{name}: must be a finite number; got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -54,8 +49,8 @@ class TrackingProblem:
 
     def __post_init__(self):
         self.fn.param(self.parameter)  # ValueError naming the valid parameters
-        start = _finite("start", self.start)
-        stop = _finite("stop", self.stop)
+        start = finite("start", self.start)
+        stop = finite("stop", self.stop)
         if start == stop:
             raise ValueError(f"stop: must differ from start={start}; got {stop}")
         roots = tuple(complex(r.omega if isinstance(r, Root) else r) for r in self.roots)
@@ -117,27 +112,13 @@ class TrackerOptions:
     raise_on_failure: bool = False
 
     def __post_init__(self):
-        for name in ("step", "min_step", "max_step"):
-            value = getattr(self, name)
-            if value is not None and (_finite(name, value) <= 0):
-                raise ValueError(f"{name}: must be > 0; got {value}")
-        given = [(n, getattr(self, n)) for n in ("min_step", "step", "max_step")
-                 if getattr(self, n) is not None]
-        for (n1, v1), (n2, v2) in zip(given, given[1:]):
-            if v1 > v2:
-                raise ValueError(f"{n1} <= {n2} required (min_step <= step <= max_step); "
-                                 f"got {n1}={v1}, {n2}={v2}")
-        if not (_finite("grow", self.grow) > 1):
-            raise ValueError(f"grow: must be > 1; got {self.grow}")
-        if not (0 < _finite("shrink", self.shrink) < 1):
-            raise ValueError(f"shrink: must be in (0, 1); got {self.shrink}")
-        for name, low, high in (("easy_iterations", 1, 100), ("max_newton", 1, 1000)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-                raise ValueError(f"{name}: must be an integer in [{low}, {high}]; got {value!r}")
+        check_steps(self.min_step, self.step, self.max_step)
+        check_step_factors(self.grow, self.shrink)
+        check_int("easy_iterations", self.easy_iterations, 1, 100)
+        check_int("max_newton", self.max_newton, 1, 1000)
         for name in ("newton_tol", "jump_tol", "jump_abs", "collapse_tol", "max_move"):
-            if not (_finite(name, getattr(self, name)) > 0):
-                raise ValueError(f"{name}: must be > 0; got {getattr(self, name)}")
+            if not (finite(name, getattr(self, name)) > 0):
+                raise ValueError(f"{name}: must be in (0, inf); got {getattr(self, name)}")
         if self.mp_dps is not None:
             Precision(self.mp_dps)  # validates the range
 

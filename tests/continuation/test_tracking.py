@@ -103,8 +103,9 @@ def test_jump_to_another_branch_is_rejected():
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    (dict(step=1.0, max_step=0.5), r"step <= max_step required .* got step=1.0, max_step=0.5"),
-    (dict(min_step=0.1, step=0.01), r"min_step <= step required .* got min_step=0.1, step=0.01"),
+    (dict(step=1.0, max_step=0.5), r"need 0 < min_step <= step <= max_step; got step=1.0, max_step=0.5"),
+    (dict(min_step=0.1, step=0.01), r"need 0 < min_step <= step <= max_step; got min_step=0.1, step=0.01"),
+    (dict(step=-1.0), r"step: must be in \(0, inf\); got -1.0"),
     (dict(shrink=1.5), r"shrink: must be in \(0, 1\); got 1.5"),
     (dict(max_newton=0), r"max_newton: must be an integer in \[1, 1000\]; got 0"),
 ])
