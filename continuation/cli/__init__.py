@@ -32,7 +32,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 #: options whose values may start with a minus sign (``--box -6,1,0,60``)
-_SIGNED = ("--box", "--range", "--x-range", "--y-range", "--grid", "--set")
+_SIGNED = ("--box", "--range", "--x-range", "--y-range", "--grid", "--set", "--t-end")
 
 
 def _join_signed_values(argv: list[str]) -> list[str]:
