@@ -210,7 +210,7 @@ def fig3_8(quick: bool) -> dict:
     out = {"ell_m": 0.06565, "alpha": 0.3}
     for key, sense in (("concordant", 1), ("discordant", -1)):
         run = simulate_rod3d(0.06565, run_h * HOUR, n_nodes=n, eta=20.0, alpha=0.3,
-                             endogenous_sense=sense, previous=base)
+                             endogenous_sense=sense, previous=base, samples_per_unit=40)
         sel = run.t >= 2 * HOUR
         sig = trochoid_signature(run.t[sel], run.tip[sel], 20 * MINUTE,
                                  (1 / (150 * MINUTE), 1 / (50 * MINUTE)))
