@@ -62,16 +62,27 @@ def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False
     The square of half-width ``notch`` around ω = 0 is not searched, and the radius is the
     model's estimate, so the certificate is not a proof (``proof=False``) even in ball
     arithmetic; the evidence records both.
+
+    When the model supplies log Δ (``log_f``, e.g. the rods' normalised Airy determinants of
+    (3.35), (3.60), whose size near the notch reaches e^{20000} at τg ≈ 1 h) the winding is
+    Σ ΔIm log Δ / 2π with the same partition tests (logarithmic mode of
+    :func:`continuation.certificates.argument.winding_number`); the evidence then also
+    records ``log_min_abs_at_R`` (min log|Δ| on the contour).
     """
-    from continuation.certificates.argument import winding_number
+    from continuation.certificates.argument import log_route, winding_number
     counts, evidence = [], {"notch": notch, "radius": radius, "excluded": f"[0, {notch}] x [-{notch}, {notch}]"}
     partitions = []
+    logs = log_route(fn)
+    if logs:
+        evidence["evaluation"] = "log Δ (model's log_f)"
     for r in (radius, 2 * radius):
-        w = winding_number(fn.f, notched_contour(r, notch), df=fn.df)
+        w = winding_number(fn.f, notched_contour(r, notch), df=fn.df, **logs)
         counts.append(w.count)
         partitions.append(w.points)
         evidence[f"count_at_{r:g}"] = w.count
         evidence[f"min_abs_at_{r:g}"] = w.min_abs
+        if logs:
+            evidence[f"log_min_abs_at_{r:g}"] = w.log_min_abs
     if counts[0] != counts[1]:
         raise NumericalFailure(f"{fn.equation.name}: unstable-root count {counts[0]} inside radius {radius:g} "
                                f"but {counts[1]} inside {2 * radius:g}; the model's radius is too small")

@@ -8,9 +8,15 @@ model's time unit) first and then the parameter values positionally, in the orde
 ``f``/``df_domega``/``df_dparams`` work in complex128; ``f_mp``/``df_domega_mp`` take and return
 mpmath numbers and use the precision of the mpmath context in force when they are called
 (see :mod:`continuation.precision`).
+
+``log_f``/``dlog_f_domega`` (optional) give log Δ and Δ'/Δ in complex128 without forming Δ, for
+functions whose size leaves the double range on a contour (the rods' Airy determinants reach
+|Δ| ~ e^{20000} near ω = 0 at small τg, seed (3.35), (3.60)); the argument principle then
+follows Im log Δ (:mod:`continuation.certificates.argument`).
 """
 from __future__ import annotations
 
+import cmath
 from dataclasses import dataclass, field, replace
 from typing import Callable, Mapping, Sequence
 
@@ -63,6 +69,14 @@ class CharacteristicEquation:
         ``singular_points(*p) -> tuple of complex``: essential singularities of Δ (not roots),
         e.g. ω = 0 and ω = −τr/τm for the rod models' Airy determinants.  Contours keep away
         from them.
+    log_f : callable, optional
+        ``log_f(omega, *p) -> complex``: log Δ = log|Δ| + i arg Δ in complex128, computed
+        without forming Δ (any branch of arg: only increments of Im log Δ are used), finite
+        where |Δ| is beyond double range.  Raises NumericalFailure where it cannot be
+        trusted (never a silently wrong value).
+    dlog_f_domega : callable, optional
+        ``dlog_f_domega(omega, *p) -> complex``: the logarithmic derivative Δ'/Δ, with
+        ``log_f``.
     """
 
     name: str
@@ -82,6 +96,8 @@ class CharacteristicEquation:
     unstable_radius: Callable[..., float] | None = None
     f_acb: Callable | None = None
     singular_points: Callable[..., tuple] | None = None
+    log_f: ComplexFunction | None = None
+    dlog_f_domega: ComplexFunction | None = None
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -126,6 +142,29 @@ class BoundCharacteristic:
 
     def df(self, omega: complex) -> complex:
         return complex(self.equation.df_domega(omega, *self.args))
+
+    @property
+    def has_log(self) -> bool:
+        """Does the model supply log Δ (``log_f`` and ``dlog_f_domega``)?"""
+        return self.equation.log_f is not None and self.equation.dlog_f_domega is not None
+
+    def log_f(self, omega: complex) -> complex:
+        """log Δ(ω) (any branch of Im): the model's ``log_f``, else log of ``f``.
+
+        Raises NumericalFailure where Δ = 0 or is not finite (without ``log_f``, wherever Δ
+        is beyond double range)."""
+        if self.equation.log_f is not None:
+            return complex(self.equation.log_f(omega, *self.args))
+        return _log(self.f(omega), omega, self.equation.name)
+
+    def dlog_f(self, omega: complex) -> complex:
+        """Δ'(ω)/Δ(ω): the model's ``dlog_f_domega``, else ``df/f``."""
+        if self.equation.dlog_f_domega is not None:
+            return complex(self.equation.dlog_f_domega(omega, *self.args))
+        value = self.f(omega)
+        if value == 0 or not cmath.isfinite(value):
+            _log(value, omega, self.equation.name)
+        return self.df(omega) / value
 
     @property
     def has_mp(self) -> bool:
@@ -194,6 +233,14 @@ class BoundCharacteristic:
         except ValueError:
             raise ValueError(
                 f"unknown parameter {name!r}; valid: {', '.join(self.equation.parameters)}") from None
+
+
+def _log(value: complex, omega, name: str) -> complex:
+    from continuation.errors import NumericalFailure
+    if value == 0 or not cmath.isfinite(value):
+        raise NumericalFailure(f"{name}: log Δ undefined at ω = {omega} (Δ = {value}); the model "
+                               "supplies no log_f")
+    return cmath.log(value)
 
 
 def from_callables(f: ComplexFunction, df: ComplexFunction, *, name: str = "user function",

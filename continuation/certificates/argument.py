@@ -22,6 +22,14 @@ Winding with error control
     proof: use the ball-arithmetic mode, :mod:`continuation.certificates.ball`).
     Failing segments are bisected; the total change of argument divided by 2π must be within
     1e-6 of an integer, else :class:`NumericalFailure`.
+
+Logarithmic mode
+    Where |Δ| is beyond double range on the contour (the rods' Airy determinants at small τg,
+    seed (3.35), (3.60): |Δ| ~ e^{1000} … e^{20000} near the notch at ω = 0), the model's
+    log Δ and Δ'/Δ are followed instead (``log_f``, ``dlog_f``): the change of argument along
+    a segment is Im(log Δ(z2) − log Δ(z1)) reduced to (−π, π], and (a), (b) are the same tests
+    written as ratios, (b) as L·|z2 − z1| / |Δ(z1)| < 1 with |Δ'(z)|/|Δ(z1)| =
+    |Δ'/Δ|(z) · exp(Re log Δ(z) − Re log Δ(z1)).  Neither needs Δ itself.
 """
 from __future__ import annotations
 
@@ -49,6 +57,16 @@ class Winding:
     values: np.ndarray
     min_abs: float
     proven_lipschitz: bool
+    #: log Δ at ``points`` in logarithmic mode (then ``values`` = exp of it, inf where |Δ| is
+    #: beyond double range), else None
+    log_values: np.ndarray | None = None
+
+    @property
+    def log_min_abs(self) -> float:
+        """min log|Δ| over the samples (finite even where ``min_abs`` overflows)."""
+        if self.log_values is not None:
+            return float(np.min(self.log_values.real))
+        return math.log(self.min_abs) if self.min_abs > 0 else -math.inf
 
 
 def rectangle(re0: float, re1: float, im0: float, im1: float) -> np.ndarray:
@@ -71,13 +89,14 @@ def _vectorised(func: Callable) -> Callable:
 def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = None,
                    lipschitz: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
                    initial_points: int = 64, max_points: int = 200_000,
-                   what: str = "Δ") -> Winding:
+                   what: str = "Δ", log_f: Callable | None = None,
+                   dlog_f: Callable | None = None) -> Winding:
     """Winding number of ``f`` around 0 along the closed polygon ``vertices``.
 
     Parameters
     ----------
-    f : callable
-        ω ↦ Δ(ω), vectorised or scalar.
+    f : callable or None
+        ω ↦ Δ(ω), vectorised or scalar (unused, may be None, when ``log_f`` is given).
     vertices : ndarray of complex
         Closed polygon (last vertex equal to the first), counter-clockwise for a positive
         count of enclosed zeros.
@@ -87,6 +106,10 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
         ``lipschitz(z1, z2) -> L`` with |Δ'| ≤ L on each segment [z1, z2] (proven bound).
     initial_points, max_points : int
         Samples per edge to start with; cap on the total before giving up.
+    log_f, dlog_f : callable, optional
+        ω ↦ log Δ(ω) (any branch) and ω ↦ Δ'(ω)/Δ(ω): logarithmic mode (module docstring),
+        for Δ beyond double range.  ``dlog_f`` takes the place of ``df``; ``lipschitz`` still
+        bounds |Δ'| itself.
 
     Raises
     ------
@@ -94,15 +117,14 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
         When the partition cannot be refined to meet both criteria (a zero on or very near
         the contour), or the count is not within 1e-6 of an integer.
     """
+    if log_f is not None:
+        return _log_winding(log_f, vertices, dlog_f=dlog_f, lipschitz=lipschitz,
+                            initial_points=initial_points, max_points=max_points, what=what)
+    if f is None:
+        raise ValueError("f: give the characteristic function (or log_f for logarithmic mode)")
     fv = _vectorised(f)
     dfv = _vectorised(df) if df is not None else None
-    vertices = np.asarray(vertices, dtype=complex)
-    if initial_points < 2:
-        raise ValueError(f"initial_points must be >= 2; got {initial_points}")
-    pieces = []
-    for a, b in zip(vertices[:-1], vertices[1:]):
-        pieces.append(a + (b - a) * np.linspace(0.0, 1.0, initial_points, endpoint=False))
-    z = np.concatenate(pieces + [vertices[-1:]])
+    z = _initial_partition(vertices, initial_points)
     values = fv(z)
     for _ in range(60):
         if not np.all(np.isfinite(values)):
@@ -147,6 +169,84 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
     raise NumericalFailure(f"argument principle: {what} nearly vanishes on the contour near "
                            f"ω = {where:.8g} (|{what}| = {np.min(np.abs(values)):.3g}); refinement "
                            "did not converge — a root is on or next to the contour")
+
+
+def _initial_partition(vertices, initial_points: int) -> np.ndarray:
+    vertices = np.asarray(vertices, dtype=complex)
+    if initial_points < 2:
+        raise ValueError(f"initial_points must be >= 2; got {initial_points}")
+    pieces = []
+    for a, b in zip(vertices[:-1], vertices[1:]):
+        pieces.append(a + (b - a) * np.linspace(0.0, 1.0, initial_points, endpoint=False))
+    return np.concatenate(pieces + [vertices[-1:]])
+
+
+def _log_winding(log_f, vertices, *, dlog_f, lipschitz, initial_points, max_points,
+                 what) -> Winding:
+    """:func:`winding_number` in logarithmic mode: the same partition tests on log Δ."""
+    lv = _vectorised(log_f)
+    dv = _vectorised(dlog_f) if dlog_f is not None else None
+    z = _initial_partition(vertices, initial_points)
+    logs = lv(z)
+    for _ in range(60):
+        if not np.all(np.isfinite(logs)):
+            bad = z[~np.isfinite(logs)][0]
+            raise NumericalFailure(f"log {what} is not finite at ω = {bad:.6g} on the contour")
+        z1, z2, l1, l2 = z[:-1], z[1:], logs[:-1], logs[1:]
+        darg = np.remainder(l2.imag - l1.imag + math.pi, 2 * math.pi) - math.pi
+        h = np.abs(z2 - z1)
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            if lipschitz is not None:
+                # L h < |Δ(z1)|  ⇔  log(L h) < log|Δ(z1)|
+                ok_lip = np.log(lipschitz(z1, z2) * h) < l1.real
+            elif dv is not None:
+                mid = 0.5 * (z1 + z2)
+                d_mid = np.abs(dv(mid)) * np.exp(lv(mid).real - l1.real)
+                d_end = np.abs(dv(z))
+                ratio = SAFETY * np.maximum(d_mid, np.maximum(
+                    d_end[:-1], d_end[1:] * np.exp(l2.real - l1.real)))
+                ok_lip = ratio * h < 1.0
+            else:
+                # secant estimate, relative to |Δ(z1)|: |Δ(z2)/Δ(z1) − 1| / h and the next one
+                step = np.where(h > 0, h, 1.0)
+                slope = np.abs(np.exp(l2 - l1) - 1.0) / step
+                nxt = np.abs(np.exp(logs[2:] - l1[:-1]) - np.exp(l2[:-1] - l1[:-1])) / step[1:]
+                ratio = SAFETY * np.maximum(slope, np.concatenate([nxt, slope[-1:]]))
+                ok_lip = ratio * h < 1.0
+        ok = (np.abs(darg) < ARG_STEP) & ok_lip
+        if ok.all():
+            raw = float(np.sum(darg)) / (2 * math.pi)
+            count = int(round(raw))
+            if abs(raw - count) > 1e-6:
+                raise NumericalFailure(f"winding of {what} = {raw:.9f} is not an integer")
+            with np.errstate(over="ignore"):
+                values = np.exp(logs)
+            min_log = float(np.min(logs.real))
+            return Winding(count, raw, z, values, math.exp(min(min_log, 709.0)),
+                           lipschitz is not None, logs)
+        bad = np.nonzero(~ok)[0]
+        if len(z) + len(bad) > max_points:
+            where = z[bad[np.argmin(l1[bad].real)]]
+            raise NumericalFailure(
+                f"argument principle: {what} nearly vanishes on the contour near ω = {where:.8g} "
+                f"(log|{what}| = {np.min(l1[bad].real):.4g}); a root is on or next to the "
+                "contour — move the parameter or raise max_points")
+        mids = 0.5 * (z1[bad] + z2[bad])
+        new_logs = lv(mids)
+        z = np.insert(z, bad + 1, mids)
+        logs = np.insert(logs, bad + 1, new_logs)
+    where = z[int(np.argmin(logs.real))]
+    raise NumericalFailure(f"argument principle: {what} nearly vanishes on the contour near "
+                           f"ω = {where:.8g} (log|{what}| = {np.min(logs.real):.4g}); refinement "
+                           "did not converge — a root is on or next to the contour")
+
+
+def log_route(fn) -> dict:
+    """``{"log_f": ..., "dlog_f": ...}`` for :func:`winding_number` when ``fn`` (a
+    BoundCharacteristic) has the model's log Δ, else ``{}`` (Δ itself is followed)."""
+    if getattr(fn, "has_log", False):
+        return {"log_f": fn.log_f, "dlog_f": fn.dlog_f}
+    return {}
 
 
 def quasi_lipschitz(quasi: QuasiPolynomial) -> Callable:
@@ -218,13 +318,18 @@ def count_unstable(fn=None, *, radius: float | None = None, quasi: QuasiPolynomi
         f, df, lip = fn.f, fn.df, None
         what = "Δ"
     box = rectangle(0.0, bound, -bound, bound)
-    wind = winding_number(f, box, df=df, lipschitz=lip, initial_points=initial_points, what=what)
+    logs = log_route(fn) if quasi is None else {}
+    wind = winding_number(f, box, df=df, lipschitz=lip, initial_points=initial_points, what=what,
+                          **logs)
     if wind.count < 0:
         raise NumericalFailure(f"argument principle gave a negative count {wind.count}")
     evidence = {"contour": "rectangle 0 ≤ Re ω ≤ R, |Im ω| ≤ R", "radius": bound,
                 "radius_source": "coefficients (Rouché)" if quasi is not None else "supplied",
                 "winding": wind.raw, "segments": len(wind.points) - 1,
                 "min_abs": wind.min_abs, "lipschitz": "proven" if wind.proven_lipschitz else "sampled"}
+    if logs:
+        evidence["log_min_abs"] = wind.log_min_abs
+        evidence["evaluation"] = "log Δ (model's log_f)"
     if exact:
         from continuation.certificates.ball import ball_winding
         count, detail = ball_winding(box, quasi=quasi, f_acb=f_acb, start=wind.points)

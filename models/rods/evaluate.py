@@ -26,10 +26,18 @@ before exponentiating, so F is finite whenever it is representable.  A cancellat
 fallback in the model evaluators (:func:`make_evaluators`): first the other two cube-root
 branches are tried (they rotate x by ±120°, out of the sectors where Ai and Bi both grow),
 then mpmath with precision raised by the measured cancellation.
+
+At small τg and ℓ/ℓc the principal branch's products reach e^{20000} near ω = 0 and cancel
+to |F| ~ e^{3} (which the old evaluator reported as an overflow); the branch loop now goes
+on past such a branch, the exponents ζ of large arguments are evaluated in 40 digits and the
+rounding of x0 = x1 − k is Taylor-corrected (:func:`airy_determinant_scaled`), and the model
+evaluators also give log F = m + log(mantissa) and F'/F (``log_f``, ``dlog_f_domega``),
+which never form F and so stay finite where |F| itself is beyond double range.
 """
 from __future__ import annotations
 
 import cmath
+import functools
 import math
 from typing import Callable
 
@@ -48,6 +56,11 @@ CANCELLATION_TOL = 1e-10
 #: digits of the mpmath fallback
 FALLBACK_DPS = 20
 _MAX_EXP = 700.0
+#: relative error of the computed exponents ζ = (2/3) x^{3/2} per unit of |ζ| (a few ulp): a
+#: product's phase and size carry an error of EXPONENT_ULPS·|ζ| once the exponents are large
+EXPONENT_ULPS = 4.4e-16
+#: above this |ζ0| + |ζ1| the exponents are evaluated in 40 digits (:func:`_exponents_mp`)
+EXACT_EXPONENTS_ABOVE = 50.0
 
 
 def _cube_root(g: complex) -> complex:
@@ -86,7 +99,41 @@ def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = Tru
     ------
     NumericalFailure
         If a or c vanishes (the Airy form degenerates) or |F| exceeds the double range
-        (use the mpmath evaluator).
+        (use :func:`airy_determinant_scaled`, whose exponent is kept apart, or the mpmath
+        evaluator).
+    """
+    m, F, F_a, F_b, F_c, err = airy_determinant_scaled(a, b, c, derivatives, branch)
+    if m > _MAX_EXP:
+        raise NumericalFailure(f"Airy determinant: |F| ~ e^{m:.0f} exceeds double precision "
+                               "range; use the mpmath evaluator (f_mp)")
+    scale = math.exp(m)
+    if not derivatives:
+        return F * scale, None, None, None, err * scale
+    return F * scale, F_a * scale, F_b * scale, F_c * scale, err * scale
+
+
+def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: bool = True,
+                            branch: int = 0):
+    """F(a, b, c) = e^m × (mantissa), with the real exponent m kept apart.
+
+    The same computation as :func:`airy_determinant` (the normalised left-hand side of (3.35)
+    and (3.60)), but nothing is multiplied by e^m: the mantissas stay in double range for any
+    |F| (at small τg and ℓ/ℓc near ω = 0, |F| reaches e^{20000}), so that
+    log F = m + log(mantissa) needs F itself never to be formed.
+
+    Returns
+    -------
+    tuple
+        ``(m, F, F_a, F_b, F_c, err)`` where the true values are e^m times the returned ones
+        (partials ``None`` unless ``derivatives``); ``err`` is the rounding estimate on the same
+        scale: AIRY_EPS per Airy value plus the rounding of the exponents −ζ0 + |Re ζ1| and
+        |Re ζ0| − ζ1 (a few ulp of |ζ|, which matter once |ζ| is large), times the sizes of
+        the cancelling products.
+
+    Raises
+    ------
+    NumericalFailure
+        If a or c vanishes (the Airy form degenerates).
     """
     a = complex(a)
     b = complex(b)
@@ -110,15 +157,27 @@ def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = Tru
     bip0, bip1 = bip.tolist()
     zeta0 = (2.0 / 3.0) * x0 * cmath.sqrt(x0)
     zeta1 = (2.0 / 3.0) * x1 * cmath.sqrt(x1)
-    e1 = -zeta0 + abs(zeta1.real)          # Ai(x0)·Bi(x1)
-    e2 = abs(zeta0.real) - zeta1           # Bi(x0)·Ai(x1)
-    m = max(e1.real, e2.real)
-    if m > _MAX_EXP:
-        raise NumericalFailure(f"Airy determinant: |F| ~ e^{m:.0f} exceeds double precision "
-                               "range; use the mpmath evaluator (f_mp)")
-    t1 = cmath.exp(e1 - m)
-    t2 = cmath.exp(e2 - m)
-    scale = math.exp(m)
+    size = abs(zeta0) + abs(zeta1)
+    if size <= EXACT_EXPONENTS_ABOVE:
+        e1 = -zeta0 + abs(zeta1.real)          # Ai(x0)·Bi(x1)
+        e2 = abs(zeta0.real) - zeta1           # Bi(x0)·Ai(x1)
+        m = max(e1.real, e2.real)
+        t1 = cmath.exp(e1 - m)
+        t2 = cmath.exp(e2 - m)
+        rel = AIRY_EPS + EXPONENT_ULPS * size
+    else:
+        m, t1, t2 = _exponents_mp(x0, x1)
+        # x0 = fl(x1 − k) is off the exact x1 − k by δ0 (exactly representable, TwoSum), and
+        # F is as sensitive to that as to the exponents: Taylor-correct the values at x0
+        # (Ai'' = x Ai; same scale factor for a function and its derivative in airye).
+        d0 = complex(_two_sum_error(x1.real, -k.real, x0.real),
+                     _two_sum_error(x1.imag, -k.imag, x0.imag))
+        half = 0.5 * d0 * d0
+        ai0, aip0 = (ai0 + d0 * aip0 + half * x0 * ai0,
+                     aip0 + d0 * x0 * ai0 + half * (ai0 + x0 * aip0))
+        bi0, bip0 = (bi0 + d0 * bip0 + half * x0 * bi0,
+                     bip0 + d0 * x0 * bi0 + half * (bi0 + x0 * bip0))
+        rel = 2 * AIRY_EPS
     pk = p / k
     # Ψ, Ψ' (= ∂Ψ/∂x1) with the common scale e^m removed
     u1 = ai0 * bi1 * t1
@@ -128,10 +187,10 @@ def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = Tru
     psi = u1 - u2
     dpsi = v1 - v2
     G = pk * psi + dpsi
-    F = PI * a * G * scale
-    err = AIRY_EPS * PI * abs(a) * scale * (abs(pk) * (abs(u1) + abs(u2)) + abs(v1) + abs(v2))
+    F = PI * a * G
+    err = rel * PI * abs(a) * (abs(pk) * (abs(u1) + abs(u2)) + abs(v1) + abs(v2))
     if not derivatives:
-        return F, None, None, None, err
+        return m, F, None, None, None, err
     psi_0 = (aip0 * bi1 * t1 - bip0 * ai1 * t2)       # ∂Ψ/∂x0
     dpsi_0 = (aip0 * bip1 * t1 - bip0 * aip1 * t2)    # ∂Ψ'/∂x0
     dpsi_1 = x1 * psi                                 # ∂Ψ'/∂x1 (Airy equation)
@@ -142,26 +201,59 @@ def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = Tru
     G_k = (-pk / k * psi + pk * (psi_0 * x0_k + dpsi * x1_k)
            + dpsi_0 * x0_k + dpsi_1 * x1_k)
     G_g = G_k / (3.0 * k * k)
-    F_b = 0.5 * PI * G_p * scale
-    F_c = PI * G_g * scale
-    F_a = PI * (G - p * G_p - g * G_g) * scale
-    return F, F_a, F_b, F_c, err
+    F_b = 0.5 * PI * G_p
+    F_c = PI * G_g
+    F_a = PI * (G - p * G_p - g * G_g)
+    return m, F, F_a, F_b, F_c, err
 
 
-def airy_determinant_mp(a, b, c, derivatives: bool = True, max_tries: int = 8):
+def _two_sum_error(a: float, b: float, s: float) -> float:
+    """(a + b) − s exactly, for s = fl(a + b) (Knuth's TwoSum)."""
+    bb = s - a
+    return (a - (s - bb)) + (b - bb)
+
+
+def _exponents_mp(x0: complex, x1: complex):
+    """(m, e^{e1 − m}, e^{e2 − m}) with e1 = −ζ0 + |Re ζ1|, e2 = |Re ζ0| − ζ1 evaluated from the
+    double x0, x1 in 40-digit arithmetic, Im reduced mod 2π before rounding: the phases of
+    the two products are then good to a few ulp even when |ζ| ~ 1e4 (where the double
+    exponents carry an error of ~|ζ|·1e-16, the dominant error of F)."""
+    with mpmath.workdps(40):
+        z0, z1 = mpmath.mpc(x0), mpmath.mpc(x1)
+        zeta0 = mpmath.mpf(2) / 3 * z0 * mpmath.sqrt(z0)
+        zeta1 = mpmath.mpf(2) / 3 * z1 * mpmath.sqrt(z1)
+        e1 = -zeta0 + abs(mpmath.re(zeta1))
+        e2 = abs(mpmath.re(zeta0)) - zeta1
+        m = max(mpmath.re(e1), mpmath.re(e2))
+        two_pi = 2 * mpmath.pi
+        out = []
+        for e in (e1, e2):
+            phase = mpmath.im(e) - two_pi * mpmath.nint(mpmath.im(e) / two_pi)
+            out.append(cmath.exp(complex(float(mpmath.re(e) - m), float(phase))))
+        return float(m), out[0], out[1]
+
+
+def airy_determinant_mp(a, b, c, derivatives: bool = True, max_tries: int = 8,
+                        branch: int | None = None):
     """F(a, b, c) and its partials in mpmath, accurate to the working precision.
 
     Same formulas as :func:`airy_determinant`; mpmath's exponent range makes scaling
     unnecessary.  The products Ai(x0)Bi(x1), Bi(x0)Ai(x1) can cancel by many digits (both Ai
     and Bi grow where |arg x| > π/3), so the computation is repeated with extra precision
     (the measured cancellation plus guard bits) until the result is good to the working
-    precision.  Returns ``(F, F_a, F_b, F_c)`` rounded to the working precision.
+    precision.  ``branch`` picks the cube root as in :func:`airy_determinant`: F does not
+    depend on it, the cancellation does (at τg = 1 h, ℓ/ℓc = 0.5, ω = 0.25i the products
+    are ~e^{20270} on branch 0 and ~e^{12} on branch 2, |F| ~ e^{3}); ``None`` takes the
+    branch whose products have the smallest exponent max(Re(−ζ0 + |Re ζ1|), Re(|Re ζ0| − ζ1))
+    (computed here, without Airy functions).  Returns ``(F, F_a, F_b, F_c)`` rounded to the
+    working precision.
     """
-    target = mpmath.mp.prec
+    if branch is None:
+        branch = _least_cancelling_branch_mp(a, b, c)
     extra = 20
     for _ in range(max_tries):
         with mpmath.extraprec(extra):
-            values, magnitude = _airy_determinant_mp(a, b, c, derivatives)
+            values, magnitude = _airy_determinant_mp(a, b, c, derivatives, branch)
             F = values[0]
             loss = (mpmath.log(magnitude / abs(F), 2) if F != 0 else mpmath.inf)
             if loss + 10 <= extra:
@@ -173,12 +265,15 @@ def airy_determinant_mp(a, b, c, derivatives: bool = True, max_tries: int = 8):
     return tuple(None if v is None else +v for v in values)
 
 
-def _airy_determinant_mp(a, b, c, derivatives):
+def _arguments_mp(a, b, c, branch):
+    """(a, p, g, k, x0, x1) in mpmath for the cube-root ``branch`` (0, 1, 2)."""
     a = mpmath.mpmathify(a)
     b = mpmath.mpmathify(b)
     c = mpmath.mpmathify(c)
     if a == 0 or c == 0:
         raise NumericalFailure("Airy determinant (mpmath): a = 0 or c = 0")
+    if branch not in (0, 1, 2):
+        raise ValueError(f"branch must be 0, 1 or 2; got {branch!r}")
     p = b / (2 * a)
     g = c / a
     if mpmath.im(g) == 0:
@@ -186,8 +281,25 @@ def _airy_determinant_mp(a, b, c, derivatives):
         k = mpmath.mpc(mpmath.sign(gr) * mpmath.cbrt(abs(gr)))
     else:
         k = g ** (mpmath.mpf(1) / 3)
+    if branch:
+        k = k * mpmath.expjpi(mpmath.mpf(2 * (1 if branch == 1 else -1)) / 3)
     x1 = p * p / (k * k)
-    x0 = x1 - k
+    return a, p, g, k, x1 - k, x1
+
+
+def _least_cancelling_branch_mp(a, b, c) -> int:
+    """The cube-root branch whose Airy products are smallest (least cancellation in F)."""
+    def exponent(branch):
+        *_, x0, x1 = _arguments_mp(a, b, c, branch)
+        zeta0 = 2 * x0 * mpmath.sqrt(x0) / 3
+        zeta1 = 2 * x1 * mpmath.sqrt(x1) / 3
+        return max(mpmath.re(-zeta0) + abs(mpmath.re(zeta1)),
+                   abs(mpmath.re(zeta0)) - mpmath.re(zeta1))
+    return min((0, 1, 2), key=exponent)
+
+
+def _airy_determinant_mp(a, b, c, derivatives, branch=0):
+    a, p, g, k, x0, x1 = _arguments_mp(a, b, c, branch)
     ai0, bi0 = mpmath.airyai(x0), mpmath.airybi(x0)
     ai1, bi1 = mpmath.airyai(x1), mpmath.airybi(x1)
     aip1, bip1 = mpmath.airyai(x1, derivative=1), mpmath.airybi(x1, derivative=1)
@@ -236,40 +348,103 @@ def robust_partials(a: complex, b: complex, c: complex):
     return best[1:]
 
 
+def _times_exp(value: complex, m: float) -> complex:
+    """value · e^m for m beyond exp's range but a representable product."""
+    return cmath.exp(m + cmath.log(value)) if value != 0 else 0j
+
+
 #: coefficient functions: ``coeff(omega, *params) -> (a, b, c, da, db, dc)`` (d/dω)
 Coefficients = Callable[..., tuple]
 
 
 def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
-    """Turn coefficient functions of (*) into the four callables of a characteristic equation.
+    """Turn coefficient functions of (*) into the callables of a characteristic equation.
 
     ``f(omega, *params)`` and ``df_domega`` evaluate F and dF/dω = F_a a' + F_b b' + F_c c'
     in double precision; when the estimated rounding error of the cancelling products is
     larger than ``CANCELLATION_TOL`` relative to both |F| and |F'|(1 + |ω|), they are
     recomputed by mpmath at ``FALLBACK_DPS`` digits.  ``f_mp``/``df_domega_mp`` work at the
     precision of the mpmath context in force.
+
+    Returns
+    -------
+    tuple
+        ``(f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega)``.  ``log_f`` is
+        log F = m + log(mantissa) from :func:`airy_determinant_scaled` (principal log of the
+        mantissa: only increments of Im log F mean anything) and ``dlog_f_domega`` is F'/F;
+        neither forms F, so both stay finite where |F| is beyond double range (small τg and
+        ℓ/ℓc near ω = 0).  The same cancellation test applies: when no cube-root branch passes
+        it, both come from mpmath (unbounded exponent, precision raised by the measured
+        cancellation, :func:`airy_determinant_mp`), and a NumericalFailure is raised when
+        that does not resolve it or F = 0 at ω (a root on the evaluation point).
     """
+
+    def _scaled(omega, params, strict):
+        """(m, F, dF, branch, ok) on the first branch that passes the cancellation test,
+        else on the branch with the smallest relative error estimate (ok False).
+
+        ``strict``: F itself must be good to CANCELLATION_TOL (log F, arg F are used); else,
+        as for ``f``, an error small against the Newton step |F'|(1 + |ω|) also passes, but
+        only with products in double range (m ≤ 700): where the products are e^{10^6} and
+        cancel, F' is as much rounding noise as F and says nothing."""
+        a, b, c, da, db, dc = coeff(omega, *params)
+        best = None
+        for branch in (0, 1, 2):
+            m, F, Fa, Fb, Fc, err = airy_determinant_scaled(a, b, c, branch=branch)
+            dF = Fa * da + Fb * db + Fc * dc
+            newton = not strict and m <= _MAX_EXP
+            size = max(abs(F), abs(dF) * (1.0 + abs(omega))) if newton else abs(F)
+            rel = err / size if F != 0 and size > 0 else math.inf
+            if rel <= CANCELLATION_TOL:
+                return m, F, dF, branch, True
+            if best is None or rel < best[0]:
+                best = (rel, m, F, dF, branch)
+        return best[1], best[2], best[3], best[4], False
 
     def _double(omega, *params):
         omega = complex(omega)
-        a, b, c, da, db, dc = coeff(omega, *params)
-        for branch in (0, 1, 2):
-            F, Fa, Fb, Fc, err = airy_determinant(a, b, c, branch=branch)
-            dF = Fa * da + Fb * db + Fc * dc
-            ok = err <= CANCELLATION_TOL * max(abs(F), abs(dF) * (1.0 + abs(omega)))
-            if ok:
-                break
-        if not ok:
+        m, F, dF, branch, ok = _scaled(omega, params, strict=False)
+        if ok and m <= _MAX_EXP:
+            scale = math.exp(m)
+            F, dF = F * scale, dF * scale
+        elif ok:
+            size = m + math.log(max(abs(F), abs(dF)))
+            if size > _MAX_EXP:
+                raise NumericalFailure(f"Airy determinant: |F| ~ e^{size:.0f} exceeds double "
+                                       "precision range; use log_f or f_mp")
+            F, dF = _times_exp(F, m), _times_exp(dF, m)
+        else:
             with mpmath.workdps(FALLBACK_DPS):
                 F_mp, dF_mp = _mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in params])
             F, dF = complex(F_mp), complex(dF_mp)
         if not (cmath.isfinite(F) and cmath.isfinite(dF)):
-            raise NumericalFailure(f"Airy determinant not finite at omega={omega}; use f_mp")
+            raise NumericalFailure(f"Airy determinant not finite at omega={omega}; use log_f "
+                                   "or f_mp")
         return F, dF
 
-    def _mp(omega, *params):
+    @functools.lru_cache(maxsize=16384)
+    def _log_cached(omega, *params):
+        m, F, dF, branch, ok = _scaled(omega, params, strict=False)
+        if ok:
+            log_F = m + cmath.log(F)
+            dlog = dF / F
+        else:
+            with mpmath.workdps(FALLBACK_DPS):
+                F_mp, dF_mp = _mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in params])
+                if F_mp == 0:
+                    raise NumericalFailure(f"Airy determinant vanishes at omega={omega} (mpmath); "
+                                           "log F is not defined on a root")
+                log_F, dlog = complex(mpmath.log(F_mp)), complex(dF_mp / F_mp)
+        if not (cmath.isfinite(log_F) and cmath.isfinite(dlog)):
+            raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
+        return log_F, dlog
+
+    def _log(omega, *params):
+        return _log_cached(complex(omega), *[float(v) for v in params])
+
+    def _mp(omega, *params, branch=None):
         a, b, c, da, db, dc = coeff_mp(omega, *params)
-        F, Fa, Fb, Fc = airy_determinant_mp(a, b, c)
+        F, Fa, Fb, Fc = airy_determinant_mp(a, b, c, branch=branch)
         return F, Fa * da + Fb * db + Fc * dc
 
     def f(omega, *params):
@@ -285,6 +460,14 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
     def df_domega_mp(omega, *params):
         return _mp(omega, *params)[1]
 
+    def log_f(omega, *params):
+        return _log(omega, *params)[0]
+
+    def dlog_f_domega(omega, *params):
+        return _log(omega, *params)[1]
+
     f.both = _double
     f_mp.both = _mp
-    return f, df_domega, f_mp, df_domega_mp
+    log_f.both = _log
+    log_f.cache_clear = _log_cached.cache_clear
+    return f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega

@@ -71,7 +71,7 @@ def _df_dtau_g(omega, ell_over_ell_c, tau_g, *rest):
     return -Fb * b / tau_g
 
 
-f, df_domega, f_mp, df_domega_mp = make_evaluators(coefficients, coefficients_mp)
+f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega = make_evaluators(coefficients, coefficients_mp)
 
 
 class RodGravi(RodModel):
@@ -89,7 +89,7 @@ class RodGravi(RodModel):
         """Normalised Airy determinant π/(2 y^{1/3}) × (3.35) as a function of ω̂ = ω τr."""
         return self._equation(
             name="rod-gravi (3.35)", f=f, df_domega=df_domega, f_mp=f_mp,
-            df_domega_mp=df_domega_mp,
+            df_domega_mp=df_domega_mp, log_f=log_f, dlog_f_domega=dlog_f_domega,
             df_dparams={"ell_over_ell_c": _df_dell_over_ell_c, "tau_g": _df_dtau_g},
             f_acb=ball.gravi_acb, unstable_radius=ball.unstable_radius, singular_points=ball.gravi_singular_points,
             expression=("pi/(2 y^(1/3)) [Ai(x0)(c Bi(x1) + 2 y^(1/3) Bi'(x1)) - "

@@ -76,7 +76,7 @@ def _df_dtau_g(omega, ell_over_ell_c, tau_g, *rest):
     return -(Fa * (a - omega) + Fb * b) / tau_g
 
 
-f, df_domega, f_mp, df_domega_mp = make_evaluators(coefficients, coefficients_mp)
+f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega = make_evaluators(coefficients, coefficients_mp)
 
 
 class RodPG(RodModel):
@@ -94,7 +94,7 @@ class RodPG(RodModel):
         """Normalised Airy determinant π/(2k) × (3.60), k³ = c/a, of ω̂ = ω τr."""
         return self._equation(
             name="rod-pg (3.60)", f=f, df_domega=df_domega, f_mp=f_mp,
-            df_domega_mp=df_domega_mp,
+            df_domega_mp=df_domega_mp, log_f=log_f, dlog_f_domega=dlog_f_domega,
             df_dparams={"ell_over_ell_c": _df_dell_over_ell_c, "tau_g": _df_dtau_g},
             f_acb=ball.pg_acb, unstable_radius=ball.pg_unstable_radius, singular_points=ball.pg_singular_points,
             expression=("pi/(2k) [Ai(x0)(b Bi(x1) + 2 a k Bi'(x1)) - "
