@@ -129,6 +129,9 @@ class _Follow:
                 break
         else:
             if tracker.status == "failed":
+                if previous is None:   # lost before the first point: nothing to classify
+                    raise NumericalFailure(f"hopf: {tracker.message} (root {z} at "
+                                           f"{parameter} = {p0:.12g}, before the first step)")
                 w = previous[1]
                 if abs(w.imag) <= 1e-3 * max(1.0, abs(w)):
                     self.state = "became_real"   # met its conjugate on the real axis

@@ -196,3 +196,16 @@ def test_roots_that_enter_and_leave_between_checkpoints_are_found():
     for point, (y_k, xi_k) in zip(hopf, expected):
         assert abs(point.value - y_k) <= 1e-12 and abs(point.omega - xi_k) <= 1e-12 * xi_k
         assert point.crossing == "to_unstable"
+
+
+def test_root_lost_before_the_first_step_is_a_numerical_failure():
+    """A start that is not a root makes the tracker fail before its first point; the Hopf
+    follower must report that as NumericalFailure (it used to raise TypeError)."""
+    from continuation.errors import NumericalFailure
+    from continuation.hopf import _Follow
+    line = CharacteristicEquation("ω − p", ("p",), {"p": 0.0},
+                                  lambda w, p: w - p, lambda w, p: 1.0,
+                                  {"p": lambda w, p: -1.0})
+    fn = line.bind({"p": 0.0})
+    with pytest.raises(NumericalFailure, match="before the first step"):
+        _Follow(fn, "p", 0.0, 1.0, 5.0 + 1.0j, (-10.0, 10.0, -10.0, 10.0), HopfOptions())
