@@ -28,7 +28,8 @@ branches are tried (they rotate x by ±120°, out of the sectors where Ai and Bi
 then mpmath with precision raised by the measured cancellation.
 
 At small τg and ℓ/ℓc the principal branch's products reach e^{20000} near ω = 0 and cancel
-to |F| ~ e^{3} (which the old evaluator reported as an overflow); the branch loop now goes
+to |F| ~ e^{3} (which the old evaluator reported as an overflow; on the notched contours of
+τg = 15 min … 1 h, max log|F| measured 9.5 … 63); the branch loop now goes
 on past such a branch, the exponents ζ of large arguments are evaluated in 40 digits and the
 rounding of x0 = x1 − k is Taylor-corrected (:func:`airy_determinant_scaled`), and the model
 evaluators also give log F = m + log(mantissa) and F'/F (``log_f``, ``dlog_f_domega``),
@@ -118,7 +119,8 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
 
     The same computation as :func:`airy_determinant` (the normalised left-hand side of (3.35)
     and (3.60)), but nothing is multiplied by e^m: the mantissas stay in double range for any
-    |F| (at small τg and ℓ/ℓc near ω = 0, |F| reaches e^{20000}), so that
+    |F| (at small τg and ℓ/ℓc near ω = 0 the principal branch's products, hence e^m, reach
+    e^{20000}), so that
     log F = m + log(mantissa) needs F itself never to be formed.
 
     Returns
@@ -380,15 +382,14 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
     """
 
     def _scaled(omega, params, strict):
-        """(m, F, dF, branch, ok) on the first branch that passes the cancellation test,
-        else on the branch with the smallest relative error estimate (ok False).
+        """(m, F, dF, True) on the first cube-root branch that passes the cancellation test,
+        else (None, None, None, False): the caller goes to mpmath.
 
         ``strict``: F itself must be good to CANCELLATION_TOL (log F, arg F are used); else,
         as for ``f``, an error small against the Newton step |F'|(1 + |ω|) also passes, but
         only with products in double range (m ≤ 700): where the products are e^{10^6} and
         cancel, F' is as much rounding noise as F and says nothing."""
         a, b, c, da, db, dc = coeff(omega, *params)
-        best = None
         for branch in (0, 1, 2):
             m, F, Fa, Fb, Fc, err = airy_determinant_scaled(a, b, c, branch=branch)
             dF = Fa * da + Fb * db + Fc * dc
@@ -396,14 +397,12 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
             size = max(abs(F), abs(dF) * (1.0 + abs(omega))) if newton else abs(F)
             rel = err / size if F != 0 and size > 0 else math.inf
             if rel <= CANCELLATION_TOL:
-                return m, F, dF, branch, True
-            if best is None or rel < best[0]:
-                best = (rel, m, F, dF, branch)
-        return best[1], best[2], best[3], best[4], False
+                return m, F, dF, True
+        return None, None, None, False
 
     def _double(omega, *params):
         omega = complex(omega)
-        m, F, dF, branch, ok = _scaled(omega, params, strict=False)
+        m, F, dF, ok = _scaled(omega, params, strict=False)
         if ok and m <= _MAX_EXP:
             scale = math.exp(m)
             F, dF = F * scale, dF * scale
@@ -424,7 +423,9 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
 
     @functools.lru_cache(maxsize=16384)
     def _log_cached(omega, *params):
-        m, F, dF, branch, ok = _scaled(omega, params, strict=False)
+        # strict: log F and arg F are used as values (the winding), so F itself must be good
+        # to CANCELLATION_TOL; next to a root the Newton-step criterion would accept noise
+        m, F, dF, ok = _scaled(omega, params, strict=True)
         if ok:
             log_F = m + cmath.log(F)
             dlog = dF / F

@@ -39,12 +39,31 @@ def test_log_f_agrees_with_f_and_with_mpmath(model, tau_g, ell):
     assert fn.has_log
     for z in _omegas(3.0, 6, seed=int(tau_g) + int(100 * ell)):
         log_f = fn.log_f(z)
-        value = fn.f(z)                      # representable here (|F| < e^150)
-        assert abs(cmath.exp(log_f) - value) < 1e-9 * abs(value)
-        assert abs(fn.dlog_f(z) - fn.df(z) / value) < 1e-8 * max(1.0, abs(fn.df(z) / value))
+        value, slope = fn.f(z), fn.df(z)     # representable here (|F| < e^150)
+        # f is good to 1e-10 of the Newton scale max(|F|, |F'|(1 + |ω|)), log_f to 1e-10 of F
+        scale = max(abs(value), abs(slope) * (1 + abs(z)))
+        assert abs(cmath.exp(log_f) - value) < 1e-9 * scale
         with mpmath.workdps(30):
+            F_mp, dF_mp = fn.equation.f_mp.both(mpmath.mpc(z), *[mpmath.mpf(v) for v in fn.args])
+            ref, ref_dlog = complex(mpmath.log(F_mp)), complex(dF_mp / F_mp)
+        # τg = 60 s (far below the thesis' 1 h): the rounding of x1 and k in double, which F
+        # amplifies by its cancellation and the error estimate does not see, leaves 1.3e-8
+        assert abs(_wrap(log_f - ref)) < (1e-10 if tau_g >= HOUR else 5e-8)
+        assert abs(fn.dlog_f(z) - ref_dlog) < 1e-8 * max(1.0, abs(ref_dlog))
+
+
+def test_log_f_next_to_a_root_is_accurate_or_from_mpmath():
+    """Next to a root F cancels; log F must still be good to 1e-10 (the winding uses arg F),
+    not merely small against the Newton step."""
+    fn = RodGravi().characteristic().bind(tau_g=20 * HOUR, ell_over_ell_c=0.95)
+    found = roots_in_box(fn, RodGravi.hopf_box)   # the flutter pair's upper root
+    assert len(found) > 0
+    root = found.roots[0].omega
+    for d in (1e-6, 1e-8, 1e-10):
+        z = root + d * (1 + 1j) / math.sqrt(2)
+        with mpmath.workdps(40):
             ref = complex(mpmath.log(fn.f_mp(z)))
-        assert abs(_wrap(log_f - ref)) < 1e-7
+        assert abs(_wrap(fn.log_f(z) - ref)) < 1e-10, d
 
 
 def test_log_f_finite_where_f_is_beyond_double_range():
