@@ -64,8 +64,8 @@ def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False
     arithmetic; the evidence records both.
 
     When the model supplies log Δ (``log_f``, e.g. the rods' normalised Airy determinants of
-    (3.35), (3.60), whose size near the notch reaches e^{20000} at τg ≈ 1 h) the winding is
-    Σ ΔIm log Δ / 2π with the same partition tests (logarithmic mode of
+    (3.35), (3.60), formed from Airy products of size up to e^{20000} at τg ≈ 1 h) the winding
+    is Σ ΔIm log Δ / 2π with the same partition tests (logarithmic mode of
     :func:`continuation.certificates.argument.winding_number`); the evidence then also
     records ``log_min_abs_at_R`` (min log|Δ| on the contour).
     """

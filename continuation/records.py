@@ -5,6 +5,7 @@ them (residuals, brackets, precision used, certificates).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, asdict
 from typing import Any, Optional
 
@@ -133,4 +134,6 @@ def to_jsonable(obj: Any) -> Any:
         return [to_jsonable(v) for v in obj]
     if isinstance(obj, float) and obj != obj:
         return None
+    if isinstance(obj, float) and obj in (math.inf, -math.inf):
+        return "inf" if obj > 0 else "-inf"   # JSON has no infinity (e.g. |Δ| beyond double range)
     return obj

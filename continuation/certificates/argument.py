@@ -24,8 +24,9 @@ Winding with error control
     1e-6 of an integer, else :class:`NumericalFailure`.
 
 Logarithmic mode
-    Where |Δ| is beyond double range on the contour (the rods' Airy determinants at small τg,
-    seed (3.35), (3.60): |Δ| ~ e^{1000} … e^{20000} near the notch at ω = 0), the model's
+    Where |Δ| may be beyond double range on the contour (the rods' Airy determinants at small
+    τg, seed (3.35), (3.60), are differences of products ~ e^{1000} … e^{20000} near the notch
+    at ω = 0, although |Δ| itself stayed below e^{64} wherever measured), the model's
     log Δ and Δ'/Δ are followed instead (``log_f``, ``dlog_f``): the change of argument along
     a segment is Im(log Δ(z2) − log Δ(z1)) reduced to (−π, π], and (a), (b) are the same tests
     written as ratios, (b) as L·|z2 − z1| / |Δ(z1)| < 1 with |Δ'(z)|/|Δ(z1)| =
@@ -82,7 +83,15 @@ def _vectorised(func: Callable) -> Callable:
                 return out
         except Exception:  # scalar-only callables
             pass
-        return np.array([complex(func(complex(x))) for x in z], dtype=complex)
+        out = np.empty(len(z), dtype=complex)
+        for i, x in enumerate(z):
+            try:
+                out[i] = complex(func(complex(x)))
+            except ArithmeticError as exc:   # e.g. OverflowError of exp beyond double range
+                raise NumericalFailure(f"the function cannot be evaluated in double precision at "
+                                       f"ω = {complex(x):.6g} ({type(exc).__name__}: {exc}); "
+                                       "supply log_f for functions beyond double range") from exc
+        return out
     return call
 
 
@@ -222,7 +231,8 @@ def _log_winding(log_f, vertices, *, dlog_f, lipschitz, initial_points, max_poin
             with np.errstate(over="ignore"):
                 values = np.exp(logs)
             min_log = float(np.min(logs.real))
-            return Winding(count, raw, z, values, math.exp(min(min_log, 709.0)),
+            min_abs = math.exp(min_log) if min_log < 709.7 else math.inf   # beyond double range
+            return Winding(count, raw, z, values, min_abs,
                            lipschitz is not None, logs)
         bad = np.nonzero(~ok)[0]
         if len(z) + len(bad) > max_points:

@@ -27,7 +27,7 @@ def _dlog(z, big=2000.0):
 
 def test_counts_roots_where_f_overflows():
     box = rectangle(0.0, 2.0, -2.0, 2.0)
-    with pytest.raises(OverflowError):
+    with pytest.raises(NumericalFailure, match="OverflowError"):
         winding_number(lambda z: cmath.exp(_log(z)), box)
     wind = winding_number(None, box, log_f=_log, dlog_f=_dlog)
     assert wind.count == 3 and wind.log_values is not None
@@ -80,5 +80,5 @@ def test_bound_accessors_and_fallback():
 def test_count_unstable_uses_log_route():
     cert = count_unstable(_equation(True).bind(), radius=2.0)
     assert cert.unstable_roots == 3 and cert.evidence["evaluation"].startswith("log")
-    with pytest.raises(OverflowError):
-        count_unstable(_equation(False).bind(), radius=2.0)
+    with pytest.raises(NumericalFailure, match="OverflowError.*supply log_f"):
+        count_unstable(_equation(False).bind(), radius=2.0)   # exit 3 on the command line
