@@ -13,10 +13,15 @@ def finite(name: str, value) -> float:
     return float(value)
 
 
-def check_steps(min_step, step, max_step) -> None:
-    """0 < min_step <= step <= max_step for the ones given (None = resolved later)."""
-    given = [(n, v) for n, v in (("min_step", min_step), ("step", step), ("max_step", max_step))
-             if v is not None]
+def check_steps(min_step, step, max_step, *, optional: bool = False) -> None:
+    """0 < min_step <= step <= max_step; with ``optional``, None means "resolved later" (the
+    tracker sizes its steps from the path) and only the ones given are checked."""
+    named = (("min_step", min_step), ("step", step), ("max_step", max_step))
+    if not optional:
+        for n, v in named:
+            if v is None:
+                raise ValueError(f"{n}: must be in (0, inf); got None")
+    given = [(n, v) for n, v in named if v is not None]
     for n, v in given:
         if not finite(n, v) > 0:
             raise ValueError(f"{n}: must be in (0, inf); got {v}")

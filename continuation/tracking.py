@@ -112,7 +112,7 @@ class TrackerOptions:
     raise_on_failure: bool = False
 
     def __post_init__(self):
-        check_steps(self.min_step, self.step, self.max_step)
+        check_steps(self.min_step, self.step, self.max_step, optional=True)
         check_step_factors(self.grow, self.shrink)
         check_int("easy_iterations", self.easy_iterations, 1, 100)
         check_int("max_newton", self.max_newton, 1, 1000)
