@@ -117,16 +117,20 @@ def test_simulate_rod_gravi_in_3d_goes_circular(capsys):
 def test_simulate_shoot_reports_window_periods(capsys):
     """The growing shoot's JSON summary carries the window-by-window dominant period (τe =
     24 min in the first hours) and the length, which must follow the growth motion (B.56)."""
-    from models.growth.motion import shoot_length
     payload = run_json(capsys, "simulate", "shoot", "--t-end", "3h")
     assert payload["window_periods_s"] and all(
         abs(p / 60 - 24.0) < 0.05 * 24.0 for p in payload["window_periods_s"])
-    assert payload["length_end_m"] == pytest.approx(
-        float(shoot_length(3 * 3600.0, 0.068, 0.07, 40 * 3600.0)), rel=1e-12)
+    # (B.56) with ℓ0 = 6.8 cm < ℓg = 7 cm, τg = 40 h: exponential growth to ℓg at
+    # t0 = τg ln(ℓg/ℓ0), then ℓ = ℓg (1 + (t − t0)/τg)
+    tau_g = 40 * 3600.0
+    t0 = tau_g * math.log(0.07 / 0.068)
+    assert payload["length_start_m"] == pytest.approx(0.068, rel=1e-12)
+    assert payload["length_end_m"] == pytest.approx(0.07 * (1 + (3 * 3600.0 - t0) / tau_g), rel=1e-12)
 
 
 @pytest.mark.parametrize("argv, message", [
     (["simulate", "rod-gravi", "--dimension", "4"], "dimension must be one of 2, 3 for rod-gravi; got 4"),
+    (["simulate", "rod-gravi", "--dimension", "3.5"], "dimension must be one of 2, 3 for rod-gravi; got 3.5"),
     (["simulate", "pendulum", "--dimension", "3"], "dimension: pendulum has a single simulation"),
 ])
 def test_simulate_dimension_bad_input(capsys, argv, message):

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from models.growth.motion import shoot_length, shoot_motion
+from models.growth.motion import shoot_motion
 from models.rods.shoot import ShootGeometry, shoot_system, simulate_shoot
 
 HOUR, MINUTE, DAY = 3600.0, 60.0, 86400.0
@@ -28,7 +28,12 @@ def test_stretch_is_the_derivative_of_the_motion(ell_0):
               - shoot_motion(S[inner] - h, t, ell_0, 0.07, 40 * HOUR)) / (2 * h)
         near_kink = np.abs(lam[inner] - fd) > 1e-5
         assert near_kink.sum() == 0, (t, lam[inner], fd)
-        assert ell == pytest.approx(float(shoot_length(t, ell_0, 0.07, 40 * HOUR)), rel=1e-14)
+        # (B.56) written out: a shoot shorter than ℓg grows whole until ℓ = ℓg at
+        # t0 = τg ln(ℓg/ℓ0), then (as a longer one from the start) by ℓg per τg
+        t0 = max(0.0, 40 * HOUR * math.log(0.07 / ell_0))
+        closed = (ell_0 * math.exp(t / (40 * HOUR)) if t <= t0
+                  else max(ell_0, 0.07) + 0.07 * (t - t0) / (40 * HOUR))
+        assert ell == pytest.approx(closed, rel=1e-14)
         assert np.all(stiff[grow == 1] == 1.0) and np.all(stiff >= 1.0)
 
 
@@ -87,8 +92,13 @@ def test_shoot_runs_past_the_horizontal_tangent_with_quaternions():
     assert quat.t[-1] == pytest.approx(40 * HOUR)
     tangent_e2 = np.array([quat.rod.directors(q)[2][-1, 1] for q in quat.frames])
     assert tangent_e2.min() < 0.05                       # the tip tangent reaches the horizontal
-    np.testing.assert_allclose(quat.length[-1], float(shoot_length(40 * HOUR, 0.068, 0.07,
-                                                                   40 * HOUR)), rtol=1e-12)
+    # ℓ0 < ℓg: the whole shoot grows until ℓ = ℓg at t0 = τg ln(ℓg/ℓ0), then ℓ grows linearly,
+    # ℓ = ℓg (1 + (t − t0)/τg) (B.56); second route: ℓ0 ∫ λ dσ over the nodes
+    t0 = 40 * HOUR * math.log(0.07 / 0.068)
+    assert quat.length[-1] == pytest.approx(0.07 * (1 + (40 * HOUR - t0) / (40 * HOUR)), rel=1e-12)
+    # Chebyshev quadrature of λ(σ), kinked at the growth-zone boundary, at 12 nodes: measured
+    # 1.5e-4 at 3 h, 4.9e-3 at most over 40 h (algebraic, not spectral, convergence)
+    np.testing.assert_allclose(quat.length_check, quat.length, rtol=1e-2)
     assert abs(quat.window_periods[0] / MINUTE - 24.0) < 0.05 * 24.0
     assert np.all(quat.window_periods[quat.window_centres > 16 * HOUR] / MINUTE > 60.0)
     euler = simulate_shoot(23 * HOUR, n_nodes=12, window=3 * HOUR, representation="euler",
