@@ -8,6 +8,13 @@ import numpy as np
 from continuation.limit_cycle import LimitCycleAnalysis
 
 
+#: keys of :meth:`Simulation.summary` (a measurement may not reuse one)
+_SUMMARY_KEYS = frozenset({"model", "verdict", "settled", "oscillates", "period", "period_spread",
+                           "amplitude", "growth_rate", "orbit", "axis_ratio", "observable",
+                           "time_units", "time_unit_s", "t_end", "message", "parameters",
+                           "stepper"})
+
+
 @dataclass
 class Simulation:
     """Time series of one observable of a run, and its analysis.
@@ -29,6 +36,11 @@ class Simulation:
     extra: dict = field(default_factory=dict)
     stepper: dict = field(default_factory=dict)
     measurements: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        clash = set(self.measurements) & _SUMMARY_KEYS
+        if clash:
+            raise ValueError(f"measurements: names {sorted(clash)} are summary keys; pick others")
 
     def summary(self) -> dict:
         a = self.analysis

@@ -12,7 +12,7 @@ def register(sub) -> None:
     p.add_argument("--t-end", help="end time (model units; unit suffix for SI models)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", metavar="F", help="write a PNG of the run")
-    p.add_argument("--dimension", type=int, metavar="D",
+    p.add_argument("--dimension", metavar="D",
                    help="spatial dimension of the simulation, for models that offer several "
                         "(rod-gravi: 2 = planar (3.22), 3 = the 3D rod (3.20) with eta = 0)")
     p.set_defaults(handler=run_simulate)
@@ -27,13 +27,15 @@ def run_simulate(args) -> int:
     options = {}
     if args.dimension is not None:
         offered = tuple(getattr(model, "simulation_dimensions", ()))
-        if args.dimension not in offered:
+        # parsed here, not by argparse, so that "3.5" gets the valid values too
+        dimension = int(args.dimension) if args.dimension.strip().isdigit() else args.dimension
+        if dimension not in offered:
             if not offered:
                 raise UsageError(f"dimension: {model.name} has a single simulation, "
                                  f"--dimension does not apply; got {args.dimension}")
             raise UsageError(f"dimension must be one of {', '.join(map(str, offered))} for "
                              f"{model.name}; got {args.dimension}")
-        options["dimension"] = args.dimension
+        options["dimension"] = dimension
     run = simulate(t_end=t_end, **options)
     if isinstance(run, Simulation):
         summary = run.summary()

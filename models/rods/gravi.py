@@ -109,7 +109,8 @@ class RodGravi(RodModel):
         if dimension == 3:
             return rod3d_simulation(self, 60 * 3600.0 if t_end is None else t_end, PHYSICAL,
                                     eta=0.0)
-        raise ValueError(f"dimension must be 2 or 3; got {dimension}")
+        raise ValueError(f"dimension must be one of {', '.join(map(str, self.simulation_dimensions))}; "
+                         f"got {dimension!r}")
 
     def derivation_checks(self):
         from models.rods.checks import gravi_checks

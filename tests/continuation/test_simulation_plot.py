@@ -60,3 +60,12 @@ def test_measurements_go_into_the_json_summary():
     summary = _run(measurements={"window_periods_s": [1.0, 2.0]}).summary()
     assert summary["window_periods_s"] == [1.0, 2.0] and summary["verdict"] == "limit_cycle"
     json.dumps(to_jsonable(summary))
+
+
+def test_a_measurement_may_not_shadow_a_summary_key():
+    import pytest
+    from continuation.simulation import _SUMMARY_KEYS
+    assert set(_run().summary()) == _SUMMARY_KEYS
+    assert _run(measurements={"window_periods_s": [1.0]}).summary()["window_periods_s"] == [1.0]
+    with pytest.raises(ValueError, match=r"measurements: names \['period'\] are summary keys"):
+        _run(measurements={"period": 2.0})
