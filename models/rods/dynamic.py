@@ -104,9 +104,7 @@ class Shoot(Model):
         return Simulation(model=self.name, t=run.t, observable=run.tip[:, 0], observable_name="tip · e1 (m)",
                           analysis=analysis, time_unit=1.0, units="s", parameters=dict(self.values),
                           extra={"tip_e1": run.tip[:, 0], "tip_e3": run.tip[:, 2], "tip": run.tip,
-                                 "shapes": [np.vstack([np.zeros(3), run.shape(int(i))])
-                                            for i in np.linspace(0, len(run.t) - 1, 12)],
-                                 },
+                                 "shapes": run.shapes_over_run(12)},
                           measurements={"window_centres_s": run.window_centres.tolist(),
                                         "window_periods_s": run.window_periods.tolist(),
                                         "length_start_m": float(run.length[0]),

@@ -263,6 +263,12 @@ class ShootRun:
         """Centre line (N, 3) in metres at sample ``index`` (B.63)."""
         return self.rod.centre_line(self.frames[index], self.stretch[index]) * self.geometry.ell_0
 
+    def shapes_over_run(self, count: int = 12) -> list[np.ndarray]:
+        """Centre lines (N + 1, 3), base point first, at ``count`` samples evenly spread from
+        the start to the end of the run (Fig. 3.9's superposed shapes), metres."""
+        return [np.vstack([np.zeros(3), self.shape(int(i))])
+                for i in np.linspace(0, len(self.t) - 1, count).astype(int)]
+
 
 def simulate_shoot(t_end: float, *, window: float = 4 * HOUR, samples_per_unit: int = 6,
                    rtol: float = 1e-6, atol: float = 1e-9, raise_on_failure: bool = True,

@@ -257,9 +257,8 @@ def fig3_9(quick: bool) -> dict:
     from models.rods.shoot import simulate_shoot
     hours, n, window = (3, 8, 1.5) if quick else (40, 12, 3.0)
     run = simulate_shoot(hours * HOUR, n_nodes=n, window=window * HOUR)
-    idx = np.linspace(0, len(run.t) - 1, 12).astype(int)
     step = max(1, len(run.t) // 1500)
-    return {"shapes": [np.vstack([np.zeros(3), run.shape(i)]).tolist() for i in idx],
+    return {"shapes": [shape.tolist() for shape in run.shapes_over_run(12)],
             "tip": run.tip[::step].tolist(), "length_m": run.length[::step].tolist(),
             "window_centres_h": (run.window_centres / HOUR).tolist(),
             "window_periods_min": (run.window_periods / MINUTE).tolist(),
