@@ -358,7 +358,12 @@ _CAPTION_37 = ("Stability boundaries in (τg, ℓ/ℓc): graviceptive (blue), mi
                "proprio-graviceptive (green, τ̄m = τ̄r = τm = τr = 12 min); the {} case solid, the others "
                "dashed; unstable above/left of each curve.")
 _METHOD_37 = ("continuation.stability.stability_boundary in (τg, ℓ/ℓc) with box = model.hopf_box; microgravity "
-              "τg* by the tracker on (3.47) with (3.48) as second route; rod-pg checked against (B.54)")
+              "τg* by the tracker on (3.47) with (3.48) as second route; rod-pg checked against (B.54). "
+              "Caveat (ours, not the thesis'): at small τg (graviceptive: below about 4.5-5 h) a second "
+              "root family, accumulating at the essential singularity ω = 0, turns unstable before the "
+              "flutter pair, so there the drawn Hopf curve is not the stability boundary "
+              "(tests/models/test_rod_near_zero_family.py: Airy determinant, shooting and time stepper "
+              "agree)")
 
 
 def _register_37(panel: str, solid: str):
