@@ -133,13 +133,8 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
         raise ValueError("f: give the characteristic function (or log_f for logarithmic mode)")
     fv = _vectorised(f)
     dfv = _vectorised(df) if df is not None else None
-    z = _initial_partition(vertices, initial_points)
-    values = fv(z)
-    for _ in range(60):
-        if not np.all(np.isfinite(values)):
-            bad = z[~np.isfinite(values)][0]
-            raise NumericalFailure(f"{what} is not finite at ω = {bad:.6g} on the contour; "
-                                   "reduce the radius or use higher precision")
+
+    def test(z, values):
         z1, z2, f1, f2 = z[:-1], z[1:], values[:-1], values[1:]
         with np.errstate(divide="ignore", invalid="ignore"):
             darg = np.angle(f2 / f1)
@@ -147,37 +142,53 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
         if lipschitz is not None:
             bound = lipschitz(z1, z2)
         elif dfv is not None:
-            mid = 0.5 * (z1 + z2)
-            d_mid = np.abs(dfv(mid))
+            d_mid = np.abs(dfv(0.5 * (z1 + z2)))
             d_end = np.abs(dfv(z))
             bound = SAFETY * np.maximum(d_mid, np.maximum(d_end[:-1], d_end[1:]))
         else:
             # secant-based estimate from the samples themselves
             slope = np.abs(f2 - f1) / np.where(h > 0, h, 1.0)
             bound = SAFETY * np.maximum(slope, np.concatenate([slope[1:], slope[-1:]]))
-        ok = (np.abs(darg) < ARG_STEP) & (bound * h < np.abs(f1)) & (np.abs(f1) > 0)
+        return darg, (bound * h < np.abs(f1)) & (np.abs(f1) > 0)
+
+    z, values, count, raw = _refine(_initial_partition(vertices, initial_points), fv, test,
+                                    np.abs, what=f"|{what}|", max_points=max_points)
+    return Winding(count, raw, z, values, float(np.min(np.abs(values))), lipschitz is not None)
+
+
+def _refine(z, evaluate, test, size, *, what: str, max_points: int):
+    """Bisect the segments of the partition ``z`` that fail ``test`` until all pass.
+
+    ``test(z, samples) -> (darg, ok)`` gives each segment's change of argument and whether it
+    meets criteria (a) and (b); ``size(samples)`` is what is reported where the function
+    nearly vanishes (|Δ| or log|Δ|, named ``what``).  Returns (z, samples, count, raw)."""
+    samples = evaluate(z)
+    for _ in range(60):
+        if not np.all(np.isfinite(samples)):
+            bad = z[~np.isfinite(samples)][0]
+            raise NumericalFailure(f"{what} is not finite at ω = {bad:.6g} on the contour; "
+                                   "reduce the radius or use higher precision")
+        darg, ok = test(z, samples)
         if ok.all():
             raw = float(np.sum(darg)) / (2 * math.pi)
             count = int(round(raw))
             if abs(raw - count) > 1e-6:
                 raise NumericalFailure(f"winding of {what} = {raw:.9f} is not an integer")
-            return Winding(count, raw, z, values, float(np.min(np.abs(values))),
-                           lipschitz is not None)
+            return z, samples, count, raw
         bad = np.nonzero(~ok)[0]
         if len(z) + len(bad) > max_points:
-            where = z[bad[np.argmin(np.abs(f1[bad]))]]
+            small = size(samples[:-1][bad])
             raise NumericalFailure(
-                f"argument principle: {what} nearly vanishes on the contour near ω = {where:.8g} "
-                f"(|{what}| = {np.min(np.abs(f1[bad])):.3g}); a root is on or next to the "
-                "contour — move the parameter or raise max_points")
-        mids = 0.5 * (z1[bad] + z2[bad])
-        new_values = fv(mids)
+                f"argument principle: the function nearly vanishes on the contour near "
+                f"ω = {z[bad[np.argmin(small)]]:.8g} ({what} = {np.min(small):.4g}); a root is "
+                "on or next to the contour — move the parameter or raise max_points")
+        mids = 0.5 * (z[:-1][bad] + z[1:][bad])
         z = np.insert(z, bad + 1, mids)
-        values = np.insert(values, bad + 1, new_values)
-    where = z[int(np.argmin(np.abs(values)))]
-    raise NumericalFailure(f"argument principle: {what} nearly vanishes on the contour near "
-                           f"ω = {where:.8g} (|{what}| = {np.min(np.abs(values)):.3g}); refinement "
-                           "did not converge — a root is on or next to the contour")
+        samples = np.insert(samples, bad + 1, evaluate(mids))
+    small = size(samples)
+    raise NumericalFailure(f"argument principle: the function nearly vanishes on the contour "
+                           f"near ω = {z[int(np.argmin(small))]:.8g} ({what} = {np.min(small):.4g}); "
+                           "refinement did not converge — a root is on or next to the contour")
 
 
 def _initial_partition(vertices, initial_points: int) -> np.ndarray:
@@ -195,60 +206,36 @@ def _log_winding(log_f, vertices, *, dlog_f, lipschitz, initial_points, max_poin
     """:func:`winding_number` in logarithmic mode: the same partition tests on log Δ."""
     lv = _vectorised(log_f)
     dv = _vectorised(dlog_f) if dlog_f is not None else None
-    z = _initial_partition(vertices, initial_points)
-    logs = lv(z)
-    for _ in range(60):
-        if not np.all(np.isfinite(logs)):
-            bad = z[~np.isfinite(logs)][0]
-            raise NumericalFailure(f"log {what} is not finite at ω = {bad:.6g} on the contour")
+
+    def test(z, logs):
         z1, z2, l1, l2 = z[:-1], z[1:], logs[:-1], logs[1:]
         darg = np.remainder(l2.imag - l1.imag + math.pi, 2 * math.pi) - math.pi
         h = np.abs(z2 - z1)
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
             if lipschitz is not None:
                 # L h < |Δ(z1)|  ⇔  log(L h) < log|Δ(z1)|
-                ok_lip = np.log(lipschitz(z1, z2) * h) < l1.real
-            elif dv is not None:
+                return darg, np.log(lipschitz(z1, z2) * h) < l1.real
+            if dv is not None:
                 mid = 0.5 * (z1 + z2)
                 d_mid = np.abs(dv(mid)) * np.exp(lv(mid).real - l1.real)
                 d_end = np.abs(dv(z))
                 ratio = SAFETY * np.maximum(d_mid, np.maximum(
                     d_end[:-1], d_end[1:] * np.exp(l2.real - l1.real)))
-                ok_lip = ratio * h < 1.0
             else:
                 # secant estimate, relative to |Δ(z1)|: |Δ(z2)/Δ(z1) − 1| / h and the next one
                 step = np.where(h > 0, h, 1.0)
                 slope = np.abs(np.exp(l2 - l1) - 1.0) / step
                 nxt = np.abs(np.exp(logs[2:] - l1[:-1]) - np.exp(l2[:-1] - l1[:-1])) / step[1:]
                 ratio = SAFETY * np.maximum(slope, np.concatenate([nxt, slope[-1:]]))
-                ok_lip = ratio * h < 1.0
-        ok = (np.abs(darg) < ARG_STEP) & ok_lip
-        if ok.all():
-            raw = float(np.sum(darg)) / (2 * math.pi)
-            count = int(round(raw))
-            if abs(raw - count) > 1e-6:
-                raise NumericalFailure(f"winding of {what} = {raw:.9f} is not an integer")
-            with np.errstate(over="ignore"):
-                values = np.exp(logs)
-            min_log = float(np.min(logs.real))
-            min_abs = math.exp(min_log) if min_log < 709.7 else math.inf   # beyond double range
-            return Winding(count, raw, z, values, min_abs,
-                           lipschitz is not None, logs)
-        bad = np.nonzero(~ok)[0]
-        if len(z) + len(bad) > max_points:
-            where = z[bad[np.argmin(l1[bad].real)]]
-            raise NumericalFailure(
-                f"argument principle: {what} nearly vanishes on the contour near ω = {where:.8g} "
-                f"(log|{what}| = {np.min(l1[bad].real):.4g}); a root is on or next to the "
-                "contour — move the parameter or raise max_points")
-        mids = 0.5 * (z1[bad] + z2[bad])
-        new_logs = lv(mids)
-        z = np.insert(z, bad + 1, mids)
-        logs = np.insert(logs, bad + 1, new_logs)
-    where = z[int(np.argmin(logs.real))]
-    raise NumericalFailure(f"argument principle: {what} nearly vanishes on the contour near "
-                           f"ω = {where:.8g} (log|{what}| = {np.min(logs.real):.4g}); refinement "
-                           "did not converge — a root is on or next to the contour")
+        return darg, ratio * h < 1.0
+
+    z, logs, count, raw = _refine(_initial_partition(vertices, initial_points), lv, test,
+                                  lambda s: s.real, what=f"log|{what}|", max_points=max_points)
+    with np.errstate(over="ignore"):
+        values = np.exp(logs)
+    min_log = float(np.min(logs.real))
+    min_abs = math.exp(min_log) if min_log < 709.7 else math.inf   # beyond double range
+    return Winding(count, raw, z, values, min_abs, lipschitz is not None, logs)
 
 
 def log_route(fn) -> dict:
