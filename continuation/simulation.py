@@ -8,13 +8,6 @@ import numpy as np
 from continuation.limit_cycle import LimitCycleAnalysis
 
 
-#: keys of :meth:`Simulation.summary` (a measurement may not reuse one)
-_SUMMARY_KEYS = frozenset({"model", "verdict", "settled", "oscillates", "period", "period_spread",
-                           "amplitude", "growth_rate", "orbit", "axis_ratio", "observable",
-                           "time_units", "time_unit_s", "t_end", "message", "parameters",
-                           "stepper"})
-
-
 @dataclass
 class Simulation:
     """Time series of one observable of a run, and its analysis.
@@ -37,19 +30,18 @@ class Simulation:
     stepper: dict = field(default_factory=dict)
     measurements: dict = field(default_factory=dict)
 
-    def __post_init__(self):
-        clash = set(self.measurements) & _SUMMARY_KEYS
-        if clash:
-            raise ValueError(f"measurements: names {sorted(clash)} are summary keys; pick others")
-
     def summary(self) -> dict:
         a = self.analysis
-        return {**self.measurements, "model": self.model, "verdict": a.verdict, "settled": a.settled, "oscillates": a.oscillates,
-                "period": a.period, "period_spread": a.period_spread, "amplitude": a.amplitude,
-                "growth_rate": a.growth_rate, "orbit": a.orbit, "axis_ratio": a.axis_ratio,
-                "observable": self.observable_name, "time_units": self.units,
-                "time_unit_s": self.time_unit, "t_end": float(self.t[-1]), "message": a.message,
-                "parameters": self.parameters, "stepper": self.stepper}
+        standard = {"model": self.model, "verdict": a.verdict, "settled": a.settled, "oscillates": a.oscillates,
+                    "period": a.period, "period_spread": a.period_spread, "amplitude": a.amplitude,
+                    "growth_rate": a.growth_rate, "orbit": a.orbit, "axis_ratio": a.axis_ratio,
+                    "observable": self.observable_name, "time_units": self.units,
+                    "time_unit_s": self.time_unit, "t_end": float(self.t[-1]), "message": a.message,
+                    "parameters": self.parameters, "stepper": self.stepper}
+        clash = set(self.measurements) & set(standard)
+        if clash:
+            raise ValueError(f"measurements: names {sorted(clash)} are summary keys; pick others")
+        return {**self.measurements, **standard}
 
     def plot(self, path: str) -> None:
         """Write :meth:`figure` as a PNG."""

@@ -64,8 +64,7 @@ def test_measurements_go_into_the_json_summary():
 
 def test_a_measurement_may_not_shadow_a_summary_key():
     import pytest
-    from continuation.simulation import _SUMMARY_KEYS
-    assert set(_run().summary()) == _SUMMARY_KEYS
-    assert _run(measurements={"window_periods_s": [1.0]}).summary()["window_periods_s"] == [1.0]
+    summary = _run(measurements={"window_periods_s": [1.0]}).summary()
+    assert summary["window_periods_s"] == [1.0] and summary["period"] == pytest.approx(2 * np.pi, rel=1e-3)
     with pytest.raises(ValueError, match=r"measurements: names \['period'\] are summary keys"):
-        _run(measurements={"period": 2.0})
+        _run(measurements={"period": 2.0}).summary()
