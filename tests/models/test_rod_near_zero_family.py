@@ -11,6 +11,7 @@ so the tail (ω̂ → 0) is always stable, but when 2κ is large (small τg) the
 family, Im ω̂ ≈ 0.3-0.5, are unstable while the flutter pair (Im ω̂ ≈ 0.8) is still stable.
 Three routes: the Airy determinant, shooting of the boundary-value problem, the time stepper.
 """
+import functools
 import math
 
 import numpy as np
@@ -20,16 +21,22 @@ from continuation.bvp import confirm_root, shooting_characteristic
 from continuation.limit_cycle import growth_rate
 from continuation.roots import roots_in_box
 from models.rods import gravi
+from models.rods import parameters as P
 from models.rods.critical import newton_root
 from models.rods.gravi import RodGravi
 from models.rods.greenhill import alpha0
 
 HOUR = 3600.0
-TAU_R = 12 * 60.0
+TAU_R = P.TAU_R.default          # Table 3.1: 12 min, the unit of ω̂
 
 
 def _bound(tau_g_h, ell):
     return RodGravi().characteristic().bind(tau_g=tau_g_h * HOUR, ell_over_ell_c=ell)
+
+
+@functools.lru_cache(maxsize=None)
+def _hopf_box_roots(tau_g_h, ell):
+    return tuple(r.omega for r in roots_in_box(_bound(tau_g_h, ell), RodGravi.hopf_box).roots)
 
 
 def _shooting(bound):
@@ -44,7 +51,7 @@ def test_small_tau_g_rightmost_root_is_not_the_flutter_pair():
     family (measured 0.05431 + 0.49289i), unstable, while the flutter root near 0.82i is
     stable; the shooting route confirms both to 1e-8."""
     bound = _bound(1.0, 0.3)
-    found = [r.omega for r in roots_in_box(bound, RodGravi.hopf_box).roots]
+    found = _hopf_box_roots(1.0, 0.3)
     rightmost = max(found, key=lambda w: w.real)
     flutter = max(found, key=lambda w: w.imag)
     assert rightmost.real > 0.04 and rightmost.imag < 0.6
@@ -60,9 +67,9 @@ def test_tail_of_the_family_follows_the_asymptotic_law():
     its real part against (*) from its imaginary part (measured: 4 digits)."""
     bound = _bound(1.0, 0.3)
     root = newton_root(bound, -8.2e-5 + 0.01004j)
-    model = RodGravi()
-    ell = 0.3 * model.ell_c
-    kappa = 0.8 * (ell / 0.5e-3) * TAU_R / HOUR
+    p = dict(zip(bound.equation.parameters, bound.args))
+    ell = 0.3 * RodGravi().ell_c
+    kappa = p["beta"] * (ell / p["r"]) * p["tau_r"] / p["tau_g"]
     y = alpha0() * 0.3 ** 3
     predicted = root.imag ** 2 * (2 - (3 * math.log(kappa / root.imag) - math.log(y)) / kappa)
     assert root.real < 0                                          # the tail is stable
@@ -73,7 +80,7 @@ def test_tail_of_the_family_follows_the_asymptotic_law():
 def test_family_switches_side_near_the_measured_tau_g(tau_g_h, unstable):
     """At ℓ = 0.5 ℓc the family's top turns unstable below τg ≈ 2.91 h (bisection by the
     helper); the flutter pair stays stable at both τg."""
-    found = [r.omega for r in roots_in_box(_bound(tau_g_h, 0.5), RodGravi.hopf_box).roots]
+    found = _hopf_box_roots(tau_g_h, 0.5)
     family = [w for w in found if w.imag < 0.6]
     flutter = max(found, key=lambda w: w.imag)
     assert family and flutter.real < 0
@@ -89,8 +96,7 @@ def test_time_stepper_grows_at_the_family_rate_though_the_flutter_root_is_stable
     run = simulate_planar_rod(0.3, 48 * HOUR, n_nodes=16, perturbation=1e-9, tau_g=HOUR,
                               rtol=1e-8, atol=1e-16)
     rate_per_hour = growth_rate(run.t, run.tip_angle, (30 * HOUR, 48 * HOUR)) * HOUR
-    rightmost = max((r.omega for r in roots_in_box(_bound(1.0, 0.3), RodGravi.hopf_box).roots),
-                    key=lambda w: w.real)
+    rightmost = max(_hopf_box_roots(1.0, 0.3), key=lambda w: w.real)
     assert np.max(np.abs(run.tip_angle)) < 0.1                   # linear regime
     assert rate_per_hour == pytest.approx(rightmost.real / TAU_R * HOUR, rel=0.02)
     assert run.analysis.period == pytest.approx(2 * math.pi / rightmost.imag * TAU_R, rel=0.02)
