@@ -25,7 +25,7 @@ except ImportError:  # pragma: no cover - imported as benchmarks.bench_atlas
     from benchmarks.harness import Case
 
 from continuation.cli.atlas import sweep_point
-from continuation.sweep import grid, sweep
+from continuation.atlas.sweep import grid, sweep
 
 ANALYSIS = functools.partial(sweep_point, "rod-gravi", (),
                              (("tau_g", "tau_g"), ("ell_over_ell_c", "ell_over_ell_c")))

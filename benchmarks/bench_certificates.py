@@ -20,9 +20,9 @@ except ImportError:  # pragma: no cover - imported as benchmarks.bench_certifica
 
 from continuation.certificates import count_unstable, pontryagin
 from continuation.certificates.argument import rectangle
-from continuation.delay_system import DelaySystem
+from continuation.equation.delay_system import DelaySystem
 from continuation.normal_form import first_lyapunov, numerical_multilinear
-from continuation.quasipolynomial import QuasiPolynomial
+from continuation.equation.quasipolynomial import QuasiPolynomial
 
 TAU1, TAU2, BETA = 1.0, 0.01, 0.8
 XI = brentq(lambda x: x - TAU1 / math.tan(x), 1e-9, math.pi / 2 - 1e-12, xtol=1e-16)
@@ -42,8 +42,8 @@ def naive_count(points: int = 20_000) -> int:
 
 
 def pendulum_system(y: float) -> DelaySystem:
-    """(3.5) with its memory as an auxiliary state, generated symbolically by models.pendulum."""
-    from models.pendulum import Pendulum
+    """(3.5) with its memory as an auxiliary state, generated symbolically by models.pendulum.model."""
+    from models.pendulum.model import Pendulum
     return Pendulum(y=y, tau1=TAU1, tau2=TAU2, beta=BETA).rhs()
 def lyapunov_symbolic():
     return first_lyapunov(pendulum_system(Y_STAR), XI, parameter="y", value=Y_STAR,
@@ -75,6 +75,6 @@ CASES = [
          target=0.05),
     Case("certificate", "argument principle + ball", lambda: count_unstable(quasi=QUASI, exact=True),
          summary=_count),
-    Case("lyapunov", "symbolic forms from models.pendulum", lyapunov_symbolic, baseline=True, summary=_ell),
+    Case("lyapunov", "symbolic forms from models.pendulum.model", lyapunov_symbolic, baseline=True, summary=_ell),
     Case("lyapunov", "finite-difference forms", lyapunov_numerical, summary=_ell),
 ]

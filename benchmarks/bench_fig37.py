@@ -3,9 +3,9 @@
 Three curves of about 100 points each in (τg from 1 h to 50 h, ℓ/ℓc from 0.3 to 0.97), with
 τ̄m = τ̄r = τm = τr = 12 min (seed Fig. 3.7, (3.35), (3.60), (3.48)):
 
-- rod-gravi and rod-pg: :func:`continuation.stability.stability_boundary` with the model's
+- rod-gravi and rod-pg: :func:`continuation.boundaries.scan.stability_boundary` with the model's
   ``hopf_box`` and ``points=100``;
-- microgravity: :func:`continuation.hopf.hopf_points` in τg on ``RodMicro().characteristic()``
+- microgravity: :func:`continuation.branches.hopf.hopf_points` in τg on ``RodMicro().characteristic()``
   (3.47); the line is vertical (τg* does not depend on ℓ), drawn with 100 points.
 
 Target: the three curves ≤ 1 s on one core.
@@ -31,9 +31,9 @@ try:
 except ImportError:  # pragma: no cover - imported as benchmarks.bench_fig37
     from benchmarks.harness import Case
 
-from continuation.hopf import hopf_points
-from continuation.stability import stability_boundary
-from models.rod_micro import RodMicro, tau_g_star
+from continuation.branches.hopf import hopf_points
+from continuation.boundaries.scan import stability_boundary
+from models.rods.micro import RodMicro, tau_g_star
 from models.rods.gravi import RodGravi
 from models.rods.pg import RodPG
 

@@ -15,9 +15,9 @@ try:
 except ImportError:  # pragma: no cover - imported as benchmarks.bench_foundation
     from benchmarks.harness import Case
 
-from continuation.characteristic import CharacteristicEquation
-from continuation.hopf import hopf_points
-from continuation.roots import RootOptions, roots_in_box
+from continuation.equation.characteristic import CharacteristicEquation
+from continuation.branches.hopf import hopf_points
+from continuation.roots.box import RootOptions, roots_in_box
 
 TAU1, TAU2, BETA = 1.0, 0.01, 0.8
 BOX = (-3.0, 1.0, -0.5, 15.0)
@@ -77,7 +77,7 @@ def mpmath_scan_bisection():
 def qpmr():
     """QPmR's classic h(s) through the command line's whitelist parser (the tests use a
     hand-written copy, so that the root engine and the parser are checked separately)."""
-    from continuation.expr import parse_expression
+    from continuation.equation.expr import parse_expression
     return parse_expression("s + (1+s)*exp(-s) + exp(-2*s)", "s").bind()
 
 

@@ -6,10 +6,10 @@ Groups (``.venv/bin/python benchmarks/harness.py rods -n 7``):
   :data:`POINTS`: near the Hopf root, in the left half plane where the Airy products cancel,
   far left, near the essential singularity at 0) and of dΔ/dω near the Hopf root, of the mpmath
   evaluator at 30 digits (the baseline) and of the shooting determinant
-  (:func:`continuation.bvp.shooting_characteristic`, the second route), all at ℓ = 0.85 ℓc,
+  (:func:`continuation.roots.shooting.shooting_characteristic`, the second route), all at ℓ = 0.85 ℓc,
   ω̂ = 0.86i unless the case says otherwise.  Same number of calls in every case, so the ratio
   column is the per-evaluation cost ratio; the summary gives µs per call of the last run.
-- ``certify rod-gravi 0.95 lc``: :func:`continuation.analysis.certify` in double precision
+- ``certify rod-gravi 0.95 lc``: :func:`continuation.certificates.certify.certify` in double precision
   (target ≤ 0.5 s) and, as its own group, with ``exact=True`` (ball arithmetic on the notched
   contour).  Both must report 2 unstable roots.
 
@@ -28,8 +28,8 @@ try:
 except ImportError:  # pragma: no cover - imported as benchmarks.bench_rods
     from benchmarks.harness import Case
 
-from continuation.analysis import certify
-from continuation.bvp import shooting_characteristic
+from continuation.certificates.certify import certify
+from continuation.roots.shooting import shooting_characteristic
 from models.rods import gravi, pg
 from models.rods.gravi import RodGravi
 from models.rods.pg import RodPG

@@ -37,9 +37,9 @@ try:
 except ImportError:  # pragma: no cover - imported as benchmarks.bench_sweep
     from benchmarks.harness import Case
 
-from continuation.boundary import BoundaryOptions, BoundaryProblem, find_start, trace_boundary
-from continuation.characteristic import CharacteristicEquation
-from continuation.sweep import grid, sweep
+from continuation.boundaries.tracer import BoundaryOptions, BoundaryProblem, find_start, trace_boundary
+from continuation.equation.characteristic import CharacteristicEquation
+from continuation.atlas.sweep import grid, sweep
 
 BETA = 0.8
 

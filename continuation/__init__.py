@@ -9,25 +9,25 @@ Typical use (see docs/tutorial.md)::
     points = continuation.hopf_points(eq, "y", (0.5, 0.999))
     continuation.certify(eq.bind(y=0.995))          # Certificate(unstable_roots=2, ...)
 """
-from continuation.analysis import certify, certify_hopf_points, classify_hopf_points
-from continuation.boundary import BoundaryCurve, BoundaryOptions, BoundaryProblem, trace_boundary
+from continuation.certificates.certify import certify, certify_hopf_points, classify_hopf_points
+from continuation.boundaries.tracer import BoundaryCurve, BoundaryOptions, BoundaryProblem, trace_boundary
 from continuation.certificates import count_unstable, pontryagin, verify_hopf
-from continuation.characteristic import BoundCharacteristic, CharacteristicEquation, from_callables
+from continuation.equation.characteristic import BoundCharacteristic, CharacteristicEquation, from_callables
 from continuation.dde import solve_dde
-from continuation.delay_system import DelaySystem
+from continuation.equation.delay_system import DelaySystem
 from continuation.errors import CertificateDisagreement, NumericalFailure
-from continuation.expr import parse_expression
-from continuation.hopf import hopf_points, merger_points
-from continuation.limit_cycle import analyse_time_series
+from continuation.equation.expr import parse_expression
+from continuation.branches.hopf import hopf_points, merger_points
+from continuation.dde.limit_cycle import analyse_time_series
 from continuation.normal_form import first_lyapunov
-from continuation.precision import DOUBLE, Precision
-from continuation.quasipolynomial import QuasiPolynomial
+from continuation.roots.precision import DOUBLE, Precision
+from continuation.equation.quasipolynomial import QuasiPolynomial
 from continuation.records import Certificate, DerivationCheck, HopfPoint, MergerPoint, Root
-from continuation.roots import RootOptions, RootSet, roots_in_box, rightmost_roots
-from continuation.simulation import Simulation
-from continuation.stability import point_analysis, stability_boundary
-from continuation.sweep import SweepResult, grid, sweep
-from continuation.tracking import Branch, Tracker, TrackerOptions, TrackingProblem, track
+from continuation.roots.box import RootOptions, RootSet, roots_in_box, rightmost_roots
+from continuation.dde.simulation import Simulation
+from continuation.boundaries.scan import point_analysis, stability_boundary
+from continuation.atlas.sweep import SweepResult, grid, sweep
+from continuation.branches.tracking import Branch, Tracker, TrackerOptions, TrackingProblem, track
 
 __all__ = [
     "certify", "certify_hopf_points", "classify_hopf_points",

@@ -1,6 +1,6 @@
 """Criticality of a Hopf point of a delay system: the first Lyapunov coefficient.
 
-System (see :mod:`continuation.delay_system`): x'(t) = f(x(t), x(t − τ_1), ..., x(t − τ_k)),
+System (see :mod:`continuation.equation.delay_system`): x'(t) = f(x(t), x(t − τ_1), ..., x(t − τ_k)),
 with jacobians A_j, the bilinear form B and the trilinear form C at the equilibrium; their
 arguments have shape (k + 1, n), row j being the value at lag τ_j (τ_0 = 0).  A function of
 θ ∈ [−τ_max, 0] of the form v e^{λθ} enters them as the rows v e^{−λτ_j}.
@@ -41,7 +41,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from continuation.delay_system import DelaySystem
+from continuation.equation.delay_system import DelaySystem
 from continuation.errors import NumericalFailure
 
 

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
-from continuation.units import parse_quantity
+from continuation.equation.units import parse_quantity
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ def register(sub) -> None:
 
 
 def _number(name: str, text: str) -> float:
-    from continuation.units import parse_quantity
+    from continuation.equation.units import parse_quantity
     return parse_quantity(text, "1", name)
 
 

@@ -12,7 +12,7 @@ from typing import Callable, Mapping, Sequence
 import mpmath
 import sympy
 
-from continuation.characteristic import CharacteristicEquation
+from continuation.equation.characteristic import CharacteristicEquation
 
 _CMATH = {
     "exp": cmath.exp, "log": cmath.log, "sqrt": cmath.sqrt, "sin": cmath.sin, "cos": cmath.cos,

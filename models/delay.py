@@ -35,7 +35,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import sympy
 
-from continuation.delay_system import DelaySystem
+from continuation.equation.delay_system import DelaySystem
 from models.compile import OMEGA, characteristic_from_sympy
 
 t = sympy.Symbol("t", real=True)

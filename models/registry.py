@@ -8,10 +8,10 @@ def all_models() -> dict[str, type[Model]]:
     """Name → model class (the ``motility.models`` entry point)."""
     from models.crawler.model import CrawlerModel
     from models.growth.model import GrowthModel
-    from models.pendulum import Pendulum, PendulumDiscrete
-    from models.rod_micro import RodMicro
+    from models.pendulum.model import Pendulum, PendulumDiscrete
+    from models.rods.micro import RodMicro
     from models.rods.gravi import RodGravi
-    from models.rods.dynamic import Rod3D, Shoot
+    from models.rods.simulation_models import Rod3D, Shoot
     from models.rods.pg import RodPG
     classes = [Pendulum, PendulumDiscrete, RodMicro, RodGravi, RodPG, Rod3D, Shoot, CrawlerModel, GrowthModel]
     return {cls.name: cls for cls in classes}

@@ -4,7 +4,7 @@ from __future__ import annotations
 def two_rightmost_branches(fns, box) -> list[dict]:
     """Re and Im of the two rightmost roots (Im ≥ 0) of each characteristic function in ``fns``:
     a real pair, or a complex root and its conjugate (the curves of Figs. 3.1b, 3.4)."""
-    from continuation.roots import roots_in_box
+    from continuation.roots.box import roots_in_box
     branches = [{"re": [], "im": []}, {"re": [], "im": []}]
     for fn in fns:
         roots = sorted((r.omega for r in roots_in_box(fn, box).roots if r.omega.imag >= -1e-12),

@@ -5,8 +5,8 @@ import functools
 import numpy as np
 
 from continuation.cli.atlas import sweep_point
-from continuation.stability import stability_boundary
-from continuation.sweep import grid, sweep
+from continuation.boundaries.scan import stability_boundary
+from continuation.atlas.sweep import grid, sweep
 from models.rods.gravi import RodGravi
 
 HOUR = 3600.0

@@ -41,7 +41,7 @@ from typing import Callable
 import numpy as np
 
 from continuation.errors import NumericalFailure
-from continuation.quasipolynomial import QuasiPolynomial
+from continuation.equation.quasipolynomial import QuasiPolynomial
 from continuation.records import Certificate
 
 ARG_STEP = math.pi / 4

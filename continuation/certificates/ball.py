@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 
 from continuation.errors import NumericalFailure
-from continuation.quasipolynomial import QuasiPolynomial
+from continuation.equation.quasipolynomial import QuasiPolynomial
 
 
 def _flint():

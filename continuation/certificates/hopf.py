@@ -10,9 +10,9 @@ import math
 from typing import Callable
 
 from continuation.certificates.argument import count_unstable
-from continuation.characteristic import CharacteristicEquation
+from continuation.equation.characteristic import CharacteristicEquation
 from continuation.errors import CertificateDisagreement
-from continuation.quasipolynomial import QuasiPolynomial
+from continuation.equation.quasipolynomial import QuasiPolynomial
 from continuation.records import Certificate, HopfPoint
 
 

@@ -37,7 +37,7 @@ from scipy.optimize import brentq
 
 from continuation.certificates.argument import count_unstable, rectangle, winding_number
 from continuation.errors import NumericalFailure
-from continuation.quasipolynomial import QuasiPolynomial
+from continuation.equation.quasipolynomial import QuasiPolynomial
 from continuation.records import Certificate
 
 USES = ("auto", "F", "G")

@@ -36,11 +36,11 @@ def register(sub) -> None:
 
 
 def run_roots(args) -> int:
-    from continuation.roots import roots_in_box
+    from continuation.roots.box import roots_in_box
     if args.expr is not None:
         if args.model is not None or args.set:
             raise UsageError("roots: give either MODEL [--set ...] or --expr, not both")
-        from continuation.expr import parse_expression
+        from continuation.equation.expr import parse_expression
         equation = parse_expression(args.expr, args.var)
         fn = equation.bind()
         box = parse_box(args.box, (-10.0, 10.0, -10.0, 10.0))
@@ -78,7 +78,7 @@ def run_roots(args) -> int:
 
 
 def run_check(args) -> int:
-    from continuation.analysis import certify
+    from continuation.certificates.certify import certify
     model = make_model(args.model, args.set)
     fn = model.characteristic().bind()
     cert = certify(fn, exact=args.exact, method=args.method)
@@ -94,7 +94,7 @@ def run_check(args) -> int:
 
 
 def run_hopf(args) -> int:
-    from continuation.hopf import hopf_points
+    from continuation.branches.hopf import hopf_points
     model = make_model(args.model, args.set)
     equation = model.characteristic()
     lo_raw, hi_raw = parse_range(args.range)
@@ -121,7 +121,7 @@ def _decorate(model, equation, points):
     """Every Hopf point is checked against certified root counts (a disagreement raises
     CertificateDisagreement → exit 3) and, where the model has a nonlinear system with
     symbolic derivatives, classified by its first Lyapunov coefficient."""
-    from continuation.analysis import certify_hopf_points, classify_hopf_points
+    from continuation.certificates.certify import certify_hopf_points, classify_hopf_points
     points = certify_hopf_points(equation, points)
     if points:
         system_at = model.system_at(points[0].parameter)

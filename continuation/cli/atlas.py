@@ -47,7 +47,7 @@ def _axis(model, equation, name, text, option):
 
 
 def run_boundary(args) -> int:
-    from continuation.stability import regions, stability_boundary
+    from continuation.boundaries.scan import regions, stability_boundary
     model = make_model(args.model, args.set)
     equation = model.characteristic()
     x = _axis(model, equation, args.x, args.x_range, "--x-range")
@@ -67,7 +67,7 @@ def run_boundary(args) -> int:
                     unit = equation.bind({x[0]: xv, y[0]: yv}).time_unit()
                     fh.write(f"{k},{float(xv)!r},{float(yv)!r},{float(xi)!r},{float(xi) / unit!r},{float(res)!r}\n")
     if args.plot:
-        from continuation.boundary import plot_boundary
+        from continuation.boundaries.tracer import plot_boundary
         plot_boundary(curves, region_map, path=args.plot, title=f"{model.name}: Hopf boundary",
                       xlabel=x[0], ylabel=y[0], labels=[f"ξ ≈ {c.xi[0]:.3g}" for c in curves])
     payload = {"model": model.name, "x": x[0], "y": y[0], "x_range": [x[1], x[2]], "y_range": [y[1], y[2]],
@@ -83,7 +83,7 @@ def run_boundary(args) -> int:
 
 
 def _default_box():
-    from continuation.stability import DEFAULT_BOX
+    from continuation.boundaries.scan import DEFAULT_BOX
     return DEFAULT_BOX
 
 
@@ -116,7 +116,7 @@ def _equation_for(model_name: str, settings: tuple):
 
 def sweep_point(model_name: str, settings: tuple, names: tuple, point: dict) -> dict:
     """Per-point analysis of ``motility sweep`` (module level, so processes and dask can pickle it)."""
-    from continuation.stability import point_analysis
+    from continuation.boundaries.scan import point_analysis
     model, equation = _equation_for(model_name, settings)
     eq_point = {}
     for cli_name, eq_name in names:
@@ -126,13 +126,13 @@ def sweep_point(model_name: str, settings: tuple, names: tuple, point: dict) -> 
 
 
 def run_sweep(args) -> int:
-    from continuation.sweep import sweep
+    from continuation.atlas.sweep import sweep
     model = make_model(args.model, args.set)
     equation = model.characteristic()
     axes = [_parse_grid(model, equation, g) for g in args.grid]
     if len({a[0] for a in axes}) != len(axes):
         raise UsageError("--grid: each parameter at most once")
-    from continuation.sweep import grid
+    from continuation.atlas.sweep import grid
     points = grid(**{name: values for name, _, values in axes})
     settings = tuple(sorted(parse_settings(args.set).items()))
     analysis = functools.partial(sweep_point, model.name, settings, tuple((n, e) for n, e, _ in axes))
@@ -164,7 +164,7 @@ def _plot_sweep(model, equation, axes, result, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from continuation.stability import stability_boundary
+    from continuation.boundaries.scan import stability_boundary
     (xn, xe, xs), (yn, ye, ys) = axes
     counts = np.full((len(ys), len(xs)), np.nan)
     for row in result.rows:

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from continuation.cli._common import UsageError, emit_json, make_model
-from continuation.simulation import Simulation
+from continuation.dde.simulation import Simulation
 
 
 def register(sub) -> None:

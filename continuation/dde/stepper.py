@@ -28,7 +28,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from continuation.delay_system import DelaySystem
+from continuation.equation.delay_system import DelaySystem
 from continuation.dde.discontinuities import discontinuity_points
 from continuation.dde.solution import DenseOutput, Solution
 from continuation.dde.tableau import TABLEAUX, ButcherTableau

@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
-from continuation.characteristic import CharacteristicEquation
+from continuation.equation.characteristic import CharacteristicEquation
 from models.base import Model
 from models.rods.parameters import critical_length_of, ell_alias
 

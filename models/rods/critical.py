@@ -1,6 +1,6 @@
 """Critical lengths: Hopf points of the rod characteristic equations in ℓ/ℓc (or τg, ...).
 
-A small local solver (the engine's general Hopf search lives in ``continuation.hopf``):
+A small local solver (the engine's general Hopf search lives in ``continuation.branches.hopf``):
 follow a root ω(p) of Δ(ω; p) = 0 by Newton continuation across a parameter bracket, detect
 the sign change of Re ω, and solve the two real equations Re Δ(iξ; p) = Im Δ(iξ; p) = 0 for
 (ξ, p) by Newton's method.  The crossing direction comes from dω/dp = −Δ_p/Δ_ω.
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuation.characteristic import BoundCharacteristic
+from continuation.equation.characteristic import BoundCharacteristic
 from continuation.errors import NumericalFailure
 from continuation.records import HopfPoint
 

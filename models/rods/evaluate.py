@@ -142,7 +142,7 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     c = complex(c)
     if a == 0 or c == 0:
         raise NumericalFailure("Airy determinant: a = 0 or c = 0, the Airy reduction "
-                               "degenerates; use the shooting route (continuation.bvp)")
+                               "degenerates; use the shooting route (continuation.roots.shooting)")
     p = b / (2.0 * a)
     g = c / a
     k = _cube_root(g) * _ROTATIONS[branch]

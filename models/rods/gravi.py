@@ -16,7 +16,7 @@ import math
 
 import mpmath
 
-from continuation.characteristic import CharacteristicEquation
+from continuation.equation.characteristic import CharacteristicEquation
 from models.rods import parameters as P
 from models.rods.common import RodModel
 from models.rods.evaluate import make_evaluators, robust_partials
@@ -103,7 +103,7 @@ class RodGravi(RodModel):
     def simulate(self, t_end: float | None = None, dimension: int = 2):
         """Quasi-static nonlinear rod: planar (3.22)-(3.24) (``dimension=2``, Fig. 3.3) or the
         3D rod (3.20)-(3.21) with η = 0 from a near-pendular start (``dimension=3``)."""
-        from models.rods.dynamic import planar_simulation, rod3d_simulation, PHYSICAL
+        from models.rods.simulation_models import planar_simulation, rod3d_simulation, PHYSICAL
         if dimension == 2:
             return planar_simulation(self, t_end)
         if dimension == 3:

@@ -18,7 +18,7 @@ import cmath
 
 import mpmath
 
-from continuation.characteristic import CharacteristicEquation
+from continuation.equation.characteristic import CharacteristicEquation
 from models.rods import parameters as P
 from models.rods.common import RodModel
 from models.rods.evaluate import make_evaluators, robust_partials
@@ -103,7 +103,7 @@ class RodPG(RodModel):
 
     def simulate(self, t_end: float | None = None):
         """3D nonlinear rod (3.20)-(3.21) with α = 0 from a near-planar start (Fig. 3.5)."""
-        from models.rods.dynamic import PHYSICAL_PG, rod3d_simulation
+        from models.rods.simulation_models import PHYSICAL_PG, rod3d_simulation
         return rod3d_simulation(self, t_end, PHYSICAL_PG)
 
     def derivation_checks(self):

@@ -40,8 +40,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from continuation.dde import DDEResult, solve_dde
-from continuation.delay_system import DelaySystem
-from continuation.limit_cycle import windowed_dominant_period
+from continuation.equation.delay_system import DelaySystem
+from continuation.dde.limit_cycle import windowed_dominant_period
 from models.growth.lignification import young_modulus_material
 from models.growth.motion import exit_time, shoot_length
 from models.rods import parameters as P

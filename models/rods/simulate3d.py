@@ -26,8 +26,8 @@ from typing import Callable
 import numpy as np
 
 from continuation.dde import DDEResult, solve_dde
-from continuation.delay_system import DelaySystem
-from continuation.limit_cycle import LimitCycleAnalysis, analyse_time_series
+from continuation.equation.delay_system import DelaySystem
+from continuation.dde.limit_cycle import LimitCycleAnalysis, analyse_time_series
 from models.rods import parameters as P
 from models.rods.quasistatic3d import NU, QuasiStatic3DRod
 from models.rods.quaternion_rod import shape_solver
@@ -318,7 +318,7 @@ def trochoid_signature(t: np.ndarray, tip: np.ndarray, tau_e: float,
     f_f, p_f = signed_spectrum_peak(t, tip, flutter_band)
     f_e, p_e = signed_spectrum_peak(t, tip, (0.8 / tau_e, 1.25 / tau_e))
     radius = np.hypot(tip[:, 0] - tip[:, 0].mean(), tip[:, 2] - tip[:, 2].mean())
-    from continuation.limit_cycle import windowed_dominant_period
+    from continuation.dde.limit_cycle import windowed_dominant_period
     _, beat = windowed_dominant_period(t, radius, t[-1] - t[0])
     kind = "epitrochoid" if f_f * f_e > 0 else "hypotrochoid"
     return {"kind": kind, "flutter_frequency": f_f, "endogenous_frequency": f_e,

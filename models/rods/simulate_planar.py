@@ -17,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from continuation.dde import DDEResult, solve_dde
-from continuation.delay_system import DelaySystem
-from continuation.limit_cycle import LimitCycleAnalysis, analyse_time_series
+from continuation.equation.delay_system import DelaySystem
+from continuation.dde.limit_cycle import LimitCycleAnalysis, analyse_time_series
 from models.rods import parameters as P
 from models.rods.greenhill import alpha0
 from models.rods.quasistatic import QuasiStaticPlanarRod

@@ -18,8 +18,8 @@ def fig3_4_plot(data):
         "τg > τ̃g, damped oscillation between, growing oscillation for τg < τg*.", fig3_4_plot,
         method="argument-principle roots at each τg; events by the tracker; closed forms (3.48)-(3.49) as second route")
 def fig3_4(quick: bool) -> dict:
-    from continuation.hopf import hopf_points, merger_points
-    from models.rod_micro import RodMicro
+    from continuation.branches.hopf import hopf_points, merger_points
+    from models.rods.micro import RodMicro
     eq = RodMicro().characteristic()
     hours = np.linspace(0.5, 50.0, 50 if quick else 250)
     branches = two_rightmost_branches((eq.bind(tau_g=float(h * HOUR)) for h in hours), (-4.0, 3.0, -0.5, 8.0))
@@ -31,8 +31,8 @@ def fig3_4(quick: bool) -> dict:
 
 @value("tau_g_star", "microgravity critical growth time τg*", "3.52", "h", "(3.48), Fig. 3.4", scale=HOUR)
 def tau_g_star_value(quick: bool) -> Computed:
-    from continuation.hopf import hopf_points
-    from models.rod_micro import RodMicro, tau_g_star
+    from continuation.branches.hopf import hopf_points
+    from models.rods.micro import RodMicro, tau_g_star
     eq = RodMicro().characteristic()
     tracked = hopf_points(eq, "tau_g", (1 * HOUR, 50 * HOUR))
     return Computed(tracked[0].value, "root tracker on (3.47) in τg", tau_g_star(20, 720, 720), "closed form (3.48)")
@@ -40,8 +40,8 @@ def tau_g_star_value(quick: bool) -> Computed:
 
 @value("tau_g_tilde", "microgravity real-root merger τ̃g", "24.83", "h", "(3.49), Fig. 3.4", scale=HOUR)
 def tau_g_tilde_value(quick: bool) -> Computed:
-    from continuation.hopf import merger_points
-    from models.rod_micro import RodMicro, tau_g_tilde
+    from continuation.branches.hopf import merger_points
+    from models.rods.micro import RodMicro, tau_g_tilde
     eq = RodMicro().characteristic()
     merged = merger_points(eq, "tau_g", (1 * HOUR, 50 * HOUR))
     return Computed(merged[0].value, "double real root Δ = Δ' = 0 found along τg", tau_g_tilde(20, 720, 720),

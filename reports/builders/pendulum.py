@@ -18,8 +18,8 @@ def fig3_1b_plot(data):
         method="all roots in a box by the argument principle at each y; merger and Hopf points by the tracker "
                "(refined as 2×2 real systems); closed forms (3.10), (B.40) as the second route")
 def fig3_1b(quick: bool) -> dict:
-    from continuation.hopf import hopf_points, merger_points
-    from models.pendulum import Pendulum
+    from continuation.branches.hopf import hopf_points, merger_points
+    from models.pendulum.model import Pendulum
     eq = Pendulum(tau1=1.0, tau2=0.01, beta=0.8).characteristic()
     n = 30 if quick else 150   # denser near y = 1, where the merger and the Hopf point lie
     ys = np.unique(np.concatenate([np.linspace(0.0, 0.9, n), np.linspace(0.9, 0.999, 2 * n)]))
@@ -32,8 +32,8 @@ def fig3_1b(quick: bool) -> dict:
 
 @value("y_star", "pendulum Hopf point y* (τ1 = 1, τ2 = 0.01, β = 0.8)", "0.993", "", "(3.10), Fig. 3.1b")
 def y_star(quick: bool) -> Computed:
-    from continuation.hopf import hopf_points
-    from models.pendulum import Pendulum, hopf_closed_form
+    from continuation.branches.hopf import hopf_points
+    from models.pendulum.model import Pendulum, hopf_closed_form
     eq = Pendulum(tau1=1.0, tau2=0.01, beta=0.8).characteristic()
     tracked = hopf_points(eq, "y", (0.5, 0.999))
     return Computed(tracked[0].value, "root tracker + Newton on Δ(iξ; y) = 0",
@@ -43,8 +43,8 @@ def y_star(quick: bool) -> Computed:
 @value("y_star_discrete", "discrete-delay pendulum Hopf point y0* (3.13), τ1 = 1, τ2 = 0.01, β = 0.8",
        "0.99491", "", "(3.13)", tolerance=5e-6)
 def y_star_discrete(quick: bool) -> Computed:
-    from continuation.hopf import hopf_points
-    from models.pendulum import PendulumDiscrete, discrete_hopf_closed_form
+    from continuation.branches.hopf import hopf_points
+    from models.pendulum.model import PendulumDiscrete, discrete_hopf_closed_form
     eq = PendulumDiscrete(tau1=1.0, tau2=0.01, beta=0.8).characteristic()
     tracked = hopf_points(eq, "y", (0.5, 0.9999))
     return Computed(tracked[0].value, "root tracker on (1−y)ω e^ω + βτ2/τ1",

@@ -16,7 +16,7 @@ HOUR, MINUTE = 3600.0, 60.0
 def pendulum_36_system(y: float, tau1: float = 1.0, tau2: float = 0.01, beta: float = 0.8):
     """The spring-pendulum (3.6) in first-order form x = (θ, θ̇), time unit τr (delay 1):
     θ̈ = −τ1 θ̇ − [y θ̇² sin θ + β τ2 sin θ(t̂ − 1)]/(1 − y cos θ)."""
-    from continuation.delay_system import DelaySystem
+    from continuation.equation.delay_system import DelaySystem
 
     def rhs(t, x, xd):
         theta, omega = x
@@ -42,11 +42,11 @@ def fig3_1c_plot(data):
         "Numerical solutions of (3.6) with θ̂ = 0.01 for t̂ ≤ 0 (τ1 = 1, τ2 = 0.01, β = 0.8): "
         "decay, slow decay, and growth to a limit cycle past y* ≈ 0.993.", fig3_1c_plot,
         method="DP5 DDE stepper on (3.6) as (θ, θ̇) with history (0.01, 0); second route: the "
-               "memory form (3.5) of models.pendulum (memory 0 ⇔ θ̇(0) = 0)")
+               "memory form (3.5) of models.pendulum.model (memory 0 ⇔ θ̇(0) = 0)")
 def fig3_1c(quick: bool) -> dict:
     from continuation.dde import solve_dde
-    from continuation.limit_cycle import analyse_time_series
-    from models.pendulum import Pendulum
+    from continuation.dde.limit_cycle import analyse_time_series
+    from models.pendulum.model import Pendulum
     t_end = 600.0 if quick else 2000.0
     t = np.linspace(0.0, t_end, int(5 * t_end) + 1)
     runs = []

@@ -8,7 +8,7 @@ rod-pg): no contour is put near them.  Complex roots are followed by Newton cont
 (:func:`models.rods.critical.iter_roots`) from the Hopf point found in ``model.hopf_box``;
 real roots are the sign changes of F on a real grid kept ≥ 0.02 away from the singular points,
 refined by Newton; the real-root merger is the double real root F = F' = 0
-(:func:`continuation.hopf.merger_points` on that real range).
+(:func:`continuation.branches.hopf.merger_points` on that real range).
 """
 from __future__ import annotations
 
@@ -64,7 +64,7 @@ def _real_range(bound) -> tuple[float, float]:
 
 def hopf_of(model):
     """ℓ*/ℓc: the engine's Hopf search in ℓ/ℓc (box = model.hopf_box)."""
-    from continuation.hopf import hopf_points
+    from continuation.branches.hopf import hopf_points
     found = hopf_points(model.characteristic(), "ell_over_ell_c", HOPF_RANGE, box=model.hopf_box)
     if not found:
         from continuation.errors import NumericalFailure
@@ -119,9 +119,9 @@ def follow_complex(bound, start_p: float, start_omega: complex, targets, im_stop
 def mergers_of(model, lo: float, hi: float) -> tuple[list[float], list[float], str]:
     """Real-root merger in [lo, hi] (a bracket from the root locus): (ℓ values, ω values, method).
 
-    First F = F' = 0 on the real range (:func:`continuation.hopf.merger_points`); where that
+    First F = F' = 0 on the real range (:func:`continuation.branches.hopf.merger_points`); where that
     overflows, bisection in ℓ on "two real roots on the grid" (the merger to 1e-6)."""
-    from continuation.hopf import MergerOptions, merger_points
+    from continuation.branches.hopf import MergerOptions, merger_points
     bound = model.characteristic().bind()
     try:
         found = merger_points(model.characteristic(), "ell_over_ell_c", (lo, hi),
@@ -262,7 +262,7 @@ fig3_6a, fig3_6b, fig3_6c, fig3_6d = (_register_pg(c) for c in "abcd")
 
 
 def _boundary(model, points: int) -> list[dict]:
-    from continuation.stability import stability_boundary
+    from continuation.boundaries.scan import stability_boundary
     curves = stability_boundary(model.characteristic(), ("tau_g", 1 * HOUR, 50 * HOUR),
                                 ("ell_over_ell_c", 0.3, 0.97), box=model.hopf_box, points=points)
     curves = _distinct_curves(curves, (49 * HOUR, 0.67))
@@ -295,8 +295,8 @@ def _distinct_curves(curves, widths):
 
 def boundaries(quick: bool) -> dict:
     """The three boundaries of Fig. 3.7 (τg in hours) and the (B.54) check of rod-pg's."""
-    from continuation.hopf import hopf_points
-    from models.rod_micro import RodMicro, tau_g_star
+    from continuation.branches.hopf import hopf_points
+    from models.rods.micro import RodMicro, tau_g_star
     from models.rods.separated import tau_g_critical_separated
     points = 30 if quick else 100
     gravi = _boundary(_gravi(), points)
@@ -357,7 +357,7 @@ def _fig3_7_plot(data, solid: str):
 _CAPTION_37 = ("Stability boundaries in (τg, ℓ/ℓc): graviceptive (blue), microgravity (orange), "
                "proprio-graviceptive (green, τ̄m = τ̄r = τm = τr = 12 min); the {} case solid, the others "
                "dashed; unstable above/left of each curve.")
-_METHOD_37 = ("continuation.stability.stability_boundary in (τg, ℓ/ℓc) with box = model.hopf_box; microgravity "
+_METHOD_37 = ("continuation.boundaries.scan.stability_boundary in (τg, ℓ/ℓc) with box = model.hopf_box; microgravity "
               "τg* by the tracker on (3.47) with (3.48) as second route; rod-pg checked against (B.54). "
               "Caveat (ours, not the thesis'): at small τg (graviceptive: below about 4.5-5 h) a second "
               "root family, accumulating at the essential singularity ω = 0, turns unstable before the "
@@ -384,8 +384,8 @@ fig3_7a, fig3_7b, fig3_7c = (_register_37(p, s) for p, s in (("a", "gravi"), ("b
 
 
 def _shooting_confirmed_critical(model, coefficients) -> tuple[float, str]:
-    """ℓ*/ℓc by the local root-following solver, its root confirmed by shooting (continuation.bvp)."""
-    from continuation.bvp import confirm_root, shooting_characteristic
+    """ℓ*/ℓc by the local root-following solver, its root confirmed by shooting (continuation.roots.shooting)."""
+    from continuation.roots.shooting import confirm_root, shooting_characteristic
     from models.rods.critical import critical_point
     bound = model.characteristic().bind()
     hp = critical_point(bound, "ell_over_ell_c", (0.7, 0.95), 0.6j)
@@ -400,7 +400,7 @@ def _shooting_confirmed_critical(model, coefficients) -> tuple[float, str]:
                       f"{abs(root - 1j * hp.omega):.1e})")
 
 
-_ENGINE = "continuation.hopf.hopf_points in ℓ/ℓc (box = model.hopf_box), refined in mpmath"
+_ENGINE = "continuation.branches.hopf.hopf_points in ℓ/ℓc (box = model.hopf_box), refined in mpmath"
 
 
 @value("ell_star_gravi", "rod-gravi critical length ℓ*/ℓc (Table 3.1, τg = 20 h)", "0.895", "",

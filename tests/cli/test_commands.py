@@ -5,7 +5,7 @@ import math
 import pytest
 
 from continuation.cli import main
-from models.pendulum import hopf_closed_form
+from models.pendulum.model import hopf_closed_form
 
 
 def run_json(capsys, *argv):

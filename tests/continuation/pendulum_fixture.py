@@ -2,7 +2,7 @@
 
 Dimensionless time t̂ = t/τr (delay 1); state x = (θ, θ̇):
     θ̈ = −τ1 θ̇ − [y θ̇² sin θ + β τ2 sin θ(t̂ − 1)] / (1 − y cos θ).
-models/pendulum.py produces the same system; this copy keeps continuation's tests free of
+models/pendulum/model.py produces the same system; this copy keeps continuation's tests free of
 model imports.
 """
 from __future__ import annotations
@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from continuation.delay_system import DelaySystem
+from continuation.equation.delay_system import DelaySystem
 
 
 def pendulum_system(y: float, tau1: float = 1.0, tau2: float = 0.01, beta: float = 0.8

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from continuation.delay_system import DelaySystem
+from continuation.equation.delay_system import DelaySystem
 from continuation.errors import NumericalFailure
 from continuation.normal_form import first_lyapunov, numerical_multilinear
 

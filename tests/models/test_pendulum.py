@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from models.pendulum import Pendulum, PendulumDiscrete, hopf_closed_form
+from models.pendulum.model import Pendulum, PendulumDiscrete, hopf_closed_form
 
 
 def test_generated_characteristic_equation_is_311_numerically():

@@ -4,10 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from continuation.analysis import classify_hopf_points
-from continuation.hopf import hopf_points
+from continuation.certificates.certify import classify_hopf_points
+from continuation.branches.hopf import hopf_points
 from continuation.normal_form import first_lyapunov
-from models.pendulum import Pendulum, hopf_closed_form
+from models.pendulum.model import Pendulum, hopf_closed_form
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from continuation.limit_cycle import classify_orbit
+from continuation.dde.limit_cycle import classify_orbit
 from models.rods import parameters as P
 from models.rods.quasistatic import QuasiStaticPlanarRod
 from models.rods.quasistatic3d import QuasiStatic3DRod, directors

@@ -8,9 +8,9 @@ import mpmath
 import numpy as np
 import pytest
 
-from continuation.analysis import certify, notched_contour
+from continuation.certificates.certify import certify, notched_contour
 from continuation.certificates.argument import winding_number
-from continuation.roots import roots_in_box
+from continuation.roots.box import roots_in_box
 from models.rods.gravi import RodGravi
 from models.rods.pg import RodPG
 
@@ -130,7 +130,7 @@ def test_count_changes_where_roots_cross_at_one_hour():
 
 @pytest.mark.slow
 def test_count_zero_and_two_across_hopf_point_at_two_hours():
-    from continuation.hopf import hopf_points
+    from continuation.branches.hopf import hopf_points
     eq = RodGravi().characteristic()
     (point,) = hopf_points(eq, "ell_over_ell_c", (0.2, 0.45), values={"tau_g": 2 * HOUR},
                            box=RodGravi.hopf_box)
@@ -141,7 +141,7 @@ def test_count_zero_and_two_across_hopf_point_at_two_hours():
 
 def test_sweep_over_grid_with_one_hour_has_no_failures(tmp_path):
     from continuation.cli.atlas import sweep_point
-    from continuation.sweep import grid, sweep
+    from continuation.atlas.sweep import grid, sweep
     analysis = functools.partial(sweep_point, "rod-gravi", (),
                                  (("tau_g", "tau_g"), ("ell_over_ell_c", "ell_over_ell_c")))
     result = sweep(grid(tau_g=[HOUR, 2 * HOUR], ell_over_ell_c=[0.3, 0.6]), analysis,

@@ -1,7 +1,7 @@
 """Microgravity model (issue 2): (3.47), τg* of (3.48) and τ̃g of (3.49)."""
 import pytest
 
-from models.rod_micro import RodMicro, tau_g_star, tau_g_tilde
+from models.rods.micro import RodMicro, tau_g_star, tau_g_tilde
 
 
 def test_derivation_checks_pass():
@@ -26,13 +26,13 @@ def test_characteristic_equation_values():
 
 
 def test_tracker_hopf_equals_closed_form_348_to_1e10():
-    from continuation.hopf import hopf_points
+    from continuation.branches.hopf import hopf_points
     (point,) = hopf_points(RodMicro().characteristic(), "tau_g", (3600.0, 50 * 3600.0))
     assert abs(point.value - tau_g_star(20, 720, 720)) <= 1e-10 * point.value
     assert point.crossing == "to_stable"
 
 
 def test_tracker_merger_equals_closed_form_349():
-    from continuation.hopf import merger_points
+    from continuation.branches.hopf import merger_points
     (merger,) = merger_points(RodMicro().characteristic(), "tau_g", (3600.0, 50 * 3600.0))
     assert abs(merger.value - tau_g_tilde(20, 720, 720)) <= 1e-10 * merger.value

@@ -17,9 +17,9 @@ import math
 import numpy as np
 import pytest
 
-from continuation.bvp import confirm_root, shooting_characteristic
-from continuation.limit_cycle import growth_rate
-from continuation.roots import roots_in_box
+from continuation.roots.shooting import confirm_root, shooting_characteristic
+from continuation.dde.limit_cycle import growth_rate
+from continuation.roots.box import roots_in_box
 from models.rods import gravi
 from models.rods import parameters as P
 from models.rods.critical import newton_root

@@ -1,9 +1,9 @@
 """Pontryagin checks on the Airy determinant (issue 4): rod-gravi at 0.85 ℓc and 0.95 ℓc."""
 import pytest
 
-from continuation.analysis import certify, certify_hopf_points
+from continuation.certificates.certify import certify, certify_hopf_points
 from continuation.errors import CertificateDisagreement
-from continuation.hopf import hopf_points
+from continuation.branches.hopf import hopf_points
 from models.rods.gravi import RodGravi
 
 

@@ -1,8 +1,8 @@
 """Critical lengths of rod-gravi and rod-pg (seed Fig. 3.3b, Fig. 3.6, (B.54))."""
 import pytest
 
-from continuation.bvp import confirm_root, shooting_characteristic
-from continuation.characteristic import BoundCharacteristic
+from continuation.roots.shooting import confirm_root, shooting_characteristic
+from continuation.equation.characteristic import BoundCharacteristic
 from models.rods import gravi, pg
 from models.rods.critical import critical_point, newton_root
 from models.rods.gravi import RodGravi

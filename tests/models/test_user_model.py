@@ -24,7 +24,7 @@ def test_generated_equation_is_b28():
 
 
 def test_hopf_in_a_is_lemma_b212():
-    from continuation.hopf import hopf_points
+    from continuation.branches.hopf import hopf_points
     bv = 0.8
     xi = brentq(lambda s: s * s - bv * math.cos(s), 1e-12, math.pi / 2)
     a_b = bv * math.sin(xi) / xi

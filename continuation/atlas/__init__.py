@@ -1,0 +1,1 @@
+"""Atlases: one analysis per parameter point, written incrementally and resumable, with progress."""

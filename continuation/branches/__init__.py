@@ -1,0 +1,1 @@
+"""One-parameter branches: roots followed along a parameter, Hopf points and real-root mergers."""

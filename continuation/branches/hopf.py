@@ -1,0 +1,557 @@
+"""Special points of a one-parameter family Δ(ω; p): Hopf crossings and real-root mergers.
+
+Hopf points (seed Theorem B.2.8): a pair of simple roots ±iξ crosses the imaginary axis.
+They are detected by tracking the roots with Im ω > 0 found in a box at the start of the
+parameter interval, with recounts by the argument principle at checkpoints so that roots
+entering the box are not missed, and refined as the solution of the two real equations
+Re Δ(iξ; p) = Im Δ(iξ; p) = 0 in (ξ, p) (Newton in double precision, polished in mpmath).
+
+Mergers (seed Lemma B.2.13, (B.40)): two real roots meet and become a complex pair; refined
+from Δ(ω; p) = Δ_ω(ω; p) = 0 on the real axis.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import mpmath
+
+from continuation.errors import NumericalFailure
+from continuation.roots.newton import newton2
+from continuation.roots.precision import Precision
+from continuation.records import HopfPoint, MergerPoint
+from continuation.roots.box import RootOptions, _validate_box, count_roots, roots_in_box
+from continuation.branches.tracking import Tracker, TrackerOptions, TrackingProblem
+
+#: default search box (re0, re1, im0, im1) for :func:`hopf_points`: the right part of the
+#: plane near the imaginary axis, with a sliver below the real axis so real roots are inside.
+DEFAULT_BOX = (-2.0, 2.0, -0.25, 20.0)
+
+
+@dataclass(frozen=True)
+class HopfOptions:
+    """How :func:`hopf_points` searches and refines.
+
+    Parameters
+    ----------
+    checkpoints : int
+        Number of sub-intervals of [a, b]; the roots in the box are recounted at each end.
+    tracker : TrackerOptions
+    roots : RootOptions
+        For the recounts (double precision by default: the Hopf point itself is polished).
+    refine_dps : int or None
+        Digits of the mpmath polish of (ξ, p) (None: double precision only).
+    resonance_orders : int
+        K in the non-resonance check: no root at i·kξ for k = 0, 2, …, K.
+    resonance_radius : float
+        Half-width of the boxes of that check, relative to max(1, ξ).
+    real_tol : float
+        A root with Im ω ≤ real_tol·max(1, |ω|) is real (not tracked for Hopf).
+    merger_checkpoints, merger_grid : int
+        Scan for real-root mergers in each sub-interval (see :func:`merger_points`): a
+        complex pair born there is followed from its birth.
+    unstable_extent : float
+        Right edge of the box (0, max(re1, unstable_extent)) × (0, im1) in which roots with
+        Re > 0 are counted at every checkpoint (the second route for the crossings).
+    max_bisections : int
+        A sub-interval whose count change is not explained by tracked crossings is bisected
+        at most this many times, then :class:`NumericalFailure` is raised.
+    """
+
+    checkpoints: int = 4
+    tracker: TrackerOptions = field(default_factory=lambda: TrackerOptions(max_newton=8))
+    roots: RootOptions = field(default_factory=lambda: RootOptions(confirm_dps=None))
+    refine_dps: int | None = 30
+    resonance_orders: int = 4
+    resonance_radius: float = 1e-3
+    real_tol: float = 1e-7
+    merger_checkpoints: int = 6
+    merger_grid: int = 200
+    unstable_extent: float = 20.0
+    max_bisections: int = 8
+
+    def __post_init__(self):
+        if isinstance(self.checkpoints, bool) or not isinstance(self.checkpoints, int) or not 1 <= self.checkpoints <= 10_000:
+            raise ValueError(f"checkpoints: must be an integer in [1, 10000]; got {self.checkpoints!r}")
+        if isinstance(self.resonance_orders, bool) or not isinstance(self.resonance_orders, int) or not 0 <= self.resonance_orders <= 100:
+            raise ValueError(f"resonance_orders: must be an integer in [0, 100]; got {self.resonance_orders!r}")
+        if not (isinstance(self.resonance_radius, (int, float)) and 0 < self.resonance_radius <= 0.1):
+            raise ValueError(f"resonance_radius: must be in (0, 0.1]; got {self.resonance_radius!r}")
+        if not (isinstance(self.real_tol, (int, float)) and 0 < self.real_tol <= 1e-2):
+            raise ValueError(f"real_tol: must be in (0, 0.01]; got {self.real_tol!r}")
+        if self.refine_dps is not None:
+            Precision(self.refine_dps)
+
+
+def _interval(parameter, interval):
+    try:
+        a, b = (float(v) for v in interval)
+    except (TypeError, ValueError):
+        raise ValueError(f"{parameter}: range must be (a, b) with a < b; got {interval!r}") from None
+    if not (math.isfinite(a) and math.isfinite(b) and a < b):
+        raise ValueError(f"{parameter}: range must be finite (a, b) with a < b; got {interval!r}")
+    return a, b
+
+
+def _mp_args(fn, parameter, value):
+    index = fn.equation.parameters.index(parameter)
+    args = [mpmath.mpf(v) for v in fn.args]
+    args[index] = mpmath.mpf(value)
+    return args
+
+
+# ---------------------------------------------------------------------------------- Hopf
+
+class _Follow:
+    """One root followed over [p0, p1] (either direction); records sign changes of Re ω."""
+
+    def __init__(self, fn, parameter, p0, p1, z, box, options: HopfOptions):
+        self.crossings = []   # (p_left, ω_left, p_right, ω_right)
+        self.state = "completed"
+        self.end = None
+        re0, re1, im0, im1 = box
+        margin = 1e-9 * math.hypot(re1 - re0, im1 - im0)
+        tracker = Tracker(TrackingProblem(fn, parameter, p0, p1, (z,)), options.tracker)
+        previous = None
+        for point in tracker:
+            w = point.roots[0].omega
+            if previous is not None and (previous[1].real < 0) != (w.real < 0):
+                (pa, wa), (pb, wb) = sorted([previous, (point.value, w)], key=lambda t: t[0])
+                self.crossings.append((pa, wa, pb, wb))
+            previous = (point.value, w)
+            if (w.real < re0 - margin or w.real > re1 + margin or w.imag > im1 + margin
+                    or (im0 > 0 and w.imag < im0 - margin)):
+                self.state = "left_box"
+                break
+            if w.imag <= options.real_tol * max(1.0, abs(w)):
+                self.state = "became_real"
+                break
+        else:
+            if tracker.status == "failed":
+                if previous is None:   # lost before the first point: nothing to classify
+                    raise NumericalFailure(f"hopf: {tracker.message} (root {z} at "
+                                           f"{parameter} = {p0:.12g}, before the first step)")
+                w = previous[1]
+                if abs(w.imag) <= 1e-3 * max(1.0, abs(w)):
+                    self.state = "became_real"   # met its conjugate on the real axis
+                elif im0 > 0 and w.imag < im0 + 0.1 * (im1 - im0) and w.real < 0:
+                    # lost at a branch point just above a bottom edge that excludes the real
+                    # axis: the root leaves the box; checkpoint recounts confirm the crossings
+                    self.state = "left_box"
+                else:
+                    raise NumericalFailure(f"hopf: {tracker.message} (root {w})")
+        self.end = previous
+
+
+def _inside(w, box, margin):
+    re0, re1, im0, im1 = box
+    return re0 + margin < w.real < re1 - margin and im0 + margin < w.imag < im1 - margin
+
+
+def _complex_roots(fn, box, options):
+    rs = roots_in_box(fn, box, options.roots)
+    return [r.omega for r in rs if r.omega.imag > options.real_tol * max(1.0, abs(r.omega))]
+
+
+def _polish_2x2_mp(residual_mp, jacobian, x, y, dps: int, max_iter: int, what: str):
+    """Chord Newton in mpmath for two real equations in (x, y), with the double-precision
+    Jacobian at the starting point (the Hopf and merger refinements both end with this)."""
+    (a11, a12), (a21, a22) = jacobian(x, y)
+    det = a11 * a22 - a12 * a21
+    u, v = mpmath.mpf(x), mpmath.mpf(y)
+    tol = mpmath.mpf(10) ** (-dps)
+    for _ in range(max_iter):
+        r1, r2 = residual_mp(u, v)
+        du = (r1 * a22 - a12 * r2) / det
+        dv = (a11 * r2 - a21 * r1) / det
+        u -= du
+        v -= dv
+        if abs(du) <= tol * max(1, abs(u)) and abs(dv) <= tol * max(1, abs(v)):
+            return u, v
+    raise NumericalFailure(f"{what}: mp{dps} polish did not converge near ({x}, {y}); raise refine_dps")
+
+
+def _refine_hopf(fn0, parameter, xi, p, options: HopfOptions):
+    """Solve Δ(iξ; p) = 0 for (ξ, p): Newton in double, then mp polish with a double Jacobian."""
+    equation = fn0.equation
+
+    def residual(x, y):
+        g = fn0.with_param(parameter, y).f(1j * x)
+        return g.real, g.imag
+
+    def jacobian(x, y):
+        fn = fn0.with_param(parameter, y)
+        dw = 1j * fn.df(1j * x)
+        dp = fn.dp(parameter, 1j * x)
+        return (dw.real, dp.real), (dw.imag, dp.imag)
+
+    xi, p, status, _ = newton2(residual, jacobian, xi, p)
+    if status not in ("converged", "stalled"):
+        raise NumericalFailure(f"hopf: Newton on Δ(iξ; {parameter}) = 0 did not converge "
+                               f"({status}) from ξ={xi}, {parameter}={p}")
+    fn = fn0.with_param(parameter, p)
+    residual_value = abs(fn.f(1j * xi))
+    label = "double"
+    if options.refine_dps is not None and fn0.has_mp:
+        precision = Precision(options.refine_dps)
+        with precision.guard():
+            def residual_mp(u, v):
+                g = equation.f_mp(mpmath.mpc(0, u), *_mp_args(fn0, parameter, v))
+                return g.real, g.imag
+            x, y = _polish_2x2_mp(residual_mp, jacobian, xi, p, options.refine_dps, 12,
+                                  f"hopf (ξ={xi}, {parameter}={p})")
+            residual_value = float(abs(equation.f_mp(mpmath.mpc(0, x), *_mp_args(fn0, parameter, y))))
+            if abs(float(x) - xi) > 1e-8 * max(1.0, xi) or abs(float(y) - p) > 1e-8 * max(1.0, abs(p)):
+                raise NumericalFailure(f"hopf: double and mp{options.refine_dps} Hopf points differ "
+                                       f"(ξ {xi} vs {float(x)}, {parameter} {p} vs {float(y)})")
+            xi, p = float(x), float(y)
+        label = precision.label
+    return xi, p, residual_value, label
+
+
+def _nonresonant(fn, xi, options: HopfOptions) -> bool:
+    """Theorem B.2.8(i): ±iξ simple, and no root at i·kξ for k = 0, 2, …, K."""
+    r = options.resonance_radius * max(1.0, xi)
+    box_options = options.roots
+    if count_roots(fn, (-r, r, xi - r, xi + r), box_options) != 1:
+        return False
+    singular = fn.singular_points()
+    for k in [0] + list(range(2, options.resonance_orders + 1)):
+        c = k * xi
+        if any(abs(1j * c - s) < 2 * r for s in singular):
+            continue   # an essential singularity of Δ (e.g. ω = 0 for the Airy determinants) is no root
+        if count_roots(fn, (-r, r, c - r, c + r), box_options) != 0:
+            return False
+    return True
+
+
+def _real_on_axis(fn, re0, re1) -> bool:
+    """Whether Δ is real on the real axis (checked at two points of [re0, re1])."""
+    for t in (0.3127, 0.7813):
+        value = fn.f(re0 + t * (re1 - re0))
+        if abs(value.imag) > 1e-12 * max(1.0, abs(value)):
+            return False
+    return True
+
+
+def _births(fn0, parameter, p0, p1, box, options: HopfOptions):
+    """(p, ω) just after each merger of two real roots in (p0, p1) into a pair with Im ω > 0.
+
+    Such a pair can cross the imaginary axis and leave the box before the next checkpoint,
+    so it is followed from its birth.
+    """
+    re0, re1, _, _ = box
+    found = merger_points(fn0.equation, parameter, (p0, p1), values=fn0.values,
+                          real_range=(re0, re1),
+                          options=MergerOptions(checkpoints=options.merger_checkpoints,
+                                                grid=options.merger_grid, refine_dps=None))
+    starts = []
+    for m in found:
+        if m.direction != "real_to_complex":
+            continue
+        delta = 1e-7 * (p1 - p0)
+        p = m.value + delta
+        if not p0 < p < p1:
+            continue
+        rho = 1e-2 * max(1.0, abs(m.omega))
+        local = roots_in_box(fn0.with_param(parameter, p), (m.omega - rho, m.omega + rho, -rho, rho),
+                             options.roots)
+        born = [r.omega for r in local if r.omega.imag > options.real_tol * max(1.0, abs(r.omega))]
+        if len(born) != 1:
+            raise NumericalFailure(f"hopf: expected one root with Im > 0 born at the merger "
+                                   f"{parameter}={m.value}, ω={m.omega}; found {len(born)}")
+        starts.append((p, born[0]))
+    return starts
+
+
+def _distinct(crossings):
+    """Drop repeated detections of one crossing (same frequency, overlapping brackets)."""
+    out = []
+    for c in crossings:
+        pa, wa, pb, wb = c
+        if not any(qa <= pb and pa <= qb and abs(wa.imag - va.imag) <= 1e-3 * max(1.0, abs(wa))
+                   for qa, va, qb, _ in out):
+            out.append(c)
+    return out
+
+
+def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] | None = None,
+                box=DEFAULT_BOX, options: HopfOptions = HopfOptions()) -> list[HopfPoint]:
+    """Hopf points of Δ(ω; p) = 0 for ``parameter`` in ``interval``.
+
+    Parameters
+    ----------
+    equation : CharacteristicEquation
+    parameter : str
+        The bifurcation parameter (one of ``equation.parameters``).
+    interval : (float, float)
+        ``(a, b)`` with a < b.
+    values : mapping, optional
+        Values of the other parameters (defaults: ``equation.values``).
+    box : tuple
+        ``(re0, re1, im0, im1)``: the region where roots are followed.  It must hold every root
+        that can reach the imaginary axis in the interval with Im ω in (0, im1), i.e. re1 > 0,
+        re0 < 0 and im1 above the Hopf frequencies; roots entering through the left edge are
+        picked up at checkpoints.
+    options : HopfOptions
+
+    Returns
+    -------
+    list of HopfPoint
+        Sorted by parameter value.  Each has the frequency ξ, crossing direction,
+        transversality dRe ω/dp = Re(−Δ_p/Δ_ω) at (iξ, p), the bracket in which it was detected,
+        the non-resonance flag of Theorem B.2.8(i), residual and precision.
+
+    Raises
+    ------
+    NumericalFailure
+        If tracking fails away from the real axis, a recount disagrees with the tracked roots,
+        or the refinement does not converge inside its bracket.
+    """
+    a, b = _interval(parameter, interval)
+    box = _validate_box(box)
+    re0, re1, im0, im1 = box
+    if not (re0 < 0 < re1):
+        raise ValueError(f"box: must straddle the imaginary axis (re0 < 0 < re1); got {box}")
+    fn0 = equation.bind(values)
+    fn0.param(parameter)
+    margin = 1e-6 * math.hypot(re1 - re0, im1 - im0)
+    match_tol = 1e-6
+    grid = [a + (b - a) * k / options.checkpoints for k in range(options.checkpoints + 1)]
+    # births of complex pairs from real roots are looked for only when the box holds the real axis
+    real = im0 <= 0 and _real_on_axis(fn0.with_param(parameter, a), re0, re1)
+    # second route: the number of roots with Re > 0 and Im in (0, im1), by the argument
+    # principle, must change across each sub-interval by the crossings tracked in it
+    # (a box with im0 > 0 keeps the count away from the real axis, e.g. from the essential
+    # singularity at ω = 0 of the rod models' Airy determinants)
+    upper = (0.0, max(re1, options.unstable_extent), max(1e-6 * max(1.0, im1), im0), im1)
+
+    def unstable(p):
+        return count_roots(fn0.with_param(parameter, p), upper, options.roots)
+
+    def interval(p0, p1, current):
+        starts = [(p0, z) for z in current]
+        if real:   # complex pairs born from real roots inside (p0, p1), seed Lemma B.2.13
+            starts.extend(_births(fn0, parameter, p0, p1, box, options))
+        found, ends = [], []
+        for p_start, z in starts:
+            follow = _Follow(fn0, parameter, p_start, p1, z, box, options)
+            found.extend(follow.crossings)
+            if follow.state == "completed":
+                ends.append(follow.end[1])
+        recount = _complex_roots(fn0.with_param(parameter, p1), box, options)
+        unmatched = list(recount)
+        for w in ends:
+            best = min(unmatched, key=lambda u: abs(u - w), default=None)
+            if best is not None and abs(best - w) <= match_tol * max(1.0, abs(w)):
+                unmatched.remove(best)
+            elif _inside(w, box, margin):
+                raise NumericalFailure(f"hopf: tracked root {w} at {parameter}={p1} is not among the "
+                                       f"roots counted in box {box}; lower the tracker step")
+        for w in unmatched:   # entered the box (or was born on the real axis) in (p0, p1)
+            back = _Follow(fn0, parameter, p1, p0, w, box, options)
+            found.extend(back.crossings)
+            if back.state == "completed" and _inside(back.end[1], box, margin):
+                raise NumericalFailure(f"hopf: root {back.end[1]} at {parameter}={p0} was missed by the "
+                                       f"count in box {box}; lower max_phase_step")
+        return _distinct(found), recount
+
+    def explained(p0, p1, current, n0, depth):
+        found, recount = interval(p0, p1, current)
+        n1 = unstable(p1)
+        net = sum(1 if wb.real > wa.real else -1 for _, wa, _, wb in found)
+        if n1 - n0 == net:
+            return found, recount, n1
+        if depth >= options.max_bisections:
+            raise NumericalFailure(
+                f"hopf: between {parameter}={p0} and {p1} the roots with Re > 0 in {upper} went from "
+                f"{n0} to {n1}, but the tracked crossings explain {net:+d}; roots cross outside box "
+                f"{box} (enlarge it) or raise checkpoints")
+        mid = 0.5 * (p0 + p1)
+        left, middle, n_mid = explained(p0, mid, current, n0, depth + 1)
+        right, end, n_end = explained(mid, p1, middle, n_mid, depth + 1)
+        return left + right, end, n_end
+
+    current = _complex_roots(fn0.with_param(parameter, a), box, options)
+    count = unstable(a)
+    candidates = []
+    for p0, p1 in zip(grid, grid[1:]):
+        found, current, count = explained(p0, p1, current, count, 0)
+        candidates.extend(found)
+    points = []
+    for pa, wa, pb, wb in candidates:
+        t = wa.real / (wa.real - wb.real)
+        p_guess = pa + t * (pb - pa)
+        xi_guess = wa.imag + t * (wb.imag - wa.imag)
+        xi, p, residual, label = _refine_hopf(fn0, parameter, xi_guess, p_guess, options)
+        width = pb - pa
+        if not (pa - width - 1e-12 * max(1.0, abs(pa)) <= p <= pb + width + 1e-12 * max(1.0, abs(pb))):
+            raise NumericalFailure(f"hopf: crossing detected in [{pa}, {pb}] refined to "
+                                   f"{parameter}={p} outside it; lower the tracker max_step")
+        if any(abs(q.value - p) <= 1e-9 * max(1.0, abs(p)) and abs(q.omega - xi) <= 1e-9 * max(1.0, xi)
+               for q in points):
+            continue
+        fn = fn0.with_param(parameter, p)
+        omega = 1j * xi
+        transversality = (-fn.dp(parameter, omega) / fn.df(omega)).real
+        tracked = "to_unstable" if wb.real > wa.real else "to_stable"
+        point = HopfPoint.from_crossing(parameter, p, xi, transversality, (pa, pb),
+                                        nonresonant=_nonresonant(fn, xi, options),
+                                        residual=residual, precision=label)
+        if point.crossing != tracked:
+            raise NumericalFailure(f"hopf: at {parameter}={p} the tracked roots cross {tracked} but "
+                                   f"dRe ω/d{parameter} = {transversality:.3g}; the crossing is not transversal")
+        points.append(point)
+    points.sort(key=lambda q: q.value)
+    return points
+
+
+# ------------------------------------------------------------------------------ mergers
+
+@dataclass(frozen=True)
+class MergerOptions:
+    """How :func:`merger_points` scans the real axis.
+
+    Parameters
+    ----------
+    checkpoints : int
+        Number of parameter sub-intervals.
+    grid : int
+        Samples of Δ_ω on the real interval at each checkpoint (critical points of Δ).
+    refine_dps : int or None
+        Digits of the mpmath polish.
+    """
+
+    checkpoints: int = 24
+    grid: int = 400
+    refine_dps: int | None = 30
+
+    def __post_init__(self):
+        for name, low, high in (("checkpoints", 1, 100_000), ("grid", 8, 10**7)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+                raise ValueError(f"{name}: must be an integer in [{low}, {high}]; got {value!r}")
+        if self.refine_dps is not None:
+            Precision(self.refine_dps)
+
+
+def _critical_points(fn, lo, hi, n):
+    """Real x in [lo, hi] where Re Δ_ω changes sign, with the value Re Δ(x) and the curvature sign."""
+    xs = [lo + (hi - lo) * k / n for k in range(n + 1)]
+    ds = [fn.df(x).real for x in xs]
+    out = []
+    for k in range(n):
+        d0, d1 = ds[k], ds[k + 1]
+        if d0 == 0 or (d0 < 0) != (d1 < 0):
+            x0, x1 = xs[k], xs[k + 1]
+            for _ in range(60):   # bisection on Re Δ_ω (no second derivative needed)
+                xm = 0.5 * (x0 + x1)
+                dm = fn.df(xm).real
+                if (dm < 0) == (d0 < 0) and dm != 0:
+                    x0 = xm
+                else:
+                    x1 = xm
+            x = 0.5 * (x0 + x1)
+            out.append((x, fn.f(x).real, 1 if d1 > d0 else -1))
+    return out
+
+
+def _refine_merger(fn0, parameter, x, p, options: MergerOptions):
+    """Solve Δ = Δ_ω = 0 for real (ω, p)."""
+    equation = fn0.equation
+
+    def residual(u, v):
+        fn = fn0.with_param(parameter, v)
+        return fn.f(u).real, fn.df(u).real
+
+    def jacobian(u, v):
+        fn = fn0.with_param(parameter, v)
+        hx = 1e-6 * max(1.0, abs(u))
+        hp = 1e-6 * max(1.0, abs(v))
+        d2 = (fn.df(u + hx).real - fn.df(u - hx).real) / (2 * hx)
+        dwp = (fn0.with_param(parameter, v + hp).df(u).real
+               - fn0.with_param(parameter, v - hp).df(u).real) / (2 * hp)
+        return (fn.df(u).real, fn.dp(parameter, u).real), (d2, dwp)
+
+    x, p, status, _ = newton2(residual, jacobian, x, p)
+    if status not in ("converged", "stalled"):
+        raise NumericalFailure(f"merger: Newton on Δ = Δ_ω = 0 did not converge ({status}) near "
+                               f"ω={x}, {parameter}={p}")
+    if options.refine_dps is not None and fn0.has_mp:
+        precision = Precision(options.refine_dps)
+        with precision.guard():
+            def residual_mp(a, b):
+                args = _mp_args(fn0, parameter, b)
+                return (equation.f_mp(mpmath.mpf(a), *args).real,
+                        equation.df_domega_mp(mpmath.mpf(a), *args).real)
+            u, v = _polish_2x2_mp(residual_mp, jacobian, x, p, options.refine_dps, 40,
+                                  f"merger (ω={x}, {parameter}={p})")
+            if abs(float(u) - x) > 1e-6 * max(1.0, abs(x)) or abs(float(v) - p) > 1e-8 * max(1.0, abs(p)):
+                raise NumericalFailure(f"merger: double and mp polish differ (ω {x} vs {float(u)}, "
+                                       f"{parameter} {p} vs {float(v)})")
+            x, p = float(u), float(v)
+    return x, p
+
+
+def merger_points(equation, parameter: str, interval, values: Mapping[str, float] | None = None,
+                  real_range=(-5.0, 5.0), options: MergerOptions = MergerOptions()) -> list[MergerPoint]:
+    """Parameter values where two real roots of Δ meet (and become a complex pair, or back).
+
+    A merger is a double real root: Δ(ω; p) = Δ_ω(ω; p) = 0 with ω real (seed Lemma B.2.13,
+    (B.40)).  At each checkpoint the critical points of ω ↦ Δ(ω; p) on ``real_range`` are
+    found; a merger lies where the value of Δ at a critical point changes sign.  Two real
+    roots exist near a critical point x_c exactly when Δ(x_c)·Δ_ωω(x_c) < 0.
+
+    Parameters
+    ----------
+    equation : CharacteristicEquation
+        Must be real on the real axis.
+    parameter : str
+    interval : (float, float)
+    values : mapping, optional
+    real_range : (float, float)
+        The part of the real ω-axis searched.
+    options : MergerOptions
+
+    Returns
+    -------
+    list of MergerPoint
+        ``direction`` is ``"real_to_complex"`` when the two real roots exist below the merger
+        value and a complex pair above it, ``"complex_to_real"`` otherwise.
+    """
+    a, b = _interval(parameter, interval)
+    lo, hi = _interval("real_range", real_range)
+    fn0 = equation.bind(values)
+    fn0.param(parameter)
+    probe = fn0.with_param(parameter, a).f(0.5 * (lo + hi) + 0.1234 * (hi - lo))
+    if abs(probe.imag) > 1e-10 * max(1.0, abs(probe)):
+        raise ValueError(f"equation: merger_points needs Δ real on the real axis; "
+                         f"Im Δ = {probe.imag:.3g} at a real ω")
+    grid = [a + (b - a) * k / options.checkpoints for k in range(options.checkpoints + 1)]
+    spacing = (hi - lo) / options.grid
+    previous = _critical_points(fn0.with_param(parameter, a), lo, hi, options.grid)
+    found = []
+    for p0, p1 in zip(grid, grid[1:]):
+        now = _critical_points(fn0.with_param(parameter, p1), lo, hi, options.grid)
+        for x0, g0, c0 in previous:
+            match = min(now, key=lambda t: abs(t[0] - x0), default=None)
+            if match is None or match[2] != c0 or abs(match[0] - x0) > 0.25 * (hi - lo) + spacing:
+                continue
+            x1, g1, _ = match
+            if (g0 < 0) == (g1 < 0):
+                continue
+            t = g0 / (g0 - g1)
+            x, p = _refine_merger(fn0, parameter, x0 + t * (x1 - x0), p0 + t * (p1 - p0), options)
+            width = p1 - p0
+            if not (p0 - width <= p <= p1 + width):
+                raise NumericalFailure(f"merger: detected in [{p0}, {p1}] but refined to {parameter}={p}; "
+                                       "raise checkpoints")
+            if any(abs(m.value - p) <= 1e-9 * max(1.0, abs(p)) for m in found):
+                continue
+            direction = "real_to_complex" if g0 * c0 < 0 else "complex_to_real"
+            found.append(MergerPoint(parameter=parameter, value=p, omega=x, bracket=(p0, p1),
+                                     direction=direction, kind=direction))
+        previous = now
+    found.sort(key=lambda m: m.value)
+    return found

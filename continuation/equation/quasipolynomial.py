@@ -1,0 +1,235 @@
+"""Quasi-polynomials with commensurate delays, P(ω, e^ω) = Σ p_mn ω^m e^{nω}.
+
+Seed Theorem B.2.10 writes the characteristic function of a retarded equation with delays that
+are integer multiples of one delay (the time unit) as
+
+    Δ(ω) = P(ω, e^ω) = Σ_{m=0}^{M} Σ_{n=0}^{N} p_mn ω^m e^{nω},   p_MN ≠ 0        (B.31)
+
+Coefficients given with negative n (the natural "delay form" ω² + aω + b e^{−ω}) are
+normalised by multiplying with e^{n_shift ω} so that n runs over 0..N; this does not move any
+root.  The *delay form* D(ω) = e^{−Nω} P(ω, e^ω) = Σ p_mn ω^m e^{−(N−n)ω} is what the
+certificates evaluate on Re ω ≥ 0, where |e^{−(N−n)ω}| ≤ 1.
+
+The quasi-polynomial is *retarded* when the highest power ω^M appears only with e^{Nω}: then
+the principal term p_MN ω^M e^{Nω} dominates for large |ω| in Re ω ≥ 0 (seed Lemma B.2.12(iv)
+uses this with (B.34)).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+import mpmath
+import numpy as np
+
+from continuation.equation.characteristic import CharacteristicEquation
+
+
+@dataclass(frozen=True)
+class QuasiPolynomial:
+    """P(ω, e^ω) = Σ p_mn ω^m e^{nω} with real coefficients, n = 0..N after normalisation.
+
+    Parameters
+    ----------
+    coefficients : mapping of (m, n) to float
+        p_mn; n may be negative (delays); zero coefficients are dropped.
+    name : str
+        Used in messages and in :meth:`to_characteristic`.
+    """
+
+    coefficients: Mapping[tuple[int, int], float]
+    name: str = "quasi-polynomial"
+
+    def __post_init__(self):
+        cleaned = {}
+        for key, value in dict(self.coefficients).items():
+            try:
+                m, n = (int(key[0]), int(key[1]))
+            except (TypeError, ValueError, IndexError):
+                raise ValueError(f"coefficients: keys must be (m, n) integer pairs; got {key!r}") from None
+            if m < 0 or m != key[0] or n != key[1]:
+                raise ValueError(f"coefficients: m must be an integer >= 0 and n an integer; got {key!r}")
+            value = float(value)
+            if not math.isfinite(value):
+                raise ValueError(f"coefficients: p_{m}{n} must be finite; got {value}")
+            if value != 0.0:
+                cleaned[(m, n)] = cleaned.get((m, n), 0.0) + value
+        cleaned = {k: v for k, v in cleaned.items() if v != 0.0}
+        if not cleaned:
+            raise ValueError("coefficients: at least one nonzero p_mn is needed; got all zero")
+        shift = -min(n for _, n in cleaned)
+        normalised = {(m, n + shift): v for (m, n), v in sorted(cleaned.items())}
+        object.__setattr__(self, "coefficients", normalised)
+        object.__setattr__(self, "_shift", shift)
+
+    # ---- structure ---------------------------------------------------------------------
+    @property
+    def M(self) -> int:
+        """Highest power of ω."""
+        return max(m for m, _ in self.coefficients)
+
+    @property
+    def N(self) -> int:
+        """Highest power of e^ω after normalisation (n = 0..N)."""
+        return max(n for _, n in self.coefficients)
+
+    @property
+    def shift(self) -> int:
+        """The n_shift added to every n by the normalisation."""
+        return self._shift
+
+    @property
+    def principal_term(self) -> tuple[int, int, float]:
+        """(M, N, p_MN); raises ValueError when p_MN = 0 (no principal term, Theorem B.2.10)."""
+        p = self.coefficients.get((self.M, self.N), 0.0)
+        if p == 0.0:
+            raise ValueError(f"{self.name}: p_MN = 0 for (M, N) = ({self.M}, {self.N}); "
+                             "Theorem B.2.10 needs a principal term p_MN ≠ 0")
+        return self.M, self.N, p
+
+    def is_retarded(self) -> bool:
+        """True when ω^M appears only with e^{Nω} (principal term p_MN ω^M e^{Nω})."""
+        return all(n == self.N for m, n in self.coefficients if m == self.M)
+
+    def delay_terms(self) -> list[tuple[int, int, float]]:
+        """[(m, k, p)] of the delay form D(ω) = Σ p ω^m e^{−kω}, k = N − n ≥ 0."""
+        return [(m, self.N - n, p) for (m, n), p in self.coefficients.items()]
+
+    # ---- evaluation --------------------------------------------------------------------
+    def __call__(self, omega):
+        return self.evaluate(omega)
+
+    def evaluate(self, omega):
+        """P(ω, e^ω) in complex128; ``omega`` may be an array."""
+        w = np.asarray(omega, dtype=complex)
+        total = np.zeros_like(w)
+        for (m, n), p in self.coefficients.items():
+            total = total + p * w ** m * np.exp(n * w)
+        return total if total.ndim else complex(total)
+
+    def derivative(self, omega):
+        """dP/dω in complex128."""
+        w = np.asarray(omega, dtype=complex)
+        total = np.zeros_like(w)
+        for (m, n), p in self.coefficients.items():
+            term = n * w ** m if n else 0.0
+            if m:
+                term = term + m * w ** (m - 1)
+            total = total + p * term * np.exp(n * w)
+        return total if total.ndim else complex(total)
+
+    def delay_form(self, omega):
+        """D(ω) = e^{−Nω} P(ω, e^ω) in complex128 (bounded terms on Re ω ≥ 0)."""
+        w = np.asarray(omega, dtype=complex)
+        total = np.zeros_like(w)
+        for m, k, p in self.delay_terms():
+            total = total + p * w ** m * (np.exp(-k * w) if k else 1.0)
+        return total if total.ndim else complex(total)
+
+    def delay_form_derivative(self, omega):
+        w = np.asarray(omega, dtype=complex)
+        total = np.zeros_like(w)
+        for m, k, p in self.delay_terms():
+            term = -k * w ** m if k else 0.0
+            if m:
+                term = term + m * w ** (m - 1)
+            total = total + p * term * (np.exp(-k * w) if k else 1.0)
+        return total if total.ndim else complex(total)
+
+    def evaluate_mp(self, omega):
+        """P(ω, e^ω) in mpmath at the working precision."""
+        w = mpmath.mpmathify(omega)
+        return mpmath.fsum(mpmath.mpf(p) * w ** m * mpmath.exp(n * w)
+                           for (m, n), p in self.coefficients.items())
+
+    def derivative_mp(self, omega):
+        w = mpmath.mpmathify(omega)
+        return mpmath.fsum(mpmath.mpf(p) * (n * w ** m + (m * w ** (m - 1) if m else 0)) * mpmath.exp(n * w)
+                           for (m, n), p in self.coefficients.items())
+
+    # ---- bounds used by the certificates --------------------------------------------------
+    def unstable_radius(self) -> float:
+        """R such that D(ω) ≠ 0 for Re ω ≥ 0, |ω| ≥ R (retarded quasi-polynomials only).
+
+        On Re ω ≥ 0, |D(ω) − p_MN ω^M| ≤ Σ_{(m,n)≠(M,N)} |p_mn| |ω|^m, because
+        |e^{−(N−n)ω}| ≤ 1.  R is (slightly above) the largest positive root of
+        |p_MN| r^M − Σ_m c_m r^m, c_m = Σ_n |p_mn| over the other terms; for r ≥ R the
+        principal term strictly dominates (Rouché, Theorem B.2.11).
+        """
+        if not self.is_retarded():
+            raise ValueError(f"{self.name}: not retarded (ω^{self.M} appears with a delay); "
+                             "no radius bound from the principal term")
+        M, _, p_principal = self.principal_term
+        if M == 0:
+            raise ValueError(f"{self.name}: M = 0, nothing to bound")
+        c = np.zeros(M + 1)
+        for m, k, p in self.delay_terms():
+            if (m, k) != (M, 0):
+                c[m] += abs(p)
+        if not c.any():
+            return 1e-12
+        # Cauchy-type bound on the positive root of |p| r^M = Σ c_m r^m; then bisection.
+        lead = abs(p_principal)
+        upper = max(1.0, sum(c) / lead) * 1.0001 + 1e-12
+        def excess(r):
+            return lead * r ** M - sum(c[m] * r ** m for m in range(M))
+        lower = 0.0
+        for _ in range(200):
+            mid = 0.5 * (lower + upper)
+            if excess(mid) > 0:
+                upper = mid
+            else:
+                lower = mid
+        radius = upper * (1 + 1e-9) + 1e-12
+        if not excess(radius) > 0:
+            raise ArithmeticError("radius bound failed")  # pragma: no cover
+        return radius
+
+    def derivative_bound(self, r: float, *, real_axis_form: bool = False) -> float:
+        """Upper bound of |D'(ω)| on Re ω ≥ 0, |ω| ≤ r (or of |P'(ω)| for real-axis use).
+
+        With ``real_axis_form`` the bound is for P(iβ) on real β (|e^{inβ}| = 1):
+        Σ |p_mn| (m r^{m−1} + n r^m).
+        """
+        total = 0.0
+        if real_axis_form:
+            for (m, n), p in self.coefficients.items():
+                total += abs(p) * ((m * r ** (m - 1) if m else 0.0) + n * r ** m)
+        else:
+            for m, k, p in self.delay_terms():
+                total += abs(p) * ((m * r ** (m - 1) if m else 0.0) + k * r ** m)
+        return total
+
+    # ---- conversion ----------------------------------------------------------------------
+    def to_characteristic(self, name: str | None = None, *, expression: str | None = None,
+                          time_unit=None) -> CharacteristicEquation:
+        """The fixed quasi-polynomial as a parameterless :class:`CharacteristicEquation`."""
+        kwargs = {}
+        if time_unit is not None:
+            kwargs["time_unit"] = time_unit
+        M, N = self.M, self.N
+        leading = None
+        if self.is_retarded():
+            p = self.coefficients[(M, N)]
+            leading = lambda omega, *args: p * omega ** M * np.exp(N * omega)
+        return CharacteristicEquation(
+            name=name or self.name, parameters=(), values={},
+            f=lambda omega, *args: self.evaluate(omega),
+            df_domega=lambda omega, *args: self.derivative(omega),
+            f_mp=lambda omega, *args: self.evaluate_mp(omega),
+            df_domega_mp=lambda omega, *args: self.derivative_mp(omega),
+            kind="quasi-polynomial", delays=tuple(range(1, N + 1)),
+            expression=expression or self.text(), leading=leading, **kwargs)
+
+    def text(self) -> str:
+        parts = []
+        for (m, n), p in sorted(self.coefficients.items(), key=lambda kv: (-kv[0][1], -kv[0][0])):
+            factor = {0: "", 1: "ω"}.get(m, f"ω^{m}")
+            exp = {0: "", 1: "e^ω"}.get(n, f"e^({n}ω)")
+            body = "·".join(x for x in (factor, exp) if x)
+            parts.append(f"{p:+.6g}" + (f"·{body}" if body else ""))
+        return " ".join(parts)
+
+    def __repr__(self) -> str:
+        return f"QuasiPolynomial({self.text()})"

@@ -1,0 +1,430 @@
+"""All zeros of Δ(ω) in a rectangle: argument principle, subdivision, Newton, mp confirmation.
+
+The number of zeros in a box is the winding number of Δ along its boundary (argument
+principle, seed Theorem B.2.11 / Rouché).  The phase is followed with adaptive sampling: a
+segment is split until the phase change between consecutive samples is small *and* agrees
+with the change predicted by Δ'/Δ at both ends (a guard against aliasing).  A boundary
+passing too close to a zero is nudged and the count redone.  Boxes are bisected until each
+holds at most one zero; each zero is polished by Newton in double precision and, if the
+characteristic function has an mpmath evaluator, confirmed by Newton at higher precision.
+The count and the polished zeros must agree, or :class:`NumericalFailure` names the box.
+"""
+from __future__ import annotations
+
+import cmath
+import math
+from dataclasses import dataclass, field
+from typing import Iterator
+
+from continuation.errors import NumericalFailure
+from continuation.roots.newton import newton, newton_mp
+from continuation.roots.precision import Precision
+from continuation.records import Root
+
+Box = tuple  # (re0, re1, im0, im1)
+
+_SPLIT_FRACTIONS = (0.5 + 0.0137, 0.5 - 0.0731, 0.5 + 0.1123, 0.5 - 0.1871, 0.5 + 0.2311)
+
+
+def _check(name, value, low, high, *, low_open=False, integer=False):
+    ok = (isinstance(value, int) and not isinstance(value, bool)) if integer else (
+        isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value))
+    if ok:
+        ok = (value > low if low_open else value >= low) and value <= high
+    if not ok:
+        bracket = "(" if low_open else "["
+        kind = "an integer" if integer else "a number"
+        raise ValueError(f"{name}: must be {kind} in {bracket}{low}, {high}]; got {value!r}")
+
+
+@dataclass(frozen=True)
+class RootOptions:
+    """How :func:`roots_in_box` counts and polishes.
+
+    Parameters
+    ----------
+    max_phase_step : float
+        Largest phase change (rad) accepted between consecutive boundary samples; in (0, π/2].
+    initial_samples : int
+        Samples per box edge before adaptive refinement.
+    edge_clearance : float
+        A boundary sample whose Newton distance |Δ/Δ'| is below ``edge_clearance`` times the
+        box diameter counts as "on a zero": the edge is nudged and the count redone.
+    max_depth : int
+        Maximum bisection depth.
+    min_box : float
+        A box smaller than ``min_box`` times the initial diameter that still holds ≥ 2 zeros
+        is reported as one zero of that multiplicity (a cluster).
+    newton_tol, newton_max_iter : float, int
+        Double-precision Newton polishing.
+    confirm_dps : int or None
+        Digits for mpmath confirmation (None: double precision only).
+    imaginary_axis_tol : float
+        A root is flagged ``on_imaginary_axis`` when |Re ω| ≤ tol · max(1, |ω|) after polishing.
+    max_evaluations : int
+        Budget of Δ evaluations (each sample evaluates Δ and Δ').
+    """
+
+    max_phase_step: float = math.pi / 4
+    initial_samples: int = 8
+    edge_clearance: float = 1e-9
+    max_depth: int = 50
+    min_box: float = 1e-10
+    newton_tol: float = 1e-14
+    newton_max_iter: int = 60
+    confirm_dps: int | None = 30
+    imaginary_axis_tol: float = 1e-12
+    max_evaluations: int = 500_000
+
+    def __post_init__(self):
+        _check("max_phase_step", self.max_phase_step, 0.0, math.pi / 2, low_open=True)
+        _check("initial_samples", self.initial_samples, 1, 10_000, integer=True)
+        _check("edge_clearance", self.edge_clearance, 0.0, 1e-2, low_open=True)
+        _check("max_depth", self.max_depth, 1, 200, integer=True)
+        _check("min_box", self.min_box, 0.0, 1e-2, low_open=True)
+        _check("newton_tol", self.newton_tol, 0.0, 1e-4, low_open=True)
+        _check("newton_max_iter", self.newton_max_iter, 1, 10_000, integer=True)
+        if self.confirm_dps is not None:
+            _check("confirm_dps", self.confirm_dps, 17, 10_000, integer=True)
+        _check("imaginary_axis_tol", self.imaginary_axis_tol, 0.0, 1e-2, low_open=True)
+        _check("max_evaluations", self.max_evaluations, 100, 10**9, integer=True)
+
+    @property
+    def precision(self) -> Precision:
+        return Precision(self.confirm_dps)
+
+
+@dataclass(frozen=True)
+class RootSet:
+    """The zeros of Δ in a box, with the evidence for the count.
+
+    Attributes
+    ----------
+    box : tuple
+        ``(re0, re1, im0, im1)`` actually used (after any nudge of the boundary).
+    roots : tuple of Root
+        Sorted by decreasing real part.
+    count : int
+        Winding number of Δ on the boundary of ``box`` (zeros counted with multiplicity).
+    evaluations : int
+        Number of (Δ, Δ') evaluations in double precision.
+    boxes : tuple
+        ``(sub_box, count)`` for each leaf box that held a root.
+    """
+
+    box: tuple
+    roots: tuple
+    count: int
+    evaluations: int = 0
+    boxes: tuple = field(default=(), repr=False)
+
+    def __len__(self) -> int:
+        return len(self.roots)
+
+    def __iter__(self) -> Iterator[Root]:
+        return iter(self.roots)
+
+    def __getitem__(self, index) -> Root:
+        return self.roots[index]
+
+    @property
+    def omegas(self) -> list[complex]:
+        return [r.omega for r in self.roots]
+
+    @property
+    def spectral_abscissa(self) -> float:
+        """max Re ω over the roots in the box (−inf if there are none)."""
+        return max((r.omega.real for r in self.roots), default=-math.inf)
+
+
+class _EdgeHit(Exception):
+    def __init__(self, z):
+        super().__init__(z)
+        self.z = z
+
+
+class _Counter:
+    """Phase of Δ along segments, with adaptive sampling; counts evaluations."""
+
+    def __init__(self, f, df, options: RootOptions, diameter: float):
+        self.f = f
+        self.df = df
+        self.mps = options.max_phase_step
+        self.clearance = options.edge_clearance * diameter
+        self.min_segment = 1e-3 * self.clearance
+        self.samples = options.initial_samples
+        self.budget = options.max_evaluations
+        self.evaluations = 0
+
+    def evaluate(self, z):
+        self.evaluations += 1
+        if self.evaluations > self.budget:
+            raise NumericalFailure(
+                f"argument principle: more than max_evaluations={self.budget} evaluations; "
+                "raise max_evaluations or use a smaller box")
+        try:
+            fz = self.f(z)
+            dfz = self.df(z)
+        except (OverflowError, ZeroDivisionError) as exc:
+            raise NumericalFailure(f"argument principle: Δ cannot be evaluated at ω={z} ({exc}); "
+                                   "use a smaller box or an mpmath-safe formulation") from None
+        if fz == 0 or not (cmath.isfinite(fz) and cmath.isfinite(dfz)):
+            raise _EdgeHit(z)
+        if dfz != 0 and abs(fz) < self.clearance * abs(dfz):
+            raise _EdgeHit(z)
+        return fz, dfz / fz
+
+    def phase(self, a: complex, b: complex) -> float:
+        """Continuous change of arg Δ from a to b along the straight segment."""
+        n = self.samples
+        points = [a + (b - a) * (k / n) for k in range(n + 1)]
+        values = [self.evaluate(z) for z in points]
+        stack = [(points[k], values[k][0], values[k][1], points[k + 1], values[k + 1][0],
+                  values[k + 1][1]) for k in range(n)]
+        mps = self.mps
+        half = 0.5 * mps
+        total = 0.0
+        phase = cmath.phase
+        while stack:
+            z1, f1, d1, z2, f2, d2 = stack.pop()
+            dz = z2 - z1
+            actual = phase(f2 / f1)
+            predicted = (0.5 * (d1 + d2) * dz).imag
+            if abs(actual) <= mps and abs(predicted) <= mps and abs(actual - predicted) <= half:
+                total += actual
+                continue
+            if abs(dz) < self.min_segment:
+                raise _EdgeHit(z1)
+            zm = 0.5 * (z1 + z2)
+            fm, dm = self.evaluate(zm)
+            stack.append((z1, f1, d1, zm, fm, dm))
+            stack.append((zm, fm, dm, z2, f2, d2))
+        return total
+
+
+def _winding(phases) -> int:
+    total = sum(phases) / (2 * math.pi)
+    n = round(total)
+    if abs(total - n) > 0.05:
+        raise NumericalFailure(f"argument principle: winding number {total:.4f} is not an integer; "
+                               "lower max_phase_step or raise initial_samples")
+    return int(n)
+
+
+def _box_edges(counter: _Counter, box):
+    re0, re1, im0, im1 = box
+    c00, c10, c11, c01 = complex(re0, im0), complex(re1, im0), complex(re1, im1), complex(re0, im1)
+    return [counter.phase(c00, c10), counter.phase(c10, c11), counter.phase(c11, c01),
+            counter.phase(c01, c00)]
+
+
+def _split(counter: _Counter, box, edges, vertical: bool, fraction: float):
+    """Split ``box`` at ``fraction`` along Re (vertical line) or Im; reuse parent edge phases."""
+    re0, re1, im0, im1 = box
+    bottom, right, top, left = edges
+    if vertical:
+        s = re0 + fraction * (re1 - re0)
+        bottom_left = counter.phase(complex(re0, im0), complex(s, im0))
+        top_right = counter.phase(complex(re1, im1), complex(s, im1))
+        line = counter.phase(complex(s, im0), complex(s, im1))
+        first = ((re0, s, im0, im1), [bottom_left, line, top - top_right, left])
+        second = ((s, re1, im0, im1), [bottom - bottom_left, right, top_right, -line])
+    else:
+        s = im0 + fraction * (im1 - im0)
+        right_low = counter.phase(complex(re1, im0), complex(re1, s))
+        left_high = counter.phase(complex(re0, im1), complex(re0, s))
+        line = counter.phase(complex(re1, s), complex(re0, s))
+        first = ((re0, re1, im0, s), [bottom, right_low, line, left - left_high])
+        second = ((re0, re1, s, im1), [-line, right - right_low, top, left_high])
+    return first, second
+
+
+def _inside(z: complex, box, slack: float) -> bool:
+    re0, re1, im0, im1 = box
+    return re0 - slack <= z.real <= re1 + slack and im0 - slack <= z.imag <= im1 + slack
+
+
+def _validate_box(box) -> tuple:
+    try:
+        re0, re1, im0, im1 = (float(v) for v in box)
+    except (TypeError, ValueError):
+        raise ValueError(f"box: must be (re0, re1, im0, im1) with re0 < re1, im0 < im1; got {box!r}") from None
+    if not all(math.isfinite(v) for v in (re0, re1, im0, im1)) or not (re0 < re1 and im0 < im1):
+        raise ValueError(f"box: must be finite (re0, re1, im0, im1) with re0 < re1, im0 < im1; got {box!r}")
+    return re0, re1, im0, im1
+
+
+def _nudged(box, amount: float, attempt: int) -> tuple:
+    re0, re1, im0, im1 = box
+    d = amount * (1 + attempt) * (1 + 0.37 * attempt)
+    return re0 - d, re1 + 0.61 * d, im0 - 0.83 * d, im1 + 0.71 * d
+
+
+def _count_box(counter, box, options) -> tuple[tuple, list, int]:
+    """Winding number on ``box``, nudging the boundary outward if it passes through a zero."""
+    re0, re1, im0, im1 = box
+    diameter = math.hypot(re1 - re0, im1 - im0)
+    for attempt in range(6):
+        try:
+            edges = _box_edges(counter, box)
+            return box, edges, _winding(edges)
+        except _EdgeHit:
+            box = _nudged(box, 1e-6 * diameter, attempt)
+    raise NumericalFailure(f"argument principle: the boundary of box {box} passes through a zero "
+                           "of Δ even after nudging; move the box")
+
+
+def count_roots(fn, box, options: RootOptions = RootOptions()) -> int:
+    """Number of zeros of Δ in ``box`` (with multiplicity), by the argument principle.
+
+    The boundary is nudged outward (by ~1e-6 of the diameter) if it passes through a zero.
+    """
+    box = _validate_box(box)
+    re0, re1, im0, im1 = box
+    counter = _Counter(fn.f, fn.df, options, math.hypot(re1 - re0, im1 - im0))
+    return _count_box(counter, box, options)[2]
+
+
+def _polish(fn, z, box, options, multiplicity=1):
+    result = newton(fn.f, fn.df, z, tol=options.newton_tol, max_iter=options.newton_max_iter,
+                    multiplicity=multiplicity)
+    if result.status in ("converged", "stalled"):
+        return result
+    return None
+
+
+def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
+    """All zeros of a characteristic function in a rectangle of the complex ω-plane.
+
+    Parameters
+    ----------
+    fn : BoundCharacteristic
+        ω ↦ Δ(ω) with ``f`` and ``df`` (and optionally ``f_mp``/``df_mp``).
+    box : tuple of float
+        ``(re0, re1, im0, im1)``, dimensionless ω.
+    options : RootOptions
+
+    Returns
+    -------
+    RootSet
+        Every zero in the box, once, with multiplicity, residual |Δ|, condition 1/|Δ'| and
+        the precision that confirmed it.
+
+    Raises
+    ------
+    NumericalFailure
+        If the winding number is not an integer, a polished zero leaves its box, two boxes
+        give the same zero, or the mp confirmation moves a zero: the message names the box.
+    """
+    box = _validate_box(box)
+    re0, re1, im0, im1 = box
+    diameter0 = math.hypot(re1 - re0, im1 - im0)
+    counter = _Counter(fn.f, fn.df, options, diameter0)
+    box, edges, total = _count_box(counter, box, options)
+    if total < 0:
+        raise NumericalFailure(f"argument principle: negative winding number {total} on box {box}: "
+                               "Δ has a pole there (not an entire function?)")
+    found = []   # (omega, multiplicity, NewtonResult, leaf box)
+    leaves = []
+    stack = [(box, edges, total, 0)]
+    while stack:
+        current, cur_edges, n, depth = stack.pop()
+        if n == 0:
+            continue
+        b0, b1, c0, c1 = current
+        width, height = b1 - b0, c1 - c0
+        diameter = math.hypot(width, height)
+        center = complex(0.5 * (b0 + b1), 0.5 * (c0 + c1))
+        slack = 1e-12 * diameter0
+        if n == 1:
+            result = _polish(fn, center, current, options)
+            if result is not None and _inside(result.omega, current, slack):
+                found.append((result.omega, 1, result, current))
+                leaves.append((current, 1))
+                continue
+        if depth >= options.max_depth or diameter < options.min_box * diameter0:
+            if n == 1:
+                raise NumericalFailure(f"roots: Newton did not converge to the zero counted in box "
+                                       f"{current} (depth {depth}); raise newton_max_iter or max_depth")
+            result = _polish(fn, center, current, options, multiplicity=n)
+            if result is None or not _inside(result.omega, current, max(slack, diameter)):
+                raise NumericalFailure(f"roots: a cluster of {n} zeros in box {current} could not be "
+                                       "resolved; raise confirm_dps or lower min_box")
+            found.append((result.omega, n, result, current))
+            leaves.append((current, n))
+            continue
+        vertical = width >= height
+        for fraction in _SPLIT_FRACTIONS:
+            try:
+                first, second = _split(counter, current, cur_edges, vertical, fraction)
+                n1, n2 = _winding(first[1]), _winding(second[1])
+            except _EdgeHit:
+                continue
+            if n1 + n2 != n or n1 < 0 or n2 < 0:
+                raise NumericalFailure(f"argument principle: sub-box counts {n1} + {n2} differ from "
+                                       f"{n} in box {current}; lower max_phase_step")
+            stack.append((first[0], first[1], n1, depth + 1))
+            stack.append((second[0], second[1], n2, depth + 1))
+            break
+        else:
+            raise NumericalFailure(f"roots: every split line of box {current} passes through a zero; "
+                                   "zeros are clustered there (lower min_box)")
+    # deduplicate: a zero must not be found from two boxes
+    omegas = [z for z, *_ in found]
+    for i in range(len(omegas)):
+        for j in range(i):
+            if abs(omegas[i] - omegas[j]) <= 1e-10 * max(1.0, abs(omegas[i])):
+                raise NumericalFailure(f"roots: the zero {omegas[i]} was reached from boxes "
+                                       f"{found[j][3]} and {found[i][3]}; lower newton_tol")
+    precision = options.precision
+    roots = []
+    for z, multiplicity, result, leaf in found:
+        label = "double"
+        residual = result.residual
+        derivative = result.derivative
+        if options.confirm_dps is not None and fn.has_mp:
+            confirmed = newton_mp(fn, z, precision, multiplicity=multiplicity)
+            if confirmed.status not in ("converged", "stalled") or not _inside(
+                    confirmed.omega, leaf, 1e-9 * diameter0):
+                raise NumericalFailure(f"roots: mp{options.confirm_dps} Newton did not confirm the zero "
+                                       f"{z} of box {leaf} (status {confirmed.status}); raise confirm_dps")
+            if abs(confirmed.omega - z) > 1e-6 * max(1.0, abs(z)):
+                raise NumericalFailure(f"roots: double and mp{options.confirm_dps} zeros differ "
+                                       f"({z} vs {confirmed.omega}) in box {leaf}; raise confirm_dps")
+            z = confirmed.omega
+            residual = confirmed.residual
+            derivative = confirmed.derivative
+            label = confirmed.precision
+        condition = 1.0 / abs(derivative) if derivative != 0 else math.inf
+        on_axis = abs(z.real) <= options.imaginary_axis_tol * max(1.0, abs(z))
+        roots.append(Root(omega=z, multiplicity=multiplicity, residual=residual,
+                          condition=condition, precision=label, on_imaginary_axis=on_axis))
+    roots.sort(key=lambda r: (-r.omega.real, r.omega.imag))
+    if sum(r.multiplicity for r in roots) != total:
+        raise NumericalFailure(f"roots: {len(roots)} zeros polished but {total} counted in box {box}")
+    return RootSet(box=box, roots=tuple(roots), count=total, evaluations=counter.evaluations,
+                   boxes=tuple(leaves))
+
+
+def rightmost_roots(fn, box, n: int = 1, options: RootOptions = RootOptions(),
+                    upper_half: bool = True) -> list[Root]:
+    """The ``n`` zeros in ``box`` with largest real part.
+
+    Parameters
+    ----------
+    upper_half : bool
+        Keep only Im ω ≥ 0 (for real equations, where zeros come in conjugate pairs).
+    """
+    _check("n", n, 1, 10**6, integer=True)
+    roots = [r for r in roots_in_box(fn, box, options)
+             if not upper_half or r.omega.imag >= -1e-12 * max(1.0, abs(r.omega))]
+    return roots[:n]
+
+
+def spectral_abscissa(fn, box, options: RootOptions = RootOptions()) -> float:
+    """max Re ω over the zeros of Δ in ``box`` (−inf if the box holds none).
+
+    Only zeros inside the box are seen: the box must contain the rightmost part of the
+    spectrum (for retarded equations, Re ω ≥ −R holds finitely many zeros).
+    """
+    return roots_in_box(fn, box, options).spectral_abscissa

@@ -1,0 +1,243 @@
+"""Parameter sweeps (continuation/atlas/sweep.py): executors agree, interrupted sweeps resume."""
+from __future__ import annotations
+
+import cmath
+import functools
+import io
+import json
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from continuation.atlas.progress import Progress, format_duration
+from continuation.atlas.sweep import grid, point_key, sweep
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def pendulum_root(point, counter: str | None = None, fail_after: int | None = None):
+    """Rightmost-pair root of the pendulum (3.11) by Newton from a fixed start (cheap, pure)."""
+    if counter is not None:
+        if fail_after is not None and _count(counter) >= fail_after:
+            raise RuntimeError("simulated interruption")
+        with open(counter, "a") as fh:
+            fh.write("x\n")
+    y, tau2 = point["y"], point["tau2"]
+    w = 0.86j
+    for _ in range(30):
+        e = cmath.exp(w)
+        f = (1 - y) * (w * w + w) * e + 0.8 * tau2
+        d = (1 - y) * (2 * w + 1 + w * w + w) * e
+        w -= f / d
+    return {"re": w.real, "im": abs(w.imag), "unstable_roots": 2 if w.real > 0 else 0,
+            "certified": False, "np_value": np.float64(w.real)}
+
+
+def _count(path) -> int:
+    try:
+        with open(path) as fh:
+            return sum(1 for _ in fh)
+    except FileNotFoundError:
+        return 0
+
+
+def failing_at_odd(point):
+    if round(point["y"] * 100) % 2:
+        raise ValueError("odd point")
+    return {"ok": True}
+
+
+POINTS = grid(y=(0.97, 0.997, 6), tau2=(0.005, 0.015, 5))
+
+
+def test_grid_order_and_specs():
+    pts = grid(a=(0, 1, 3), b=[10, 20], c=5)
+    assert len(pts) == 6
+    assert pts[0] == {"a": 0.0, "b": 10.0, "c": 5.0} and pts[1] == {"a": 0.0, "b": 20.0, "c": 5.0}
+    assert [p["a"] for p in pts] == [0.0, 0.0, 0.5, 0.5, 1.0, 1.0]  # first axis slowest
+    with pytest.raises(ValueError, match=r"a: expected \(lo, hi, n\) with an integer n; got \(0, 1, 2.5\)"):
+        grid(a=(0, 1, 2.5))
+    with pytest.raises(ValueError, match="grid: give at least one axis"):
+        grid()
+
+
+def test_point_key_ignores_float_formatting():
+    assert point_key({"y": 0.1 + 0.2, "t": 1}) == point_key({"t": 1.0, "y": 0.3})
+    assert point_key({"y": -0.0}) == point_key({"y": 0.0})
+    assert point_key({"y": 0.3}) != point_key({"y": 0.3000001})
+
+
+def test_serial_and_processes_give_identical_rows(tmp_path):
+    serial = sweep(POINTS, pendulum_root, out=tmp_path / "s.jsonl")
+    parallel = sweep(POINTS, pendulum_root, executor="processes", max_workers=2, chunksize=4,
+                     out=tmp_path / "p.jsonl")
+    assert serial.complete and parallel.complete and serial.computed == len(POINTS)
+    assert serial.rows == parallel.rows
+    assert [r["index"] for r in parallel.rows] == list(range(len(POINTS)))
+    row = serial.rows[0]
+    assert set(row) == {"index", "y", "tau2", "re", "im", "unstable_roots", "certified", "np_value"}
+    # the file holds the same rows, one per line (order of completion)
+    lines = [json.loads(s) for s in (tmp_path / "p.jsonl").read_text().splitlines()]
+    assert sorted(lines, key=lambda r: r["index"]) == serial.rows
+    # physics sanity: the root crosses near y* = 1 − 0.8 τ2 sin ξ*/ξ* (≈ 0.993 at τ2 = 0.01)
+    assert any(r["unstable_roots"] == 2 for r in serial.rows)
+    assert any(r["unstable_roots"] == 0 for r in serial.rows)
+
+
+def test_interrupted_sweep_resumes_with_only_the_missing_points(tmp_path):
+    out, counter = tmp_path / "run.jsonl", tmp_path / "count"
+    k = 11
+    with pytest.raises(RuntimeError, match="simulated interruption"):
+        sweep(POINTS, functools.partial(pendulum_root, counter=str(counter), fail_after=k), out=out)
+    assert _count(counter) == k and len(out.read_text().splitlines()) == k
+    again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out)
+    assert _count(counter) == len(POINTS)  # only the missing points were evaluated
+    assert again.reused == k and again.computed == len(POINTS) - k and again.complete
+    fresh = sweep(POINTS, pendulum_root)
+    assert again.rows == fresh.rows
+    # a third run computes nothing
+    third = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out)
+    assert third.computed == 0 and _count(counter) == len(POINTS) and third.rows == fresh.rows
+
+
+def test_interrupted_parallel_sweep_keeps_finished_rows(tmp_path):
+    out, counter = tmp_path / "run.jsonl", tmp_path / "count"
+    with pytest.raises(RuntimeError, match="simulated interruption"):
+        sweep(POINTS, functools.partial(pendulum_root, counter=str(counter), fail_after=9),
+              out=out, executor="processes", max_workers=2, chunksize=3)
+    written = len(out.read_text().splitlines())
+    assert 0 < written <= _count(counter)
+    again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out,
+                  executor="processes", max_workers=2)
+    assert again.reused == written and again.complete
+    assert again.rows == sweep(POINTS, pendulum_root).rows
+
+
+def test_max_points_then_resume(tmp_path):
+    out, counter = tmp_path / "run.jsonl", tmp_path / "count"
+    part = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out,
+                 max_points=7)
+    assert not part.complete and len(part) == 7 and _count(counter) == 7
+    rest = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out)
+    assert rest.complete and rest.computed == len(POINTS) - 7 and _count(counter) == len(POINTS)
+
+
+def test_resume_survives_a_truncated_line_and_reformatted_floats(tmp_path):
+    out, counter = tmp_path / "run.jsonl", tmp_path / "count"
+    full = sweep(POINTS, pendulum_root, out=out)
+    lines = out.read_text().splitlines()
+    # rewrite parameter values with another float formatting (%.15g), truncate the last line
+    rewritten = []
+    for line in lines[:-1]:
+        row = json.loads(line)
+        row["y"], row["tau2"] = float(f"{row['y']:.15g}"), float(f"{row['tau2']:.15g}")
+        rewritten.append(json.dumps(row).replace('"y": ', '"y":  '))
+    out.write_text("\n".join(rewritten) + "\n" + lines[-1][: len(lines[-1]) // 2])
+    again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out)
+    assert _count(counter) == 1 and again.reused == len(POINTS) - 1
+    assert again.rows == [dict(r, y=p["y"], tau2=p["tau2"]) for r, p in zip(full.rows, POINTS)]
+    # the appended row starts on its own line
+    assert all(json.loads(s) for s in out.read_text().splitlines()[-1:])
+
+
+def test_resume_false_overwrites(tmp_path):
+    out, counter = tmp_path / "run.jsonl", tmp_path / "count"
+    sweep(POINTS[:4], pendulum_root, out=out)
+    again = sweep(POINTS[:4], functools.partial(pendulum_root, counter=str(counter)), out=out,
+                  resume=False)
+    assert _count(counter) == 4 and again.reused == 0
+    assert len(out.read_text().splitlines()) == 4
+
+
+def test_killed_subprocess_then_resume(tmp_path):
+    """A sweep process terminated mid-run loses no finished point; the rerun fills the gaps."""
+    out, counter = tmp_path / "run.jsonl", tmp_path / "count"
+    script = textwrap.dedent(f"""
+        import sys, time
+        sys.path.insert(0, {str(Path(__file__).parent)!r})
+        from continuation.atlas.sweep import grid, sweep
+        import functools, test_sweep
+
+        def slow(point):
+            time.sleep(0.02)
+            return test_sweep.pendulum_root(point, counter={str(counter)!r})
+
+        sweep(test_sweep.POINTS, slow, out={str(out)!r})
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", script], cwd=ROOT)
+    try:
+        deadline = time.time() + 60
+        while _count(counter) < 8 and time.time() < deadline and proc.poll() is None:
+            time.sleep(0.01)
+        proc.terminate()
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    done = len([s for s in out.read_text().splitlines() if s.strip()])
+    assert 8 <= done < len(POINTS)
+    before = _count(counter)
+    again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out)
+    assert again.complete and again.reused >= done - 1
+    assert _count(counter) - before == len(POINTS) - again.reused
+    assert again.rows == sweep(POINTS, pendulum_root).rows
+
+
+def test_dask_local_cluster_gives_the_same_rows(tmp_path):
+    pytest.importorskip("dask.distributed")
+    rows = sweep(POINTS, pendulum_root, executor="dask", max_workers=1,
+                 cluster_kwargs={"processes": False}, out=tmp_path / "d.jsonl").rows
+    assert rows == sweep(POINTS, pendulum_root).rows
+
+
+def test_errors_recorded_or_raised(tmp_path):
+    pts = grid(y=(0.90, 0.95, 6), tau2=0.01)
+    result = sweep(pts, failing_at_odd, on_error="record", out=tmp_path / "e.jsonl")
+    assert result.errors == 3 and not result.complete
+    assert [("error" in r) for r in result.rows] == [False, True, False, True, False, True]
+    assert result.rows[1]["error"] == "ValueError: odd point"
+    with pytest.raises(ValueError, match="odd point"):
+        sweep(pts, failing_at_odd)
+    # recorded errors are retried on resume
+    counter = tmp_path / "count"
+    again = sweep(pts, functools.partial(pendulum_root, counter=str(counter)),
+                  out=tmp_path / "e.jsonl")
+    assert _count(counter) == 3 and again.complete
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match=r"executor must be 'serial', 'processes', 'dask' or "
+                                         r"'dask:ADDRESS' \(e.g. dask:tcp://127.0.0.1:8786\); got 'mpi'"):
+        sweep(POINTS, pendulum_root, executor="mpi")
+    with pytest.raises(ValueError, match="analysis must be picklable for executor='processes'"):
+        sweep(POINTS, lambda p: {}, executor="processes")
+    with pytest.raises(ValueError, match=r"points\[1\]: parameters \['a'\] differ"):
+        sweep([{"y": 1.0}, {"a": 1.0}], pendulum_root)
+    with pytest.raises(ValueError, match="analysis column 'y' clashes"):
+        sweep([{"y": 1.0}], lambda p: {"y": 2})
+
+
+def test_sweep_result_column_and_pivot():
+    result = sweep(POINTS, pendulum_root)
+    xs, ys, Z = result.pivot("tau2", "y", "re")
+    assert Z.shape == (6, 5) and not np.isnan(Z).any()
+    assert Z[0, 0] == result.rows[0]["re"]
+    assert result.column("re").shape == (len(POINTS),)
+
+
+def test_progress_line_and_eta():
+    stream = io.StringIO()
+    bar = Progress(10, initial=2, enabled=True, stream=stream, label="pts")
+    for _ in range(8):
+        bar.update()
+    bar.close()
+    last = stream.getvalue().strip().splitlines()[-1]
+    assert last.startswith("pts 10/10 [") and "100.0%" in last and "ETA 0:00" in last
+    assert Progress(5, stream=io.StringIO()).enabled is False  # not a terminal
+    assert format_duration(3725) == "1:02:05" and format_duration(65) == "1:05"
+    assert format_duration(float("inf")) == "--:--"

@@ -1,0 +1,84 @@
+"""Argument principle in logarithmic mode (continuation/certificates/argument.py, log_f) and
+the log accessors of BoundCharacteristic (continuation/equation/characteristic.py)."""
+import cmath
+
+import numpy as np
+import pytest
+
+from continuation.certificates.argument import count_unstable, rectangle, winding_number
+from continuation.equation.characteristic import CharacteristicEquation, from_callables
+from continuation.errors import NumericalFailure
+
+ROOTS = (0.5 + 0.7j, 0.5 - 0.7j, 1.2 + 0.1j)
+
+
+def _log(z, big=2000.0, jump=0):
+    """log of e^{big + ω} Π(ω − r) (|·| ~ e^{2000} for the default), on a shifted branch
+    (Im + 2π·jump)."""
+    if any(z == r for r in ROOTS):
+        raise NumericalFailure(f"log of zero at {z}")    # the contract of log_f
+    out = big + z + sum(cmath.log(z - r) for r in ROOTS)
+    return out + 2j * cmath.pi * jump
+
+
+def _dlog(z, big=2000.0):
+    return 1 + sum(1 / (z - r) for r in ROOTS)
+
+
+def test_counts_roots_where_f_overflows():
+    box = rectangle(0.0, 2.0, -2.0, 2.0)
+    with pytest.raises(NumericalFailure, match="OverflowError"):
+        winding_number(lambda z: cmath.exp(_log(z)), box)
+    wind = winding_number(None, box, log_f=_log, dlog_f=_dlog)
+    assert wind.count == 3 and wind.log_values is not None
+    assert wind.log_min_abs > 1990 and np.isinf(wind.values).all()
+
+
+def test_log_mode_matches_plain_mode_and_ignores_the_branch():
+    box = rectangle(0.0, 2.0, -2.0, 2.0)
+    f = lambda z: cmath.exp(_log(z, big=0.0))
+    plain = winding_number(f, box, df=lambda z: _dlog(z, 0.0) * f(z))
+    logged = winding_number(None, box, log_f=lambda z: _log(z, 0.0, jump=int(10 * z.real) - 3),
+                            dlog_f=lambda z: _dlog(z, 0.0))
+    assert plain.count == logged.count == 3
+    assert len(plain.points) == len(logged.points)
+    assert abs(plain.raw - logged.raw) < 1e-9
+    secant = winding_number(None, box, log_f=lambda z: _log(z, 0.0))
+    assert secant.count == 3
+
+
+def test_log_mode_refuses_a_root_on_the_contour():
+    box = rectangle(0.0, 1.2, -2.0, 2.0)          # Re 1.2 + 0.1i lies on the right edge
+    with pytest.raises(NumericalFailure):
+        winding_number(None, box, log_f=_log, dlog_f=_dlog, max_points=5000)
+
+
+def _equation(with_log):
+    kwargs = {}
+    if with_log:
+        kwargs = {"log_f": lambda z, big: _log(z, big), "dlog_f_domega": lambda z, big: _dlog(z, big)}
+    return CharacteristicEquation(
+        name="test", parameters=("big",), values={"big": 2000.0},
+        f=lambda z, big: cmath.exp(_log(z, big)),
+        df_domega=lambda z, big: _dlog(z, big) * cmath.exp(_log(z, big)),
+        unstable_radius=lambda big: 2.0, **kwargs)
+
+
+def test_bound_accessors_and_fallback():
+    fn = _equation(True).bind()
+    assert fn.has_log and abs(fn.log_f(0.3 + 0.2j) - _log(0.3 + 0.2j)) < 1e-12
+    plain = _equation(False).bind(big=0.0)
+    assert not plain.has_log
+    z = 0.3 + 0.2j
+    assert abs(cmath.exp(plain.log_f(z)) - plain.f(z)) < 1e-12 * abs(plain.f(z))
+    assert abs(plain.dlog_f(z) - _dlog(z, 0.0)) < 1e-10
+    assert from_callables(lambda z: z, lambda z: 1).log_f is None      # default None
+    with pytest.raises(NumericalFailure):
+        from_callables(lambda z: 0j, lambda z: 1).bind().log_f(0.5)
+
+
+def test_count_unstable_uses_log_route():
+    cert = count_unstable(_equation(True).bind(), radius=2.0)
+    assert cert.unstable_roots == 3 and cert.evidence["evaluation"].startswith("log")
+    with pytest.raises(NumericalFailure, match="OverflowError.*supply log_f"):
+        count_unstable(_equation(False).bind(), radius=2.0)   # exit 3 on the command line

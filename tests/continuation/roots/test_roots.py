@@ -1,0 +1,149 @@
+"""Root finding in a box: argument principle, subdivision, Newton, mp confirmation."""
+import cmath
+import math
+
+import mpmath
+import pytest
+
+from continuation.equation.characteristic import from_callables
+from continuation.errors import NumericalFailure
+from continuation.roots.box import (RootOptions, count_roots, rightmost_roots, roots_in_box,
+                                spectral_abscissa)
+
+
+def qpmr_equation():
+    """QPmR's classic h(s) = s + (1 + s)e^{-s} + e^{-2s} = (s + e^{-s})(1 + e^{-s})."""
+    def h(s):
+        e = cmath.exp(-s)
+        return s + (1 + s) * e + e * e
+
+    def dh(s):
+        e = cmath.exp(-s)
+        return 1 + e - (1 + s) * e - 2 * e * e
+
+    def h_mp(s):
+        e = mpmath.exp(-s)
+        return s + (1 + s) * e + e * e
+
+    def dh_mp(s):
+        e = mpmath.exp(-s)
+        return 1 + e - (1 + s) * e - 2 * e * e
+
+    return from_callables(h, dh, name="QPmR example", f_mp=h_mp, df_mp=dh_mp,
+                          kind="quasi-polynomial")
+
+
+def qpmr_reference(box):
+    """Closed forms: s = W_k(-1) (from s e^s = -1) and s = i(2k+1)π (from e^{-s} = -1)."""
+    re0, re1, im0, im1 = box
+    inside = lambda z: re0 <= z.real <= re1 and im0 <= z.imag <= im1
+    with mpmath.workdps(30):
+        lambert = [complex(mpmath.lambertw(-1, k)) for k in range(-40, 40)]
+    axis = [complex(0, (2 * k + 1) * math.pi) for k in range(-40, 40)]
+    return [z for z in lambert if inside(z)], [z for z in axis if inside(z)]
+
+
+def test_qpmr_box_all_roots_match_closed_forms():
+    box = (-6.0, 1.0, 0.0, 60.0)
+    roots = roots_in_box(qpmr_equation().bind(), box)
+    lambert, axis = qpmr_reference(box)
+    reference = lambert + axis
+    assert roots.count == len(roots) == len(reference) == 20
+    matched = set()
+    for r in roots:
+        errors = [abs(r.omega - z) for z in reference]
+        k = min(range(len(reference)), key=errors.__getitem__)
+        assert errors[k] <= 1e-12 * max(1.0, abs(reference[k])), (r, reference[k])
+        assert k not in matched
+        matched.add(k)
+        assert r.on_imaginary_axis == (reference[k] in axis)
+        assert r.multiplicity == 1 and r.precision == "mp30"
+        assert r.residual < 1e-25
+    # second route: the count alone, by the argument principle without subdivision
+    assert count_roots(qpmr_equation().bind(), box) == 20
+
+
+def test_qpmr_double_only_matches_too():
+    box = (-6.0, 1.0, 0.0, 60.0)
+    roots = roots_in_box(qpmr_equation().bind(), box, RootOptions(confirm_dps=None))
+    lambert, axis = qpmr_reference(box)
+    assert len(roots) == 20
+    for r in roots:
+        assert r.precision == "double"
+        assert min(abs(r.omega - z) for z in lambert + axis) <= 1e-12 * abs(r.omega)
+
+
+def test_edge_through_a_root_is_nudged():
+    # re0 = 0 passes exactly through the roots i(2k+1)π
+    box = (0.0, 1.0, 0.0, 10.0)
+    roots = roots_in_box(qpmr_equation().bind(), box)
+    assert roots.box != box and roots.box[0] < 0
+    assert sorted(round(r.omega.imag / math.pi) for r in roots) == [1, 3]
+    assert all(r.on_imaginary_axis for r in roots)
+
+
+def polynomial(coefficients_roots):
+    def f(z):
+        out = 1
+        for r in coefficients_roots:
+            out *= z - r
+        return out
+
+    def df(z):
+        total = 0
+        for i in range(len(coefficients_roots)):
+            term = 1
+            for j, r in enumerate(coefficients_roots):
+                if j != i:
+                    term *= z - r
+            total += term
+        return total
+
+    return from_callables(f, df, f_mp=f, df_mp=df).bind()
+
+
+def test_double_root_reported_with_multiplicity():
+    fn = polynomial([1.0, 1.0, -2.0, 0.5 + 3j])
+    roots = roots_in_box(fn, (-3.1, 3.3, -1.7, 3.9))
+    assert roots.count == 4
+    multiple = [r for r in roots if r.multiplicity == 2]
+    assert len(multiple) == 1 and abs(multiple[0].omega - 1) < 1e-12
+    assert sum(r.multiplicity for r in roots) == 4
+
+
+def test_roots_of_unity_and_rightmost():
+    fn = from_callables(lambda z: z ** 5 - 1, lambda z: 5 * z ** 4,
+                        f_mp=lambda z: z ** 5 - 1, df_mp=lambda z: 5 * z ** 4).bind()
+    roots = roots_in_box(fn, (-2, 2, -2, 2))
+    exact = [cmath.exp(2j * math.pi * k / 5) for k in range(5)]
+    assert len(roots) == 5
+    for r in roots:
+        assert min(abs(r.omega - z) for z in exact) < 1e-14
+    assert abs(spectral_abscissa(fn, (-2, 2, -2, 2)) - 1) < 1e-14
+    top = rightmost_roots(fn, (-2, 2, -2, 2), n=2)
+    assert abs(top[0].omega - 1) < 1e-14 and abs(top[1].omega - exact[1]) < 1e-14
+
+
+def test_empty_box():
+    roots = roots_in_box(qpmr_equation().bind(), (0.5, 1.0, 0.0, 60.0))
+    assert len(roots) == 0 and roots.count == 0 and roots.spectral_abscissa == -math.inf
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(max_phase_step=0.0), r"max_phase_step: must be a number in \(0.0, 1.57"),
+    (dict(initial_samples=0), r"initial_samples: must be an integer in \[1, 10000\]; got 0"),
+    (dict(confirm_dps=5), r"confirm_dps: must be an integer in \[17, 10000\]; got 5"),
+])
+def test_bad_options(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        RootOptions(**kwargs)
+
+
+def test_bad_box():
+    with pytest.raises(ValueError, match=r"box: must be finite \(re0, re1, im0, im1\) with re0 < re1"):
+        roots_in_box(qpmr_equation().bind(), (1.0, 0.0, 0.0, 1.0))
+
+
+def test_evaluation_budget_raises_numerical_failure():
+    with pytest.raises(NumericalFailure, match="max_evaluations=100"):
+        roots_in_box(qpmr_equation().bind(), (-6.0, 1.0, 0.0, 60.0), RootOptions(max_evaluations=100))
