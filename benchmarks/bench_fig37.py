@@ -1,7 +1,7 @@
 """Fig. 3.7: stability boundaries ℓ*(τg) of rod-gravi and rod-pg and the microgravity line τg*.
 
 Three curves of about 100 points each in (τg from 1 h to 50 h, ℓ/ℓc from 0.3 to 0.97), with
-τ̄m = τ̄r = τm = τr = 12 min (seed Fig. 3.7, (3.35), (3.60), (3.48)):
+τ̄m = τ̄r = τm = τr = 12 min (thesis Fig. 3.7, (3.35), (3.60), (3.48)):
 
 - rod-gravi and rod-pg: :func:`continuation.boundaries.scan.stability_boundary` with the model's
   ``hopf_box`` and ``points=100``;

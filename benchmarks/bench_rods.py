@@ -1,4 +1,4 @@
-"""Rod characteristic functions and certificates (seed (3.35), (3.60)).
+"""Rod characteristic functions and certificates (thesis (3.35), (3.60)).
 
 Groups (``.venv/bin/python benchmarks/harness.py rods -n 7``):
 

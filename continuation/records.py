@@ -115,7 +115,7 @@ class DerivationCheck:
     identity: str
     passed: bool
     detail: str = ""
-    reference: str = ""   # seed equation number(s)
+    reference: str = ""   # thesis equation number(s)
 
     def line(self) -> str:
         return f"{'PASS' if self.passed else 'FAIL'}  {self.name}: {self.identity}" + (

@@ -5,7 +5,7 @@ A model is a system of first-order equations
     x_i'(t) = F_i( x(t), x(t − τ_1), …, Memory(g(x), τ_m, τ_r), … )
 
 written with sympy: states are undefined functions of ``t``; a delayed value is the state
-applied to ``t - tau``; an exponential memory kernel (seed (3.3), (3.15))
+applied to ``t - tau``; an exponential memory kernel (thesis (3.3), (3.15))
 
     Memory(g, τ_m, τ_r)(t) = (1/τ_m) ∫_{−∞}^{t−τ_r} e^{−(t−τ_r−s)/τ_m} g(x(s)) ds
 
@@ -24,7 +24,7 @@ Example (the gravitropic pendulum (3.5), dimensionless)::
 Linearising about the equilibrium, a delayed term becomes e^{−ωτ} and a memory kernel its
 Laplace factor e^{−ωτ_r}/(1 + ωτ_m); the characteristic function is det(ωI − A(ω)), with
 denominators and negative exponentials cleared (a non-vanishing factor for Re ω > −1/τ_m).
-For the time stepper each kernel becomes an auxiliary state (seed (B.58)-(B.59)):
+For the time stepper each kernel becomes an auxiliary state (thesis (B.58)-(B.59)):
 M' = (g(x(t − τ_r)) − M)/τ_m.
 """
 from __future__ import annotations

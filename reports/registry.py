@@ -71,7 +71,7 @@ def value(id: str, description: str, published: str, unit: str, reference: str, 
     return wrap
 
 
-#: figure ids the thesis has with computed content (issue 7)
+#: figure ids the thesis has with computed content
 EXPECTED_FIGURES = ("fig1_3", "fig1_5", "fig1_6", "fig1_8", "fig1_9", "fig1_10", "fig2_2", "fig2_3",
                     "fig3_1b", "fig3_1c", "fig3_3b", "fig3_3c", "fig3_3d", "fig3_4", "fig3_5",
                     "fig3_6a", "fig3_6b", "fig3_6c", "fig3_6d", "fig3_7a", "fig3_7b", "fig3_7c",

@@ -1,4 +1,4 @@
-"""A sweep over (τg, ℓ/ℓc) for rod-gravi agrees with `motility boundary` (issue 8): a grid edge
+"""A sweep over (τg, ℓ/ℓc) for rod-gravi agrees with `motility boundary`: a grid edge
 changes unstable-root count (0 ↔ 2) exactly when the Hopf boundary crosses it."""
 import functools
 

@@ -1,4 +1,4 @@
-"""docs/tutorial.md's Python blocks run, in order, in one namespace (issue 8)."""
+"""docs/tutorial.md's Python blocks run, in order, in one namespace."""
 import os
 import re
 from pathlib import Path

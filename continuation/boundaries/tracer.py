@@ -6,7 +6,7 @@ pair of roots ±iξ on the imaginary axis: the two real equations
     Re Δ(iξ; x, y) = 0,    Im Δ(iξ; x, y) = 0                                   (*)
 
 in the three unknowns (ξ, x, y).  For the spring-pendulum (3.11) its closed form is (3.10)
-(seed Section B.2.5, (B.39)); for the rod models it is the curve ℓ*(τg) of Figs. 3.6-3.7 and the
+(thesis Section B.2.5, (B.39)); for the rod models it is the curve ℓ*(τg) of Figs. 3.6-3.7 and the
 vertical line τg = τg* of the microgravity model (3.51).
 
 The curve is traced by pseudo-arclength continuation with both parameters free:
@@ -47,7 +47,7 @@ __all__ = ["Axis", "BoundaryProblem", "BoundaryOptions", "BoundaryPoint", "Bound
            "BoundaryCurve", "RegionMap", "REGION_NAMES", "find_start", "start_from_hopf",
            "trace_boundary", "classify", "classify_regions", "plot_boundary"]
 
-#: Labels of :class:`RegionMap` codes 0, 1, 2 (seed Fig. 3.1b).
+#: Labels of :class:`RegionMap` codes 0, 1, 2 (thesis Fig. 3.1b).
 REGION_NAMES = ("stable node", "stable spiral", "unstable")
 
 STATUSES = ("running", "box", "xi_to_zero", "max_points", "closed", "failed")

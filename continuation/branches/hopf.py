@@ -1,12 +1,12 @@
 """Special points of a one-parameter family Δ(ω; p): Hopf crossings and real-root mergers.
 
-Hopf points (seed Theorem B.2.8): a pair of simple roots ±iξ crosses the imaginary axis.
+Hopf points (thesis Theorem B.2.8): a pair of simple roots ±iξ crosses the imaginary axis.
 They are detected by tracking the roots with Im ω > 0 found in a box at the start of the
 parameter interval, with recounts by the argument principle at checkpoints so that roots
 entering the box are not missed, and refined as the solution of the two real equations
 Re Δ(iξ; p) = Im Δ(iξ; p) = 0 in (ξ, p) (Newton in double precision, polished in mpmath).
 
-Mergers (seed Lemma B.2.13, (B.40)): two real roots meet and become a complex pair; refined
+Mergers (thesis Lemma B.2.13, (B.40)): two real roots meet and become a complex pair; refined
 from Δ(ω; p) = Δ_ω(ω; p) = 0 on the real axis.
 """
 from __future__ import annotations
@@ -332,7 +332,7 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
 
     def interval(p0, p1, current):
         starts = [(p0, z) for z in current]
-        if real:   # complex pairs born from real roots inside (p0, p1), seed Lemma B.2.13
+        if real:   # complex pairs born from real roots inside (p0, p1), thesis Lemma B.2.13
             starts.extend(_births(fn0, parameter, p0, p1, box, options))
         found, ends = [], []
         for p_start, z in starts:
@@ -498,7 +498,7 @@ def merger_points(equation, parameter: str, interval, values: Mapping[str, float
                   real_range=(-5.0, 5.0), options: MergerOptions = MergerOptions()) -> list[MergerPoint]:
     """Parameter values where two real roots of Δ meet (and become a complex pair, or back).
 
-    A merger is a double real root: Δ(ω; p) = Δ_ω(ω; p) = 0 with ω real (seed Lemma B.2.13,
+    A merger is a double real root: Δ(ω; p) = Δ_ω(ω; p) = 0 with ω real (thesis Lemma B.2.13,
     (B.40)).  At each checkpoint the critical points of ω ↦ Δ(ω; p) on ``real_range`` are
     found; a merger lies where the value of Δ at a critical point changes sign.  Two real
     roots exist near a critical point x_c exactly when Δ(x_c)·Δ_ωω(x_c) < 0.

@@ -1,6 +1,6 @@
 """Root-location certificates ("Pontryagin checks"): how many roots lie in Re ω > 0.
 
-- :func:`pontryagin` — Pontryagin's criterion for quasi-polynomials (seed Theorems B.2.9-B.2.10);
+- :func:`pontryagin` — Pontryagin's criterion for quasi-polynomials (thesis Theorems B.2.9-B.2.10);
 - :func:`count_unstable` — argument principle with a proven radius and error control,
   optionally in ball arithmetic (python-flint, :mod:`continuation.certificates.ball`);
 - :func:`verify_hopf`, :func:`enforce_hopf_agreement` — the root count must change by two

@@ -7,7 +7,7 @@ rectangle {0 ≤ Re ω ≤ R, |Im ω| ≤ R}, traversed counter-clockwise.
 Bound R
     For a retarded quasi-polynomial in delay form D(ω) = p_M0 ω^M + Σ p_mk ω^m e^{−kω},
     |D − p_M0 ω^M| ≤ Σ |p_mk||ω|^m on Re ω ≥ 0, which is < |p_M0||ω|^M for |ω| ≥ R
-    (:meth:`QuasiPolynomial.unstable_radius`; Rouché, seed Theorem B.2.11, as in the proof of
+    (:meth:`QuasiPolynomial.unstable_radius`; Rouché, thesis Theorem B.2.11, as in the proof of
     Lemma B.2.12(iv)).  For general transcendental functions (Airy determinants of the rod
     models) the model supplies ``radius``.
 
@@ -25,7 +25,7 @@ Winding with error control
 
 Logarithmic mode
     Where |Δ| may be beyond double range on the contour (the rods' Airy determinants at small
-    τg, seed (3.35), (3.60), are differences of products ~ e^{1000} … e^{20000} near the notch
+    τg, thesis (3.35), (3.60), are differences of products ~ e^{1000} … e^{20000} near the notch
     at ω = 0, although |Δ| itself stayed below e^{64} wherever measured), the model's
     log Δ and Δ'/Δ are followed instead (``log_f``, ``dlog_f``): the change of argument along
     a segment is Im(log Δ(z2) − log Δ(z1)) reduced to (−π, π], and (a), (b) are the same tests
@@ -269,7 +269,7 @@ def _check_same_function(fn, quasi: QuasiPolynomial) -> None:
 def count_unstable(fn=None, *, radius: float | None = None, quasi: QuasiPolynomial | None = None,
                    exact: bool = False, f_acb: Callable | None = None,
                    initial_points: int = 64) -> Certificate:
-    """Number of roots with Re ω > 0, by the argument principle (seed Theorem B.2.11).
+    """Number of roots with Re ω > 0, by the argument principle (thesis Theorem B.2.11).
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """Agreement between a reported Hopf point and the certified root counts on either side.
 
-At a Hopf point (seed Theorem B.2.8) a pair of simple roots ±iξ crosses the imaginary axis,
+At a Hopf point (thesis Theorem B.2.8) a pair of simple roots ±iξ crosses the imaginary axis,
 so the number of roots in Re ω > 0 changes by exactly two: +2 for a crossing "to_unstable"
 as the parameter increases, −2 for "to_stable".
 """

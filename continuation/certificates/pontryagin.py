@@ -1,4 +1,4 @@
-"""Pontryagin's criterion for quasi-polynomials (seed Theorems B.2.9-B.2.10, Lemma B.2.12).
+"""Pontryagin's criterion for quasi-polynomials (thesis Theorems B.2.9-B.2.10, Lemma B.2.12).
 
 For Δ(ω) = P(ω, e^ω) with p_MN ≠ 0 split Δ(iβ) = F(β) + iG(β).  Theorem B.2.10: all roots of
 Δ lie in Re ω < 0 **iff** all zeros of G (or of F) are real and at each of them

@@ -1,4 +1,4 @@
-"""The ``motility`` command (DESIGN.md's command-line contract).
+"""The ``motility`` command (the command-line contract: README, "Command line").
 
 Exit status: 0 success; 1 a derivation check failed; 2 bad input (one line on stderr naming
 the parameter and its valid range); 3 numerical failure (a diagnostic on stderr).

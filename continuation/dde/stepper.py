@@ -10,7 +10,7 @@ the already computed past and all of them are looked up in one batch before the 
 formed.  The derivative discontinuities t0 + Σ m_j τ_j (see :mod:`.discontinuities`) are hit
 exactly by the step control.  Pairs with dense-output-only stages (DOP853) evaluate those
 after acceptance, from the same batch of delayed values.  Exponential memory kernels are
-auxiliary ODEs in the model (seed (B.58)-(B.59)); their initial values go in ``initial_value``.
+auxiliary ODEs in the model (thesis (B.58)-(B.59)); their initial values go in ``initial_value``.
 
 Per-step overhead (the right-hand sides are small, so numpy call counts dominate): the
 delayed values of all stages are written into one buffer whose per-stage views are fixed;

@@ -11,7 +11,7 @@ mpmath numbers and use the precision of the mpmath context in force when they ar
 
 ``log_f``/``dlog_f_domega`` (optional) give log Δ and Δ'/Δ in complex128 without forming Δ, for
 functions whose size can leave the double range on a contour (the rods' Airy determinants,
-seed (3.35), (3.60), are differences of products of size up to e^{20000} near ω = 0 at small
+thesis (3.35), (3.60), are differences of products of size up to e^{20000} near ω = 0 at small
 τg; |Δ| itself stayed below e^{64} on every contour measured, τg ≥ 15 min); the argument
 principle then follows Im log Δ (:mod:`continuation.certificates.argument`).
 """

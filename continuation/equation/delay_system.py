@@ -3,7 +3,7 @@
     x'(t) = rhs(t, x(t), [x(t - τ_1), ..., x(t - τ_k)])
 
 Exponential memory kernels are expected to have been turned into auxiliary ODEs already
-(seed (B.58)-(B.59)); the model layer does that.  Derivatives at the equilibrium are optional
+(thesis (B.58)-(B.59)); the model layer does that.  Derivatives at the equilibrium are optional
 and used by the normal-form (criticality) code:
 
 - ``jacobians[j]`` = ∂rhs/∂x(t − τ_j) at the equilibrium, j = 0..k (τ_0 = 0), shape (n, n);

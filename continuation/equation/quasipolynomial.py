@@ -11,7 +11,7 @@ root.  The *delay form* D(ω) = e^{−Nω} P(ω, e^ω) = Σ p_mn ω^m e^{−(N�
 certificates evaluate on Re ω ≥ 0, where |e^{−(N−n)ω}| ≤ 1.
 
 The quasi-polynomial is *retarded* when the highest power ω^M appears only with e^{Nω}: then
-the principal term p_MN ω^M e^{Nω} dominates for large |ω| in Re ω ≥ 0 (seed Lemma B.2.12(iv)
+the principal term p_MN ω^M e^{Nω} dominates for large |ω| in Re ω ≥ 0 (thesis Lemma B.2.12(iv)
 uses this with (B.34)).
 """
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """All zeros of Δ(ω) in a rectangle: argument principle, subdivision, Newton, mp confirmation.
 
 The number of zeros in a box is the winding number of Δ along its boundary (argument
-principle, seed Theorem B.2.11 / Rouché).  The phase is followed with adaptive sampling: a
+principle, thesis Theorem B.2.11 / Rouché).  The phase is followed with adaptive sampling: a
 segment is split until the phase change between consecutive samples is small *and* agrees
 with the change predicted by Δ'/Δ at both ends (a guard against aliasing).  A boundary
 passing too close to a zero is nudged and the count redone.  Boxes are bisected until each

@@ -10,7 +10,7 @@ condition at s = 1 applied to the solution started at s = 0 from Θ(0) = −β0,
 (which satisfies the first condition).  D is computed by ``scipy.integrate.solve_ivp``
 (DOP853) in complex arithmetic at tight tolerance; no closed form is used, so it is an
 independent check of determinants built from special functions (the rod models' Airy
-determinants, seed (3.35), (3.60), (B.53)).
+determinants, thesis (3.35), (3.60), (B.53)).
 
 Only numpy/scipy are used (no symbolic layer).
 """

@@ -1,4 +1,4 @@
-"""One-dimensional crawlers (seed chapter 1, appendix A): continuous and discrete crawlers,
+"""One-dimensional crawlers (thesis chapter 1, appendix A): continuous and discrete crawlers,
 the matrices V, G of the small-deformation regime, optimal gaits, the periodic crawler and
 the comparison with Fang et al.'s phase optimisation."""
 from models.crawler.continuous import (ContinuousCrawler, GeneralStrain, StrainHistory,

@@ -1,4 +1,4 @@
-"""The continuous 1D crawler (seed sections 1.1-1.3).
+"""The continuous 1D crawler (thesis sections 1.1-1.3).
 
 Given a strain history ε(S, t) on S ∈ [0, L], the left-end velocity is (1.11)
 

@@ -1,4 +1,4 @@
-"""The discrete crawler of N segments (seed section 1.4).
+"""The discrete crawler of N segments (thesis section 1.4).
 
 Strains are arrays whose last axis has length N (``eps[..., n-1]`` is ε_n).  Lengths are in
 units of the segment reference length ``ell`` (any consistent unit), velocities in length per

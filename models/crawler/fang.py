@@ -1,4 +1,4 @@
-"""Fang et al.'s phase optimisation (seed 1.5.1, (1.89)-(1.98)) against the eigen-optimum.
+"""Fang et al.'s phase optimisation (thesis 1.5.1, (1.89)-(1.98)) against the eigen-optimum.
 
 Gaits ε_n(t) = a sin(2πt/T + η_n) (1.89) all have ∫ ε̇·ε̇ dt = c* = 2N(aπ)²/T (1.96).  For them
 the small-deformation functional (1.92) is, in closed form,

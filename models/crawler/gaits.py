@@ -1,4 +1,4 @@
-"""Optimal gaits in the small-deformation regime (seed 1.4.2-1.4.3, appendix A.2).
+"""Optimal gaits in the small-deformation regime (thesis 1.4.2-1.4.3, appendix A.2).
 
 Maximise 𝒱 = ∫ ε̇·Vε dt subject to ∫(Aε·ε + Bε̇·ε̇) dt = c, with A = 0 (B s.p.d.) or B = 0
 (A s.p.d.).  With M = B^{-1/2} V B^{-1/2} (resp. A^{-1/2} V A^{-1/2}), skew-symmetric with

@@ -11,7 +11,7 @@ class CrawlerModel(Model):
 
     name = "crawler"
     description = "1D crawlers: friction law, waves, discrete crawler, optimal gaits (ch. 1, A)"
-    reference = "seed chapter 1, appendix A"
+    reference = "thesis chapter 1, appendix A"
     parameters = (
         Parameter("N", "1", 15, 1, math.inf, "number of segments", "N"),
         Parameter("p", "1", 100.0, 0.0, math.inf, "friction exponent of (1.7)", "p"),

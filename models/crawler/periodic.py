@@ -1,4 +1,4 @@
-"""The periodic ("infinite") crawler (seed 1.4.3 "The edge-effect", appendix A.4).
+"""The periodic ("infinite") crawler (thesis 1.4.3 "The edge-effect", appendix A.4).
 
 Strains of one module satisfy Σ ε_n = 0 (1.78).  With ε = J_p u, the problem has the circulant
 operators V*_u = J_pᵀ V J_p and G*_u = J_pᵀ G J_p, diagonal in the Fourier basis; their

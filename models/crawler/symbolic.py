@@ -1,6 +1,6 @@
 """Symbolic (sympy) derivations of chapter 1 and appendix A, as derivation checks.
 
-Each check derives a quantity from its definition and compares it with the seed's closed form:
+Each check derives a quantity from its definition and compares it with the thesis' closed form:
 V = skw(∂v/∂ε(0)) (1.48) against (1.49)/(A.3)-(A.4); G = D(0) + wI from the dissipation
 (1.62)-(1.65) against (1.70); E_V, E_G (1.86)-(1.87); the circulant V*_u, G*_u (A.88)-(A.89)
 and their Fourier eigenvalues (A.103)-(A.104); the wavenumber law (1.88); the smooth and
@@ -240,9 +240,9 @@ def _check_waves() -> list[DerivationCheck]:
     den = wp * xi + wm * (L - xi)
     A = -(wp * (-2 * d * c) * xi) / den
     B = -(wm * (2 * d * c) * (L - xi)) / den
-    A_seed = 2 * d * c * wp * xi / den
-    B_seed = 2 * d * c * wm * (xi - L) / den
-    ok_AB = sp.simplify(A - A_seed) == 0 and sp.simplify(B - B_seed) == 0
+    A_thesis = 2 * d * c * wp * xi / den
+    B_thesis = 2 * d * c * wm * (xi - L) / den
+    ok_AB = sp.simplify(A - A_thesis) == 0 and sp.simplify(B - B_thesis) == 0
     mean = sp.simplify(((L - xi) / c * A + xi / c * B).subs(P, 1))
     # Fang functional for ε_n = a sin(ωt + η_n), N = 3 generic V
     a_, om, T = sp.symbols("a omega T", positive=True)

@@ -1,4 +1,4 @@
-"""Tip growth of slender plant organs (seed section 2.4, (2.72), (B.55)-(B.57))."""
+"""Tip growth of slender plant organs (thesis section 2.4, (2.72), (B.55)-(B.57))."""
 from models.growth.examples import (example1_ell_v, example1_P, example1_s_v, example1_t_star,
                                     example2_ell_v, example2_P, example2_s_v, example2_t1_star,
                                     example2_t_star, example_parameters, example_profile)

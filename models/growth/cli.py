@@ -18,7 +18,7 @@ def simulate_growth(example: int, t_end: float = 60 * HOUR, h: float = 0.05 * HO
                     nodes: int = 2001, ell_0: float | None = None, ell_g: float | None = None,
                     ell_1: float | None = None, k: float | None = None,
                     k_1: float | None = None) -> dict:
-    """Tip growth of Example 1-5 (seed 2.4) by the scheme (2.31), summarised.
+    """Tip growth of Example 1-5 (thesis 2.4) by the scheme (2.31), summarised.
 
     Inputs are SI (m, s, 1/s); defaults are Figs. 2.2-2.3.  Returns ``t`` (s), ``ell_v`` (m),
     ``P`` (m) on ≤ 201 times, ``t_star_0`` (s, when the base leaves the growth zone),

@@ -1,9 +1,9 @@
-"""Examples 1-5 of seed section 2.4 ((2.32)-(2.49)) and the closed forms of Examples 1-2.
+"""Examples 1-5 of thesis section 2.4 ((2.32)-(2.49)) and the closed forms of Examples 1-2.
 
 Figure parameters (Fig. 2.2): ℓ_0 = 1 cm, ℓ_g = 3 cm, ℓ_1 = 2 cm, k_1 = 0.05 h⁻¹, k ≈ 0.083 h⁻¹
 (taken as 1/12 h⁻¹); Fig. 2.3: ℓ_0 = 0.9 cm, ℓ_g = 3 cm, k = 0.05 h⁻¹.
 
-Where ℓ_0 < ℓ_g the whole organ grows until t*(0); P(t) is then 0 (the seed's P formulas go
+Where ℓ_0 < ℓ_g the whole organ grows until t*(0); P(t) is then 0 (the thesis' P formulas go
 negative there) and s_v(P(t), t) = max(0, ℓ_v − ℓ_g).  With that reading the closed forms hold
 for every ℓ_0; it only changes the third line of (2.46) when ℓ_1 < ℓ_0 < ℓ_g.
 """

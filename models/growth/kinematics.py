@@ -1,4 +1,4 @@
-"""Tip-growth kinematics (seed section 2.4): REGR G(S, t) = H(ζ) F(ζ) with ζ = s_v − (ℓ_v − ℓ_g)
+"""Tip-growth kinematics (thesis section 2.4): REGR G(S, t) = H(ζ) F(ζ) with ζ = s_v − (ℓ_v − ℓ_g)
 the distance above the base of the apical growth zone (2.25).
 
 - :func:`simulate_tip_growth` — the scheme (2.31): γ_{n+1} = γ_n [1 + h G(S, t_n)], s_v by

@@ -1,4 +1,4 @@
-"""Lignification: stiffening of the rod after it leaves the growth zone (seed (2.72)).
+"""Lignification: stiffening of the rod after it leaves the growth zone (thesis (2.72)).
 
     E(s_v, t) = E_1 − (E_1 − E_0) exp(−max{0, t − t*(S(s_v, t))}/τ_ℓ)
 """

@@ -1,4 +1,4 @@
-"""The ``growth`` model entry (seed 2.4): tip-growth kinematics and its derivation checks."""
+"""The ``growth`` model entry (thesis 2.4): tip-growth kinematics and its derivation checks."""
 from __future__ import annotations
 
 import math
@@ -11,7 +11,7 @@ class GrowthModel(Model):
 
     name = "growth"
     description = "tip-growth kinematics, Examples 1-5, scheme (2.31)"
-    reference = "seed section 2.4, (2.72), (B.55)-(B.57)"
+    reference = "thesis section 2.4, (2.72), (B.55)-(B.57)"
     parameters = (
         Parameter("ell_0", "m", 0.01, 0.0, math.inf, "initial organ length", "ℓ0", low_open=True),
         Parameter("ell_g", "m", 0.03, 0.0, math.inf, "growth-zone length", "ℓg", low_open=True),

@@ -1,4 +1,4 @@
-"""The growing shoot's motion (seed (B.55)-(B.57)): Example 1 with REGR k = 1/τ_g.
+"""The growing shoot's motion (thesis (B.55)-(B.57)): Example 1 with REGR k = 1/τ_g.
 
 s(S, t), ℓ(t) and the inverse S(s, t), used by the growing-shoot simulation.
 """

@@ -38,7 +38,7 @@ def derivation_checks() -> list[DerivationCheck]:
     ok2 &= sp.simplify(corrected.subs(t, t2) - S) == 0
     out.append(DerivationCheck("Example 2 P (first branch)",
                                "zone length balance gives ℓ0 − [ℓg − ℓ1(1 − k1/k)(1 − e^{kt})]e^{−kt}",
-                               bool(ok2), "seed glitch: (2.42) prints ℓ1(1 − (k1/k)(1 − e^{kt})); "
+                               bool(ok2), "thesis misprint: (2.42) prints ℓ1(1 − (k1/k)(1 − e^{kt})); "
                                "the corrected form inverts to (2.43) as printed", "2.41-2.43"))
     # B.57 inverts B.55 in the exited region (linear ℓ after t*(0))
     ell = lambda tt: lg + lg / tg * (tt - tg * sp.log(lg / l0))       # ℓ0 < ℓg branch of (B.56)

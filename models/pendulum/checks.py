@@ -1,4 +1,4 @@
-"""Derivation checks for the spring-pendulum models (seed section 3.1, appendix B.2.4-B.2.5).
+"""Derivation checks for the spring-pendulum models (thesis section 3.1, appendix B.2.4-B.2.5).
 
 Each check is done by sympy and returns a :class:`continuation.DerivationCheck`.
 """

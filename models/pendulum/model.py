@@ -1,4 +1,4 @@
-"""The gravitropic spring-pendulum (seed section 3.1) and its discrete-delay variant.
+"""The gravitropic spring-pendulum (thesis section 3.1) and its discrete-delay variant.
 
 Physical model (3.1)-(3.3): a bar of length ℓ under a distributed load q, a torsional spring
 of stiffness B with rest angle θ0, and the rest-angle law with delay τr and memory τm,
@@ -125,7 +125,7 @@ def _simulate(model, t_end, history_theta, memory0, rtol):
 class Pendulum(_PendulumBase):
     name = "pendulum"
     description = "gravitropic spring-pendulum with delay and exponential memory"
-    reference = "seed (3.1)-(3.11), Corollary B.2.15"
+    reference = "thesis (3.1)-(3.11), Corollary B.2.15"
 
     @cached_property
     def equations(self) -> DelayEquations:
@@ -154,7 +154,7 @@ class Pendulum(_PendulumBase):
 class PendulumDiscrete(_PendulumBase):
     name = "pendulum-discrete"
     description = "first-order discrete-delay spring-pendulum (τm → 0 limit)"
-    reference = "seed (3.12)-(3.13)"
+    reference = "thesis (3.12)-(3.13)"
 
     @cached_property
     def equations(self) -> DelayEquations:

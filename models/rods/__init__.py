@@ -1,4 +1,4 @@
-"""Rod models of plant shoots (seed Sections 3.2-3.3, Appendix B.2.7).
+"""Rod models of plant shoots (thesis Sections 3.2-3.3, Appendix B.2.7).
 
 ``RodGravi`` (graviceptive, ``rod-gravi``) and ``RodPG`` (proprio-graviceptive, ``rod-pg``):
 characteristic equations from the Airy reduction of the spatial boundary problem, robust

@@ -1,7 +1,7 @@
 """Derivation checks of the rod models (sympy), as ``continuation.DerivationCheck`` records.
 
-Each check derives a step of seed Sections 3.3.1, 3.3.3 and Appendix B.2.7 from the model
-equations and compares it with the seed's printed result.  Seed transcription glitches found
+Each check derives a step of thesis Sections 3.3.1, 3.3.3 and Appendix B.2.7 from the model
+equations and compares it with the thesis' printed result.  Transcription glitches in the thesis found
 on the way are named in the check's ``detail``.
 """
 from __future__ import annotations
@@ -69,17 +69,17 @@ def check_gravi_mode() -> list[DerivationCheck]:
     tau1 = tau_r / tau_m
     tau2 = tau_r ** 2 / (tau_g * tau_m)
     mu = ell / r
-    c_seed = beta * mu * tau2 * sp.exp(-omega) / (omega ** 2 + tau1 * omega)
+    c_thesis = beta * mu * tau2 * sp.exp(-omega) / (omega ** 2 + tau1 * omega)
     # dimensionless ŝ = s/ℓ, λ = ω/τr: Θ̂'' + ℓP Θ̂' + (qℓ³/EI)(1−ŝ)Θ̂ = 0
-    ode = (ell * P).subs(lam, omega / tau_r) - c_seed
+    ode = (ell * P).subs(lam, omega / tau_r) - c_thesis
     # BC (3.23)_2: Θ'(ℓ) − U(ℓ) = Θ'(ℓ) + P Θ(ℓ) ⇒ Θ̂'(1) + ℓP Θ̂(1) = Θ̂'(1) + c Θ̂(1)
     # (3.31)_2 with θ̂ = Θ e^{ωt}: (ω²+τ1ω)Θ'(1) + βμτ2 e^{−ω}Θ(1) = 0
-    bc_seed = (beta * mu * tau2 * sp.exp(-omega)) / (omega ** 2 + tau1 * omega)
+    bc_thesis = (beta * mu * tau2 * sp.exp(-omega)) / (omega ** 2 + tau1 * omega)
     return [
         _check("gravi-mode-ode", "(3.22) with θ=Θe^{λt} ⇒ Θ''+cΘ'+y(1−ŝ)Θ=0, "
                "c=βμτ2e^{−ω}/(ω²+τ1ω) (3.33)", ode, "(3.22), (3.27), (3.30), (3.33)"),
-        _check("gravi-mode-bc", "(3.23)₂/(3.31)₂ ⇒ Θ(0)=0, Θ'(1)+cΘ(1)=0", bc_seed - c_seed,
-               "(3.23), (3.31)", "the brief's BC Θ'(1)+cΘ(1)=0 follows from (3.31)₂"),
+        _check("gravi-mode-bc", "(3.23)₂/(3.31)₂ ⇒ Θ(0)=0, Θ'(1)+cΘ(1)=0", bc_thesis - c_thesis,
+               "(3.23), (3.31)", "the boundary condition Θ'(1)+cΘ(1)=0 follows from (3.31)₂"),
     ]
 
 
@@ -164,10 +164,10 @@ def check_pg_mode() -> list[DerivationCheck]:
     return [
         DerivationCheck("pg-mode-ode", "(3.52)-(3.53) with θ=Θe^{ωt/τs} ⇒ aΘ''+bΘ'+c(1−ŝ)Θ=0, "
                         "(a,b,c) of (3.59)", ode_ok,
-                        "seed glitch: (3.52d) prints θ'(s,t−τr); (3.53) and (3.16) give τ̄r",
+                        "thesis misprint: (3.52d) prints θ'(s,t−τr); (3.53) and (3.16) give τ̄r",
                         "(3.52), (3.53), (3.56), (3.58), (3.59)"),
         DerivationCheck("pg-mode-bc", "(3.23)₂ and (3.57) ⇒ Θ(0)=0, aΘ'(1)+bΘ(1)=0", bc_ok,
-                        "seed glitch: the proprioceptive kernel in (3.57) prints e^{−τs/τm(...)}; "
+                        "thesis misprint: the proprioceptive kernel in (3.57) prints e^{−τs/τm(...)}; "
                         "(3.53) gives τ̄m, used here", "(3.23), (3.57)"),
     ]
 
@@ -185,7 +185,7 @@ def check_pg_determinant() -> DerivationCheck:
     ratio = proportionality_factor(red.determinant, seed)
     return DerivationCheck("pg-determinant", "boundary determinant of (3.58)/(3.57) = factor × "
                            "(3.60) with x0, x1 of (3.61)", ratio is not None,
-                           f"factor = {ratio}; checked for a, c > 0 where the seed's principal "
+                           f"factor = {ratio}; checked for a, c > 0 where the thesis' principal "
                            "roots ∛(a²c), ∛(ac²) equal a·k, a·k² (k³ = c/a); for complex a, c the "
                            "evaluator uses one k consistently (branch-free normalised form)",
                            "(3.60), (3.61)")
@@ -254,7 +254,7 @@ def check_separated() -> list[DerivationCheck]:
                         "(B.52), (B.53)"),
         DerivationCheck("separated-hopf", "(B.51) at ω=iξ: ξ tan ξ = τ1 and cτ2 = ξ²/cos ξ ⇒ "
                         "τg* = τr c sin ξ*/ξ* (B.54)", hopf_ok and tg_ok,
-                        "seed glitch: Prop. B.2.17 prints ξ = cτ2 cos ξ; the imaginary-axis "
+                        "thesis misprint: Prop. B.2.17 prints ξ = cτ2 cos ξ; the imaginary-axis "
                         "condition gives ξ² = cτ2 cos ξ", "(B.51), (B.54), Prop. B.2.17"),
     ]
 

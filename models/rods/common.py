@@ -34,7 +34,7 @@ class RodModel(Model):
     default_box = (-0.6, 0.6, 0.3, 3.0)
 
     def hopf_extra(self, name: str, point) -> dict:
-        """``ell_over_ell_c`` and ``ell`` (m) of a Hopf point along ℓ (DESIGN.md's hopf --json)."""
+        """``ell_over_ell_c`` and ``ell`` (m) of a Hopf point along ℓ (the `hopf --json` fields)."""
         if name != "ell_over_ell_c":
             return {}
         return {"ell_over_ell_c": point.value, "ell": point.value * self.ell_c}
@@ -43,7 +43,7 @@ class RodModel(Model):
 
     @property
     def ell_c(self) -> float:
-        """Self-buckling length ℓc (m) at the current E, r, ρ, g (seed (3.36))."""
+        """Self-buckling length ℓc (m) at the current E, r, ρ, g (thesis (3.36))."""
         return critical_length_of(self.values)
 
     def equation_values(self, values: Mapping[str, float] | None = None) -> dict[str, float]:

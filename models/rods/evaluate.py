@@ -4,7 +4,7 @@ Both rod models (and the separated problem (B.49)) lead to the boundary problem
 
     a Θ'' + b Θ' + c (1 − s) Θ = 0,   Θ(0) = 0,   a Θ'(1) + b Θ(1) = 0,        (*)
 
-with a, b, c depending on ω (seed (3.33), (3.58)-(3.59), (B.49)).  With p = b/(2a), g = c/a,
+with a, b, c depending on ω (thesis (3.33), (3.58)-(3.59), (B.49)).  With p = b/(2a), g = c/a,
 k any cube root of g, x1 = p²/k², x0 = x1 − k, the general solution is
 Θ = e^{−ps}[C1 Ai(x0 + k s) + C2 Bi(x0 + k s)] (see :mod:`models.rods.airy_reduction`) and the
 solution with Θ(0) = 0, Θ'(0) = 1 is Θ = (π/k) e^{−ps} Ψ(x0 + ks) with

@@ -1,4 +1,4 @@
-"""Graviceptive rod (α = η = 0, β > 0), planar and 3D — seed Section 3.3.1, (3.22)-(3.42).
+"""Graviceptive rod (α = η = 0, β > 0), planar and 3D — thesis Section 3.3.1, (3.22)-(3.42).
 
 Time-harmonic modes θ̂ = Θ(ŝ) e^{ω t̂} (t̂ = t/τr, ŝ = s/ℓ) of (3.30)-(3.31) solve
 
@@ -75,12 +75,12 @@ f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega = make_evaluators(coeffic
 
 
 class RodGravi(RodModel):
-    """Graviceptive rod model ``rod-gravi`` (seed 3.3.1, (3.22)-(3.42))."""
+    """Graviceptive rod model ``rod-gravi`` (thesis 3.3.1, (3.22)-(3.42))."""
 
     name = "rod-gravi"
     description = ("graviceptive rod (α = η = 0): flutter of the straight shoot at a critical "
                    "length; planar and 3D linearisations coincide")
-    reference = "seed Section 3.3.1, (3.22)-(3.42), Fig. 3.3, Fig. 3.7a"
+    reference = "thesis Section 3.3.1, (3.22)-(3.42), Fig. 3.3, Fig. 3.7a"
     parameters = (P.ELL, P.TAU_G, P.TAU_R, P.TAU_M, P.BETA, P.RADIUS, P.YOUNG, P.DENSITY,
                   P.GRAVITY)
     equation_parameters = EQUATION_PARAMETERS

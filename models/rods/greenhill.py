@@ -1,4 +1,4 @@
-"""Greenhill's self-buckling constant α0 of a heavy column (seed (3.36)).
+"""Greenhill's self-buckling constant α0 of a heavy column (thesis (3.36)).
 
 A column clamped at its base and free at its top, of bending stiffness EI and weight q per
 unit length, buckles when ``q ℓ³ / (E I)`` reaches α0.  Linearised about the straight
@@ -44,7 +44,7 @@ def _tip_slope(alpha: float, rtol: float = 1e-12, atol: float = 1e-14) -> float:
 
 @functools.lru_cache(maxsize=None)
 def alpha0_shooting(bracket: tuple[float, float] = (1.0, 20.0)) -> float:
-    """First eigenvalue α0 of Greenhill's problem by shooting (seed (3.36)).
+    """First eigenvalue α0 of Greenhill's problem by shooting (thesis (3.36)).
 
     The bracket is scanned for the first sign change of θ'(1; α); Brent's method then
     converges to ``xtol = 1e-13``.
@@ -75,5 +75,5 @@ def alpha0_bessel(dps: int | None = None):
 
 
 def alpha0() -> float:
-    """Greenhill's constant α0 ≈ 7.837 (seed (3.36)), computed, cached."""
+    """Greenhill's constant α0 ≈ 7.837 (thesis (3.36)), computed, cached."""
     return alpha0_bessel()

@@ -1,4 +1,4 @@
-"""Proprioception in microgravity (seed section 3.3.2, appendix B.2.6).
+"""Proprioception in microgravity (thesis section 3.3.2, appendix B.2.6).
 
 With q = 0 and β = 0 the planar rod (3.43) has θ' = u1* (torque-free tip), so the curvature
 u := θ' at every material point obeys, independently of s,
@@ -35,7 +35,7 @@ xi = sympy.Symbol("xi", positive=True)
 class RodMicro(Model):
     name = "rod-micro"
     description = "planar/3D rod with proprioception only, in microgravity (q = 0, β = 0)"
-    reference = "seed (3.43)-(3.51), (B.41)-(B.45)"
+    reference = "thesis (3.43)-(3.51), (B.41)-(B.45)"
     parameters = (
         Parameter("eta", "1", 20.0, 0.0, math.inf, "proprioceptive sensitivity", "η", low_open=True),
         Parameter("tau_rp", "s", 12 * MINUTE, 0.0, math.inf, "proprioceptive delay τ̄r", "τ̄r", low_open=True),

@@ -1,8 +1,8 @@
-"""Physical parameters of the rod models (seed Table 3.1) and derived quantities.
+"""Physical parameters of the rod models (thesis Table 3.1) and derived quantities.
 
 All values are SI.  ``I = π r⁴/4`` (second moment of area of a circular section),
 ``q = ρ g π r²`` (weight per unit length), ``ℓc = (α0 E I / q)^{1/3}`` (self-buckling length,
-seed (3.36)), and the dimensionless groups of seed (3.29):
+thesis (3.36)), and the dimensionless groups of thesis (3.29):
 ``y = q ℓ³/(E I)``, ``τ1 = τr/τm``, ``τ2 = τr²/(τg τm)``, ``μ = ℓ/r``.
 """
 from __future__ import annotations
@@ -45,12 +45,12 @@ def second_moment(r: float) -> float:
 
 
 def load_per_length(rho: float, g: float, r: float) -> float:
-    """q = ρ g π r² (N/m), seed assumption (iii) of Section 3.2."""
+    """q = ρ g π r² (N/m), the thesis' assumption (iii) of Section 3.2."""
     return rho * g * math.pi * r ** 2
 
 
 def critical_length(E: float, r: float, rho: float, g: float) -> float:
-    """Self-buckling length ℓc = (α0 E I / q)^{1/3} in metres (seed (3.36))."""
+    """Self-buckling length ℓc = (α0 E I / q)^{1/3} in metres (thesis (3.36))."""
     return (alpha0() * E * second_moment(r) / load_per_length(rho, g, r)) ** (1.0 / 3.0)
 
 
@@ -61,7 +61,7 @@ def critical_length_of(values: Mapping[str, float]) -> float:
 
 def dimensionless_groups(ell: float, tau_g: float, tau_r: float, tau_m: float, r: float,
                          E: float, rho: float, g: float) -> dict[str, float]:
-    """The groups of seed (3.29): ``y``, ``tau1``, ``tau2``, ``mu``."""
+    """The groups of thesis (3.29): ``y``, ``tau1``, ``tau2``, ``mu``."""
     return {"y": load_per_length(rho, g, r) * ell ** 3 / (E * second_moment(r)),
             "tau1": tau_r / tau_m, "tau2": tau_r ** 2 / (tau_g * tau_m), "mu": ell / r}
 

@@ -1,4 +1,4 @@
-"""Proprio-graviceptive rod (α = 0, β, η > 0) — seed Section 3.3.3, (3.52)-(3.63).
+"""Proprio-graviceptive rod (α = 0, β, η > 0) — thesis Section 3.3.3, (3.52)-(3.63).
 
 With the time scale τs = τr (ω̂ = ω τr), modes Θ(ŝ) e^{ω t̂} of (3.56)-(3.57) solve
 
@@ -80,12 +80,12 @@ f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega = make_evaluators(coeffic
 
 
 class RodPG(RodModel):
-    """Proprio-graviceptive rod model ``rod-pg`` (seed 3.3.3, (3.52)-(3.63), B.2.7)."""
+    """Proprio-graviceptive rod model ``rod-pg`` (thesis 3.3.3, (3.52)-(3.63), B.2.7)."""
 
     name = "rod-pg"
     description = ("proprio-graviceptive rod (α = 0, β, η > 0): flutter at a critical length "
                    "that proprioceptive delay and memory shift")
-    reference = "seed Section 3.3.3, (3.52)-(3.63), Fig. 3.6, Fig. 3.7c, Appendix B.2.7"
+    reference = "thesis Section 3.3.3, (3.52)-(3.63), Fig. 3.6, Fig. 3.7c, Appendix B.2.7"
     parameters = (P.ELL, P.TAU_G, P.TAU_R, P.TAU_M, P.TAU_RP, P.TAU_MP, P.BETA, P.ETA,
                   P.RADIUS, P.YOUNG, P.DENSITY, P.GRAVITY)
     equation_parameters = EQUATION_PARAMETERS

@@ -52,7 +52,7 @@ class QuasiStaticPlanarRod:
     Parameters
     ----------
     y : float
-        q ℓ³ / (E I) (seed (3.29)); y = α0 (ℓ/ℓc)³.
+        q ℓ³ / (E I) (thesis (3.29)); y = α0 (ℓ/ℓc)³.
     n_nodes : int
         Number of Chebyshev–Lobatto nodes on ŝ ∈ [0, 1].
     tol : float

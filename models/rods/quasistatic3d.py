@@ -1,4 +1,4 @@
-"""Quasi-static shape of the 3D rod (seed (3.20a), (3.17)-(3.19), (B.60)-(B.62)).
+"""Quasi-static shape of the 3D rod (thesis (3.20a), (3.17)-(3.19), (B.60)-(B.62)).
 
 Static balance with a clamped base and a free tip, in the reference coordinate σ ∈ [0, 1]
 (σ = s/ℓ for a rod of fixed length; σ = S/ℓ0 for the growing shoot, with stretch
@@ -74,7 +74,7 @@ class QuasiStatic3DRod:
     Parameters
     ----------
     y : float
-        q ℓ³/(E0 I) with ℓ the reference length (seed (3.29)).
+        q ℓ³/(E0 I) with ℓ the reference length (thesis (3.29)).
     n_nodes : int
         Chebyshev–Lobatto nodes on σ ∈ [0, 1].
     torsion_ratio : float

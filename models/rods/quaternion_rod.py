@@ -4,14 +4,14 @@ The material frame is d_k(σ) = R(q(σ)) D_k with the base frame D1 = −e3, D2 
 (the straight rest state (3.37), q(0) = 1) and R(q) the rotation of the quaternion
 q = (a, b, c, d), written homogeneously, R(q) = R̃(q)/(q·q), so that d_k is orthonormal even
 where the discrete q is not exactly of unit length.  The frame equations d_k' = λ u × d_k
-(u = U1 d1 + U2 d2 + U3 d3, seed (3.18)) are, for the quaternion,
+(u = U1 d1 + U2 d2 + U3 d3, thesis (3.18)) are, for the quaternion,
 
     q' = ½ q ⊗ (0, w),   w = λ (U1 D1 + U2 D2 + U3 D3) = λ (−U2, U3, −U1),
 
 linear in q for given curvatures, which come from the moment exactly as in the Euler-angle
 solver (U1 = κ1 + m̂·d1/e, U2 = κ2 + m̂·d2/e, U3 = m̂·d3/(γ e), m̂ = M (e2 × d3)).
 
-Why quaternions (issue 5 asks to show it): the Euler angles (φ, ψ, χ) of (3.17) have their
+Why quaternions: the Euler angles (φ, ψ, χ) of (3.17) have their
 polar singularity at d3 = ±e3, a horizontal tangent.  A growing shoot (3.16) passes ℓ* early
 and its flutter amplitude grows with its length; with the parameters of Fig. 3.9 the tip
 tangent reaches the horizontal near t = 22.5 h and the Euler solver must stop (its Newton

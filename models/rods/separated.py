@@ -1,4 +1,4 @@
-"""Separated-variables route for rod-pg with τ̄m = τm, τ̄r = τr (seed Appendix B.2.7).
+"""Separated-variables route for rod-pg with τ̄m = τm, τ̄r = τr (thesis Appendix B.2.7).
 
 Modes θ̂ = S(ŝ) T(t̂) of (B.47) need a constant c with (B.48); S solves the boundary problem
 
@@ -73,7 +73,7 @@ def tau_g_critical_separated(ell_over_ell_c: float, tau_r: float = 720.0,
                              tau_m: float = 720.0, beta: float = 0.8, eta: float = 20.0,
                              r: float = 0.5e-3, E: float = 10e6, rho: float = 1000.0,
                              g: float = 9.81) -> float:
-    """Critical growth time τg*(ℓ) = τr c(ℓ) sin ξ*/ξ* in seconds (seed (B.54)).
+    """Critical growth time τg*(ℓ) = τr c(ℓ) sin ξ*/ξ* in seconds (thesis (B.54)).
 
     Valid for rod-pg with τ̄m = τm and τ̄r = τr; the straight shoot is unstable for
     τg < τg*(ℓ) (Proposition B.2.17).

@@ -1,4 +1,4 @@
-"""The growing shoot (seed (3.16), Section 3.4, Appendix B.3) as a DelaySystem.
+"""The growing shoot (thesis (3.16), Section 3.4, Appendix B.3) as a DelaySystem.
 
 Material-point formulation on the reference interval S ∈ [0, ℓ0] (B.3): the Chebyshev nodes
 σ_j = S_j/ℓ0 are material points, carried by the growth motion s(S, t) of (B.55)-(B.57)

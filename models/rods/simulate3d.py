@@ -1,7 +1,7 @@
-"""Nonlinear 3D rod of fixed length, quasi-static, as a DelaySystem (seed (3.20)-(3.21), B.3).
+"""Nonlinear 3D rod of fixed length, quasi-static, as a DelaySystem (thesis (3.20)-(3.21), B.3).
 
 Time t̂ = t/τr, σ = s/ℓ, κ_j = ℓ u_j*.  The memory kernels of (3.20b)-(3.20c) are auxiliary
-fields (seed (B.58)-(B.59), with h ≈ e2 as in Section 3.3 so that h_j = d_j2):
+fields (thesis (B.58)-(B.59), with h ≈ e2 as in Section 3.3 so that h_j = d_j2):
 
     dw_g1/dt̂ = (τr/τm)(d22(t̂ − 1) − w_g1),        dw_g2/dt̂ = (τr/τm)(d12(t̂ − 1) − w_g2),
     dw_p1/dt̂ = (τr/τ̄m)(U1(t̂ − τ̄r/τr) − w_p1),    dw_p2/dt̂ = (τr/τ̄m)(U2(t̂ − τ̄r/τr) − w_p2),
@@ -56,7 +56,7 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
                  ) -> tuple[DelaySystem, QuasiStatic3DRod]:
     """The 3D rod (3.20) as a DelaySystem (time unit τr) and its shape solver.
 
-    Parameters (SI; defaults: seed Table 3.1 with τg = 20 h, α = 0)
+    Parameters (SI; defaults: the thesis' Table 3.1 with τg = 20 h, α = 0)
     ----------
     ell : float, metres — rod length ℓ (whole organ active)
     n_nodes : int — Chebyshev nodes in σ = s/ℓ

@@ -1,7 +1,7 @@
 """Nonlinear planar graviceptive rod (3.22)-(3.24), quasi-static, as a DelaySystem.
 
 Time t̂ = t/τr (delay 1), ŝ = s/ℓ, κ = ℓ u1*.  The memory kernel of (3.22b) is the auxiliary
-field w_g (seed (B.58)-(B.59), planar):
+field w_g (thesis (B.58)-(B.59), planar):
 
     dw_g/dt̂ = τ1 (sin θ(ŝ, t̂ − 1) − w_g),      dκ/dt̂ = −β μ (τ2/τ1) w_g,
 
@@ -32,7 +32,7 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
                       ) -> tuple[DelaySystem, QuasiStaticPlanarRod]:
     """The planar rod as a DelaySystem (time unit τr, seconds) and its shape solver.
 
-    Parameters (SI, defaults from seed Table 3.1 with τg = 20 h)
+    Parameters (SI, defaults from the thesis' Table 3.1 with τg = 20 h)
     ----------
     ell_over_ell_c : float, ℓ/ℓc > 0
     n_nodes : int, Chebyshev nodes in ŝ

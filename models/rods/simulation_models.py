@@ -66,7 +66,7 @@ class Rod3D(Model):
 
     name = "rod-3d"
     description = "reduced nonlinear 3D rod (3.20)-(3.21) with endogenous oscillator α, τe (simulation only)"
-    reference = "seed Sections 3.3.3-3.3.4, Figs. 3.5, 3.8"
+    reference = "thesis Sections 3.3.3-3.3.4, Figs. 3.5, 3.8"
     parameters = (
         Parameter("ell", "m", 0.06565, 0.0, math.inf, "shoot length", "ℓ", low_open=True),
         P.TAU_G, P.TAU_R, P.TAU_M, P.TAU_RP, P.TAU_MP, P.BETA, P.ETA, P.RADIUS, P.YOUNG, P.DENSITY, P.GRAVITY,
@@ -84,7 +84,7 @@ class Shoot(Model):
 
     name = "shoot"
     description = "growing shoot (3.16): tip growth, lignification, statoliths (simulation only)"
-    reference = "seed Section 3.4, appendix B.3, Fig. 3.9"
+    reference = "thesis Section 3.4, appendix B.3, Fig. 3.9"
     parameters = (
         Parameter("ell_0", "m", 0.068, 0.0, math.inf, "initial length", "ℓ0", low_open=True),
         Parameter("ell_g", "m", 0.07, 0.0, math.inf, "growth zone", "ℓg", low_open=True),

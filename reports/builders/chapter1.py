@@ -1,4 +1,4 @@
-"""Figs. 1.3, 1.5, 1.6, 1.8, 1.9, 1.10 and the numbers of chapter 1 (seed sections 1.3-1.5).
+"""Figs. 1.3, 1.5, 1.6, 1.8, 1.9, 1.10 and the numbers of chapter 1 (thesis sections 1.3-1.5).
 
 The figure data come from :mod:`models.crawler.figures`; each builder adds its second route
 (the same quantity by an independent computation) and records the largest disagreement in the

@@ -1,4 +1,4 @@
-"""Figs. 2.2 and 2.3 (tip growth, seed section 2.4) and the numbers of Examples 1, 2 and 5.
+"""Figs. 2.2 and 2.3 (tip growth, thesis section 2.4) and the numbers of Examples 1, 2 and 5.
 
 The field s_v(S, t) of 17 material points is computed by the scheme (2.31)
 (:func:`models.growth.kinematics.simulate_tip_growth`) and compared with the closed forms

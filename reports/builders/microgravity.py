@@ -1,4 +1,4 @@
-"""Fig. 3.4 and τg*, τ̃g (seed section 3.3.2)."""
+"""Fig. 3.4 and τg*, τ̃g (thesis section 3.3.2)."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Fig. 3.1b and the pendulum's published numbers (seed section 3.1)."""
+"""Fig. 3.1b and the pendulum's published numbers (thesis section 3.1)."""
 from __future__ import annotations
 
 import numpy as np

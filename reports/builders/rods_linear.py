@@ -249,7 +249,7 @@ def _register_pg(case: str):
 
     figure(f"fig3_6{case}", f"Roots of (3.60) against ℓ/ℓc (rod-pg, τ̄r = {tau_rp} min, τ̄m = {tau_mp} min)",
            f"Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.60); "
-           f"ℓ* ≈ {PG_PUBLISHED[case]} ℓc (seed Fig. 3.6{case}).", plot,
+           f"ℓ* ≈ {PG_PUBLISHED[case]} ℓc (thesis Fig. 3.6{case}).", plot,
            method="as Fig. 3.3b, on (3.60)")(compute)
     return compute
 

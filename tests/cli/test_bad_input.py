@@ -1,4 +1,4 @@
-"""Bad input exits 2 with one line naming the parameter (issue 2)."""
+"""Bad input exits 2 with one line naming the parameter."""
 import subprocess
 import sys
 

@@ -1,4 +1,4 @@
-"""The command-line contract of DESIGN.md, command by command (JSON shapes and exit codes)."""
+"""The command-line contract (README, "Command line"), command by command (JSON shapes and exit codes)."""
 import json
 import math
 
@@ -101,7 +101,7 @@ def test_crawler_gait_bad_input(capsys):
 def test_simulate_rod_gravi_period_88_minutes(capsys):
     payload = run_json(capsys, "simulate", "rod-gravi", "--set", "ell_over_ell_c=0.91", "--t-end", "30h")
     assert payload["verdict"] == "limit_cycle"
-    assert payload["period"] / 60 == pytest.approx(88, rel=0.01)      # seed: ≈ 88 min
+    assert payload["period"] / 60 == pytest.approx(88, rel=0.01)      # thesis: ≈ 88 min
 
 
 def test_simulate_rod_gravi_in_3d_goes_circular(capsys):
@@ -141,7 +141,7 @@ def test_simulate_dimension_bad_input(capsys, argv, message):
 def test_hopf_rod_gravi_contract(capsys):
     payload = run_json(capsys, "hopf", "rod-gravi", "--param", "ell_over_ell_c", "--range", "0.5:0.97")
     (point,) = payload["hopf_points"]
-    assert round(point["ell_over_ell_c"], 3) == 0.895                  # seed Fig. 3.3b
+    assert round(point["ell_over_ell_c"], 3) == 0.895                  # thesis Fig. 3.3b
     assert point["ell"] == pytest.approx(0.071, abs=5e-4)               # ≈ 7.1 cm
     assert point["crossing"] == "to_unstable" and point["certified"] is True
 

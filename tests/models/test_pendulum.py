@@ -1,4 +1,4 @@
-"""The spring-pendulum models (issue 2): generated characteristic equation, checks, parameters."""
+"""The spring-pendulum models: generated characteristic equation, checks, parameters."""
 import cmath
 import math
 
@@ -43,7 +43,7 @@ def test_incomplete_physical_loading_is_refused():
 
 def test_published_y_star():
     y_star, xi = hopf_closed_form(1.0, 0.01, 0.8)
-    assert round(y_star, 3) == 0.993          # seed: y* ≈ 0.993
+    assert round(y_star, 3) == 0.993          # thesis: y* ≈ 0.993
     assert xi * math.tan(xi) == pytest.approx(1.0, rel=1e-14)
 
 

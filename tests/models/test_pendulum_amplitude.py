@@ -1,4 +1,4 @@
-"""Near y*, the simulated limit cycle's amplitude matches the normal-form prediction (issue 5)."""
+"""Near y*, the simulated limit cycle's amplitude matches the normal-form prediction."""
 import math
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Quaternion shape solver of the 3D rod (issue 5, item 2: "directors / quaternions if you
+"""Quaternion shape solver of the 3D rod ("directors / quaternions if you
 show they are better"): same shapes as the Euler angles (3.17) where both apply, and shapes
 through the horizontal tangent where the Euler chart is singular."""
 import math

@@ -1,4 +1,4 @@
-"""Quasi-static 3D rod (3.20)-(3.21): shape solver and nonlinear dynamics (issue 5, item 2)."""
+"""Quasi-static 3D rod (3.20)-(3.21): shape solver and nonlinear dynamics."""
 import math
 
 import numpy as np
@@ -98,7 +98,7 @@ def test_endogenous_oscillator_smoke():
 @pytest.mark.slow
 def test_gravi_3d_out_of_plane_perturbation_becomes_circular():
     """η = 0 at 0.91 ℓc: pendular start with an out-of-plane component 1/10 → circular orbit
-    of the planar period (≈ 88 min, seed Fig. 3.3)."""
+    of the planar period (≈ 88 min, thesis Fig. 3.3)."""
     run = simulate_rod3d(0.91 * ELL_C, 60 * HOUR, n_nodes=12, eta=0.0,
                          perturbation=(0.5, 0.05), swirl_period=88 * MINUTE)
     first = run.t < 10 * HOUR

@@ -1,5 +1,5 @@
 """log F of the rods' Airy determinant (models/rods/evaluate.py make_evaluators: log_f,
-dlog_f_domega) and the certificates that use it at small τg (seed (3.35), (3.60))."""
+dlog_f_domega) and the certificates that use it at small τg (thesis (3.35), (3.60))."""
 import cmath
 import functools
 import math

@@ -1,4 +1,4 @@
-"""Microgravity model (issue 2): (3.47), τg* of (3.48) and τ̃g of (3.49)."""
+"""Microgravity model: (3.47), τg* of (3.48) and τ̃g of (3.49)."""
 import pytest
 
 from models.rods.micro import RodMicro, tau_g_star, tau_g_tilde
@@ -10,7 +10,7 @@ def test_derivation_checks_pass():
 
 
 def test_published_critical_growth_times():
-    # seed: τg* ≈ 3.52 h, τ̃g ≈ 24.83 h (η = 20, τ̄r = τ̄m = 12 min)
+    # thesis: τg* ≈ 3.52 h, τ̃g ≈ 24.83 h (η = 20, τ̄r = τ̄m = 12 min)
     assert round(tau_g_star(20, 720, 720) / 3600, 2) == 3.52
     assert round(tau_g_tilde(20, 720, 720) / 3600, 2) == 24.83
 

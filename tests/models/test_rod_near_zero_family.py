@@ -55,7 +55,7 @@ def test_small_tau_g_rightmost_root_is_not_the_flutter_pair():
     rightmost = max(found, key=lambda w: w.real)
     flutter = max(found, key=lambda w: w.imag)
     assert rightmost.real > 0.04 and rightmost.imag < 0.6
-    assert abs(rightmost - (0.05431 + 0.49289j)) < 1e-4          # helper's mpmath polish
+    assert abs(rightmost - (0.05431 + 0.49289j)) < 1e-4          # independent mpmath polish
     assert flutter.real < 0 and flutter.imag > 0.75
     shooting = _shooting(bound)
     for root in (rightmost, flutter):
@@ -78,8 +78,8 @@ def test_tail_of_the_family_follows_the_asymptotic_law():
 
 @pytest.mark.parametrize("tau_g_h, unstable", [(2.5, True), (3.5, False)])
 def test_family_switches_side_near_the_measured_tau_g(tau_g_h, unstable):
-    """At ℓ = 0.5 ℓc the family's top turns unstable below τg ≈ 2.91 h (bisection by the
-    helper); the flutter pair stays stable at both τg."""
+    """At ℓ = 0.5 ℓc the family's top turns unstable below τg ≈ 2.91 h (found by bisection);
+    the flutter pair stays stable at both τg."""
     found = _hopf_box_roots(tau_g_h, 0.5)
     family = [w for w in found if w.imag < 0.6]
     flutter = max(found, key=lambda w: w.imag)

@@ -86,7 +86,7 @@ def test_rod_091_limit_cycle_period_88_min():
     run = simulate_planar_rod(0.91, 40 * HOUR, n_nodes=16)
     a = run.analysis
     assert a.verdict == "limit_cycle" and a.settled
-    assert abs(a.period / MINUTE - 88.0) < 0.05 * 88.0      # seed Fig. 3.3: ≈ 88 min
+    assert abs(a.period / MINUTE - 88.0) < 0.05 * 88.0      # thesis Fig. 3.3: ≈ 88 min
     assert a.period_spread < 1e-3 * a.period
 
 

@@ -1,4 +1,4 @@
-"""Pontryagin checks on the Airy determinant (issue 4): rod-gravi at 0.85 ℓc and 0.95 ℓc."""
+"""Pontryagin checks on the Airy determinant: rod-gravi at 0.85 ℓc and 0.95 ℓc."""
 import pytest
 
 from continuation.certificates.certify import certify, certify_hopf_points

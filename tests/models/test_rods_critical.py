@@ -1,4 +1,4 @@
-"""Critical lengths of rod-gravi and rod-pg (seed Fig. 3.3b, Fig. 3.6, (B.54))."""
+"""Critical lengths of rod-gravi and rod-pg (thesis Fig. 3.3b, Fig. 3.6, (B.54))."""
 import pytest
 
 from continuation.roots.shooting import confirm_root, shooting_characteristic

@@ -64,7 +64,7 @@ def test_cube_root_branch_does_not_matter():
 
 
 def test_large_arguments_stay_finite():
-    # scipy's airy gives nan for Bi at z = 150, airye stays finite (DESIGN.md)
+    # scipy's airy gives nan for Bi at z = 150, airye stays finite
     assert cmath.isnan(airy(150 + 0j)[2]) and cmath.isfinite(airye(150 + 0j)[2])
     # small ℓ: x ~ c²/(4y^{2/3}) is huge; F stays finite and agrees with mpmath
     bound = RodGravi().characteristic().bind(ell_over_ell_c=0.02)

@@ -8,7 +8,7 @@ from models.rods.gravi import RodGravi
 from models.rods.parameters import critical_length, dimensionless_groups, second_moment
 from models.rods.pg import RodPG
 
-ALPHA0_SEED = 7.837   # seed (3.36), 4 digits
+ALPHA0_SEED = 7.837   # thesis (3.36), 4 digits
 
 
 def test_alpha0_two_routes_and_seed_value():

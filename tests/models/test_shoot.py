@@ -1,4 +1,4 @@
-"""Growing shoot (3.16): growth motion, lignification, statoliths (issue 5, item 4)."""
+"""Growing shoot (3.16): growth motion, lignification, statoliths."""
 import math
 
 import numpy as np

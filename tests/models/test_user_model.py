@@ -1,4 +1,4 @@
-"""A user's own model in a few lines (issue 2): (B.25) as a system, Lemma B.2.12 recovered."""
+"""A user's own model in a few lines: (B.25) as a system, Lemma B.2.12 recovered."""
 import math
 
 import pytest

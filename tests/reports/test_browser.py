@@ -1,4 +1,4 @@
-"""The report page in a real browser (issue 7): run by `make check-browser`."""
+"""The report page in a real browser: run by `make check-browser`."""
 import shutil
 import subprocess
 from pathlib import Path

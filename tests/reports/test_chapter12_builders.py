@@ -1,4 +1,4 @@
-"""Report builders of chapters 1-2 (issue 7): every figure computes JSON-ready data in quick
+"""Report builders of chapters 1-2: every figure computes JSON-ready data in quick
 mode and draws it; every published value of chapters 1-2 agrees at its stated tolerance."""
 import json
 

@@ -1,4 +1,4 @@
-"""`motility report --quick` builds every figure and value (issue 7)."""
+"""`motility report --quick` builds every figure and value."""
 import json
 import os
 import subprocess

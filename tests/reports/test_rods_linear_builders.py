@@ -1,4 +1,4 @@
-"""Report builders of the rods' linear analysis (seed Figs. 3.3b, 3.6, 3.7; issue 7)."""
+"""Report builders of the rods' linear analysis (thesis Figs. 3.3b, 3.6, 3.7)."""
 import json
 import math
 
@@ -12,7 +12,7 @@ from reports.registry import FIGURES, VALUES  # noqa: E402
 
 assert rods_linear.PG_CASES
 LOCUS = ["fig3_3b", "fig3_6a", "fig3_6b", "fig3_6c", "fig3_6d"]
-# published ℓ*/ℓc (seed Figs. 3.3b, 3.6a-d), 3 digits
+# published ℓ*/ℓc (thesis Figs. 3.3b, 3.6a-d), 3 digits
 PUBLISHED_STAR = {"fig3_3b": 0.895, "fig3_6a": 0.827, "fig3_6b": 0.896, "fig3_6c": 0.838, "fig3_6d": 0.883}
 
 

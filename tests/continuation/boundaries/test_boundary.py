@@ -1,7 +1,7 @@
 """Two-parameter Hopf continuation (continuation/boundaries/tracer.py) against closed forms.
 
 The spring-pendulum (3.11) has the closed-form boundary (3.10): y*(τ2) = 1 − β(τ2/τ1) sin ξ*/ξ*,
-ξ* the root of ξ = τ1 cot ξ in (0, π/2) (seed (B.39)).  Characteristic functions are written
+ξ* the root of ξ = τ1 cot ξ in (0, π/2) (thesis (B.39)).  Characteristic functions are written
 here as plain callables: the engine's tests do not import models/.
 """
 from __future__ import annotations
@@ -54,7 +54,7 @@ def y_star(tau1, tau2, beta=BETA):
 
 
 def pendulum_rightmost(fn):
-    """Rightmost root of (3.11) by multi-start Newton (test helper, not the engine's)."""
+    """Rightmost root of (3.11) by multi-start Newton (an independent route, not the engine's)."""
     y, tau1, tau2, beta = fn.args
     w = (np.linspace(-3, 1, 9)[:, None] + 1j * np.linspace(0, 12, 25)[None, :]).ravel()
     with np.errstate(all="ignore"):
@@ -125,7 +125,7 @@ def test_pendulum_boundary_in_tau2_y_matches_closed_form():
     problem = BoundaryProblem(PENDULUM, x=("tau2", 0.001, 0.1), y=("y", 0.9, 1.0))
     start = find_start(problem, x=0.01, guess=(0.8, 0.99))
     assert start.y == pytest.approx(y_star(1.0, 0.01), abs=1e-12)
-    assert abs(start.y - 0.993) < 5e-4  # the seed's y* ≈ 0.993 (3 digits)
+    assert abs(start.y - 0.993) < 5e-4  # the thesis' y* ≈ 0.993 (3 digits)
     curve = trace_boundary(problem, start)
     assert curve.status == ("box", "box")
     errors = [abs(y - y_star(1.0, t2)) for t2, y in zip(curve.x, curve.y)]
@@ -155,7 +155,7 @@ def test_vertical_boundary_is_traced():
     """Δ = (ω² + aω)e^ω + b does not depend on c: the boundary in (a, c) is a = a_b."""
     b = 0.5
     xi_b = brentq(lambda x: x * x - b * math.cos(x), 0.0, math.pi / 2, xtol=1e-16)
-    a_b = xi_b * math.tan(xi_b)  # seed Lemma B.2.12: ξ_b² = b cos ξ_b, a_b = ξ_b tan ξ_b
+    a_b = xi_b * math.tan(xi_b)  # thesis Lemma B.2.12: ξ_b² = b cos ξ_b, a_b = ξ_b tan ξ_b
     problem = BoundaryProblem(VERTICAL, x=("a", 0.0, 2.0), y=("c", -1.0, 1.0), values={"b": b})
     start = find_start(problem, y=0.3, guess=(0.6, 0.5))  # x is free: scan along a
     curve = trace_boundary(problem, start)

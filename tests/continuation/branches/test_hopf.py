@@ -1,4 +1,4 @@
-"""Hopf points and real-root mergers against the seed's closed forms.
+"""Hopf points and real-root mergers against the thesis' closed forms.
 
 The characteristic functions are written here as plain callables (the engine never sees
 models/): pendulum (3.11), discrete pendulum (3.12)-(3.13), Lemma B.2.12 (B.34).

@@ -1,6 +1,6 @@
 """Certificates: Pontryagin's criterion, argument principle (double and ball), Hopf agreement.
 
-References: seed Lemma B.2.12 (equation (B.34)), the pendulum characteristic equation (3.11)
+References: thesis Lemma B.2.12 (equation (B.34)), the pendulum characteristic equation (3.11)
 with y* from (3.10)/(B.38).
 """
 import math
@@ -145,7 +145,7 @@ def test_lemma_B212_on_the_axis_at_a_b():
 # ---- pendulum (3.11) -------------------------------------------------------------------
 def test_pendulum_y_star_reference():
     y_star, _ = pendulum_y_star()
-    assert abs(y_star - 0.99295) < 5e-5   # seed: y* ≈ 0.993
+    assert abs(y_star - 0.99295) < 5e-5   # thesis: y* ≈ 0.993
 
 
 @pytest.mark.parametrize("dy, expected", [(-0.3, 0), (-1e-3, 0), (-1e-5, 0), (1e-5, 2), (1e-3, 2),

@@ -1,4 +1,4 @@
-"""Limit-cycle analysis on synthetic signals and on the spring-pendulum (3.6), seed Fig. 3.1."""
+"""Limit-cycle analysis on synthetic signals and on the spring-pendulum (3.6), thesis Fig. 3.1."""
 import json
 
 import numpy as np
@@ -75,7 +75,7 @@ def test_bad_input_names_parameter():
         windowed_dominant_period(t, np.sin(t), 100.0)
 
 
-# -- the spring-pendulum, seed Fig. 3.1c ------------------------------------------------------
+# -- the spring-pendulum, thesis Fig. 3.1c ------------------------------------------------------
 def test_pendulum_y09_decays_without_oscillation():
     t, theta = _run(0.9, 100.0)
     a = analyse_time_series(t, theta, growth_window=(20, 90))
@@ -118,7 +118,7 @@ def test_pendulum_early_growth_matches_rightmost_root():
 def test_pendulum_supercritical_scaling_near_y_star():
     """Amplitude² ∝ (y − y*) and period → 2π/ξ* (supercritical Hopf at (3.10))."""
     ys = y_star()
-    assert abs(ys - 0.993) < 5e-4                    # seed: y* ≃ 0.993
+    assert abs(ys - 0.993) < 5e-4                    # thesis: y* ≃ 0.993
     deltas = np.array([2e-4, 4e-4, 6e-4])
     amps, periods = [], []
     for d in deltas:

@@ -1,4 +1,4 @@
-"""Simulation summaries and plots (issue 5, item 5: JSON summary and plots of the thesis' kind)."""
+"""Simulation summaries and plots (JSON summary and plots of the thesis' kind)."""
 import json
 
 import matplotlib

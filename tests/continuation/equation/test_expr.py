@@ -1,4 +1,4 @@
-"""The whitelist expression parser (issue 2: `motility roots --expr`)."""
+"""The whitelist expression parser (`motility roots --expr`)."""
 import cmath
 
 import mpmath
