@@ -9,7 +9,6 @@ import cmath
 import math
 from typing import Callable, Mapping, Sequence
 
-import mpmath
 import sympy
 
 from continuation.equation.characteristic import CharacteristicEquation
@@ -91,4 +90,4 @@ def quasi_coefficients(expr: sympy.Expr, omega: sympy.Symbol, parameters: Sequen
     return coefficients
 
 
-__all__ = ["OMEGA", "characteristic_from_sympy", "lambdify_complex", "lambdify_mp", "mpmath"]
+__all__ = ["OMEGA", "characteristic_from_sympy", "lambdify_complex", "lambdify_mp"]

@@ -7,7 +7,6 @@
 """
 from __future__ import annotations
 
-import math
 from typing import Mapping
 
 import numpy as np
@@ -16,6 +15,7 @@ from continuation.boundaries.tracer import BoundaryOptions, BoundaryProblem, cla
 from continuation.errors import NumericalFailure
 from continuation.branches.hopf import hopf_points
 from continuation.roots.box import rightmost_roots
+from continuation.roots.real_axis import real_roots
 
 DEFAULT_BOX = (-3.0, 3.0, -0.25, 12.0)
 
@@ -26,33 +26,10 @@ def rightmost_root(fn, box=DEFAULT_BOX) -> complex:
     Airy determinants: real roots are then found by sign changes, ≥ 0.02 from the singularities)."""
     candidates = [r.omega for r in rightmost_roots(fn, box, 1)]
     if box[2] > 0:
-        candidates += _real_roots(fn, box[0], box[1])
+        candidates += [complex(x, 0.0) for x in real_roots(fn, box[0], box[1])]
     if not candidates:
         raise NumericalFailure(f"{fn.equation.name}: no root in box {box} at {fn.values}; widen the box")
     return max(candidates, key=lambda w: w.real)
-
-
-def _real_roots(fn, lo: float, hi: float, n: int = 200) -> list[complex]:
-    from continuation.roots.newton import newton
-    singular = [z.real for z in fn.singular_points() if abs(z.imag) < 1e-12]
-    xs = [x for x in np.linspace(lo, hi, n) if all(abs(x - s) >= 0.02 for s in singular)]
-    values = []
-    for x in xs:
-        try:
-            v = fn.f(complex(x))
-        except (NumericalFailure, OverflowError, ZeroDivisionError):
-            v = complex("nan")
-        values.append(v)
-    if any(abs(v.imag) > 1e-8 * max(1.0, abs(v)) for v in values if v == v):
-        return []    # not real on the real axis: no sign-change search
-    roots = []
-    for (x0, v0), (x1, v1) in zip(zip(xs, values), zip(xs[1:], values[1:])):
-        if v0 == v0 and v1 == v1 and v0.real * v1.real < 0 and x1 - x0 < 2 * (hi - lo) / n:
-            guess = x0 - v0.real * (x1 - x0) / (v1.real - v0.real)
-            result = newton(fn.f, fn.df, complex(guess), tol=1e-13, max_iter=30)
-            if result.status == "converged" and x0 - 1e-9 <= result.omega.real <= x1 + 1e-9:
-                roots.append(complex(result.omega.real, 0.0))
-    return roots
 
 
 def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
@@ -145,4 +122,4 @@ def point_analysis(equation, point: Mapping[str, float], *, box=DEFAULT_BOX) -> 
             "certified": bool(cert.proof), "method": cert.method, "box": list(box)}
 
 
-__all__ = ["stability_boundary", "regions", "point_analysis", "rightmost_root", "math"]
+__all__ = ["stability_boundary", "regions", "point_analysis", "rightmost_root"]

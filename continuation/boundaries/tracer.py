@@ -50,8 +50,6 @@ __all__ = ["Axis", "BoundaryProblem", "BoundaryOptions", "BoundaryPoint", "Bound
 #: Labels of :class:`RegionMap` codes 0, 1, 2 (thesis Fig. 3.1b).
 REGION_NAMES = ("stable node", "stable spiral", "unstable")
 
-STATUSES = ("running", "box", "xi_to_zero", "max_points", "closed", "failed")
-
 
 # ---------------------------------------------------------------------------------------------
 # problem, options, points

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import functools
-import math
 
 import numpy as np
 
@@ -200,4 +199,4 @@ def _converter(model, equation, name):
     return (lambda v: v), (lambda v: v)
 
 
-__all__ = ["register", "sweep_point", "math"]
+__all__ = ["register", "sweep_point"]

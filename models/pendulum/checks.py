@@ -4,7 +4,6 @@ Each check is done by sympy and returns a :class:`continuation.DerivationCheck`.
 """
 from __future__ import annotations
 
-import math
 
 import sympy
 
@@ -174,4 +173,4 @@ def discrete_checks(model) -> list[DerivationCheck]:
     return [char, hopf, limit]
 
 
-__all__ = ["pendulum_checks", "discrete_checks", "math"]
+__all__ = ["pendulum_checks", "discrete_checks"]

@@ -11,7 +11,6 @@ nodes of :mod:`models.rods.quasistatic`; θ(·, t̂ − 1) is the quasi-static s
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +19,6 @@ from continuation.dde import DDEResult, solve_dde
 from continuation.equation.delay_system import DelaySystem
 from continuation.dde.limit_cycle import LimitCycleAnalysis, analyse_time_series
 from models.rods import parameters as P
-from models.rods.greenhill import alpha0
 from models.rods.quasistatic import QuasiStaticPlanarRod
 
 

@@ -73,27 +73,10 @@ def hopf_of(model):
 
 
 def real_roots(bound, n: int = 193) -> list[float]:
-    """Real roots of F on the real range, by sign changes refined with Newton (largest first)."""
-    from models.rods.critical import newton_root
+    """Real roots of F between the singular points (largest first): the engine's real-axis scan."""
+    from continuation.roots.real_axis import real_roots as scan
     lo, hi = _real_range(bound)
-    grid = np.linspace(lo, hi, n)
-    vals = []
-    for w in grid:
-        try:
-            vals.append(bound.f(complex(w)).real)
-        except _failures():
-            vals.append(math.nan)
-    roots = []
-    for k in range(n - 1):
-        if np.isfinite(vals[k]) and np.isfinite(vals[k + 1]) and vals[k] * vals[k + 1] < 0:
-            guess = grid[k] - vals[k] * (grid[k + 1] - grid[k]) / (vals[k + 1] - vals[k])
-            try:
-                w = newton_root(bound, complex(guess))
-            except _failures():
-                continue
-            if abs(w.imag) < 1e-9 and grid[k] - 1e-9 <= w.real <= grid[k + 1] + 1e-9:
-                roots.append(float(w.real))
-    return sorted(roots, reverse=True)
+    return scan(bound, lo, hi, n=n, gap=0.0)
 
 
 def follow_complex(bound, start_p: float, start_omega: complex, targets, im_stop: float = 0.02):

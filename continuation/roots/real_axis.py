@@ -1,0 +1,69 @@
+"""Real roots of a characteristic function on a real interval: sign changes refined by Newton.
+
+The box search (:mod:`continuation.roots.box`) needs a contour on which Δ is analytic and
+non-zero.  Functions with essential singularities on the real axis (the rods' Airy determinants
+(3.35), (3.60) at ω̂ = 0 and ω̂ = −τr/τm) keep their boxes off the axis, and their real roots are
+found here instead: Δ is real on the real axis for real parameters, so a simple real root is a
+sign change of Re Δ on a grid that keeps a gap from each singular point.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from continuation.errors import NumericalFailure
+from continuation.roots.newton import newton
+
+#: relative size of Im Δ on the real axis above which Δ is taken as not real there
+REAL_TOLERANCE = 1e-8
+
+
+def real_roots(fn, lo: float, hi: float, *, n: int = 200, gap: float = 0.02,
+               tol: float = 1e-13, max_iter: int = 30) -> list[float]:
+    """Simple real roots of ``fn`` in [lo, hi], largest first.
+
+    Parameters
+    ----------
+    fn : BoundCharacteristic
+        Δ(ω) at fixed parameters, with ``f``, ``df`` and ``singular_points()``.
+    lo, hi : float
+        The real interval searched (lo < hi).
+    n : int
+        Grid points; a root pair closer than (hi − lo)/n can be missed (an even number of sign
+        changes in one cell), which is why this is a scan, not a count.
+    gap : float
+        Grid points closer than ``gap`` to a real singular point of ``fn`` are skipped.
+    tol, max_iter : float, int
+        Newton's stopping rule from the secant guess in each sign-change cell.
+
+    Raises
+    ------
+    ValueError
+        ``lo >= hi`` or ``n < 2``.
+    NumericalFailure
+        Δ is not real on the real axis (complex coefficients): a sign-change scan does not apply.
+    """
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        raise ValueError(f"real interval must have finite lo < hi, got [{lo}, {hi}]")
+    if n < 2:
+        raise ValueError(f"n must be an integer >= 2, got {n}")
+    singular = [z.real for z in fn.singular_points() if abs(z.imag) < 1e-12]
+    xs = [float(x) for x in np.linspace(lo, hi, n) if all(abs(x - s) >= gap for s in singular)]
+    values = []
+    for x in xs:
+        try:
+            values.append(complex(fn.f(complex(x))))
+        except (NumericalFailure, OverflowError, ZeroDivisionError):
+            values.append(complex("nan"))
+    if any(abs(v.imag) > REAL_TOLERANCE * max(1.0, abs(v)) for v in values if v == v):
+        raise NumericalFailure(f"{fn.equation.name}: Δ is not real on the real axis at {fn.values}; "
+                               "search a box that contains the real axis instead")
+    cell = 2 * (hi - lo) / n
+    roots = []
+    for (x0, v0), (x1, v1) in zip(zip(xs, values), zip(xs[1:], values[1:])):
+        if v0 == v0 and v1 == v1 and v0.real * v1.real < 0 and x1 - x0 < cell:
+            guess = x0 - v0.real * (x1 - x0) / (v1.real - v0.real)
+            result = newton(fn.f, fn.df, complex(guess), tol=tol, max_iter=max_iter)
+            if result.converged and x0 - 1e-9 <= result.omega.real <= x1 + 1e-9 \
+                    and abs(result.omega.imag) < 1e-9:
+                roots.append(float(result.omega.real))
+    return sorted(roots, reverse=True)
