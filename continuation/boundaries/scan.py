@@ -117,7 +117,6 @@ def point_analysis(equation, point: Mapping[str, float], *, box=DEFAULT_BOX) -> 
         root = None
     return {**{k: float(v) for k, v in point.items()}, "unstable_roots": cert.unstable_roots,
             "spectral_abscissa": None if root is None else root.real,
-            "rightmost_re": None if root is None else root.real,
             "rightmost_im": None if root is None else abs(root.imag),
             "certified": bool(cert.proof), "method": cert.method, "box": list(box)}
 

@@ -221,7 +221,7 @@ class Tracker:
             if result.status == "stalled":
                 return result, result.iterations
             return None, o.max_newton
-        if result.status != "converged":
+        if not result.converged:
             return None, result.iterations
         return result, result.iterations
 
