@@ -4,7 +4,7 @@ Per point: :func:`continuation.cli.atlas.sweep_point` (what ``motility sweep`` r
 notched-contour unstable-root count and the rightmost root in the model's Hopf box) over
 ``grid(tau_g=(3600, 180000, n), ell_over_ell_c=(0.3, 0.97, n))``, rows written as JSON lines to
 a temporary directory.  The full 100 x 100 atlas would take ~17-30 min serially here (6-10 pt/s), so
-the cases use 20 x 20 and 40 x 40 and report the rate; ``on_error="record"`` because the
+the cases use 20 x 20 and 40 x 40 and report the rate; ``on_failure="record"`` because the
 τg = 1 h column fails (the certificate's double-precision Airy determinant overflows there;
 the summary counts those rows).
 
@@ -46,7 +46,7 @@ def points(n: int):
 
 def run(n: int, executor: str):
     def call():
-        return sweep(points(n), ANALYSIS, executor=executor, max_workers=2, on_error="record",
+        return sweep(points(n), ANALYSIS, executor=executor, max_workers=2, on_failure="record",
                      out=out_dir() / f"atlas-{n}-{executor}.jsonl", resume=False, progress=False)
     return call
 

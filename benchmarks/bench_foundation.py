@@ -18,6 +18,7 @@ except ImportError:  # pragma: no cover - imported as benchmarks.bench_foundatio
 from continuation.equation.characteristic import CharacteristicEquation
 from continuation.branches.hopf import hopf_points
 from continuation.roots.box import RootOptions, roots_in_box
+from continuation.roots.precision import DOUBLE
 
 TAU1, TAU2, BETA = 1.0, 0.01, 0.8
 BOX = (-3.0, 1.0, -0.5, 15.0)
@@ -117,7 +118,7 @@ CASES = [
     Case("QPmR box [-6,1]x[0,60]", "motility roots_in_box (mp30 confirmation)",
          lambda: roots_in_box(QPMR, QPMR_BOX), summary=_roots_summary, target=0.1),
     Case("QPmR box [-6,1]x[0,60]", "motility roots_in_box (double only)",
-         lambda: roots_in_box(QPMR, QPMR_BOX, RootOptions(confirm_dps=None)), summary=_roots_summary),
+         lambda: roots_in_box(QPMR, QPMR_BOX, RootOptions(precision=DOUBLE)), summary=_roots_summary),
     Case("QPmR box [-6,1]x[0,60]", "mpmath findroot from 8x61 grid of starts (30 digits)",
          mpmath_grid_starts, baseline=True, summary=lambda n: f"{n} distinct roots", repeats=3),
 ]

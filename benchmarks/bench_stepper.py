@@ -67,7 +67,7 @@ def ours(t_end, rtol, atol, grid, method="DP5", solver=solve_dde, repeats=1):
     for _ in range(repeats):
         start = time.perf_counter()
         r = solver(pendulum_system(Y, TAU1, TAU2, BETA), [0.01, 0.0], (0.0, t_end), rtol=rtol,
-                   atol=atol, method=method, raise_on_failure=True)
+                   atol=atol, method=method, on_failure="raise")
         walls.append(time.perf_counter() - start)
     return statistics.median(walls), r.sample(grid)[:, 0], r.n_accepted, r.nfev
 
@@ -200,7 +200,7 @@ def _case(method, rtol, solver_factory, group):
 
     def run():
         r = solver_factory()(pendulum_system(Y, TAU1, TAU2, BETA), [0.01, 0.0], (0.0, 600.0),
-                             rtol=rtol, atol=rtol * 1e-2, method=method, raise_on_failure=True)
+                             rtol=rtol, atol=rtol * 1e-2, method=method, on_failure="raise")
         return r.n_accepted, r.sample(grid)[:, 0]
     return run
 

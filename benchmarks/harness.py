@@ -133,7 +133,7 @@ def main(argv=None) -> int:
     parser.add_argument("-n", "--repeats", type=int, default=7)
     args = parser.parse_args(argv)
     if args.repeats < 1:
-        parser.error(f"--repeats: must be >= 1; got {args.repeats}")
+        parser.error(f"--repeats must be >= 1; got {args.repeats}")
     results = run_cases(load_cases(args.names), repeats=args.repeats)
     print(table(results))
     return 0

@@ -32,6 +32,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from continuation.atlas.progress import Progress
+from continuation.validation import check_choice
 from continuation.records import to_jsonable
 
 __all__ = ["grid", "sweep", "SweepResult", "point_key", "EXECUTORS"]
@@ -239,7 +240,7 @@ def sweep(points: Iterable[Mapping[str, Any]], analysis: Analysis, *, executor: 
           out: str | os.PathLike | None = None, resume: bool = True,
           progress: bool | None = None, max_workers: int | None = None,
           chunksize: int | None = None, max_points: int | None = None,
-          on_error: str = "raise", cluster_kwargs: Mapping[str, Any] | None = None) -> SweepResult:
+          on_failure: str = "raise", cluster_kwargs: Mapping[str, Any] | None = None) -> SweepResult:
     """Evaluate ``analysis`` at every point; rows written to ``out`` (JSON lines) as they finish.
 
     Parameters
@@ -263,7 +264,7 @@ def sweep(points: Iterable[Mapping[str, Any]], analysis: Analysis, *, executor: 
         64 points each).
     max_points : int, optional
         Compute at most this many missing points, then return (``complete`` is False).
-    on_error : str
+    on_failure : str
         ``"raise"``: the first failing analysis stops the sweep (finished rows are kept in
         ``out``) and its exception propagates; ``"record"``: the row gets an ``error`` column
         and the sweep goes on (such rows are computed again on resume).
@@ -277,8 +278,7 @@ def sweep(points: Iterable[Mapping[str, Any]], analysis: Analysis, *, executor: 
     """
     points = [dict(p) for p in points]
     mode = _check_executor(executor)
-    if on_error not in ("raise", "record"):
-        raise ValueError(f"on_error must be 'raise' or 'record'; got {on_error!r}")
+    check_choice("on_failure", on_failure, ("raise", "record"))
     for label, value in (("max_workers", max_workers), ("chunksize", chunksize)):
         if value is not None and not (isinstance(value, int) and value >= 1):
             raise ValueError(f"{label} must be an integer in [1, inf); got {value!r}")
@@ -341,7 +341,7 @@ def sweep(points: Iterable[Mapping[str, Any]], analysis: Analysis, *, executor: 
                     fh.write(line + "\n")
                     fh.flush()
                 bar.update(1)
-            if exc is not None and on_error == "raise" and failure is None:
+            if exc is not None and on_failure == "raise" and failure is None:
                 failure = exc
                 try:
                     exc.add_note(f"in sweep at point {index}: {points[index]}")
@@ -352,7 +352,7 @@ def sweep(points: Iterable[Mapping[str, Any]], analysis: Analysis, *, executor: 
         if pending:
             if mode == "serial":
                 for item in pending:
-                    take(_evaluate_chunk(analysis, [item], on_error == "record"))
+                    take(_evaluate_chunk(analysis, [item], on_failure == "record"))
                     if failure is not None:
                         break
             else:
@@ -360,10 +360,10 @@ def sweep(points: Iterable[Mapping[str, Any]], analysis: Analysis, *, executor: 
                 size = chunksize or max(1, min(64, math.ceil(len(pending) / (8 * workers))))
                 chunks = [pending[k:k + size] for k in range(0, len(pending), size)]
                 if mode == "processes":
-                    _run_processes(analysis, chunks, workers, on_error == "record", take,
+                    _run_processes(analysis, chunks, workers, on_failure == "record", take,
                                    lambda: failure is not None)
                 else:
-                    _run_dask(executor, analysis, chunks, workers, on_error == "record", take,
+                    _run_dask(executor, analysis, chunks, workers, on_failure == "record", take,
                               lambda: failure is not None, cluster_kwargs or {})
     finally:
         if fh is not None:

@@ -40,7 +40,7 @@ import numpy as np
 
 from continuation.equation.characteristic import BoundCharacteristic, CharacteristicEquation
 from continuation.errors import NumericalFailure
-from continuation.validation import check_int, check_step_factors, check_steps, finite
+from continuation.validation import check_choice, check_int, check_real, check_step_factors, check_steps
 from continuation.records import HopfPoint
 
 __all__ = ["Axis", "BoundaryProblem", "BoundaryOptions", "BoundaryPoint", "BoundaryTracer",
@@ -145,7 +145,7 @@ class BoundaryOptions:
         Step factor after an easy step (> 1) and after a failed one (in (0, 1)).
     max_newton : int
         Chord-Newton iterations allowed per step before the step is halved.
-    tol : float
+    newton_tol : float
         Convergence tolerance on the scaled Newton correction.
     max_points : int
         Points per direction (the start included).
@@ -163,7 +163,7 @@ class BoundaryOptions:
     grow: float = 1.6
     shrink: float = 0.5
     max_newton: int = 8
-    tol: float = 1e-12
+    newton_tol: float = 1e-12
     max_points: int = 2000
     max_angle: float = 0.4
     xi_min: float = 1e-6
@@ -173,15 +173,11 @@ class BoundaryOptions:
         check_steps(self.min_step, self.step, self.max_step)
         check_step_factors(self.grow, self.shrink)
         check_int("max_newton", self.max_newton, 2)
-        if not 0 < finite("tol", self.tol) < 1e-3:
-            raise ValueError(f"tol: must be in (0, 1e-3); got {self.tol}")
+        check_real("newton_tol", self.newton_tol, 0.0, 1e-3, low_open=True, high_open=True)
         check_int("max_points", self.max_points, 1)
-        if not 0 < finite("max_angle", self.max_angle) < math.pi / 2:
-            raise ValueError(f"max_angle: must be in (0, pi/2) radians; got {self.max_angle}")
-        if not 0 <= finite("xi_min", self.xi_min) < 1:
-            raise ValueError(f"xi_min: must be in [0, 1); got {self.xi_min}")
-        if self.on_failure not in ("raise", "stop"):
-            raise ValueError(f"on_failure: must be 'raise' or 'stop'; got {self.on_failure!r}")
+        check_real("max_angle", self.max_angle, 0.0, math.pi / 2, low_open=True, high_open=True)
+        check_real("xi_min", self.xi_min, 0.0, 1.0, high_open=True)
+        check_choice("on_failure", self.on_failure, ("raise", "stop"))
 
 
 @dataclass(frozen=True)
@@ -492,7 +488,7 @@ class BoundaryTracer:
         """Quasi-Newton from the predictor: the last point's Jacobian, improved by Broyden's
         rank-one updates; one evaluation of Δ per iteration.
 
-        Returns (v, |Δ| at v, iterations) once the next correction would be below ``tol``
+        Returns (v, |Δ| at v, iterations) once the next correction would be below ``newton_tol``
         (v is the iterate at which Δ was evaluated, so the residual is exact), or
         (None, nan, iterations) when the iteration is slow or diverges.
         """
@@ -514,11 +510,11 @@ class BoundaryTracer:
             nrm = float(np.max(np.abs(delta)))
             if not math.isfinite(nrm):
                 return None, math.nan, k
-            if nrm <= opts.tol:
+            if nrm <= opts.newton_tol:
                 return v, float(np.hypot(F[0], F[1])), k
             if k > 1 and nrm > 0.5 * prev:
                 # slow or diverging: accept only at the noise floor
-                if nrm <= 1e3 * opts.tol:
+                if nrm <= 1e3 * opts.newton_tol:
                     return v, float(np.hypot(F[0], F[1])), k
                 return None, math.nan, k
             v = v + delta
@@ -543,7 +539,7 @@ class BoundaryTracer:
             if self._curvature is not None:
                 v_pred = v_pred + 0.5 * h * h * self._curvature
             v_new, res, its = self._chord(v_pred)
-            if v_new is None or np.max(np.abs(v_new - v_pred)) > 0.5 * h + 10 * opts.tol:
+            if v_new is None or np.max(np.abs(v_new - v_pred)) > 0.5 * h + 10 * opts.newton_tol:
                 self._h = h * opts.shrink
                 continue
             u_new = self._u(v_new)

@@ -19,7 +19,8 @@ import mpmath
 
 from continuation.errors import NumericalFailure
 from continuation.roots.newton import newton2
-from continuation.roots.precision import Precision
+from continuation.roots.precision import DOUBLE, Precision
+from continuation.validation import check_int, check_real
 from continuation.records import HopfPoint, MergerPoint
 from continuation.roots.box import RootOptions, _validate_box, count_roots, roots_in_box
 from continuation.branches.tracking import Tracker, TrackerOptions, TrackingProblem
@@ -40,8 +41,8 @@ class HopfOptions:
     tracker : TrackerOptions
     roots : RootOptions
         For the recounts (double precision by default: the Hopf point itself is polished).
-    refine_dps : int or None
-        Digits of the mpmath polish of (ξ, p) (None: double precision only).
+    precision : Precision
+        Precision of the mpmath polish of (ξ, p) (DOUBLE: double precision only).
     resonance_orders : int
         K in the non-resonance check: no root at i·kξ for k = 0, 2, …, K.
     resonance_radius : float
@@ -61,8 +62,8 @@ class HopfOptions:
 
     checkpoints: int = 4
     tracker: TrackerOptions = field(default_factory=lambda: TrackerOptions(max_newton=8))
-    roots: RootOptions = field(default_factory=lambda: RootOptions(confirm_dps=None))
-    refine_dps: int | None = 30
+    roots: RootOptions = field(default_factory=lambda: RootOptions(precision=DOUBLE))
+    precision: Precision = Precision(30)
     resonance_orders: int = 4
     resonance_radius: float = 1e-3
     real_tol: float = 1e-7
@@ -72,25 +73,21 @@ class HopfOptions:
     max_bisections: int = 8
 
     def __post_init__(self):
-        if isinstance(self.checkpoints, bool) or not isinstance(self.checkpoints, int) or not 1 <= self.checkpoints <= 10_000:
-            raise ValueError(f"checkpoints: must be an integer in [1, 10000]; got {self.checkpoints!r}")
-        if isinstance(self.resonance_orders, bool) or not isinstance(self.resonance_orders, int) or not 0 <= self.resonance_orders <= 100:
-            raise ValueError(f"resonance_orders: must be an integer in [0, 100]; got {self.resonance_orders!r}")
-        if not (isinstance(self.resonance_radius, (int, float)) and 0 < self.resonance_radius <= 0.1):
-            raise ValueError(f"resonance_radius: must be in (0, 0.1]; got {self.resonance_radius!r}")
-        if not (isinstance(self.real_tol, (int, float)) and 0 < self.real_tol <= 1e-2):
-            raise ValueError(f"real_tol: must be in (0, 0.01]; got {self.real_tol!r}")
-        if self.refine_dps is not None:
-            Precision(self.refine_dps)
+        check_int("checkpoints", self.checkpoints, 1, 10_000)
+        check_int("resonance_orders", self.resonance_orders, 0, 100)
+        check_real("resonance_radius", self.resonance_radius, 0.0, 0.1, low_open=True)
+        check_real("real_tol", self.real_tol, 0.0, 1e-2, low_open=True)
+        if not isinstance(self.precision, Precision):
+            raise ValueError(f"precision must be a Precision (DOUBLE for double only); got {self.precision!r}")
 
 
 def _interval(parameter, interval):
     try:
         a, b = (float(v) for v in interval)
     except (TypeError, ValueError):
-        raise ValueError(f"{parameter}: range must be (a, b) with a < b; got {interval!r}") from None
+        raise ValueError(f"{parameter} range must be (a, b) with a < b; got {interval!r}") from None
     if not (math.isfinite(a) and math.isfinite(b) and a < b):
-        raise ValueError(f"{parameter}: range must be finite (a, b) with a < b; got {interval!r}")
+        raise ValueError(f"{parameter} range must be finite (a, b) with a < b; got {interval!r}")
     return a, b
 
 
@@ -169,7 +166,7 @@ def _polish_2x2_mp(residual_mp, jacobian, x, y, dps: int, max_iter: int, what: s
         v -= dv
         if abs(du) <= tol * max(1, abs(u)) and abs(dv) <= tol * max(1, abs(v)):
             return u, v
-    raise NumericalFailure(f"{what}: mp{dps} polish did not converge near ({x}, {y}); raise refine_dps")
+    raise NumericalFailure(f"{what}: mp{dps} polish did not converge near ({x}, {y}); raise precision")
 
 
 def _refine_hopf(fn0, parameter, xi, p, options: HopfOptions):
@@ -193,17 +190,17 @@ def _refine_hopf(fn0, parameter, xi, p, options: HopfOptions):
     fn = fn0.with_param(parameter, p)
     residual_value = abs(fn.f(1j * xi))
     label = "double"
-    if options.refine_dps is not None and fn0.has_mp:
-        precision = Precision(options.refine_dps)
+    if options.precision.dps is not None and fn0.has_mp:
+        precision = options.precision
         with precision.guard():
             def residual_mp(u, v):
                 g = equation.f_mp(mpmath.mpc(0, u), *_mp_args(fn0, parameter, v))
                 return g.real, g.imag
-            x, y = _polish_2x2_mp(residual_mp, jacobian, xi, p, options.refine_dps, 12,
+            x, y = _polish_2x2_mp(residual_mp, jacobian, xi, p, options.precision.dps, 12,
                                   f"hopf (ξ={xi}, {parameter}={p})")
             residual_value = float(abs(equation.f_mp(mpmath.mpc(0, x), *_mp_args(fn0, parameter, y))))
             if abs(float(x) - xi) > 1e-8 * max(1.0, xi) or abs(float(y) - p) > 1e-8 * max(1.0, abs(p)):
-                raise NumericalFailure(f"hopf: double and mp{options.refine_dps} Hopf points differ "
+                raise NumericalFailure(f"hopf: double and {options.precision.label} Hopf points differ "
                                        f"(ξ {xi} vs {float(x)}, {parameter} {p} vs {float(y)})")
             xi, p = float(x), float(y)
         label = precision.label
@@ -245,7 +242,7 @@ def _births(fn0, parameter, p0, p1, box, options: HopfOptions):
     found = merger_points(fn0.equation, parameter, (p0, p1), values=fn0.values,
                           real_range=(re0, re1),
                           options=MergerOptions(checkpoints=options.merger_checkpoints,
-                                                grid=options.merger_grid, refine_dps=None))
+                                                grid=options.merger_grid, precision=DOUBLE))
     starts = []
     for m in found:
         if m.direction != "real_to_complex":
@@ -419,21 +416,19 @@ class MergerOptions:
         Number of parameter sub-intervals.
     grid : int
         Samples of Δ_ω on the real interval at each checkpoint (critical points of Δ).
-    refine_dps : int or None
-        Digits of the mpmath polish.
+    precision : Precision
+        Precision of the mpmath polish.
     """
 
     checkpoints: int = 24
     grid: int = 400
-    refine_dps: int | None = 30
+    precision: Precision = Precision(30)
 
     def __post_init__(self):
-        for name, low, high in (("checkpoints", 1, 100_000), ("grid", 8, 10**7)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-                raise ValueError(f"{name}: must be an integer in [{low}, {high}]; got {value!r}")
-        if self.refine_dps is not None:
-            Precision(self.refine_dps)
+        check_int("checkpoints", self.checkpoints, 1, 100_000)
+        check_int("grid", self.grid, 8, 10**7)
+        if not isinstance(self.precision, Precision):
+            raise ValueError(f"precision must be a Precision (DOUBLE for double only); got {self.precision!r}")
 
 
 def _critical_points(fn, lo, hi, n):
@@ -478,14 +473,14 @@ def _refine_merger(fn0, parameter, x, p, options: MergerOptions):
     if status not in ("converged", "stalled"):
         raise NumericalFailure(f"merger: Newton on Δ = Δ_ω = 0 did not converge ({status}) near "
                                f"ω={x}, {parameter}={p}")
-    if options.refine_dps is not None and fn0.has_mp:
-        precision = Precision(options.refine_dps)
+    if options.precision.dps is not None and fn0.has_mp:
+        precision = options.precision
         with precision.guard():
             def residual_mp(a, b):
                 args = _mp_args(fn0, parameter, b)
                 return (equation.f_mp(mpmath.mpf(a), *args).real,
                         equation.df_domega_mp(mpmath.mpf(a), *args).real)
-            u, v = _polish_2x2_mp(residual_mp, jacobian, x, p, options.refine_dps, 40,
+            u, v = _polish_2x2_mp(residual_mp, jacobian, x, p, options.precision.dps, 40,
                                   f"merger (ω={x}, {parameter}={p})")
             if abs(float(u) - x) > 1e-6 * max(1.0, abs(x)) or abs(float(v) - p) > 1e-8 * max(1.0, abs(p)):
                 raise NumericalFailure(f"merger: double and mp polish differ (ω {x} vs {float(u)}, "

@@ -10,7 +10,7 @@ Newton, and is rejected (step halved) when Newton is slow or fails, when a corre
 too far from its prediction (a jump to another branch), or when two tracked roots collapse onto
 one.  When Newton stalls at rounding level in double precision, the step is redone in mpmath.
 Non-convergence at ``min_step`` ends the iteration with ``status == "failed"`` and a message,
-or raises :class:`NumericalFailure` if ``raise_on_failure``.
+or raises :class:`NumericalFailure` if ``on_failure="raise"``.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ import numpy as np
 
 from continuation.errors import NumericalFailure
 from continuation.roots.newton import newton, newton_mp
-from continuation.validation import check_int, check_step_factors, check_steps, finite
+from continuation.validation import check_choice, check_int, check_real, check_step_factors, check_steps, finite
 from continuation.roots.precision import Precision
 from continuation.records import Root
 
@@ -90,9 +90,9 @@ class TrackerOptions:
         max_move·max(1, |ω|) in one step: near a collision the predictor slope blows up.
     collapse_tol : float
         Reject when two tracked roots come within collapse_tol·max(1, |ω|) of each other.
-    mp_dps : int or None
-        Digits for the mpmath corrector when double precision stalls (None: never switch).
-    raise_on_failure : bool
+    precision : Precision
+        Precision of the mpmath corrector when double precision stalls (DOUBLE: never switch).
+    on_failure : {"raise", "stop"}
         Raise :class:`NumericalFailure` instead of ending with ``status == "failed"``.
     """
 
@@ -108,8 +108,8 @@ class TrackerOptions:
     jump_abs: float = 1e-4
     max_move: float = 0.05
     collapse_tol: float = 1e-6
-    mp_dps: int | None = 30
-    raise_on_failure: bool = False
+    precision: Precision = Precision(30)
+    on_failure: str = "stop"
 
     def __post_init__(self):
         check_steps(self.min_step, self.step, self.max_step, optional=True)
@@ -117,10 +117,10 @@ class TrackerOptions:
         check_int("easy_iterations", self.easy_iterations, 1, 100)
         check_int("max_newton", self.max_newton, 1, 1000)
         for name in ("newton_tol", "jump_tol", "jump_abs", "collapse_tol", "max_move"):
-            if not (finite(name, getattr(self, name)) > 0):
-                raise ValueError(f"{name}: must be in (0, inf); got {getattr(self, name)}")
-        if self.mp_dps is not None:
-            Precision(self.mp_dps)  # validates the range
+            check_real(name, getattr(self, name), 0.0, low_open=True)
+        if not isinstance(self.precision, Precision):
+            raise ValueError(f"precision must be a Precision (DOUBLE for double only); got {self.precision!r}")
+        check_choice("on_failure", self.on_failure, ("raise", "stop"))
 
     def resolved(self, span: float) -> tuple[float, float, float]:
         """(step, min_step, max_step) for a path of length ``span``."""
@@ -206,7 +206,7 @@ class Tracker:
         self.steps = 0
         self.rejections = 0
         self.mp_steps = 0
-        self._precision = Precision(options.mp_dps) if options.mp_dps is not None else None
+        self._precision = options.precision if options.precision.dps is not None else None
 
     # -- one corrector ------------------------------------------------------------------
     def _correct(self, fn, z):
@@ -233,7 +233,7 @@ class Tracker:
     def _fail(self, message):
         self.status = "failed"
         self.message = message
-        if self.options.raise_on_failure:
+        if self.options.on_failure == "raise":
             raise NumericalFailure(message)
 
     def __iter__(self) -> Iterator[TrackPoint]:

@@ -137,7 +137,7 @@ def run_sweep(args) -> int:
     analysis = functools.partial(sweep_point, model.name, settings, tuple((n, e) for n, e, _ in axes))
     # a point whose analysis fails numerically is recorded with its error (and redone on resume);
     # the sweep goes on, and the command exits 3 at the end naming the failed points
-    result = sweep(points, analysis, executor=args.executor, out=args.out, on_error="record")
+    result = sweep(points, analysis, executor=args.executor, out=args.out, on_failure="record")
     if args.plot and len(axes) == 2:
         _plot_sweep(model, equation, axes, result, args.plot)
     summary = {"model": model.name, "parameters": [a[0] for a in axes], "points": result.total,

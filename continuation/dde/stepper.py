@@ -33,6 +33,7 @@ from continuation.dde.discontinuities import discontinuity_points
 from continuation.dde.solution import DenseOutput, Solution
 from continuation.dde.tableau import TABLEAUX, ButcherTableau
 from continuation.errors import NumericalFailure
+from continuation.validation import check_choice
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
@@ -371,7 +372,7 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
               method: str | ButcherTableau = "DP5", first_step: float | None = None,
               fixed_step: float | None = None, initial_value=None,
               discontinuity_order: int | None = None, max_steps: int = 10 ** 7,
-              raise_on_failure: bool = False) -> DDEResult:
+              on_failure: str = "stop") -> DDEResult:
     """Integrate a :class:`DelaySystem` over ``t_span``.
 
     Parameters
@@ -388,7 +389,7 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
         (Bogacki–Shampine 3(2), cubic Hermite), or a :class:`ButcherTableau`.
     max_steps : int
         Give up (status "failed") after this many accepted steps.
-    raise_on_failure : bool
+    on_failure : {"raise", "stop"}
         Raise :class:`NumericalFailure` instead of returning a failed result.
 
     Returns
@@ -399,6 +400,7 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
         if method not in TABLEAUX:
             raise ValueError(f"method must be one of {sorted(TABLEAUX)}; got {method!r}")
         method = TABLEAUX[method]
+    check_choice("on_failure", on_failure, ("raise", "stop"))
     if not (max_steps >= 1):
         raise ValueError(f"max_steps must be >= 1; got {max_steps}")
     t0, t_end = map(float, t_span)
@@ -415,7 +417,7 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
                                   f"before t_end={t_end:.6g}; raise max_steps")
     except NumericalFailure as exc:
         solver.status, solver.message = "failed", str(exc)
-    if solver.status == "failed" and raise_on_failure:
+    if solver.status == "failed" and on_failure == "raise":
         raise NumericalFailure(f"{system.name}: {solver.message}")
     sol = solver.solution
     t = sol.breakpoints

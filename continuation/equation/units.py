@@ -30,10 +30,10 @@ def parse_quantity(text: str | float, dimension: str, name: str = "value") -> fl
     if isinstance(text, (int, float)):
         value = float(text)
         if not math.isfinite(value):
-            raise ValueError(f"{name}: must be a finite number; got {text}")
+            raise ValueError(f"{name} must be a finite number; got {text}")
         return value
     if str(text).strip().lower().lstrip("+-") in ("nan", "inf", "infinity"):
-        raise ValueError(f"{name}: must be a finite number; got {text!r}")
+        raise ValueError(f"{name} must be a finite number; got {text!r}")
     match = _QUANTITY.match(str(text))
     if not match:
         raise ValueError(f"{name}: malformed value {text!r}; expected a number with an optional "
@@ -41,7 +41,7 @@ def parse_quantity(text: str | float, dimension: str, name: str = "value") -> fl
     number, suffix = match.groups()
     value = float(number)
     if not math.isfinite(value):
-        raise ValueError(f"{name}: must be a finite number; got {text!r}")
+        raise ValueError(f"{name} must be a finite number; got {text!r}")
     if not suffix:
         return value
     if suffix not in SUFFIXES:

@@ -19,22 +19,12 @@ from typing import Iterator
 from continuation.errors import NumericalFailure
 from continuation.roots.newton import newton, newton_mp
 from continuation.roots.precision import Precision
+from continuation.validation import check_int, check_real
 from continuation.records import Root
 
 Box = tuple  # (re0, re1, im0, im1)
 
 _SPLIT_FRACTIONS = (0.5 + 0.0137, 0.5 - 0.0731, 0.5 + 0.1123, 0.5 - 0.1871, 0.5 + 0.2311)
-
-
-def _check(name, value, low, high, *, low_open=False, integer=False):
-    ok = (isinstance(value, int) and not isinstance(value, bool)) if integer else (
-        isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value))
-    if ok:
-        ok = (value > low if low_open else value >= low) and value <= high
-    if not ok:
-        bracket = "(" if low_open else "["
-        kind = "an integer" if integer else "a number"
-        raise ValueError(f"{name}: must be {kind} in {bracket}{low}, {high}]; got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -55,10 +45,10 @@ class RootOptions:
     min_box : float
         A box smaller than ``min_box`` times the initial diameter that still holds ≥ 2 zeros
         is reported as one zero of that multiplicity (a cluster).
-    newton_tol, newton_max_iter : float, int
+    newton_tol, max_newton : float, int
         Double-precision Newton polishing.
-    confirm_dps : int or None
-        Digits for mpmath confirmation (None: double precision only).
+    precision : Precision
+        Precision of mpmath confirmation (DOUBLE: double precision only).
     imaginary_axis_tol : float
         A root is flagged ``on_imaginary_axis`` when |Re ω| ≤ tol · max(1, |ω|) after polishing.
     max_evaluations : int
@@ -71,27 +61,26 @@ class RootOptions:
     max_depth: int = 50
     min_box: float = 1e-10
     newton_tol: float = 1e-14
-    newton_max_iter: int = 60
-    confirm_dps: int | None = 30
+    max_newton: int = 60
+    precision: Precision = Precision(30)
     imaginary_axis_tol: float = 1e-12
     max_evaluations: int = 500_000
 
     def __post_init__(self):
-        _check("max_phase_step", self.max_phase_step, 0.0, math.pi / 2, low_open=True)
-        _check("initial_samples", self.initial_samples, 1, 10_000, integer=True)
-        _check("edge_clearance", self.edge_clearance, 0.0, 1e-2, low_open=True)
-        _check("max_depth", self.max_depth, 1, 200, integer=True)
-        _check("min_box", self.min_box, 0.0, 1e-2, low_open=True)
-        _check("newton_tol", self.newton_tol, 0.0, 1e-4, low_open=True)
-        _check("newton_max_iter", self.newton_max_iter, 1, 10_000, integer=True)
-        if self.confirm_dps is not None:
-            _check("confirm_dps", self.confirm_dps, 17, 10_000, integer=True)
-        _check("imaginary_axis_tol", self.imaginary_axis_tol, 0.0, 1e-2, low_open=True)
-        _check("max_evaluations", self.max_evaluations, 100, 10**9, integer=True)
+        check_real("max_phase_step", self.max_phase_step, 0.0, math.pi / 2, low_open=True)
+        check_int("initial_samples", self.initial_samples, 1, 10_000)
+        check_real("edge_clearance", self.edge_clearance, 0.0, 1e-2, low_open=True)
+        check_int("max_depth", self.max_depth, 1, 200)
+        check_real("min_box", self.min_box, 0.0, 1e-2, low_open=True)
+        check_real("newton_tol", self.newton_tol, 0.0, 1e-4, low_open=True)
+        check_int("max_newton", self.max_newton, 1, 10_000)
+        if not isinstance(self.precision, Precision):
+            raise ValueError(f"precision must be a Precision (DOUBLE for double only); got {self.precision!r}")
+        if self.precision.dps is not None:   # a confirmation below double precision confirms nothing
+            check_int("precision.dps", self.precision.dps, 17, 10_000)
+        check_real("imaginary_axis_tol", self.imaginary_axis_tol, 0.0, 1e-2, low_open=True)
+        check_int("max_evaluations", self.max_evaluations, 100, 10**9)
 
-    @property
-    def precision(self) -> Precision:
-        return Precision(self.confirm_dps)
 
 
 @dataclass(frozen=True)
@@ -248,9 +237,9 @@ def _validate_box(box) -> tuple:
     try:
         re0, re1, im0, im1 = (float(v) for v in box)
     except (TypeError, ValueError):
-        raise ValueError(f"box: must be (re0, re1, im0, im1) with re0 < re1, im0 < im1; got {box!r}") from None
+        raise ValueError(f"box must be (re0, re1, im0, im1) with re0 < re1, im0 < im1; got {box!r}") from None
     if not all(math.isfinite(v) for v in (re0, re1, im0, im1)) or not (re0 < re1 and im0 < im1):
-        raise ValueError(f"box: must be finite (re0, re1, im0, im1) with re0 < re1, im0 < im1; got {box!r}")
+        raise ValueError(f"box must be finite (re0, re1, im0, im1) with re0 < re1, im0 < im1; got {box!r}")
     return re0, re1, im0, im1
 
 
@@ -286,7 +275,7 @@ def count_roots(fn, box, options: RootOptions = RootOptions()) -> int:
 
 
 def _polish(fn, z, box, options, multiplicity=1):
-    result = newton(fn.f, fn.df, z, tol=options.newton_tol, max_iter=options.newton_max_iter,
+    result = newton(fn.f, fn.df, z, tol=options.newton_tol, max_iter=options.max_newton,
                     multiplicity=multiplicity)
     if result.status in ("converged", "stalled"):
         return result
@@ -345,11 +334,11 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
         if depth >= options.max_depth or diameter < options.min_box * diameter0:
             if n == 1:
                 raise NumericalFailure(f"roots: Newton did not converge to the zero counted in box "
-                                       f"{current} (depth {depth}); raise newton_max_iter or max_depth")
+                                       f"{current} (depth {depth}); raise max_newton or max_depth")
             result = _polish(fn, center, current, options, multiplicity=n)
             if result is None or not _inside(result.omega, current, max(slack, diameter)):
                 raise NumericalFailure(f"roots: a cluster of {n} zeros in box {current} could not be "
-                                       "resolved; raise confirm_dps or lower min_box")
+                                       "resolved; raise precision or lower min_box")
             found.append((result.omega, n, result, current))
             leaves.append((current, n))
             continue
@@ -382,15 +371,15 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
         label = "double"
         residual = result.residual
         derivative = result.derivative
-        if options.confirm_dps is not None and fn.has_mp:
+        if options.precision.dps is not None and fn.has_mp:
             confirmed = newton_mp(fn, z, precision, multiplicity=multiplicity)
             if confirmed.status not in ("converged", "stalled") or not _inside(
                     confirmed.omega, leaf, 1e-9 * diameter0):
-                raise NumericalFailure(f"roots: mp{options.confirm_dps} Newton did not confirm the zero "
-                                       f"{z} of box {leaf} (status {confirmed.status}); raise confirm_dps")
+                raise NumericalFailure(f"roots: {options.precision.label} Newton did not confirm the zero "
+                                       f"{z} of box {leaf} (status {confirmed.status}); raise precision")
             if abs(confirmed.omega - z) > 1e-6 * max(1.0, abs(z)):
-                raise NumericalFailure(f"roots: double and mp{options.confirm_dps} zeros differ "
-                                       f"({z} vs {confirmed.omega}) in box {leaf}; raise confirm_dps")
+                raise NumericalFailure(f"roots: double and {options.precision.label} zeros differ "
+                                       f"({z} vs {confirmed.omega}) in box {leaf}; raise precision")
             z = confirmed.omega
             residual = confirmed.residual
             derivative = confirmed.derivative
@@ -415,7 +404,7 @@ def rightmost_roots(fn, box, n: int = 1, options: RootOptions = RootOptions(),
     upper_half : bool
         Keep only Im ω ≥ 0 (for real equations, where zeros come in conjugate pairs).
     """
-    _check("n", n, 1, 10**6, integer=True)
+    check_int("n", n, 1, 10**6)
     roots = [r for r in roots_in_box(fn, box, options)
              if not upper_half or r.omega.imag >= -1e-12 * max(1.0, abs(r.omega))]
     return roots[:n]

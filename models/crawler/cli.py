@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from continuation.records import to_jsonable
-from models.crawler._validate import check_int, check_real
+from continuation.validation import check_int, check_real
 from models.crawler.gaits import euler_lagrange_residual, ipd_fit, optimal_gait, symmetry_errors
 from models.crawler.matrices import G_closed, V_closed
 from models.crawler.periodic import periodic_optimal_gait, zero_sum_basis

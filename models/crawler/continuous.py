@@ -19,7 +19,7 @@ import numpy as np
 from scipy import integrate
 
 from continuation.errors import NumericalFailure
-from models.crawler._validate import check_real
+from continuation.validation import check_real
 
 __all__ = ["StrainHistory", "GeneralStrain", "TravelingWave", "smooth_wave", "square_wave",
            "ContinuousCrawler", "smooth_wave_s0", "smooth_wave_mean_velocity",

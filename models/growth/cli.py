@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from continuation.records import to_jsonable
-from models.crawler._validate import check_int, check_real
+from continuation.validation import check_int, check_real
 from models.growth.examples import (example1_ell_v, example2_ell_v, example_parameters,
                                     example_profile)
 from models.growth.kinematics import length_ode, monotonicity_report, simulate_tip_growth

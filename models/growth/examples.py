@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from models.crawler._validate import check_int, check_real
+from continuation.validation import check_int, check_real
 from models.growth.kinematics import GrowthProfile
 
 __all__ = ["FIG_2_2", "FIG_2_3", "example_profile", "example_parameters",

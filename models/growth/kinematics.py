@@ -18,7 +18,7 @@ import numpy as np
 from scipy import integrate
 
 from continuation.errors import NumericalFailure
-from models.crawler._validate import check_int, check_real
+from continuation.validation import check_int, check_real
 
 __all__ = ["material_grid", "GrowthProfile", "TipGrowthSolution", "simulate_tip_growth", "length_ode",
            "linear_length", "monotonicity_report"]

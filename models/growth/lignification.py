@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from models.crawler._validate import check_real
+from continuation.validation import check_real
 
 __all__ = ["young_modulus_material", "young_modulus"]
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from models.crawler._validate import check_real
+from continuation.validation import check_real
 from models.growth.examples import example1_ell_v, example1_s_v, example1_t_star
 
 __all__ = ["exit_time", "shoot_length", "shoot_motion", "material_point"]

@@ -110,7 +110,7 @@ def _simulate(model, t_end, history_theta, memory0, rtol):
     from continuation.dde.simulation import Simulation
     system = model.rhs()
     history = np.array([history_theta] + [memory0] * (system.dimension - 1))
-    result = solve_dde(system, history, (0.0, t_end), rtol=rtol, atol=1e-10, raise_on_failure=True)
+    result = solve_dde(system, history, (0.0, t_end), rtol=rtol, atol=1e-10, on_failure="raise")
     t = np.linspace(0.0, t_end, int(20 * t_end) + 1)
     theta = result.sample(t)[:, 0]
     analysis = analyse_time_series(t, theta)

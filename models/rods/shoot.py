@@ -47,7 +47,7 @@ from models.growth.motion import exit_time, shoot_length
 from models.rods import parameters as P
 from models.rods.quasistatic3d import NU, QuasiStatic3DRod
 from models.rods.quaternion_rod import shape_solver
-from models.rods.simulate3d import _check_positive
+from continuation.validation import check_real
 
 MINUTE, HOUR, DAY = 60.0, 3600.0, 86400.0
 BLOCKS = ("kappa1", "kappa2", "w_g1", "w_g2", "w_p1", "w_p2", "h1", "h2", "h3")
@@ -127,8 +127,8 @@ def shoot_system(ell_0: float = 0.068, ell_g: float = 0.07, *, n_nodes: int = 12
     """
     for name, value in (("ell_0", ell_0), ("ell_g", ell_g), ("tau_e", tau_e), ("tau_a", tau_a),
                         ("tau_ell", tau_ell), ("tau_rp", tau_rp), ("tau_mp", tau_mp)):
-        _check_positive(name, value)
-    _check_positive("alpha", alpha, allow_zero=True)
+        check_real(name, value, 0.0, low_open=True)
+    check_real("alpha", alpha, 0.0)
     if not (stiffening >= 1 and math.isfinite(stiffening)):
         raise ValueError(f"stiffening must be in [1, inf); got {stiffening}")
     for par, value in ((P.TAU_G, tau_g), (P.TAU_R, tau_r), (P.TAU_M, tau_m), (P.BETA, beta),
@@ -271,7 +271,7 @@ class ShootRun:
 
 
 def simulate_shoot(t_end: float, *, window: float = 4 * HOUR, samples_per_unit: int = 6,
-                   rtol: float = 1e-6, atol: float = 1e-9, raise_on_failure: bool = True,
+                   rtol: float = 1e-6, atol: float = 1e-9, on_failure: str = "raise",
                    **parameters) -> ShootRun:
     """Simulate the growing shoot from a straight vertical rest state.
 
@@ -289,7 +289,7 @@ def simulate_shoot(t_end: float, *, window: float = 4 * HOUR, samples_per_unit: 
         k: parameters[k] for k in ("alpha", "tau_e", "tau_g", "r", "endogenous_sense")
         if k in parameters})
     result = solve_dde(system, history, (0.0, t_end / tau_r), rtol=rtol, atol=atol,
-                       initial_value=history(0.0), raise_on_failure=raise_on_failure)
+                       initial_value=history(0.0), on_failure=on_failure)
     t_hat = np.linspace(0.0, result.t[-1], int(samples_per_unit * result.t[-1]) + 1)
     states = result.sample(t_hat)
     n = rod_now.n_nodes

@@ -28,21 +28,13 @@ import numpy as np
 from continuation.dde import DDEResult, solve_dde
 from continuation.equation.delay_system import DelaySystem
 from continuation.dde.limit_cycle import LimitCycleAnalysis, analyse_time_series
+from continuation.validation import check_real
 from models.rods import parameters as P
 from models.rods.quasistatic3d import NU, QuasiStatic3DRod
 from models.rods.quaternion_rod import shape_solver
 
 MINUTE, HOUR = 60.0, 3600.0
 BLOCKS = ("kappa1", "kappa2", "w_g1", "w_g2", "w_p1", "w_p2")
-
-
-def _check_positive(name: str, value: float, allow_zero: bool = False) -> float:
-    value = float(value)
-    ok = value >= 0 if allow_zero else value > 0
-    if not (ok and math.isfinite(value)):
-        rng = "[0, inf)" if allow_zero else "(0, inf)"
-        raise ValueError(f"{name} must be in {rng}; got {value}")
-    return value
 
 
 def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.default,
@@ -74,10 +66,10 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
                        (P.ETA, eta), (P.RADIUS, r), (P.YOUNG, E), (P.DENSITY, rho),
                        (P.GRAVITY, g)):
         par.validate(value)
-    tau_rp = _check_positive("tau_rp", tau_rp)
-    tau_mp = _check_positive("tau_mp", tau_mp)
-    alpha = _check_positive("alpha", alpha, allow_zero=True)
-    tau_e = _check_positive("tau_e", tau_e)
+    tau_rp = check_real("tau_rp", tau_rp, 0.0, low_open=True)
+    tau_mp = check_real("tau_mp", tau_mp, 0.0, low_open=True)
+    alpha = check_real("alpha", alpha, 0.0)
+    tau_e = check_real("tau_e", tau_e, 0.0, low_open=True)
     if endogenous_sense not in (1, -1):
         raise ValueError(f"endogenous_sense must be +1 or -1; got {endogenous_sense}")
     if n_nodes < 4:
@@ -246,7 +238,7 @@ def simulate_rod3d(ell: float, t_end: float, *, n_nodes: int = 12,
                    perturbation: tuple[float, float] = (0.01, 0.0),
                    swirl_period: float | None = None, rtol: float = 1e-6, atol: float = 1e-9,
                    samples_per_unit: int = 10, cycles: int = 5, previous: "Rod3DRun | None" = None,
-                   raise_on_failure: bool = True, **physical) -> Rod3DRun:
+                   on_failure: str = "raise", **physical) -> Rod3DRun:
     """Simulate the 3D rod from a uniform spontaneous curvature history.
 
     Parameters
@@ -280,7 +272,7 @@ def simulate_rod3d(ell: float, t_end: float, *, n_nodes: int = 12,
         history = lambda t: solution(t + shift)   # noqa: E731
         x0 = solution(shift)
     result = solve_dde(system, history, (0.0, t_end / tau_r), rtol=rtol, atol=atol,
-                       initial_value=x0, raise_on_failure=raise_on_failure)
+                       initial_value=x0, on_failure=on_failure)
     t_hat = np.linspace(0.0, result.t[-1], int(samples_per_unit * result.t[-1]) + 1)
     tip, frames, kappa, twist = sample_run(result, rod, ell, t_hat)
     t = t_hat * tau_r

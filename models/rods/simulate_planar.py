@@ -109,7 +109,7 @@ class PlanarRodRun:
 def simulate_planar_rod(ell_over_ell_c: float, t_end: float, *, n_nodes: int = 24,
                         perturbation: float = 0.01, rtol: float = 1e-6, atol: float = 1e-9,
                         samples_per_unit: int = 20, growth_window: tuple[float, float] | None = None,
-                        raise_on_failure: bool = True, **physical) -> PlanarRodRun:
+                        on_failure: str = "raise", **physical) -> PlanarRodRun:
     """Simulate from a uniformly curved history κ ≡ ``perturbation`` (t̂ ≤ 0).
 
     The memory starts steady, w_g(0) = sin θ(κ ≡ perturbation): the history is a rest
@@ -133,7 +133,7 @@ def simulate_planar_rod(ell_over_ell_c: float, t_end: float, *, n_nodes: int = 2
     theta0 = rod.solve(kappa0)
     history = np.concatenate([kappa0, np.sin(theta0)])
     result = solve_dde(system, history, (0.0, t_end / tau_r), rtol=rtol, atol=atol,
-                       raise_on_failure=raise_on_failure)
+                       on_failure=on_failure)
     t_hat = np.linspace(0.0, result.t[-1], int(samples_per_unit * result.t[-1]) + 1)
     states = result.sample(t_hat)
     theta = np.empty(len(t_hat))

@@ -52,7 +52,7 @@ def fig3_1c(quick: bool) -> dict:
     runs = []
     for y in (0.9, 0.99, 0.995):
         res = solve_dde(pendulum_36_system(y), np.array([0.01, 0.0]), (0.0, t_end), rtol=1e-8,
-                        atol=1e-10, raise_on_failure=True)
+                        atol=1e-10, on_failure="raise")
         theta = res.sample(t)[:, 0]
         other = Pendulum(y=y).simulate(t_end, history_theta=0.01)
         second = np.interp(t, other.t, other.observable)

@@ -145,7 +145,7 @@ def test_sweep_over_grid_with_one_hour_has_no_failures(tmp_path):
     analysis = functools.partial(sweep_point, "rod-gravi", (),
                                  (("tau_g", "tau_g"), ("ell_over_ell_c", "ell_over_ell_c")))
     result = sweep(grid(tau_g=[HOUR, 2 * HOUR], ell_over_ell_c=[0.3, 0.6]), analysis,
-                   out=tmp_path / "atlas.jsonl", on_error="record")
+                   out=tmp_path / "atlas.jsonl", on_failure="record")
     assert not [r for r in result.rows if r.get("error")]
     counts = {(r["tau_g"], r["ell_over_ell_c"]): r["unstable_roots"] for r in result.rows}
     assert counts[(HOUR, 0.3)] == 6 and counts[(2 * HOUR, 0.3)] == 0

@@ -102,7 +102,7 @@ def test_shoot_runs_past_the_horizontal_tangent_with_quaternions():
     assert abs(quat.window_periods[0] / MINUTE - 24.0) < 0.05 * 24.0
     assert np.all(quat.window_periods[quat.window_centres > 16 * HOUR] / MINUTE > 60.0)
     euler = simulate_shoot(23 * HOUR, n_nodes=12, window=3 * HOUR, representation="euler",
-                           raise_on_failure=False)
+                           on_failure="stop")
     assert euler.result.status == "failed" and "Euler-angle singularity" in euler.result.message
     assert 18 * HOUR < euler.t[-1] < 23 * HOUR
     # where the Euler run stops, the quaternion shape's tangent is near the chart's pole ±e3

@@ -197,7 +197,7 @@ def test_dask_local_cluster_gives_the_same_rows(tmp_path):
 
 def test_errors_recorded_or_raised(tmp_path):
     pts = grid(y=(0.90, 0.95, 6), tau2=0.01)
-    result = sweep(pts, failing_at_odd, on_error="record", out=tmp_path / "e.jsonl")
+    result = sweep(pts, failing_at_odd, on_failure="record", out=tmp_path / "e.jsonl")
     assert result.errors == 3 and not result.complete
     assert [("error" in r) for r in result.rows] == [False, True, False, True, False, True]
     assert result.rows[1]["error"] == "ValueError: odd point"

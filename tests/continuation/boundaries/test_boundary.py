@@ -237,11 +237,11 @@ def test_bad_inputs_name_the_parameter():
         BoundaryProblem(PENDULUM, x=("y", 0, 1), y=("y", 0, 1))
     with pytest.raises(ValueError, match=r"steps: need 0 < min_step <= step <= max_step"):
         BoundaryOptions(step=0.5, max_step=0.1)
-    with pytest.raises(ValueError, match=r"step: must be in \(0, inf\); got None"):
+    with pytest.raises(ValueError, match=r"step must be in \(0, inf\); got None"):
         BoundaryOptions(step=None)   # the boundary tracer, unlike the tracker, has no default rule
-    with pytest.raises(ValueError, match=r"shrink: must be in \(0, 1\); got 1.5"):
+    with pytest.raises(ValueError, match=r"shrink must be in \(0, 1\); got 1.5"):
         BoundaryOptions(shrink=1.5)
-    with pytest.raises(ValueError, match=r"max_points: must be an integer in \[1, inf\); got 0"):
+    with pytest.raises(ValueError, match=r"max_points must be an integer in \[1, inf\); got 0"):
         BoundaryOptions(max_points=0)
     problem = BoundaryProblem(PENDULUM, x=("tau2", 0.001, 0.1), y=("y", 0.9, 1.0))
     with pytest.raises(ValueError, match=r"tau2 must be in \[0.001, 0.1\]; got 0.5"):

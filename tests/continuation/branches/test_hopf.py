@@ -175,13 +175,13 @@ def test_lemma_B_2_12_hopf_in_a(b):
 
 
 def test_bad_input_names_the_parameter():
-    with pytest.raises(ValueError, match=r"y: range must be finite \(a, b\) with a < b; got \(0.9, 0.5\)"):
+    with pytest.raises(ValueError, match=r"y range must be finite \(a, b\) with a < b; got \(0.9, 0.5\)"):
         hopf_points(pendulum(), "y", (0.9, 0.5))
     with pytest.raises(ValueError, match="unknown parameter 'ell'"):
         hopf_points(pendulum(), "ell", (0.5, 0.9))
     with pytest.raises(ValueError, match=r"box: must straddle the imaginary axis"):
         hopf_points(pendulum(), "y", (0.5, 0.9), box=(0.1, 1.0, 0.0, 5.0))
-    with pytest.raises(ValueError, match=r"checkpoints: must be an integer in \[1, 10000\]; got 0"):
+    with pytest.raises(ValueError, match=r"checkpoints must be an integer in \[1, 10000\]; got 0"):
         HopfOptions(checkpoints=0)
 
 

@@ -66,7 +66,7 @@ def test_collision_raises_when_asked():
     fn = square_root_equation().bind()
     with pytest.raises(NumericalFailure, match="smallest step min_step"):
         list(Tracker(TrackingProblem(fn, "p", 1.0, -1.0, roots=[1.0, -1.0]),
-                     TrackerOptions(min_step=1e-8, raise_on_failure=True)))
+                     TrackerOptions(min_step=1e-8, on_failure="raise")))
 
 
 def noisy_equation():
@@ -105,9 +105,9 @@ def test_jump_to_another_branch_is_rejected():
 @pytest.mark.parametrize("kwargs, message", [
     (dict(step=1.0, max_step=0.5), r"need 0 < min_step <= step <= max_step; got step=1.0, max_step=0.5"),
     (dict(min_step=0.1, step=0.01), r"need 0 < min_step <= step <= max_step; got min_step=0.1, step=0.01"),
-    (dict(step=-1.0), r"step: must be in \(0, inf\); got -1.0"),
-    (dict(shrink=1.5), r"shrink: must be in \(0, 1\); got 1.5"),
-    (dict(max_newton=0), r"max_newton: must be an integer in \[1, 1000\]; got 0"),
+    (dict(step=-1.0), r"step must be in \(0, inf\); got -1.0"),
+    (dict(shrink=1.5), r"shrink must be in \(0, 1\); got 1.5"),
+    (dict(max_newton=0), r"max_newton must be an integer in \[1, 1000\]; got 0"),
 ])
 def test_bad_options(kwargs, message):
     with pytest.raises(ValueError, match=message):

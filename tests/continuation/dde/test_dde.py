@@ -182,7 +182,7 @@ def test_failure_is_data_or_raises():
     r = solve_dde(LINEAR, 1.0, (0.0, 10.0), rtol=1e-10, max_steps=5)
     assert r.status == "failed" and "max_steps" in r.message and not r.success
     with pytest.raises(NumericalFailure, match="max_steps"):
-        solve_dde(LINEAR, 1.0, (0.0, 10.0), rtol=1e-10, max_steps=5, raise_on_failure=True)
+        solve_dde(LINEAR, 1.0, (0.0, 10.0), rtol=1e-10, max_steps=5, on_failure="raise")
 
 
 def test_bad_input():

@@ -12,7 +12,7 @@ from pendulum_fixture import pendulum_system, rightmost_root, xi_star, y_star
 
 def _run(y, t_end, theta0=0.01, rtol=1e-7, atol=1e-10, dt=0.05):
     r = solve_dde(pendulum_system(y), [theta0, 0.0], (0.0, t_end), rtol=rtol, atol=atol,
-                  raise_on_failure=True)
+                  on_failure="raise")
     t = np.arange(0.0, t_end, dt)
     return t, r.sample(t)[:, 0]
 

@@ -7,6 +7,7 @@ import pytest
 
 from continuation.equation.characteristic import from_callables
 from continuation.errors import NumericalFailure
+from continuation.roots.precision import DOUBLE, Precision
 from continuation.roots.box import (RootOptions, count_roots, rightmost_roots, roots_in_box,
                                 spectral_abscissa)
 
@@ -65,7 +66,7 @@ def test_qpmr_box_all_roots_match_closed_forms():
 
 def test_qpmr_double_only_matches_too():
     box = (-6.0, 1.0, 0.0, 60.0)
-    roots = roots_in_box(qpmr_equation().bind(), box, RootOptions(confirm_dps=None))
+    roots = roots_in_box(qpmr_equation().bind(), box, RootOptions(precision=DOUBLE))
     lambert, axis = qpmr_reference(box)
     assert len(roots) == 20
     for r in roots:
@@ -130,9 +131,9 @@ def test_empty_box():
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    (dict(max_phase_step=0.0), r"max_phase_step: must be a number in \(0.0, 1.57"),
-    (dict(initial_samples=0), r"initial_samples: must be an integer in \[1, 10000\]; got 0"),
-    (dict(confirm_dps=5), r"confirm_dps: must be an integer in \[17, 10000\]; got 5"),
+    (dict(max_phase_step=0.0), r"max_phase_step must be in \(0, 1.5708\]; got 0.0"),
+    (dict(initial_samples=0), r"initial_samples must be an integer in \[1, 10000\]; got 0"),
+    (dict(precision=Precision(5)), r"precision.dps must be an integer in \[17, 10000\]; got 5"),
 ])
 def test_bad_options(kwargs, message):
     with pytest.raises(ValueError, match=message):
@@ -140,7 +141,7 @@ def test_bad_options(kwargs, message):
 
 
 def test_bad_box():
-    with pytest.raises(ValueError, match=r"box: must be finite \(re0, re1, im0, im1\) with re0 < re1"):
+    with pytest.raises(ValueError, match=r"box must be finite \(re0, re1, im0, im1\) with re0 < re1"):
         roots_in_box(qpmr_equation().bind(), (1.0, 0.0, 0.0, 1.0))
 
 
