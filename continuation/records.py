@@ -123,7 +123,14 @@ class DerivationCheck:
 
 
 def to_jsonable(obj: Any) -> Any:
-    """Dataclasses, complex numbers and tuples into JSON-ready values."""
+    """Dataclasses, complex numbers, tuples and numpy values into JSON-ready values.
+
+    The one serialiser of the project: a complex number is ``{"re": …, "im": …}``, NaN is
+    ``null``, ±∞ is ``"inf"``/``"-inf"`` (JSON has neither).  numpy arrays and scalars are
+    recognised by their ``tolist`` without importing numpy here.
+    """
+    if type(obj).__module__ == "numpy" and hasattr(obj, "tolist"):
+        return to_jsonable(obj.tolist())
     if hasattr(obj, "__dataclass_fields__"):
         return {k: to_jsonable(v) for k, v in asdict(obj).items()}
     if isinstance(obj, complex):
