@@ -1,0 +1,9 @@
+"""Periodic orbits of delay systems: collocation, Floquet multipliers, branches and their
+bifurcations (fold, period doubling, torus)."""
+from continuation.branches.periodic.collocation import (CollocationOptions, Orbit, SystemFamily,
+                                                        solve_orbit)
+from continuation.branches.periodic.floquet import FloquetResult, floquet_multipliers
+from continuation.branches.periodic.mesh import Mesh, adapted_mesh
+
+__all__ = ["CollocationOptions", "Orbit", "SystemFamily", "solve_orbit", "FloquetResult",
+           "floquet_multipliers", "Mesh", "adapted_mesh"]

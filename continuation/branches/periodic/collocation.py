@@ -1,0 +1,469 @@
+"""Orthogonal collocation of the periodic boundary-value problem of a delay system.
+
+A periodic orbit x(t) = x(t + T) of x'(t) = f(x(t), x(t − τ_1), …, x(t − τ_k); p) is written
+u(s) = x(sT), s ∈ [0, 1], so that
+
+    u'(s) = T f(u(s), u(s − τ_1/T), …, u(s − τ_k/T); p),        u periodic of period 1,
+
+the delayed arguments s − τ_j/T being taken modulo 1 on the same profile.  u is a continuous
+piecewise polynomial of degree m on a mesh of N intervals (see :mod:`.mesh`); the equation is
+imposed at the m Gauss–Legendre points of every interval (N·m·n equations for N·m·n nodal
+unknowns), the period T is an unknown, and the integral phase condition
+
+    ∫_0^1 ⟨u(s) − u_ref(s), u_ref'(s)⟩ ds = 0
+
+(u_ref a reference profile: the initial guess, or the previous orbit of a branch) removes the
+time-shift invariance.  Gauss quadrature on the collocation points evaluates it exactly.
+
+The Jacobian is assembled in scipy.sparse: each collocation row touches the m + 1 nodes of its
+own interval and of the interval containing each delayed point; the period column is dense.
+The derivatives ∂f/∂x(t − τ_j) at the collocation points come from central differences of
+``rhs`` (the system's compiled right-hand side evaluates one point at a time); they enter only
+the Newton matrix and the monodromy operator, not the residual that decides convergence.
+Autonomous systems only (``rhs`` must not depend on t).
+"""
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from continuation.equation.delay_system import DelaySystem
+from continuation.errors import NumericalFailure
+from continuation.branches.periodic.mesh import Mesh, reference_basis
+
+#: relative step of the central differences for ∂f/∂x
+JACOBIAN_STEP = 6e-6
+
+
+class SystemFamily:
+    """``value -> DelaySystem`` along one parameter, cached (building a system can cost
+    milliseconds; Newton asks for the same value several times).
+
+    Parameters
+    ----------
+    system_at : callable
+        μ ↦ the system at parameter value μ (delays may depend on μ).
+    parameter : str
+        The parameter's name (for records and messages).
+    """
+
+    def __init__(self, system_at: Callable[[float], DelaySystem], parameter: str, cache: int = 16):
+        if not callable(system_at):
+            raise ValueError(f"system_at must be callable (value -> DelaySystem); got {system_at!r}")
+        self.system_at = system_at
+        self.parameter = str(parameter)
+        self._cache: OrderedDict = OrderedDict()
+        self._size = cache
+        self.builds = 0
+
+    def __call__(self, value: float) -> DelaySystem:
+        key = float(value)
+        system = self._cache.get(key)
+        if system is None:
+            system = self.system_at(key)
+            self.builds += 1
+            self._cache[key] = system
+            if len(self._cache) > self._size:
+                self._cache.popitem(last=False)
+        else:
+            self._cache.move_to_end(key)
+        return system
+
+
+@dataclass(frozen=True)
+class CollocationOptions:
+    """How orbits are discretised and corrected.
+
+    Parameters
+    ----------
+    degree : int
+        Polynomial degree m on each interval, 3..7 (m Gauss–Legendre points per interval).
+    intervals : int
+        Mesh intervals N (2..100000).
+    tol : float
+        Newton stops when the update is below ``tol`` (relative to the size of the unknowns)
+        and the collocation residual below ``residual_tol`` times the size of u'.
+    residual_tol : float
+    max_newton : int
+        Newton iterations before :class:`NumericalFailure` (turn this up, or the mesh finer).
+    adapt : bool
+        Redistribute the mesh (equidistribution, see :func:`.mesh.adapted_mesh`) after the
+        first correction and correct again.
+    """
+
+    degree: int = 4
+    intervals: int = 40
+    tol: float = 1e-11
+    residual_tol: float = 1e-9
+    max_newton: int = 12
+    adapt: bool = True
+
+    def __post_init__(self):
+        Mesh.uniform(self.intervals, self.degree)   # ValueError naming degree / intervals
+        for name in ("tol", "residual_tol"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and 0 < value < 1e-2):
+                raise ValueError(f"{name} must be in (0, 0.01); got {value!r}")
+        if isinstance(self.max_newton, bool) or not isinstance(self.max_newton, int) or not 1 <= self.max_newton <= 200:
+            raise ValueError(f"max_newton must be an integer in [1, 200]; got {self.max_newton!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class Orbit:
+    """A periodic orbit from collocation, with what is needed to judge it.
+
+    Attributes
+    ----------
+    parameter : str
+    value : float
+        The parameter's value.
+    period : float
+        T in the system's time unit (``period * time_unit`` seconds).
+    mesh : Mesh
+    profile : ndarray (N·m, n)
+        Nodal values of u(s) = x(sT).
+    state_names : tuple of str
+    residual : float
+        max |u' − T f| at the collocation points, relative to max |u'| (scale-free).
+    iterations : int
+        Newton iterations of the last correction.
+    time_unit : float
+        Seconds per unit of the system's time.
+    multipliers : tuple of complex or None
+        Floquet multipliers, largest modulus first (see :mod:`.floquet`), trivial one included.
+    trivial_error : float or None
+        |μ_trivial − 1|: the accuracy check of the monodromy discretisation.
+    stable : bool or None
+        All non-trivial multipliers inside the unit circle; None when one lies within
+        ``trivial_error`` of it (undecided at this resolution).
+    """
+
+    parameter: str
+    value: float
+    period: float
+    mesh: Mesh
+    profile: np.ndarray
+    state_names: tuple
+    residual: float
+    iterations: int = 0
+    time_unit: float = 1.0
+    multipliers: tuple | None = None
+    trivial_error: float | None = None
+    stable: bool | None = None
+    evidence: dict = field(default_factory=dict)
+
+    def __call__(self, t) -> np.ndarray:
+        """x(t) on the orbit (t in the system's time unit, any real), shape (len(t), n)."""
+        return self.mesh.evaluate(self.profile, np.atleast_1d(t) / self.period)
+
+    @property
+    def amplitude(self) -> dict:
+        """max − min of each state over the period, keyed by state name."""
+        low, high = profile_extrema(self.mesh, self.profile)
+        return {name: float(h - l) for name, l, h in zip(self.state_names, low, high)}
+
+    @property
+    def extrema(self) -> tuple[np.ndarray, np.ndarray]:
+        """(min, max) of each state over the period."""
+        return profile_extrema(self.mesh, self.profile)
+
+    def __repr__(self) -> str:
+        stab = {True: "stable", False: "unstable", None: "stability undecided"}[self.stable]
+        return (f"Orbit({self.parameter}={self.value:.10g}, T={self.period:.10g}, N={self.mesh.intervals}, "
+                f"m={self.mesh.degree}, residual {self.residual:.1e}, {stab})")
+
+
+def profile_extrema(mesh: Mesh, profile: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(min, max) per component of the piecewise polynomial: sampled on 4m points per interval,
+    then refined by Newton on u'(s) = 0 with the exact polynomial derivatives."""
+    m = mesh.degree
+    fine = (mesh.breakpoints[:-1, None] + mesh.widths[:, None] * (np.arange(4 * m) / (4 * m))[None, :]).ravel()
+    values = mesh.evaluate(profile, fine)
+    diff = reference_basis(m)[4]
+    closed = np.vstack([profile, profile[:1]])
+    lows, highs = [], []
+    for a in range(profile.shape[1]):
+        found = []
+        for start in (int(np.argmin(values[:, a])), int(np.argmax(values[:, a]))):
+            s = fine[start]
+            best = values[start, a]
+            for _ in range(8):
+                _, columns, vals, ders = mesh.basis(np.array([s]))
+                h = mesh.widths[columns[0, 0] // m]
+                second = vals @ diff @ diff / h ** 2
+                d1 = float(ders[0] @ closed[columns[0], a])
+                d2 = float(second[0] @ closed[columns[0], a])
+                if d2 == 0:
+                    break
+                step = -d1 / d2
+                step = max(-h, min(h, step))
+                s = (s + step) % 1.0
+                if abs(step) < 1e-15:
+                    break
+            value = float(mesh.evaluate(profile, s)[0, a])
+            found.append(value)
+            _ = best
+        lows.append(min(found[0], values[:, a].min()))
+        highs.append(max(found[1], values[:, a].max()))
+    return np.array(lows), np.array(highs)
+
+
+# ---------------------------------------------------------------------------------------
+def lags(system: DelaySystem) -> np.ndarray:
+    """(0, τ_1, …, τ_k)."""
+    return np.array((0.0,) + tuple(float(t) for t in system.delays))
+
+
+@dataclass(eq=False)
+class Linearisation:
+    """The collocation equations of one profile, evaluated.
+
+    ``residual`` (M, n) = u'(c_i) − T f; ``jacobians`` (M, k+1, n, n) = ∂f/∂x(t − τ_j) at the
+    collocation points; ``wraps``, ``columns``, ``values``, ``derivatives`` (k+1, M, ·) the
+    bases of the profile at c_i − τ_j/T (see :meth:`Mesh.basis`); ``rates`` (M, n) = f;
+    ``delayed_slopes`` (k+1, M, n) = u'(c_i − τ_j/T)."""
+
+    mesh: Mesh
+    period: float
+    lags: np.ndarray
+    residual: np.ndarray
+    rates: np.ndarray
+    jacobians: np.ndarray | None
+    wraps: np.ndarray
+    columns: np.ndarray
+    values: np.ndarray
+    derivatives: np.ndarray
+    delayed_slopes: np.ndarray
+
+    def period_column(self) -> np.ndarray:
+        """∂(residual)/∂T, shape (M, n): −f − T Σ_j A_j u'(c − τ_j/T) τ_j/T²."""
+        T = self.period
+        column = -self.rates.copy()
+        for j in range(1, len(self.lags)):
+            column -= T * np.einsum("iab,ib->ia", self.jacobians[:, j], self.delayed_slopes[j]) * self.lags[j] / T ** 2
+        return column
+
+    def profile_entries(self, periodic: bool = True):
+        """COO entries (rows, node columns, values) of ∂(residual)/∂(nodal values).
+
+        With ``periodic`` the node columns are reduced modulo N·m; otherwise they are the
+        extended indices wraps·N·m + l·m + r (for the monodromy operator)."""
+        mesh, T = self.mesh, self.period
+        n = self.residual.shape[1]
+        M = self.residual.shape[0]
+        Nm = mesh.n_nodes
+        m1 = mesh.degree + 1
+        nodes = self.columns + (0 if periodic else self.wraps[:, :, None] * Nm)
+        if periodic:
+            nodes = nodes % Nm
+        rows_i = np.arange(M)
+        eye = np.eye(n)
+        # derivative term: δ_ab L_r'(ξ) at (i, a), (node, a)
+        r_rows = (rows_i[:, None, None] * n + np.arange(n)[None, None, :]) * np.ones((1, m1, 1), int)
+        r_cols = nodes[0][:, :, None] * n + np.arange(n)[None, None, :]
+        r_vals = np.broadcast_to(self.derivatives[0][:, :, None], (M, m1, n))
+        rows, cols, vals = [r_rows.ravel()], [r_cols.ravel()], [r_vals.ravel()]
+        # lag terms: −T A_j[i, a, b] L_r(ξ_j) at (i, a), (node_j, b)
+        for j in range(len(self.lags)):
+            block = -T * self.jacobians[:, j][:, None, :, :] * self.values[j][:, :, None, None]  # (M, m1, a, b)
+            rr = np.broadcast_to((rows_i[:, None, None, None] * n + np.arange(n)[None, None, :, None]), block.shape)
+            cc = np.broadcast_to(nodes[j][:, :, None, None] * n + np.arange(n)[None, None, None, :], block.shape)
+            rows.append(rr.ravel())
+            cols.append(cc.ravel())
+            vals.append(block.ravel())
+        del eye
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+
+
+def linearise(system: DelaySystem, mesh: Mesh, profile: np.ndarray, period: float,
+              jacobian: bool = True) -> Linearisation:
+    """Evaluate the collocation equations (and ∂f/∂x by central differences) at a profile."""
+    if not (period > 0 and math.isfinite(period)):
+        raise NumericalFailure(f"{system.name}: the period became {period!r} during Newton "
+                               "(start closer to the orbit, or take smaller continuation steps)")
+    points, _ = mesh.collocation_points
+    tau = lags(system)
+    k1, M, n = len(tau), len(points), system.dimension
+    s = (points[None, :] - tau[:, None] / period).ravel()
+    wraps, columns, values, derivatives = mesh.basis(s)
+    m1 = mesh.degree + 1
+    wraps, columns = wraps.reshape(k1, M), columns.reshape(k1, M, m1)
+    values, derivatives = values.reshape(k1, M, m1), derivatives.reshape(k1, M, m1)
+    closed = np.vstack([profile, profile[:1]])
+    gathered = closed[columns]                       # (k1, M, m1, n)
+    X = np.einsum("jir,jirn->jin", values, gathered)
+    dX = np.einsum("jir,jirn->jin", derivatives, gathered)
+    rhs = system.rhs
+    F = np.empty((M, n))
+    A = np.empty((M, k1, n, n)) if jacobian else None
+    for i in range(M):
+        x = X[:, i, :].copy()
+        t = points[i] * period
+        F[i] = rhs(t, x[0], x[1:])
+        if jacobian:
+            for j in range(k1):
+                for b in range(n):
+                    h = JACOBIAN_STEP * (1.0 + abs(x[j, b]))
+                    keep = x[j, b]
+                    x[j, b] = keep + h
+                    up = rhs(t, x[0], x[1:])
+                    x[j, b] = keep - h
+                    down = rhs(t, x[0], x[1:])
+                    x[j, b] = keep
+                    A[i, j, :, b] = (up - down) / (2 * h)
+    if not np.all(np.isfinite(F)):
+        raise NumericalFailure(f"{system.name}: the right-hand side is not finite on the profile "
+                               "(Newton left the domain of the model; take smaller steps)")
+    residual = dX[0] - period * F
+    return Linearisation(mesh, period, tau, residual, F, A, wraps, columns, values, derivatives, dX)
+
+
+# ---------------------------------------------------------------------------------------
+class PhaseCondition:
+    """∫_0^1 ⟨u − u_ref, u_ref'⟩ ds = 0 on a mesh; linear in the nodal values."""
+
+    def __init__(self, mesh: Mesh, reference: np.ndarray):
+        points, weights = mesh.collocation_points
+        slope = mesh.evaluate(reference, points, derivative=True)          # (M, n)
+        _, columns, values, _ = mesh.basis(points)
+        n = reference.shape[1]
+        Nm = mesh.n_nodes
+        coeff = weights[:, None, None] * values[:, :, None] * slope[:, None, :]   # (M, m1, n)
+        cols = (columns % Nm)[:, :, None] * n + np.arange(n)[None, None, :]
+        row = np.zeros(Nm * n)
+        np.add.at(row, cols.ravel(), coeff.ravel())
+        self.row = row
+        self.offset = float(row @ reference.ravel())
+
+    def __call__(self, profile: np.ndarray) -> float:
+        return float(self.row @ profile.ravel()) - self.offset
+
+
+def scale_of(linearisation: Linearisation) -> float:
+    """max |u'| over the collocation points (residuals are measured against it)."""
+    return max(float(np.abs(linearisation.delayed_slopes[0]).max()), 1e-300)
+
+
+def _matrix(lin: Linearisation, phase: PhaseCondition, extra_columns=(), extra_rows=()):
+    """The bordered Newton matrix [[∂R/∂U, ∂R/∂T, extra columns], [phase row], [extra rows]]."""
+    n = lin.residual.shape[1]
+    size_u = lin.mesh.n_nodes * n
+    rows, cols, vals = lin.profile_entries(periodic=True)
+    n_res = lin.residual.size
+    columns = [lin.period_column().ravel()] + [np.asarray(c).ravel() for c in extra_columns]
+    dense_rows = np.repeat(np.arange(n_res), 1)
+    blocks_r, blocks_c, blocks_v = [rows], [cols], [vals]
+    for q, column in enumerate(columns):
+        blocks_r.append(dense_rows)
+        blocks_c.append(np.full(n_res, size_u + q))
+        blocks_v.append(column)
+    width = size_u + len(columns)
+    phase_row = np.concatenate([phase.row, np.zeros(len(columns))])
+    bottom = [phase_row] + [np.asarray(r, dtype=float) for r in extra_rows]
+    for q, row in enumerate(bottom):
+        nz = np.nonzero(row)[0]
+        blocks_r.append(np.full(len(nz), n_res + q))
+        blocks_c.append(nz)
+        blocks_v.append(row[nz])
+    shape = (n_res + len(bottom), width)
+    return sp.csc_matrix((np.concatenate(blocks_v), (np.concatenate(blocks_r), np.concatenate(blocks_c))),
+                         shape=shape)
+
+
+def solve_sparse(matrix, rhs):
+    try:
+        return spla.splu(matrix).solve(rhs)
+    except RuntimeError as exc:   # exactly singular factor
+        raise NumericalFailure(f"singular collocation matrix ({exc}); the orbit may be degenerate "
+                               "(at a Hopf point or a fold); move the parameter or refine the mesh") from None
+
+
+def correct_orbit(family: SystemFamily, value: float, mesh: Mesh, profile: np.ndarray, period: float,
+                  options: CollocationOptions, reference: np.ndarray | None = None):
+    """Newton on (profile, period) at a fixed parameter value.
+
+    Returns (profile, period, linearisation at the solution, iterations).  Raises
+    :class:`NumericalFailure` after ``options.max_newton`` iterations."""
+    system = family(value)
+    phase = PhaseCondition(mesh, profile if reference is None else reference)
+    U, T = np.array(profile, dtype=float), float(period)
+    n = U.shape[1]
+    lin = linearise(system, mesh, U, T)
+    for iteration in range(1, options.max_newton + 1):
+        matrix = _matrix(lin, phase)
+        rhs = -np.concatenate([lin.residual.ravel(), [phase(U)]])
+        delta = solve_sparse(matrix, rhs)
+        U = U + delta[:-1].reshape(U.shape)
+        T = T + delta[-1]
+        lin = linearise(system, mesh, U, T)
+        size = max(1.0, float(np.abs(U).max()), T)
+        if (np.abs(delta).max() <= options.tol * size
+                and np.abs(lin.residual).max() <= options.residual_tol * scale_of(lin)):
+            return U, T, lin, iteration
+    raise NumericalFailure(f"{system.name}: Newton on the periodic orbit at {family.parameter} = {value:.10g} "
+                           f"did not converge in max_newton={options.max_newton} iterations (last update "
+                           f"{np.abs(delta).max():.2e}); start closer or refine the mesh")
+
+
+def orbit_from_solution(family: SystemFamily, value, mesh, U, T, lin, iterations, *, floquet=True) -> Orbit:
+    """The :class:`Orbit` record of a corrected profile, with its Floquet multipliers."""
+    from continuation.branches.periodic.floquet import floquet_multipliers
+    system = family(value)
+    residual = float(np.abs(lin.residual).max() / scale_of(lin))
+    orbit = Orbit(parameter=family.parameter, value=float(value), period=float(T), mesh=mesh,
+                  profile=U, state_names=tuple(system.state_names), residual=residual,
+                  iterations=iterations, time_unit=float(system.time_unit))
+    if floquet:
+        result = floquet_multipliers(lin)
+        orbit = Orbit(**{**orbit.__dict__, "multipliers": result.multipliers,
+                         "trivial_error": result.trivial_error, "stable": result.stable,
+                         "evidence": {"monodromy_size": result.size}})
+    return orbit
+
+
+def solve_orbit(system_at: Callable[[float], DelaySystem] | SystemFamily, value: float, profile_at,
+                period: float, options: CollocationOptions = CollocationOptions(), *,
+                parameter: str = "p", floquet: bool = True) -> Orbit:
+    """A periodic orbit at a fixed parameter value, from a guess.
+
+    Parameters
+    ----------
+    system_at : callable or SystemFamily
+        μ ↦ DelaySystem.
+    value : float
+        The parameter's value.
+    profile_at : callable
+        Guess x(t) for t ∈ [0, T): ``profile_at(t) -> (len(t), n)`` (vectorised), e.g. the
+        dense output of a time-stepper run shifted to a late time.
+    period : float
+        Guess of T (system time unit).
+    options : CollocationOptions
+    floquet : bool
+        Compute the Floquet multipliers and the stability verdict.
+    """
+    family = system_at if isinstance(system_at, SystemFamily) else SystemFamily(system_at, parameter)
+    if not (period > 0 and math.isfinite(period)):
+        raise ValueError(f"period must be a finite number > 0; got {period!r}")
+    mesh = Mesh.uniform(options.intervals, options.degree)
+    U = np.asarray(profile_at(mesh.nodes * period), dtype=float)
+    if U.shape != (mesh.n_nodes, family(value).dimension):
+        raise ValueError(f"profile_at must return shape ({mesh.n_nodes}, {family(value).dimension}) "
+                         f"for {mesh.n_nodes} times; got {U.shape}")
+    U, T, lin, its = correct_orbit(family, value, mesh, U, period, options)
+    if options.adapt:
+        mesh, U = remesh(mesh, U)
+        U, T, lin, its = correct_orbit(family, value, mesh, U, T, options)
+    return orbit_from_solution(family, value, mesh, U, T, lin, its, floquet=floquet)
+
+
+def remesh(mesh: Mesh, profile: np.ndarray, intervals: int | None = None) -> tuple[Mesh, np.ndarray]:
+    """Adapt the mesh to the profile and interpolate the profile onto it."""
+    from continuation.branches.periodic.mesh import adapted_mesh
+    new = adapted_mesh(mesh, profile, intervals)
+    return new, mesh.evaluate(profile, new.nodes)

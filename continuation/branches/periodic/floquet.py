@@ -1,0 +1,117 @@
+"""Floquet multipliers of a collocated periodic orbit: a discretisation of the monodromy operator.
+
+The variational equation along the orbit, in s = t/T,
+
+    y'(s) = T Σ_j A_j(s) y(s − τ_j/T),       A_j = ∂f/∂x(t − τ_j) on the orbit,
+
+maps an initial function on [−τ_max/T, 0] to the solution on [1 − τ_max/T, 1]: that map is the
+monodromy operator, whose non-zero eigenvalues are the Floquet multipliers.  It is discretised
+with the collocation of the orbit itself (same mesh, same Gauss points, the Jacobians A_j
+already computed for Newton): the history is the nodal values at the mesh nodes translated
+back by whole periods, down to the earliest node a delayed collocation point touches; one
+period of collocation y_new = −J_new⁻¹ J_hist y_hist gives the new nodes, and shifting by one
+period gives the matrix.  The derivative u' of the orbit solves the variational equation, so
+one multiplier is 1 up to discretisation error: its distance from 1 is reported as the
+accuracy check of the multipliers (``trivial_error``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from continuation.branches.periodic.collocation import Linearisation
+from continuation.errors import NumericalFailure
+
+#: multipliers reported on an orbit (largest modulus first)
+REPORTED = 12
+
+
+@dataclass(frozen=True, eq=False)
+class FloquetResult:
+    """Multipliers of one orbit.
+
+    ``multipliers``: the ``REPORTED`` largest in modulus, largest first (the trivial one
+    included); ``trivial``: the one closest to 1; ``trivial_error`` = |trivial − 1|;
+    ``stable``: every other multiplier inside the unit circle, None when one is within
+    ``margin`` of it; ``unstable_count``: non-trivial multipliers with |μ| > 1;
+    ``size``: order of the monodromy matrix."""
+
+    multipliers: tuple
+    trivial: complex
+    trivial_error: float
+    stable: bool | None
+    unstable_count: int
+    margin: float
+    size: int
+    all_multipliers: np.ndarray
+
+
+def monodromy(lin: Linearisation):
+    """(matrix, solve_period, e0): the monodromy matrix on the history nodes e0..0, and the map
+    history → nodes 1..N·m of the next period (a dense array) for eigenfunctions."""
+    mesh = lin.mesh
+    Nm, n = mesh.n_nodes, lin.residual.shape[1]
+    rows, cols, vals = lin.profile_entries(periodic=False)
+    e0 = min(int(cols.min() // n), 0)
+    hist = -e0 + 1
+    shifted = cols - e0 * n                       # columns indexed from node e0
+    width = (hist + Nm) * n
+    matrix = sp.csc_matrix((vals, (rows, shifted)), shape=(Nm * n, width))
+    j_hist = matrix[:, : hist * n]
+    j_new = matrix[:, hist * n:]
+    try:
+        solver = spla.splu(j_new.tocsc())
+    except RuntimeError as exc:
+        raise NumericalFailure(f"monodromy: singular collocation block ({exc}); refine the mesh") from None
+    period_map = -solver.solve(j_hist.toarray())   # (Nm·n, hist·n)
+    mono = np.zeros((hist * n, hist * n))
+    for e in range(e0, 1):
+        row = (e - e0) * n
+        source = e + Nm
+        if source <= 0:
+            col = (source - e0) * n
+            mono[row: row + n, col: col + n] = np.eye(n)
+        else:
+            mono[row: row + n] = period_map[(source - 1) * n: source * n]
+    return mono, period_map, e0
+
+
+def floquet_multipliers(lin: Linearisation) -> FloquetResult:
+    """Multipliers of the orbit whose collocation equations ``lin`` holds (at the solution)."""
+    mono, _, _ = monodromy(lin)
+    mu = np.linalg.eigvals(mono)
+    if not np.all(np.isfinite(mu)):
+        raise NumericalFailure("monodromy: non-finite multipliers; refine the mesh")
+    order = np.argsort(-np.abs(mu), kind="stable")
+    mu = mu[order]
+    trivial_index = int(np.argmin(np.abs(mu - 1)))
+    trivial = complex(mu[trivial_index])
+    error = abs(trivial - 1)
+    others = np.delete(mu, trivial_index)
+    margin = max(10 * error, 1e-9)
+    radius = np.abs(others)
+    unstable = int(np.sum(radius > 1))
+    if np.any(np.abs(radius - 1) <= margin):
+        stable = None
+    else:
+        stable = unstable == 0
+    reported = tuple(complex(v) for v in mu[:REPORTED])
+    return FloquetResult(reported, trivial, float(error), stable, unstable, margin, mono.shape[0], mu)
+
+
+def floquet_mode(lin: Linearisation, target: complex) -> tuple[complex, np.ndarray]:
+    """The multiplier closest to ``target`` and its eigenfunction on one period: nodal values
+    at the N·m + 1 nodes s = 0 … 1, shape (N·m + 1, n), normalised to max modulus 1."""
+    mono, period_map, e0 = monodromy(lin)
+    values, vectors = np.linalg.eig(mono)
+    index = int(np.argmin(np.abs(values - target)))
+    history = vectors[:, index]
+    n = lin.residual.shape[1]
+    start = history[(0 - e0) * n: (1 - e0) * n]
+    later = (period_map @ history).reshape(-1, n)
+    mode = np.vstack([start[None, :], later])
+    mode = mode / mode.ravel()[np.argmax(np.abs(mode.ravel()))]
+    return complex(values[index]), mode
