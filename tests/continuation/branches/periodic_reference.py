@@ -1,0 +1,60 @@
+"""Independent references for the periodic-orbit tests: the DDE time stepper's limit cycle, and
+textbook delay equations (Wright's equation, a cubic-quintic delayed equation, Mackey–Glass)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from continuation.dde import solve_dde
+from continuation.equation.delay_system import DelaySystem
+
+
+def wright(alpha: float) -> DelaySystem:
+    """Wright's equation x'(t) = −α x(t − 1)(1 + x(t)); Hopf at α = π/2, ξ = π/2."""
+    def rhs(t, x, x_delayed):
+        return np.array([-alpha * x_delayed[0, 0] * (1.0 + x[0])])
+    return DelaySystem(name="wright", state_names=("x",), delays=(1.0,), rhs=rhs,
+                       equilibrium=np.zeros(1))
+
+
+def hopf_ode(mu: float) -> DelaySystem:
+    """x' = μx − y − x(x² + y²), y' = x + μy − y(x² + y²) (no delay): the orbit r = √μ,
+    T = 2π, multipliers 1 and e^{−4πμ}."""
+    def rhs(t, x, x_delayed):
+        r2 = x[0] ** 2 + x[1] ** 2
+        return np.array([mu * x[0] - x[1] - x[0] * r2, x[0] + mu * x[1] - x[1] * r2])
+    return DelaySystem(name="hopf-ode", state_names=("x", "y"), delays=(), rhs=rhs,
+                       equilibrium=np.zeros(2))
+
+
+def stepper_cycle(system: DelaySystem, history, t_end: float, *, component: int = 0,
+                  level: float = 0.0, rtol: float = 1e-12, atol: float = 1e-13):
+    """Period and max − min of x_component on the limit cycle reached by the time stepper.
+
+    Upward crossings of ``level`` are located on the dense output by brentq; the period is the
+    last crossing interval, the extrema of the last cycle are refined by bounded minimisation
+    of the interpolant.  Returns (period, amplitude, crossing intervals, solution)."""
+    result = solve_dde(system, history, (0.0, t_end), rtol=rtol, atol=atol, method="DOP853",
+                       raise_on_failure=True)
+    sol = result.solution
+
+    def u(t):
+        return float(sol(t)[component]) - level
+
+    t = np.linspace(0.5 * t_end, t_end, int(200 * t_end) + 1)
+    x = result.sample(t)[:, component] - level
+    idx = np.nonzero((x[:-1] < 0) & (x[1:] >= 0))[0]
+    crossings = np.array([brentq(u, t[i], t[i + 1], xtol=1e-14, rtol=1e-15) for i in idx])
+    intervals = np.diff(crossings)
+    a, b = crossings[-2], crossings[-1]
+    grid = np.linspace(a, b, 4001)
+    values = result.sample(grid)[:, component]
+    extrema = []
+    for sign, i in ((1, int(np.argmin(values))), (-1, int(np.argmax(values)))):
+        lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+        res = minimize_scalar(lambda s: sign * float(sol(s)[component]), bounds=(lo, hi),
+                              method="bounded", options={"xatol": 1e-12})
+        extrema.append(float(sol(res.x)[component]))
+    return intervals[-1], extrema[1] - extrema[0], intervals, result
