@@ -39,6 +39,8 @@ from continuation.branches.periodic.mesh import Mesh, reference_basis
 
 #: relative step of the central differences for ∂f/∂x
 JACOBIAN_STEP = 6e-6
+#: halvings of a Newton update that would make T ≤ 0 or the residual grow
+DAMPING_HALVINGS = 8
 
 
 class SystemFamily:
@@ -101,7 +103,7 @@ class CollocationOptions:
     intervals: int = 40
     tol: float = 1e-11
     residual_tol: float = 1e-9
-    max_newton: int = 12
+    max_newton: int = 25
     adapt: bool = True
 
     def __post_init__(self):
@@ -399,8 +401,17 @@ def correct_orbit(family: SystemFamily, value: float, mesh: Mesh, profile: np.nd
         matrix = _matrix(lin, phase)
         rhs = -np.concatenate([lin.residual.ravel(), [phase(U)]])
         delta = solve_sparse(matrix, rhs)
-        U = U + delta[:-1].reshape(U.shape)
-        T = T + delta[-1]
+        # damped Newton: halve the update while it makes T non-positive or the residual grow
+        before = float(np.linalg.norm(rhs))
+        for _ in range(DAMPING_HALVINGS):
+            U_try, T_try = U + delta[:-1].reshape(U.shape), T + delta[-1]
+            if T_try > 0:
+                try_lin = linearise(system, mesh, U_try, T_try, jacobian=False)
+                after = float(np.linalg.norm(np.concatenate([try_lin.residual.ravel(), [phase(U_try)]])))
+                if after < before or np.abs(delta).max() <= options.tol * max(1.0, T):
+                    break
+            delta = delta / 2
+        U, T = U + delta[:-1].reshape(U.shape), T + delta[-1]
         lin = linearise(system, mesh, U, T)
         size = max(1.0, float(np.abs(U).max()), T)
         if (np.abs(delta).max() <= options.tol * size

@@ -30,11 +30,12 @@ def hopf_ode(mu: float) -> DelaySystem:
 
 
 def stepper_cycle(system: DelaySystem, history, t_end: float, *, component: int = 0,
-                  level: float = 0.0, rtol: float = 1e-12, atol: float = 1e-13):
+                  level: float = 0.0, rtol: float = 1e-12, atol: float = 1e-13,
+                  crossings_from: float = 0.5):
     """Period and max − min of x_component on the limit cycle reached by the time stepper.
 
     Upward crossings of ``level`` are located on the dense output by brentq; the period is the
-    last crossing interval, the extrema of the last cycle are refined by bounded minimisation
+    last crossing interval (crossings are collected after ``crossings_from``·t_end), the extrema of the last cycle are refined by bounded minimisation
     of the interpolant.  Returns (period, amplitude, crossing intervals, solution)."""
     result = solve_dde(system, history, (0.0, t_end), rtol=rtol, atol=atol, method="DOP853",
                        raise_on_failure=True)
@@ -43,7 +44,7 @@ def stepper_cycle(system: DelaySystem, history, t_end: float, *, component: int 
     def u(t):
         return float(sol(t)[component]) - level
 
-    t = np.linspace(0.5 * t_end, t_end, int(200 * t_end) + 1)
+    t = np.linspace(crossings_from * t_end, t_end, int(200 * t_end) + 1)
     x = result.sample(t)[:, component] - level
     idx = np.nonzero((x[:-1] < 0) & (x[1:] >= 0))[0]
     crossings = np.array([brentq(u, t[i], t[i + 1], xtol=1e-14, rtol=1e-15) for i in idx])
