@@ -19,20 +19,21 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from continuation.cli import analysis, atlas, info, simulate
+    from continuation.cli import analysis, atlas, info, orbits, simulate
     parser = _Parser(prog="motility", description="Bifurcation and continuation analysis of delay models.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     info.register(sub)
     analysis.register(sub)
     simulate.register(sub)
     atlas.register(sub)
+    orbits.register(sub)
     for ep in entry_points(group="motility.commands"):
         ep.load()(sub)
     return parser
 
 
 #: options whose values may start with a minus sign (``--box -6,1,0,60``)
-_SIGNED = ("--box", "--range", "--x-range", "--y-range", "--grid", "--set", "--t-end")
+_SIGNED = ("--box", "--range", "--at", "--x-range", "--y-range", "--grid", "--set", "--t-end")
 
 
 def _join_signed_values(argv: list[str]) -> list[str]:

@@ -492,10 +492,10 @@ def hopf_normal_form(family: SystemFamily, value: float, omega: float):
 
 def continuation_from_hopf(system_at, parameter: str, value: float, omega: float,
                            options: BranchOptions = BranchOptions(), *, bounds=None,
-                           at: Sequence[float] = ()) -> tuple[OrbitContinuation, object]:
+                           at: Sequence[float] = (), normal_form=None) -> tuple[OrbitContinuation, object]:
     """(iterator, normal form) for the branch born at the Hopf point (value, ξ = omega)."""
     family = system_at if isinstance(system_at, SystemFamily) else SystemFamily(system_at, parameter)
-    nf = hopf_normal_form(family, value, omega)
+    nf = hopf_normal_form(family, value, omega) if normal_form is None else normal_form
     if nf.dlambda_dmu is None or nf.dlambda_dmu.real == 0 or nf.c1.real == 0:
         raise NumericalFailure(f"{parameter} = {value}: degenerate Hopf point (transversality or ℓ1 is 0); "
                                "no branch can be started from the normal form")
@@ -517,7 +517,7 @@ def continuation_from_hopf(system_at, parameter: str, value: float, omega: float
 
 def orbits_from_hopf(system_at, parameter: str, value: float, omega: float,
                      options: BranchOptions = BranchOptions(), *, bounds=None,
-                     at: Sequence[float] = ()) -> OrbitBranch:
+                     at: Sequence[float] = (), normal_form=None) -> OrbitBranch:
     """The branch of periodic orbits born at a Hopf point.
 
     Parameters
@@ -534,8 +534,11 @@ def orbits_from_hopf(system_at, parameter: str, value: float, omega: float,
         Parameter range; the branch stops where it leaves it (landing on the end).
     at : sequence of float
         Parameter values at which orbits are landed exactly.
+    normal_form : HopfNormalForm, optional
+        Computed already (e.g. from symbolic derivatives); default: :func:`hopf_normal_form`.
     """
-    cont, nf = continuation_from_hopf(system_at, parameter, value, omega, options, bounds=bounds, at=at)
+    cont, nf = continuation_from_hopf(system_at, parameter, value, omega, options, bounds=bounds, at=at,
+                                      normal_form=normal_form)
     orbits = list(cont)
     origin = {"kind": "hopf", "value": float(value), "omega": float(nf.omega), "lyapunov": nf.lyapunov,
               "criticality": nf.criticality}

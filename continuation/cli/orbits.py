@@ -1,0 +1,124 @@
+"""``motility orbits``: branches of periodic orbits born at the Hopf points in a range.
+
+Every Hopf point of the characteristic equation in the range starts a branch (collocation,
+pseudo-arclength, Floquet multipliers per orbit); ``--at`` lands orbits exactly at given
+values.  Periods are printed in SI (``period``) and in the model's time unit
+(``period_model``); amplitudes are max − min of each state; multipliers largest first.
+"""
+from __future__ import annotations
+
+import math
+
+from continuation.cli._common import (UsageError, emit_json, equation_parameter, make_model,
+                                      parse_box, parse_range)
+
+
+def register(sub) -> None:
+    p = sub.add_parser("orbits", help="branches of periodic orbits from the Hopf points in a range")
+    p.add_argument("model")
+    p.add_argument("--param", required=True)
+    p.add_argument("--range", required=True, metavar="A:B")
+    p.add_argument("--at", metavar="V1,V2,...", help="land orbits exactly at these parameter values")
+    p.add_argument("--set", action="append", metavar="K=V", default=[])
+    p.add_argument("--box", help="RE0,RE1,IM0,IM1: where to collect the starting roots of the Hopf search")
+    p.add_argument("--intervals", type=int, default=40, help="mesh intervals per period (default 40)")
+    p.add_argument("--degree", type=int, default=4, help="collocation degree 3-7 (default 4)")
+    p.add_argument("--max-points", type=int, default=60, help="orbits per branch (default 60)")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", metavar="F", help="write the bifurcation diagram to this image file")
+    p.set_defaults(handler=run_orbits)
+
+
+def _family(model, name: str):
+    """μ ↦ DelaySystem along ``name``.  Models generated from symbolic equations rebuild only
+    the right-hand side (no symbolic derivatives: collocation differentiates numerically)."""
+    base = model.system_at(name)
+    if base is None:
+        raise UsageError(f"--param: model {model.name} has no nonlinear delay system along {name!r} "
+                         "(orbits need the model's right-hand side)")
+    equations = getattr(model, "equations", None)
+    if equations is None or not hasattr(equations, "delay_system"):
+        return base, base
+    unit = model.rhs().time_unit
+
+    def fast(value):
+        values = model.with_values(**{name: value}).values
+        return equations.delay_system(values, name=model.name, time_unit=unit, derivatives=False)
+    return base, fast
+
+
+def run_orbits(args) -> int:
+    from continuation.branches.hopf import hopf_points
+    from continuation.branches.periodic.branch import BranchOptions, hopf_normal_form, orbits_from_hopf
+    from continuation.branches.periodic.collocation import CollocationOptions, SystemFamily
+    model = make_model(args.model, args.set)
+    equation = model.characteristic()
+    lo_raw, hi_raw = parse_range(args.range)
+    name, (lo, hi) = equation_parameter(model, equation, args.param, (lo_raw, hi_raw))
+    if not lo < hi:
+        raise UsageError(f"--range: need A < B for {args.param}, got {args.range!r}")
+    at = ()
+    if args.at:
+        raw = [v.strip() for v in args.at.split(",")]
+        if not all(raw):
+            raise UsageError(f"--at: expected V1,V2,... got {args.at!r}")
+        _, at = equation_parameter(model, equation, args.param, tuple(raw))
+        outside = [v for v in at if not lo <= v <= hi]
+        if outside:
+            raise UsageError(f"--at: {outside[0]:g} is outside --range [{lo:g}, {hi:g}]")
+    try:
+        collocation = CollocationOptions(degree=args.degree, intervals=args.intervals)
+        options = BranchOptions(collocation=collocation, max_points=args.max_points)
+    except ValueError as exc:
+        raise UsageError(f"--{str(exc).split()[0].replace('_', '-')}: {exc}") from None
+    normal_form_at, fast = _family(model, name)
+    box = parse_box(args.box, getattr(model, "hopf_box", getattr(model, "default_box", (-6.0, 1.0, 0.0, 40.0))))
+    points = hopf_points(equation, name, (lo, hi), box=box)
+    branches = []
+    for point in points:
+        eq_unit = equation.bind({name: point.value}).time_unit()
+        system = normal_form_at(point.value)
+        omega = point.omega * system.time_unit / eq_unit   # ξ in the system's time unit
+        family = SystemFamily(fast, name)
+        nf = hopf_normal_form(SystemFamily(normal_form_at, name), point.value, omega)
+        branch = orbits_from_hopf(family, name, point.value, omega, options, bounds=(lo, hi), at=at,
+                                  normal_form=nf)
+        branches.append(branch)
+    if args.plot:
+        _plot(branches, args.plot, name)
+    if args.json:
+        emit_json({"model": model.name, "parameter": args.param, "equation_parameter": name,
+                   "range": [lo, hi], "branches": [b.to_json() for b in branches]})
+    else:
+        print(f"{model.name}: {len(branches)} branch(es) of periodic orbits from Hopf points in "
+              f"{args.param} ∈ [{lo:g}, {hi:g}]")
+        for b in branches:
+            print(f"  from Hopf point {name} = {b.origin['value']:.12g} ({b.origin['criticality']}): "
+                  f"{len(b.orbits)} orbit(s), {b.status}: {b.message}")
+            for o in b.orbits:
+                mu = o.multipliers[1] if o.multipliers and len(o.multipliers) > 1 else math.nan
+                amp = ", ".join(f"{k} {v:.6g}" for k, v in o.amplitude.items())
+                verdict = {True: "stable", False: "unstable", None: "undecided"}[o.stable]
+                print(f"    {name} = {o.value:.10g}  T = {o.period * o.time_unit:.6g} s ({o.period:.8g})  "
+                      f"amplitude {amp}  |μ2| = {abs(mu):.4g}  {verdict}")
+            for p in b.special_points:
+                print(f"    {p.kind} at {name} = {p.value:.10g} (multiplier {p.multiplier:.6g})")
+    return 0
+
+
+def _plot(branches, path: str, name: str) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for b in branches:
+        if b.orbits:
+            b.plot(ax=ax)
+    ax.set_xlabel(name)
+    fig.tight_layout()
+    try:
+        fig.savefig(path)
+    except (OSError, ValueError) as exc:
+        raise UsageError(f"--plot: cannot write {path!r}: {exc}") from None
+    finally:
+        plt.close(fig)
