@@ -31,7 +31,8 @@ class CycleBifurcation:
     value : float
         Refined parameter value.
     bracket : (float, float)
-        Parameter values of the two orbits between which the test function changed sign.
+        Parameter values of the two orbits between which the test function changed sign (for a
+        fold the refined value lies beyond both: it is the turning point).
     period : float
         Period at the refined point (system time unit).
     multiplier : complex

@@ -59,3 +59,31 @@ def stepper_cycle(system: DelaySystem, history, t_end: float, *, component: int 
                               method="bounded", options={"xatol": 1e-12})
         extrema.append(float(sol(res.x)[component]))
     return intervals[-1], extrema[1] - extrema[0], intervals, result
+
+
+def cubic_quintic(alpha: float) -> DelaySystem:
+    """x'(t) = −α x(t − 1) + x(t)³ − x(t)⁵: a subcritical Hopf point at α = π/2 (ξ = π/2) whose
+    unstable orbits turn back at a fold of cycles and become stable."""
+    def rhs(t, x, x_delayed):
+        return np.array([-alpha * x_delayed[0, 0] + x[0] ** 3 - x[0] ** 5])
+    return DelaySystem(name="cubic-quintic", state_names=("x",), delays=(1.0,), rhs=rhs,
+                       equilibrium=np.zeros(1))
+
+
+def mackey_glass(n: float, beta: float = 2.0, gamma: float = 1.0, tau: float = 2.0) -> DelaySystem:
+    """Mackey–Glass x' = β x(t − τ)/(1 + x(t − τ)^n) − γ x; equilibrium x* = (β/γ − 1)^{1/n}."""
+    def rhs(t, x, x_delayed):
+        d = x_delayed[0, 0]
+        return np.array([beta * d / (1.0 + abs(d) ** n) - gamma * x[0]])
+    equilibrium = (beta / gamma - 1.0) ** (1.0 / n)
+    return DelaySystem(name="mackey-glass", state_names=("x",), delays=(tau,), rhs=rhs,
+                       equilibrium=np.array([equilibrium]))
+
+
+def mackey_glass_hopf(beta: float = 2.0, gamma: float = 1.0, tau: float = 2.0) -> tuple[float, float]:
+    """(n, ξ) of the first Hopf point of Mackey–Glass at x* = 1 (β = 2γ): the linearisation
+    λ = −γ + a e^{−λτ} with a = β(1 − n/2)/2 has λ = iξ when a = −sqrt(γ² + ξ²) and
+    ξτ = π − arctan(ξ/γ) (bisection on ξ ∈ (0, π/τ))."""
+    xi = brentq(lambda w: w * tau - (math.pi - math.atan(w / gamma)), 1e-12, math.pi / tau)
+    a = -math.hypot(gamma, xi)
+    return 2.0 * (1.0 - 2.0 * a / beta), xi
