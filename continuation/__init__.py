@@ -28,6 +28,9 @@ from continuation.dde.simulation import Simulation
 from continuation.boundaries.scan import point_analysis, stability_boundary
 from continuation.atlas.sweep import SweepResult, grid, sweep
 from continuation.branches.tracking import Branch, Tracker, TrackerOptions, TrackingProblem, track
+from continuation.branches.periodic import (BranchOptions, CollocationOptions, CycleBifurcation, Orbit,
+                                            OrbitBranch, OrbitContinuation, orbits_from_hopf,
+                                            orbits_from_period_doubling, solve_orbit)
 
 __all__ = [
     "certify", "certify_hopf_points", "classify_hopf_points",
@@ -40,4 +43,6 @@ __all__ = [
     "RootOptions", "RootSet", "roots_in_box", "rightmost_roots", "Simulation",
     "point_analysis", "stability_boundary", "SweepResult", "grid", "sweep",
     "Branch", "Tracker", "TrackerOptions", "TrackingProblem", "track",
+    "BranchOptions", "CollocationOptions", "CycleBifurcation", "Orbit", "OrbitBranch",
+    "OrbitContinuation", "orbits_from_hopf", "orbits_from_period_doubling", "solve_orbit",
 ]
