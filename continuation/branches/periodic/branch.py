@@ -314,22 +314,25 @@ class OrbitContinuation:
                     pass
             self.current = b
             yield b.orbit
+            if max(b.orbit.amplitude.values()) < 0.1 * opts.initial_amplitude:
+                self.status = "hopf"
+                self.message = (f"the amplitude fell below {0.1 * opts.initial_amplitude:g} at "
+                                f"{self.family.parameter} = {b.value:.10g}: the branch ends at a Hopf point")
+                return
         self.status, self.message = "max_points", f"max_points={opts.max_points} reached"
 
     def _outside(self, value: float) -> bool:
         return self.bounds is not None and not (self.bounds[0] <= value <= self.bounds[1])
 
     def _landings(self, a: _Point | None, b: _Point):
-        """Orbits exactly at the targets (and the crossed range end) between a and b."""
-        targets = list(self.targets)
-        if self.bounds is not None:
-            targets += [v for v in self.bounds]
-        lo_hi = (b.value, b.value) if a is None else (min(a.value, b.value), max(a.value, b.value))
-        hits = [v for v in targets if lo_hi[0] < v <= lo_hi[1] or (a is not None and lo_hi[0] <= v < lo_hi[1])]
-        hits = sorted(set(hits), key=lambda v: abs(v - (a.value if a is not None else b.value)))
-        for v in hits:
-            if a is None:
-                continue
+        """Orbits exactly at the targets (and a crossed range end) strictly after a, up to and
+        including b, in the order the branch meets them."""
+        if a is None:
+            return
+        targets = set(self.targets) | (set(self.bounds) if self.bounds is not None else set())
+        lo, hi = sorted((a.value, b.value))
+        hits = [v for v in targets if lo <= v <= hi and v != a.value]
+        for v in sorted(hits, key=lambda v: abs(v - a.value)):
             orbit = self._land(a, b, v)
             if orbit is not None:
                 yield orbit
@@ -398,7 +401,7 @@ class OrbitBranch:
         In continuation order (landed orbits in place, marked ``evidence["landed"]``).
     special_points : list of CycleBifurcation
     status, message : str
-        "range_end", "max_points" or "failed" and why.
+        "range_end", "max_points", "hopf" (the amplitude returned to zero) or "failed", and why.
     origin : dict
         Where the branch starts (``{"kind": "hopf", "value", "omega", "lyapunov"}`` or
         ``{"kind": "period_doubling", "value"}``).

@@ -194,7 +194,6 @@ def profile_extrema(mesh: Mesh, profile: np.ndarray) -> tuple[np.ndarray, np.nda
         found = []
         for start in (int(np.argmin(values[:, a])), int(np.argmax(values[:, a]))):
             s = fine[start]
-            best = values[start, a]
             for _ in range(8):
                 _, columns, vals, ders = mesh.basis(np.array([s]))
                 h = mesh.widths[columns[0, 0] // m]
@@ -203,14 +202,12 @@ def profile_extrema(mesh: Mesh, profile: np.ndarray) -> tuple[np.ndarray, np.nda
                 d2 = float(second[0] @ closed[columns[0], a])
                 if d2 == 0:
                     break
-                step = -d1 / d2
-                step = max(-h, min(h, step))
+                step = max(-h, min(h, -d1 / d2))
                 s = (s + step) % 1.0
                 if abs(step) < 1e-15:
                     break
-            value = float(mesh.evaluate(profile, s)[0, a])
-            found.append(value)
-            _ = best
+            found.append(float(mesh.evaluate(profile, s)[0, a]))
+        # Newton may only improve on the samples
         lows.append(min(found[0], values[:, a].min()))
         highs.append(max(found[1], values[:, a].max()))
     return np.array(lows), np.array(highs)
@@ -265,7 +262,6 @@ class Linearisation:
         if periodic:
             nodes = nodes % Nm
         rows_i = np.arange(M)
-        eye = np.eye(n)
         # derivative term: δ_ab L_r'(ξ) at (i, a), (node, a)
         r_rows = (rows_i[:, None, None] * n + np.arange(n)[None, None, :]) * np.ones((1, m1, 1), int)
         r_cols = nodes[0][:, :, None] * n + np.arange(n)[None, None, :]
@@ -279,7 +275,6 @@ class Linearisation:
             rows.append(rr.ravel())
             cols.append(cc.ravel())
             vals.append(block.ravel())
-        del eye
         return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
 
 
