@@ -8,6 +8,7 @@ values.  Periods are printed in SI (``period``) and in the model's time unit
 from __future__ import annotations
 
 import math
+import sys
 
 from continuation.cli._common import (UsageError, emit_json, equation_parameter, make_model,
                                       parse_box, parse_range)
@@ -84,6 +85,9 @@ def run_orbits(args) -> int:
         branch = orbits_from_hopf(family, name, point.value, omega, options, bounds=(lo, hi), at=at,
                                   normal_form=nf)
         branches.append(branch)
+        if branch.status == "failed":   # the orbits computed are right; say where it stopped
+            sys.stderr.write(f"motility: orbits: the branch from {name} = {point.value:.10g} stopped early: "
+                             f"{branch.message}\n")
     if args.plot:
         _plot(branches, args.plot, name)
     if args.json:
