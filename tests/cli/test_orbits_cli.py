@@ -16,15 +16,25 @@ def run(capsys, *argv):
 
 
 @pytest.fixture(scope="module")
-def pendulum_json():
+def pendulum_run(tmp_path_factory):
     import contextlib
     import io
+    plot = tmp_path_factory.mktemp("orbits") / "branch.png"
     buffer = io.StringIO()
     with contextlib.redirect_stdout(buffer):
         code = main(["orbits", "pendulum", "--param", "y", "--range", "0.99:0.995",
-                     "--at", "0.994,0.995", "--intervals", "30", "--json"])
+                     "--at", "0.994,0.995", "--intervals", "30", "--json", "--plot", str(plot)])
     assert code == 0
-    return json.loads(buffer.getvalue())
+    return json.loads(buffer.getvalue()), plot
+
+
+@pytest.fixture(scope="module")
+def pendulum_json(pendulum_run):
+    return pendulum_run[0]
+
+
+def test_orbits_plot_is_written(pendulum_run):
+    assert pendulum_run[1].stat().st_size > 1000
 
 
 def test_orbits_json_lists_one_branch_from_the_hopf_point(pendulum_json):

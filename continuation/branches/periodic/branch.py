@@ -462,7 +462,8 @@ class OrbitBranch:
             ax.plot([p.value], [amp], "o", color="C3")
             ax.annotate(p.kind.replace("_", " "), (p.value, amp), fontsize=8)
         ax.set_xlabel(self.parameter)
-        ax.set_ylabel("amplitude (max − min)")
+        label = (self.orbits[0].state_names[state] if isinstance(state, int) else state) if self.orbits else ""
+        ax.set_ylabel(f"amplitude of {label} (max − min)")
         return ax
 
 
