@@ -28,8 +28,9 @@ from typing import Callable, Iterator, Sequence
 import numpy as np
 
 from continuation.branches.periodic import special_points as sp_
-from continuation.branches.periodic.collocation import (CollocationOptions, Orbit, PhaseCondition,
-                                                        SystemFamily, _matrix, correct_orbit,
+from continuation.branches.periodic.collocation import (CollocationOptions, NeutralDirections, Orbit,
+                                                        PhaseCondition, SystemFamily, _matrix,
+                                                        correct_orbit,
                                                         linearise, orbit_from_solution, remesh,
                                                         scale_of, solve_sparse)
 from continuation.branches.periodic.floquet import floquet_mode, floquet_multipliers
@@ -99,6 +100,7 @@ class _Point:
     lin: object
     jp: np.ndarray
     phase: PhaseCondition
+    neutral: NeutralDirections
     tangent: np.ndarray
     orbit: Orbit
     floquet: object
@@ -127,12 +129,20 @@ def _parameter_column(family, mesh, U, T, value, lin) -> np.ndarray:
     return ((shifted.residual - lin.residual) / delta).ravel()
 
 
-def _tangent(lin, phase, jp, direction, weights) -> np.ndarray:
+def _bordered(lin, phase, neutral, jp, t_row):
+    """Newton matrix of (collocation, phase, neutral conditions, arclength) in
+    (profile, T, μ, λ): see :class:`NeutralDirections` for λ."""
+    q = neutral.count
+    return _matrix(lin, phase, extra_columns=[jp] + neutral.columns(),
+                   extra_rows=neutral.rows(2 + q) + [np.concatenate([t_row, np.zeros(q)])])
+
+
+def _tangent(lin, phase, neutral, jp, direction, weights) -> np.ndarray:
     """Unit tangent (weighted norm) of the branch, oriented along ``direction``."""
-    matrix = _matrix(lin, phase, extra_columns=[jp], extra_rows=[direction * weights])
+    matrix = _bordered(lin, phase, neutral, jp, direction * weights)
     rhs = np.zeros(matrix.shape[0])
     rhs[-1] = 1.0
-    t = solve_sparse(matrix, rhs)
+    t = solve_sparse(matrix, rhs)[: len(direction)]
     t /= math.sqrt(float(t @ (weights * t)))
     if float(t @ (weights * direction)) < 0:
         t = -t
@@ -174,8 +184,9 @@ class OrbitContinuation:
         self.newton_iterations = 0
 
     # -- correction ------------------------------------------------------------------------
-    def _correct(self, mesh, z_pred, t, phase, lin0, jp0):
-        """Newton on (collocation, phase, arclength) from z_pred; None when it fails."""
+    def _correct(self, mesh, z_pred, t, phase, lin0, jp0, neutral=None):
+        """Newton on (collocation, phase, neutral conditions, arclength) from z_pred; None
+        when it fails."""
         opts = self.options.collocation
         n = phase.row.size // mesh.n_nodes
         weights = _weights(mesh, n)
@@ -186,18 +197,22 @@ class OrbitContinuation:
             return linearise(self.family(z[-1]), mesh, z[:-2].reshape(shape), z[-2], jacobian=jacobian)
 
         try:
-            lin = lin0 if lin0 is not None else evaluate(z, True)
-            jp = jp0 if jp0 is not None else _parameter_column(self.family, mesh, z[:-2].reshape(shape), z[-2], z[-1], lin)
-            matrix = _matrix(lin, phase, extra_columns=[jp], extra_rows=[t * weights])
             from scipy.sparse.linalg import splu
-            lu = splu(matrix)
+            lin = lin0 if lin0 is not None else evaluate(z, True)
+            if neutral is None:
+                neutral = NeutralDirections(lin, z[:-2].reshape(shape))
+            jp = jp0 if jp0 is not None else _parameter_column(self.family, mesh, z[:-2].reshape(shape), z[-2], z[-1], lin)
+            lu = splu(_bordered(lin, phase, neutral, jp, t * weights))
             current = lin if lin0 is None else evaluate(z, False)
+            lam = np.zeros(neutral.count)
             previous = math.inf
             for iteration in range(1, opts.max_newton + 1):
-                g = np.concatenate([current.residual.ravel(), [phase(z[:-2].reshape(shape))],
-                                    [float((t * weights) @ (z - z_pred))]])
+                U = z[:-2].reshape(shape)
+                g = np.concatenate([(current.residual - neutral.forcing(lam)).ravel(), [phase(U)],
+                                    neutral(U), [float((t * weights) @ (z - z_pred))]])
                 delta = -lu.solve(g)
-                z = z + delta
+                z = z + delta[: len(z)]
+                lam = lam + delta[len(z):]
                 size = np.abs(delta).max()
                 current = evaluate(z, False)
                 scale = max(1.0, float(np.abs(z[:-2]).max()), abs(z[-2]))
@@ -209,7 +224,7 @@ class OrbitContinuation:
                     lin = evaluate(z, True)
                     current = lin
                     jp = _parameter_column(self.family, mesh, z[:-2].reshape(shape), z[-2], z[-1], lin)
-                    lu = splu(_matrix(lin, phase, extra_columns=[jp], extra_rows=[t * weights]))
+                    lu = splu(_bordered(lin, phase, neutral, jp, t * weights))
                     previous = math.inf
                 else:
                     previous = size
@@ -217,17 +232,20 @@ class OrbitContinuation:
             return None
         return None
 
-    def _make_point(self, mesh, z, lin, direction, phase_ref_profile=None) -> _Point:
+    def _make_point(self, mesh, z, lin, direction) -> _Point:
         n = lin.residual.shape[1]
         U = z[:-2].reshape(mesh.n_nodes, n)
         phase = PhaseCondition(mesh, U)
+        neutral = NeutralDirections(lin, U)
+        lin.neutral = neutral.vectors if neutral.count else None
         jp = _parameter_column(self.family, mesh, U, z[-2], z[-1], lin)
-        tangent = _tangent(lin, phase, jp, direction, _weights(mesh, n))
+        tangent = _tangent(lin, phase, neutral, jp, direction, _weights(mesh, n))
         orbit = orbit_from_solution(self.family, z[-1], mesh, U, z[-2], lin, 0, floquet=False)
         floquet = floquet_multipliers(lin)
         orbit = replace(orbit, multipliers=floquet.multipliers, trivial_error=floquet.trivial_error,
-                        stable=floquet.stable, evidence={"monodromy_size": floquet.size})
-        return _Point(mesh, z, lin, jp, phase, tangent, orbit, floquet)
+                        stable=floquet.stable, evidence={"monodromy_size": floquet.size,
+                                                         "structural_multipliers": floquet.structural})
+        return _Point(mesh, z, lin, jp, phase, neutral, tangent, orbit, floquet)
 
     def _first(self) -> _Point:
         mesh, z_pred, t0, reference = self._seed
@@ -258,7 +276,7 @@ class OrbitContinuation:
     # -- stepping ---------------------------------------------------------------------------
     def _advance(self, a: _Point, h: float):
         z_pred = a.z + h * a.tangent
-        result = self._correct(a.mesh, z_pred, a.tangent, a.phase, a.lin, a.jp)
+        result = self._correct(a.mesh, z_pred, a.tangent, a.phase, a.lin, a.jp, a.neutral)
         if result is None:
             return None
         z, lin, iterations = result
@@ -382,7 +400,7 @@ class OrbitContinuation:
     def _advance_fixed(self, a: _Point, sigma: float):
         """The corrected point at arclength σ from a along a's tangent (for refinements)."""
         z_pred = a.z + sigma * a.tangent
-        result = self._correct(a.mesh, z_pred, a.tangent, a.phase, a.lin, a.jp)
+        result = self._correct(a.mesh, z_pred, a.tangent, a.phase, a.lin, a.jp, a.neutral)
         if result is None:
             return None
         z, lin, _ = result

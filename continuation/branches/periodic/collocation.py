@@ -239,6 +239,8 @@ class Linearisation:
     values: np.ndarray
     derivatives: np.ndarray
     delayed_slopes: np.ndarray
+    #: constant neutral directions (q, n) found by :class:`NeutralDirections`, if any
+    neutral: np.ndarray | None = None
 
     def period_column(self) -> np.ndarray:
         """∂(residual)/∂T, shape (M, n): −f − T Σ_j A_j u'(c − τ_j/T) τ_j/T²."""
@@ -342,6 +344,57 @@ class PhaseCondition:
         return float(self.row @ profile.ravel()) - self.offset
 
 
+class NeutralDirections:
+    """Constant directions v with Σ_j A_j(c_i) v = 0 at every collocation point.
+
+    When the right-hand side ignores a combination v of the states (a discretised model may:
+    the planar rod's quasi-static shape does not depend on one combination of its nodal
+    curvatures), u + c v is an orbit for every c: the orbit is not isolated and the plain
+    collocation matrix is singular.  Each such v gets the condition
+    ∫_0^1 ⟨u − u_ref, v⟩ ds = 0 and an unfolding unknown λ in u' = T f + λ v (λ = 0 at a
+    periodic orbit; it is part of the convergence test), and the exact multiplier 1 of the
+    constant mode v is removed from the Floquet spectrum (reported as structural).
+    Generic systems have none (the stacked Jacobians have full column rank).
+    """
+
+    def __init__(self, lin: "Linearisation", reference: np.ndarray, tol: float = 1e-10):
+        n = lin.residual.shape[1]
+        stacked = lin.jacobians.sum(axis=1).reshape(-1, n)
+        _, sigma, vh = np.linalg.svd(stacked, full_matrices=False)
+        null = sigma <= tol * max(float(sigma[0]), 1e-300)
+        self.vectors = vh[null]
+        self.count = int(null.sum())
+        mesh = lin.mesh
+        points, weights = mesh.collocation_points
+        _, columns, values, _ = mesh.basis(points)
+        Nm = mesh.n_nodes
+        self.rows_u = []
+        self.offsets = []
+        for v in self.vectors:
+            coeff = weights[:, None, None] * values[:, :, None] * v[None, None, :]
+            cols = (columns % Nm)[:, :, None] * n + np.arange(n)[None, None, :]
+            row = np.zeros(Nm * n)
+            np.add.at(row, cols.ravel(), coeff.ravel())
+            self.rows_u.append(row)
+            self.offsets.append(float(row @ reference.ravel()))
+        self.points = len(points)
+
+    def columns(self) -> list:
+        """∂(u' − T f − Σ λ_k v_k)/∂λ_k at the collocation points, flattened."""
+        return [-np.tile(v, self.points) for v in self.vectors]
+
+    def rows(self, trailing: int) -> list:
+        """The conditions' rows, padded with ``trailing`` zeros (period, parameter, λ ...)."""
+        return [np.concatenate([row, np.zeros(trailing)]) for row in self.rows_u]
+
+    def forcing(self, lam: np.ndarray) -> np.ndarray:
+        """Σ λ_k v_k, shape (n,)."""
+        return (np.asarray(lam)[:, None] * self.vectors).sum(axis=0) if self.count else 0.0
+
+    def __call__(self, profile: np.ndarray) -> np.ndarray:
+        return np.array([row @ profile.ravel() - off for row, off in zip(self.rows_u, self.offsets)])
+
+
 def scale_of(linearisation: Linearisation) -> float:
     """max |u'| over the collocation points (residuals are measured against it)."""
     return max(float(np.abs(linearisation.delayed_slopes[0]).max()), 1e-300)
@@ -388,29 +441,39 @@ def correct_orbit(family: SystemFamily, value: float, mesh: Mesh, profile: np.nd
     Returns (profile, period, linearisation at the solution, iterations).  Raises
     :class:`NumericalFailure` after ``options.max_newton`` iterations."""
     system = family(value)
-    phase = PhaseCondition(mesh, profile if reference is None else reference)
+    ref = profile if reference is None else reference
+    phase = PhaseCondition(mesh, ref)
     U, T = np.array(profile, dtype=float), float(period)
-    n = U.shape[1]
     lin = linearise(system, mesh, U, T)
+    neutral = NeutralDirections(lin, ref)
+    q = neutral.count
+    lam = np.zeros(q)
+    size_u = U.size
+
+    def equations(lin, U, lam):
+        return np.concatenate([(lin.residual - neutral.forcing(lam)).ravel(), [phase(U)], neutral(U)])
+
     for iteration in range(1, options.max_newton + 1):
-        matrix = _matrix(lin, phase)
-        rhs = -np.concatenate([lin.residual.ravel(), [phase(U)]])
+        matrix = _matrix(lin, phase, extra_columns=neutral.columns(), extra_rows=neutral.rows(1 + q))
+        rhs = -equations(lin, U, lam)
         delta = solve_sparse(matrix, rhs)
         # damped Newton: halve the update while it makes T non-positive or the residual grow
         before = float(np.linalg.norm(rhs))
         for _ in range(DAMPING_HALVINGS):
-            U_try, T_try = U + delta[:-1].reshape(U.shape), T + delta[-1]
+            U_try, T_try = U + delta[:size_u].reshape(U.shape), T + delta[size_u]
             if T_try > 0:
                 try_lin = linearise(system, mesh, U_try, T_try, jacobian=False)
-                after = float(np.linalg.norm(np.concatenate([try_lin.residual.ravel(), [phase(U_try)]])))
+                after = float(np.linalg.norm(equations(try_lin, U_try, lam + delta[size_u + 1:])))
                 if after < before or np.abs(delta).max() <= options.tol * max(1.0, T):
                     break
             delta = delta / 2
-        U, T = U + delta[:-1].reshape(U.shape), T + delta[-1]
+        U, T = U + delta[:size_u].reshape(U.shape), T + delta[size_u]
+        lam = lam + delta[size_u + 1:]
         lin = linearise(system, mesh, U, T)
         size = max(1.0, float(np.abs(U).max()), T)
         if (np.abs(delta).max() <= options.tol * size
                 and np.abs(lin.residual).max() <= options.residual_tol * scale_of(lin)):
+            lin.neutral = neutral.vectors
             return U, T, lin, iteration
     raise NumericalFailure(f"{system.name}: Newton on the periodic orbit at {family.parameter} = {value:.10g} "
                            f"did not converge in max_newton={options.max_newton} iterations (last update "
@@ -429,7 +492,7 @@ def orbit_from_solution(family: SystemFamily, value, mesh, U, T, lin, iterations
         result = floquet_multipliers(lin)
         orbit = Orbit(**{**orbit.__dict__, "multipliers": result.multipliers,
                          "trivial_error": result.trivial_error, "stable": result.stable,
-                         "evidence": {"monodromy_size": result.size}})
+                         "evidence": {"monodromy_size": result.size, "structural_multipliers": result.structural}})
     return orbit
 
 

@@ -37,7 +37,8 @@ class FloquetResult:
     included); ``trivial``: the one closest to 1; ``trivial_error`` = |trivial − 1|;
     ``stable``: every other multiplier inside the unit circle, None when one is within
     ``margin`` of it; ``unstable_count``: non-trivial multipliers with |μ| > 1;
-    ``size``: order of the monodromy matrix."""
+    ``size``: order of the monodromy matrix; ``structural``: exact multipliers 1 of constant
+    neutral modes removed from the spectrum (see :class:`.collocation.NeutralDirections`)."""
 
     multipliers: tuple
     trivial: complex
@@ -47,6 +48,7 @@ class FloquetResult:
     margin: float
     size: int
     all_multipliers: np.ndarray
+    structural: int = 0
 
 
 def monodromy(lin: Linearisation):
@@ -82,7 +84,22 @@ def monodromy(lin: Linearisation):
 def floquet_multipliers(lin: Linearisation) -> FloquetResult:
     """Multipliers of the orbit whose collocation equations ``lin`` holds (at the solution)."""
     mono, _, _ = monodromy(lin)
-    mu = np.linalg.eigvals(mono)
+    neutral = getattr(lin, "neutral", None)
+    structural = 0 if neutral is None else len(neutral)
+    if structural:
+        # the constant neutral modes v (see NeutralDirections) are exact eigenvectors with
+        # multiplier 1; each removes the eigenvalue whose eigenvector is most nearly v
+        mu, vectors = np.linalg.eig(mono)
+        n = lin.residual.shape[1]
+        keep = np.ones(len(mu), bool)
+        for v in neutral:
+            tiled = np.tile(v, mono.shape[0] // n)
+            overlap = np.abs(vectors.conj().T @ tiled) / (np.linalg.norm(vectors, axis=0) * np.linalg.norm(tiled))
+            overlap[~keep] = -1
+            keep[int(np.argmax(overlap))] = False
+        mu = mu[keep]
+    else:
+        mu = np.linalg.eigvals(mono)
     if not np.all(np.isfinite(mu)):
         raise NumericalFailure("monodromy: non-finite multipliers; refine the mesh")
     order = np.argsort(-np.abs(mu), kind="stable")
@@ -99,7 +116,8 @@ def floquet_multipliers(lin: Linearisation) -> FloquetResult:
     else:
         stable = unstable == 0
     reported = tuple(complex(v) for v in mu[:REPORTED])
-    return FloquetResult(reported, trivial, float(error), stable, unstable, margin, mono.shape[0], mu)
+    return FloquetResult(reported, trivial, float(error), stable, unstable, margin, mono.shape[0], mu,
+                         structural)
 
 
 def floquet_mode(lin: Linearisation, target: complex) -> tuple[complex, np.ndarray]:

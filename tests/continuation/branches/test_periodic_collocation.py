@@ -124,3 +124,28 @@ def test_newton_from_the_equilibrium_is_a_clear_failure():
     condition vanishes) — a NumericalFailure, never an orbit of zero amplitude."""
     with pytest.raises(NumericalFailure):
         solve_orbit(wright, 2.0, lambda t: np.zeros((len(t), 1)), 4.4)
+
+
+def test_a_state_the_equations_ignore_is_a_neutral_direction_not_a_failure():
+    """Wright's equation with z' = x added: f does not depend on z, so z + c is an orbit for
+    every c (∫x = 0 over a period).  Regression: the collocation matrix was singular and
+    Newton stalled on such a non-isolated orbit (the planar rod's nodal curvatures have one
+    combination its shape ignores).  Now z is pinned by ∫⟨u − u_ref, e_z⟩ = 0, the period and
+    multipliers are Wright's, and the exact multiplier 1 of the neutral mode is set apart."""
+    from continuation.equation.delay_system import DelaySystem
+
+    def augmented(alpha):
+        def rhs(t, x, x_delayed):
+            return np.array([-alpha * x_delayed[0, 0] * (1.0 + x[0]), x[0]])
+        return DelaySystem(name="wright+z", state_names=("x", "z"), delays=(1.0,), rhs=rhs,
+                           equilibrium=np.zeros(2))
+
+    options = CollocationOptions(intervals=40, degree=5)
+    plain = solve_orbit(wright, 2.0, lambda t: np.c_[1.5 * np.sin(2 * math.pi * t / 4.4)], 4.4, options)
+    guess = lambda t: np.c_[plain(t)[:, 0], 0.3 + 0.2 * np.cos(2 * math.pi * t / 4.4)]
+    orbit = solve_orbit(augmented, 2.0, guess, 4.4, options)
+    assert rel(orbit.period, plain.period) < 1e-10
+    assert orbit.evidence["structural_multipliers"] == 1
+    assert orbit.trivial_error < 1e-8
+    assert abs(orbit.multipliers[1] - plain.multipliers[1]) < 1e-8
+    assert orbit.stable is True
