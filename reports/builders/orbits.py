@@ -102,3 +102,71 @@ def orbits_pendulum(quick: bool) -> dict:
                             "amplitude": [2 * nf.predicted_amplitude(float(v)) for v in near]},
             "stepper": _stepper(model, ys_step, 400.0 if quick else 1500.0),
             "status": branch.status}
+
+
+# ------------------------------------------------------------------ planar graviceptive rod
+def _rod_branch(quick: bool) -> dict:
+    """The flutter cycle of the planar graviceptive rod (3.22)-(3.24) at ℓ = 0.91 ℓc from a
+    time-stepper run, corrected by collocation and continued towards the Hopf point ℓ*."""
+    from continuation.branches.periodic import (BranchOptions, CollocationOptions, orbits_from_orbit,
+                                                solve_orbit)
+    from models.rods.simulate_planar import planar_rod_system, simulate_planar_rod
+    nodes = 8 if quick else 12
+    start = 0.91
+    run = simulate_planar_rod(start, (80 if quick else 150) * 3600.0, n_nodes=nodes, perturbation=0.3)
+    system, rod = planar_rod_system(start, n_nodes=nodes)
+    unit = system.time_unit
+    period = run.analysis.period / unit
+    t_last = run.result.t[-1]
+
+    def family(value):
+        return planar_rod_system(value, n_nodes=nodes)[0]
+    options = CollocationOptions(intervals=12 if quick else 20, degree=4)
+    orbit = solve_orbit(family, start, lambda t: run.result.sample(t_last - 2 * period + t), period,
+                        options, parameter="ell_over_ell_c")
+    branch = orbits_from_orbit(family, orbit, BranchOptions(collocation=options, step=0.1,
+                                                            max_step=0.3 if quick else 0.6,
+                                                            max_points=1 if quick else 40),
+                               direction=-1, bounds=(0.85, start))
+    rows = []
+    for o in branch.orbits:
+        tip = [float(rod.solve(x[:nodes])[-1]) for x in o(np.linspace(0.0, o.period, 400))]
+        mu = np.array(o.multipliers)
+        others = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
+        rows.append({"ell_over_ell_c": o.value, "period_min": o.period * unit / 60.0,
+                     "tip_amplitude": float(max(tip) - min(tip)), "stable": o.stable,
+                     "multiplier2": {"re": float(others[0].real), "im": float(others[0].imag)},
+                     "trivial_error": o.trivial_error})
+    return {"nodes": nodes, "orbits": rows, "status": branch.status, "message": branch.message,
+            "stepper": {"ell_over_ell_c": start, "period_min": run.analysis.period / 60.0,
+                        "tip_amplitude": 2.0 * float(run.analysis.amplitude)}}
+
+
+def orbits_rod_plot(data):
+    import matplotlib.pyplot as plt
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
+    x = [r["ell_over_ell_c"] for r in data["orbits"]]
+    ax.plot(x, [r["tip_amplitude"] for r in data["orbits"]], "-o", ms=3, color="C0",
+            label="collocation (stable by its multipliers)")
+    ax.plot([data["stepper"]["ell_over_ell_c"]], [data["stepper"]["tip_amplitude"]], "s", color="C2",
+            label="time stepper")
+    ax.set_xlabel("ℓ/ℓc")
+    ax.set_ylabel("tip angle, max − min (rad)")
+    ax.legend(fontsize=8)
+    bx.plot(x, [r["period_min"] for r in data["orbits"]], "-o", ms=3, color="C0")
+    bx.plot([data["stepper"]["ell_over_ell_c"]], [data["stepper"]["period_min"]], "s", color="C2")
+    bx.set_xlabel("ℓ/ℓc")
+    bx.set_ylabel("period (min)")
+    fig.tight_layout()
+    return fig
+
+
+@figure("orbits_rod_flutter", "Planar graviceptive rod: the flutter cycle branch in ℓ/ℓc (τg = 20 h)",
+        "Periodic orbits of the planar graviceptive rod (3.22)-(3.24) (Chebyshev nodes in s, quasi-static "
+        "shape) by collocation from ℓ = 0.91 ℓc towards the Hopf point: tip-angle excursion and period "
+        "(≈ 88 min at 0.91 ℓc, as in the thesis); the square is the time stepper's limit cycle.",
+        orbits_rod_plot,
+        method="time-stepper run → collocation (degree 4) → pseudo-arclength continuation; the one "
+               "combination of nodal curvatures the shape ignores is pinned by an integral condition")
+def orbits_rod_flutter(quick: bool) -> dict:
+    return _rod_branch(quick)

@@ -149,6 +149,10 @@ def _tangent(lin, phase, neutral, jp, direction, weights) -> np.ndarray:
     return t
 
 
+#: a branch whose amplitude falls below this fraction of its peak ends at a Hopf point
+HOPF_FRACTION = 0.05
+
+
 class OrbitContinuation:
     """Iterator over the orbits of a branch (pseudo-arclength, see the module docstring).
 
@@ -182,6 +186,7 @@ class OrbitContinuation:
         self.points = 0
         self.current: _Point | None = None
         self.newton_iterations = 0
+        self._peak = 0.0
 
     # -- correction ------------------------------------------------------------------------
     def _correct(self, mesh, z_pred, t, phase, lin0, jp0, neutral=None):
@@ -332,12 +337,23 @@ class OrbitContinuation:
                     pass
             self.current = b
             yield b.orbit
-            if max(b.orbit.amplitude.values()) < 0.1 * opts.initial_amplitude:
+            if self._at_hopf(a, b):
                 self.status = "hopf"
-                self.message = (f"the amplitude fell below {0.1 * opts.initial_amplitude:g} at "
+                self.message = (f"the amplitude fell to {self._size(b):.3g} (from {self._peak:.3g}) at "
                                 f"{self.family.parameter} = {b.value:.10g}: the branch ends at a Hopf point")
                 return
         self.status, self.message = "max_points", f"max_points={opts.max_points} reached"
+
+    @staticmethod
+    def _size(point: _Point) -> float:
+        return max(point.orbit.amplitude.values())
+
+    def _at_hopf(self, a: _Point, b: _Point) -> bool:
+        """The amplitude shrinks to a few per cent of its peak: the branch has reached a Hopf
+        point (continuing would pass through zero amplitude onto the same orbits shifted by
+        half a period, with a spurious turning point in between)."""
+        self._peak = max(self._peak, self._size(a), self._size(b))
+        return self._size(b) < self._size(a) and self._size(b) < HOPF_FRACTION * self._peak
 
     def _outside(self, value: float) -> bool:
         return self.bounds is not None and not (self.bounds[0] <= value <= self.bounds[1])
@@ -373,10 +389,12 @@ class OrbitContinuation:
             "period_doubling": lambda p: sp_.period_doubling_test(p.floquet.all_multipliers),
             "torus": lambda p: sp_.torus_test(p.floquet.all_multipliers),
         }
+        peak = max(self._peak, self._size(a), self._size(b))
+        near_hopf = min(self._size(a), self._size(b)) < HOPF_FRACTION * peak
         for kind, test in tests.items():
             fa, _ = test(a)
             fb, _ = test(b)
-            if not sp_.changes(fa, fb):
+            if not sp_.changes(fa, fb) or (kind == "fold" and near_hopf):
                 continue
 
             def psi(sigma, test=test):
@@ -596,3 +614,22 @@ def orbits_from_period_doubling(system_at, point: sp_.CycleBifurcation,
     orbits = list(cont)
     origin = {"kind": "period_doubling", "value": float(orbit.value), "multiplier": {"re": mu.real, "im": mu.imag}}
     return OrbitBranch(point.parameter, orbits, list(cont.special_points), cont.status, cont.message, origin)
+
+
+def orbits_from_orbit(system_at, orbit: Orbit, options: BranchOptions = BranchOptions(), *,
+                      direction: int = 1, bounds=None, at: Sequence[float] = ()) -> OrbitBranch:
+    """The branch through a corrected orbit (e.g. from :func:`.collocation.solve_orbit` on a
+    time-stepper run), continued with the parameter increasing (``direction=1``) or
+    decreasing (``-1``) at first."""
+    if direction not in (1, -1):
+        raise ValueError(f"direction must be 1 or -1; got {direction!r}")
+    family = system_at if isinstance(system_at, SystemFamily) else SystemFamily(system_at, orbit.parameter)
+    z = np.concatenate([orbit.profile.ravel(), [orbit.period, orbit.value]])
+    tangent = np.zeros_like(z)
+    tangent[-1] = direction        # the first correction keeps the parameter fixed
+    cont = OrbitContinuation(family, orbit.mesh, z, tangent, orbit.profile,
+                             replace(options, collocation=replace(options.collocation, adapt=False)),
+                             bounds=bounds, at=at)
+    orbits = list(cont)
+    origin = {"kind": "orbit", "value": float(orbit.value), "period": float(orbit.period)}
+    return OrbitBranch(orbit.parameter, orbits, list(cont.special_points), cont.status, cont.message, origin)

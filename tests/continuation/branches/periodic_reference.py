@@ -87,3 +87,15 @@ def mackey_glass_hopf(beta: float = 2.0, gamma: float = 1.0, tau: float = 2.0) -
     xi = brentq(lambda w: w * tau - (math.pi - math.atan(w / gamma)), 1e-12, math.pi / tau)
     a = -math.hypot(gamma, xi)
     return 2.0 * (1.0 - 2.0 * a / beta), xi
+
+
+def hopf_to_hopf(mu: float) -> DelaySystem:
+    """x' = g x − y − x r², y' = x + g y − y r² with g = μ(1 − μ): Hopf points at μ = 0 and 1
+    (ξ = 1) joined by the orbits r² = μ(1 − μ), T = 2π."""
+    g = mu * (1.0 - mu)
+
+    def rhs(t, x, x_delayed):
+        r2 = x[0] ** 2 + x[1] ** 2
+        return np.array([g * x[0] - x[1] - x[0] * r2, x[0] + g * x[1] - x[1] * r2])
+    return DelaySystem(name="hopf-to-hopf", state_names=("x", "y"), delays=(), rhs=rhs,
+                       equilibrium=np.zeros(2))

@@ -124,3 +124,19 @@ def test_branch_options_refuse_bad_input():
         BranchOptions(step=1.0, max_step=0.5)
     with pytest.raises(ValueError, match=r"max_points must be an integer in \[1, 100000\]; got 0"):
         BranchOptions(max_points=0)
+
+
+def test_a_branch_joining_two_hopf_points_stops_at_the_second():
+    """Orbits r² = μ(1 − μ) between Hopf points at μ = 0 and 1: the branch from μ = 0 follows
+    the closed-form amplitude and ends at μ = 1 ("hopf"), with no turning point reported where
+    it would pass through zero amplitude."""
+    from tests.continuation.branches.periodic_reference import hopf_to_hopf
+    options = BranchOptions(collocation=CollocationOptions(intervals=20, degree=4), max_points=200)
+    branch = orbits_from_hopf(hopf_to_hopf, "mu", 0.0, 1.0, options, bounds=(-0.5, 1.5))
+    assert branch.status == "hopf", branch.message
+    assert branch.special_points == []
+    assert 0.99 < branch.values[-1] < 1.0
+    for orbit in branch.orbits:
+        closed = 2 * math.sqrt(orbit.value * (1 - orbit.value))
+        assert abs(orbit.amplitude["x"] - closed) < 1e-8 * max(1.0, closed) + 1e-9
+        assert abs(orbit.period - 2 * math.pi) < 1e-9
