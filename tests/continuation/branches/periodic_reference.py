@@ -99,3 +99,15 @@ def hopf_to_hopf(mu: float) -> DelaySystem:
         return np.array([g * x[0] - x[1] - x[0] * r2, x[0] + g * x[1] - x[1] * r2])
     return DelaySystem(name="hopf-to-hopf", state_names=("x", "y"), delays=(), rhs=rhs,
                        equilibrium=np.zeros(2))
+
+
+def two_oscillators(mu: float, omega2: float = 0.37) -> DelaySystem:
+    """z1' = (1 + i) z1 − |z1|² z1,  z2' = (μ + iω2) z2 − |z2|² z2 (real coordinates): the
+    orbit |z1| = 1, z2 = 0 (T = 2π) has multipliers 1, e^{−4π} and e^{2π(μ ± iω2)} — a torus
+    bifurcation at μ = 0 with the pair at e^{±2πiω2}."""
+    def rhs(t, x, x_delayed):
+        r1, r2 = x[0] ** 2 + x[1] ** 2, x[2] ** 2 + x[3] ** 2
+        return np.array([x[0] - x[1] - x[0] * r1, x[0] + x[1] - x[1] * r1,
+                         mu * x[2] - omega2 * x[3] - x[2] * r2, omega2 * x[2] + mu * x[3] - x[3] * r2])
+    return DelaySystem(name="two-oscillators", state_names=("x1", "y1", "x2", "y2"), delays=(), rhs=rhs,
+                       equilibrium=np.zeros(4))

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from continuation.branches.periodic import CollocationOptions
+from continuation.branches.periodic import CollocationOptions, solve_orbit
 from continuation.branches.periodic.branch import (BranchOptions, orbits_from_hopf,
                                                    orbits_from_period_doubling)
 from tests.continuation.branches.periodic_reference import (cubic_quintic, mackey_glass,
@@ -140,3 +140,26 @@ def test_a_branch_joining_two_hopf_points_stops_at_the_second():
         closed = 2 * math.sqrt(orbit.value * (1 - orbit.value))
         assert abs(orbit.amplitude["x"] - closed) < 1e-8 * max(1.0, closed) + 1e-9
         assert abs(orbit.period - 2 * math.pi) < 1e-9
+
+
+def test_torus_bifurcation_is_refined_where_the_closed_form_puts_it():
+    """Two uncoupled oscillators: along μ the orbit |z1| = 1, z2 = 0 keeps T = 2π while its
+    multiplier pair e^{2π(μ ± iω2)} crosses the unit circle at μ = 0 — a torus point with the
+    pair at e^{±2πiω2}; stable before, unstable after."""
+    from continuation.branches.periodic import orbits_from_orbit
+    from tests.continuation.branches.periodic_reference import two_oscillators
+    options = CollocationOptions(intervals=20, degree=4)
+    start = solve_orbit(two_oscillators, -0.2, lambda t: np.c_[np.cos(t), np.sin(t), 0 * t, 0 * t],
+                        6.0, options, parameter="mu")
+    branch = orbits_from_orbit(two_oscillators, start, BranchOptions(collocation=options, step=0.05,
+                                                                     max_step=0.1, max_points=20),
+                               bounds=(-0.2, 0.2))
+    tori = [p for p in branch.special_points if p.kind == "torus"]
+    assert len(tori) == 1 and tori[0].refined
+    assert abs(tori[0].value) < 1e-8
+    assert abs(tori[0].multiplier - np.exp(2j * math.pi * 0.37)) < 1e-7
+    for orbit in branch.orbits:
+        if abs(orbit.value) > 1e-3:
+            assert orbit.stable is (orbit.value < 0)
+            pair = [m for m in orbit.multipliers if m.imag > 1e-6][0]
+            assert abs(pair - np.exp(2 * math.pi * (orbit.value + 0.37j))) < 1e-7
