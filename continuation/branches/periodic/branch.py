@@ -536,9 +536,11 @@ def continuation_from_hopf(system_at, parameter: str, value: float, omega: float
     """(iterator, normal form) for the branch born at the Hopf point (value, ξ = omega)."""
     family = system_at if isinstance(system_at, SystemFamily) else SystemFamily(system_at, parameter)
     nf = hopf_normal_form(family, value, omega) if normal_form is None else normal_form
-    if nf.dlambda_dmu is None or nf.dlambda_dmu.real == 0 or nf.c1.real == 0:
-        raise NumericalFailure(f"{parameter} = {value}: degenerate Hopf point (transversality or ℓ1 is 0); "
-                               "no branch can be started from the normal form")
+    if nf.dlambda_dmu is None or nf.dlambda_dmu.real == 0 or nf.c1.real == 0 or not nf.sign_certified:
+        transversality = None if nf.dlambda_dmu is None else nf.dlambda_dmu.real
+        raise NumericalFailure(f"{parameter} = {value}: degenerate Hopf point (transversality {transversality}, "
+                               f"first Lyapunov coefficient {nf.lyapunov:.3g} not distinguishable from 0; a linear "
+                               "system has no isolated periodic orbits); no branch can be started")
     system = family(value)
     q = nf.q
     size = 2 * float(np.abs(q).max())
