@@ -146,8 +146,13 @@ def orbits_rod_plot(data):
     import matplotlib.pyplot as plt
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
     x = [r["ell_over_ell_c"] for r in data["orbits"]]
-    ax.plot(x, [r["tip_amplitude"] for r in data["orbits"]], "-o", ms=3, color="C0",
-            label="collocation (stable by its multipliers)")
+    amp = [r["tip_amplitude"] for r in data["orbits"]]
+    ax.plot(x, amp, "-", color="C0", label="collocation orbits")
+    for stable, style in ((True, dict(mfc="C0", label="stable (Floquet)")),
+                          (False, dict(mfc="white", label="unstable (Floquet)"))):
+        pts = [(xi, ai) for xi, ai, r in zip(x, amp, data["orbits"]) if r["stable"] is stable]
+        if pts:
+            ax.plot(*zip(*pts), "o", ms=4, color="C0", ls="none", **style)
     ax.plot([data["stepper"]["ell_over_ell_c"]], [data["stepper"]["tip_amplitude"]], "s", color="C2",
             label="time stepper")
     ax.set_xlabel("ℓ/ℓc")
