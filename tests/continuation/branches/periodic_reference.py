@@ -38,7 +38,7 @@ def stepper_cycle(system: DelaySystem, history, t_end: float, *, component: int 
     last crossing interval (crossings are collected after ``crossings_from``·t_end), the extrema of the last cycle are refined by bounded minimisation
     of the interpolant.  Returns (period, amplitude, crossing intervals, solution)."""
     result = solve_dde(system, history, (0.0, t_end), rtol=rtol, atol=atol, method="DOP853",
-                       raise_on_failure=True)
+                       on_failure="raise")
     sol = result.solution
 
     def u(t):
