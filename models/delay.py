@@ -23,7 +23,9 @@ Example (the gravitropic pendulum (3.5), dimensionless)::
 
 Linearising about the equilibrium, a delayed term becomes e^{−ωτ} and a memory kernel its
 Laplace factor e^{−ωτ_r}/(1 + ωτ_m); the characteristic function is det(ωI − A(ω)), with
-denominators and negative exponentials cleared (a non-vanishing factor for Re ω > −1/τ_m).
+the denominators cleared (a non-vanishing factor for Re ω > −1/τ_m), and the negative
+exponentials cleared only when one factor e^{ωL} does it for every value of the delays (see
+:meth:`DelayEquations.characteristic_expression`).
 For the time stepper each kernel becomes an auxiliary state (thesis (B.58)-(B.59)):
 M' = (g(x(t − τ_r)) − M)/τ_m.
 """
@@ -165,16 +167,39 @@ class DelayEquations:
         return matrix
 
     def characteristic_expression(self, omega: sympy.Symbol = OMEGA) -> sympy.Expr:
-        """det of the characteristic matrix, denominators and e^{−ω·} factors cleared."""
-        det = sympy.expand(self.characteristic_matrix(omega).det())
-        lags = {-sympy.simplify(e.args[0] / omega) for e in det.atoms(sympy.exp)}
-        lags = [lag for lag in lags if not (lag.is_number and lag <= 0)]
-        # delays are positive: clearing the largest makes every exponent non-negative
-        shift = sympy.Max(*lags) if lags else sympy.Integer(0)
-        shifted = sympy.expand(sympy.powsimp(sympy.expand(det * sympy.exp(omega * shift))))
-        numerator, _ = sympy.fraction(sympy.together(shifted))
-        cleared = sympy.expand(numerator)
-        return sympy.collect(cleared, sympy.exp(omega * shift))
+        """det(ωI − A_0 − Σ_j A_j e^{−ωτ_j} − …): the characteristic function of the linearisation.
+
+        The memory kernels' denominators (1 + ωτ_m) are cleared (they do not vanish for
+        Re ω > −1/τ_m).  The exponentials are cleared by one factor e^{ωL} only when one total
+        lag L of the determinant's terms is at least every other one for all non-negative
+        delays (L − lag a number ≥ 0, or a sum of delays with non-negative coefficients), as
+        for a single delay or commensurate numeric delays: then Δ is an exponential
+        polynomial with exponents ≥ 0, the form of (3.11).  Otherwise (several incomparable
+        delay parameters, e.g. τ1 + τ2 against 2τs) Δ is returned in that standard form,
+        which needs no clearing: a factor e^{ω max(…)} with a symbolic maximum would be
+        non-smooth in the delays and would scale |Δ| by e^{Re ω · max} for nothing.
+        """
+        matrix = self.characteristic_matrix(omega)
+        det = sympy.expand(matrix.det())
+        # each e^{−ωλ} becomes a symbol: the determinant is a polynomial in them, whose
+        # monomials give the total lags of its terms
+        factors = sorted(matrix.atoms(sympy.exp), key=sympy.default_sort_key)
+        lags = [-sympy.simplify(e.args[0] / omega) for e in factors]
+        shifts = [sympy.Symbol(f"shift__{k}") for k in range(len(lags))]
+        in_shifts = sympy.expand(matrix.xreplace(dict(zip(factors, shifts))).det())
+        numerator, _ = sympy.fraction(sympy.together(in_shifts))
+        terms = sympy.Poly(sympy.expand(numerator), *shifts).terms() if shifts else []
+        total = [sum((k * lag for k, lag in zip(powers, lags)), sympy.Integer(0)) for powers, _ in terms]
+        largest = next((lag for lag in total if all(_dominates(lag, other) for other in total)),
+                       sympy.Integer(0) if not shifts else None)
+        if largest is not None:
+            shifted = sympy.expand(sympy.powsimp(sympy.expand(det * sympy.exp(omega * largest))))
+            cleared, _ = sympy.fraction(sympy.together(shifted))
+            return sympy.collect(sympy.expand(cleared), sympy.exp(omega * largest))
+        out = sympy.Integer(0)
+        for (powers, coefficient), lag in zip(terms, total):
+            out += sympy.expand(coefficient) * sympy.exp(-sympy.expand(omega * lag))
+        return sympy.expand(out, power_exp=False)
 
     # -- compiled objects ----------------------------------------------------------------------
     def characteristic(self, values: Mapping[str, float], *, name: str, time_unit=lambda v: 1.0,
@@ -239,6 +264,19 @@ class DelayEquations:
         return DelaySystem(name=name, state_names=names, delays=tuple(lag_values), rhs=rhs,
                            equilibrium=np.array(equilibrium), time_unit=time_unit,
                            jacobians=jac, second=second, third=third)
+
+
+def _dominates(lag: sympy.Expr, other: sympy.Expr) -> bool:
+    """Whether lag ≥ other for all non-negative delays: the difference is a number ≥ 0 or a
+    polynomial in the delays with non-negative coefficients."""
+    difference = sympy.expand(lag - other)
+    if difference.is_number:
+        return bool(difference >= 0)
+    try:
+        poly = sympy.Poly(difference, *sorted(difference.free_symbols, key=sympy.default_sort_key))
+    except sympy.PolynomialError:
+        return False
+    return all(c.is_number and c >= 0 for c in poly.coeffs())
 
 
 def _index(lags, d):
