@@ -116,6 +116,10 @@ class _Follow:
         previous = None
         for point in tracker:
             w = point.roots[0].omega
+            if previous is None and abs(w - z) <= 1e-9 * max(1.0, abs(z)):
+                # the caller's root, whose side of the axis the caller has counted (the
+                # re-polished copy may fall on the other side when |Re ω| is at rounding level)
+                w = complex(z)
             if previous is not None and (previous[1].real < 0) != (w.real < 0):
                 (pa, wa), (pb, wb) = sorted([previous, (point.value, w)], key=lambda t: t[0])
                 self.crossings.append((pa, wa, pb, wb))
@@ -147,6 +151,25 @@ class _Follow:
 def _inside(w, box, margin):
     re0, re1, im0, im1 = box
     return re0 + margin < w.real < re1 - margin and im0 + margin < w.imag < im1 - margin
+
+
+def _unstable_count(fn, upper, known, options):
+    """Roots with Re ω > 0 in the strip ``upper`` = (0, re1, im0, im1), also when a root
+    lies within rounding of the imaginary axis (at a range end placed on a crossing).
+
+    A winding number along Re ω = 0 cannot tell on which side a root at distance 1e-10
+    lies.  The count is taken along Re ω = e instead, with e a small abscissa chosen as far
+    as possible from the ``known`` roots (every root of the Hopf box, refined), and the known
+    roots with 0 ≤ Re ω < e are added: their side is decided by their refined real parts,
+    the same values the crossings are read from.
+    """
+    _, re1, im0, im1 = upper
+    eta = 1e-6 * max(1.0, im1)
+    near = [w.real for w in known if im0 < w.imag < im1 and abs(w.real) < 10 * eta]
+    edge = max((k * eta for k in (1, 2, 3, 5, 8)),
+               key=lambda e: min((abs(e - x) for x in near), default=math.inf))
+    count = count_roots(fn, (edge, re1, im0, im1), options.roots)
+    return count + sum(1 for w in known if im0 < w.imag < im1 and not w.real < 0 and w.real < edge)
 
 
 def _complex_roots(fn, box, options):
@@ -327,8 +350,8 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
     # singularity at ω = 0 of the rod models' Airy determinants)
     upper = (0.0, max(re1, options.unstable_extent), max(1e-6 * max(1.0, im1), im0), im1)
 
-    def unstable(p):
-        return count_roots(fn0.with_param(parameter, p), upper, options.roots)
+    def unstable(p, known):
+        return _unstable_count(fn0.with_param(parameter, p), upper, known, options)
 
     def interval(p0, p1, current):
         starts = [(p0, z) for z in current]
@@ -359,7 +382,7 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
 
     def explained(p0, p1, current, n0, depth):
         found, recount = interval(p0, p1, current)
-        n1 = unstable(p1)
+        n1 = unstable(p1, recount)
         net = sum(1 if wb.real > wa.real else -1 for _, wa, _, wb in found)
         if n1 - n0 == net:
             return found, recount, n1
@@ -374,7 +397,7 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         return left + right, end, n_end
 
     current = _complex_roots(fn0.with_param(parameter, a), box, options)
-    count = unstable(a)
+    count = unstable(a, current)
     candidates = []
     for p0, p1 in zip(grid, grid[1:]):
         found, current, count = explained(p0, p1, current, count, 0)

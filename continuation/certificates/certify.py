@@ -102,19 +102,46 @@ def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False
 def certify_hopf_points(equation, points: Sequence[HopfPoint], *, values=None,
                         enforce: bool = True) -> list[HopfPoint]:
     """Each Hopf point gets ``certified`` = the certified count changes by two across it, in
-    the reported direction.  With ``enforce``, a disagreement raises CertificateDisagreement."""
+    the reported direction.  With ``enforce``, a disagreement raises CertificateDisagreement.
+
+    The counts are taken at value ± δ close enough that no other crossing lies in between
+    (see :func:`certification_offset`)."""
     out = []
     base = equation.bind(values)
     for point in points:
         def at(v, name=point.parameter):
             return base.with_param(name, v)
-        ok, certs = verify_hopf(at, point, point.parameter, counter=lambda fn: certify(fn))
+        ok, certs = verify_hopf(at, point, point.parameter, counter=lambda fn: certify(fn),
+                                delta=certification_offset(point, points))
         if enforce and not ok:
             raise CertificateDisagreement(
                 f"Hopf point {point.parameter} = {point.value:.12g} ({point.crossing}): certified unstable "
                 f"roots {certs[0].unstable_roots} before and {certs[1].unstable_roots} after")
         out.append(replace(point, certified=ok, certificates=tuple(certs)))
     return out
+
+
+def certification_offset(point: HopfPoint, points: Sequence[HopfPoint]) -> float:
+    """δ for the counts at value ± δ that certify ``point``.
+
+    Near the crossing Re ω ≈ (dRe ω/dp)·(p − value), so δ = 1e-4·max(1, ξ)/|dRe ω/dp| moves
+    the crossing pair well off the axis (by 1e-4 relative to its frequency) while staying
+    close to the crossing; δ is also below a third of the distance to any other listed
+    crossing in the same parameter and never above the bracket-based default of
+    :func:`continuation.certificates.hopf.verify_hopf`.  With many crossings close together
+    (the discrete pendulum near y = 1 has one at every c = π/2 + 2πk) each point is thus
+    certified between its neighbours.
+    """
+    width = abs(point.bracket[1] - point.bracket[0]) if point.bracket else 0.0
+    delta = max(2 * width, 1e-5 * (1 + abs(point.value)))
+    slope = abs(point.transversality)
+    if slope > 0 and slope == slope:
+        delta = min(delta, 1e-4 * max(1.0, point.omega) / slope)
+    gaps = [abs(q.value - point.value) for q in points
+            if q is not point and q.parameter == point.parameter and q.value != point.value]
+    if gaps:
+        delta = min(delta, min(gaps) / 3)
+    return max(delta, 1e-12 * max(1.0, abs(point.value)))
 
 
 def classify_hopf_points(points: Sequence[HopfPoint], system_at: Callable) -> list[HopfPoint]:
