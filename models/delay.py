@@ -32,6 +32,7 @@ M' = (g(x(t − τ_r)) − M)/τ_m.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -69,6 +70,16 @@ class DelayEquations:
     def __post_init__(self):
         if len(self.states) != len(self.rhs):
             raise ValueError("states and rhs must have the same length")
+        self.rhs = [sympy.sympify(e) for e in self.rhs]
+        for i, expr in enumerate(self.rhs):
+            derivatives = sorted(expr.atoms(sympy.Derivative), key=sympy.default_sort_key)
+            if derivatives:
+                # a neutral term c·x'(t − τ) adds c·ω e^{−ωτ} to the characteristic function and
+                # needs the difference operator's stability checked; it is refused rather than
+                # linearised as if it were absent
+                raise ValueError(f"rhs[{i}]: derivative terms such as {sympy.sstr(derivatives[0])} "
+                                 "(neutral equations) are not supported; write the system in "
+                                 "retarded form x_i' = F_i(x(t), x(t - tau), Memory(...))")
         self._memories = sorted({m for e in self.rhs for m in e.atoms(Memory)}, key=sympy.default_sort_key)
         self._delays = self._find_delays()
 
@@ -141,9 +152,73 @@ class DelayEquations:
 
     def check_equilibrium(self) -> list[sympy.Expr]:
         """rhs at the equilibrium (all entries must simplify to 0)."""
+        return list(self._equilibrium_residuals)
+
+    @cached_property
+    def _equilibrium_residuals(self) -> tuple[sympy.Expr, ...]:
         current, lagged, memory = self._placeholders()
         point = self._at_equilibrium(current, lagged, memory)
-        return [sympy.simplify(self._flatten(e, current, lagged, memory).xreplace(point)) for e in self.rhs]
+        return tuple(sympy.simplify(self._flatten(e, current, lagged, memory).xreplace(point))
+                     for e in self.rhs)
+
+    def require_equilibrium(self, values: Mapping[str, float], tol: float = 1e-9) -> tuple[str, ...]:
+        """Check rhs(x*) = 0 at the parameter ``values``; return the parameters it fixes.
+
+        Raises ValueError naming the residuals when x* is not an equilibrium at ``values``
+        (linearising elsewhere gives roots of no meaning).  When the residuals vanish at
+        ``values`` without vanishing identically (a numeric x*, or one valid only at some
+        parameter values), the parameters they depend on are returned: x* does not follow
+        them, so they must stay at their values.
+        """
+        subs = {p: float(values[p.name]) for p in self.parameters}
+        bad = []
+        for i, r in enumerate(self._equilibrium_residuals):
+            if r == 0:
+                continue
+            value = complex(r.xreplace(subs).evalf())
+            scale = 1.0 + max((abs(float(v)) for v in subs.values()), default=0.0)
+            if not abs(value) <= tol * scale:
+                bad.append(f"rhs[{i}] = {value.real:.6g}")
+        if bad:
+            point = {s.__name__: sympy.sstr(self.equilibrium_value(s)) for s in self.states}
+            raise ValueError(f"equilibrium: {point} is not an equilibrium at "
+                             f"{ {p.name: subs[p] for p in self.parameters} } ({', '.join(bad)}); "
+                             "give the equilibrium (it may depend on the parameters) or omit it to have it solved")
+        residuals = [r for r in self._equilibrium_residuals if r != 0]
+        involved = sorted({p for r in residuals for p in r.free_symbols if p in set(self.parameters)},
+                          key=sympy.default_sort_key)
+        # a parameter may vary when the residuals vanish identically in it, the others fixed
+        fixed = [p for p in involved
+                 if any(sympy.simplify(r.xreplace({q: subs[q] for q in involved if q != p})) != 0
+                        for r in residuals)]
+        if any(sympy.simplify(r.xreplace({q: subs[q] for q in fixed})) != 0 for r in residuals):
+            fixed = involved   # the free ones do not vary together
+        return tuple(p.name for p in fixed)
+
+    def solve_equilibrium(self) -> dict[str, sympy.Expr]:
+        """The unique constant solution x(t) ≡ x* of the equations (symbolic in the parameters).
+
+        Raises ValueError when sympy finds none or several (the user must choose one).
+        """
+        constants = {s: sympy.Symbol(f"{s.__name__}__star") for s in self.states}
+        exprs = []
+        for expr in self.rhs:
+            constant = expr.xreplace({m: m.args[0] for m in self._memories})
+            calls = {c: constants[c.func] for c in constant.atoms(sympy.core.function.AppliedUndef)
+                     if c.func in constants}
+            exprs.append(constant.xreplace(calls))
+        try:
+            solutions = sympy.solve(exprs, list(constants.values()), dict=True)
+        except NotImplementedError:
+            solutions = None
+        if not solutions or len(solutions) != 1 or len(solutions[0]) != len(constants):
+            found = "none" if not solutions else "; ".join(
+                ", ".join(f"{k.name.removesuffix('__star')} = {sympy.sstr(v)}" for k, v in sol.items())
+                for sol in solutions)
+            raise ValueError(f"equilibrium: x = 0 is not an equilibrium and sympy finds {found} "
+                             "constant solution(s); give equilibrium={state: value} explicitly")
+        solution = solutions[0]
+        return {s.__name__: solution[constants[s]] for s in self.states}
 
     def characteristic_matrix(self, omega: sympy.Symbol = OMEGA) -> sympy.Matrix:
         """ωI − A_0 − Σ_j A_j e^{−ωτ_j} − Σ_k B_k G_k e^{−ωτ_{r,k}}/(1 + ωτ_{m,k})."""
@@ -204,9 +279,18 @@ class DelayEquations:
     # -- compiled objects ----------------------------------------------------------------------
     def characteristic(self, values: Mapping[str, float], *, name: str, time_unit=lambda v: 1.0,
                        expression: sympy.Expr | None = None):
-        """The engine's :class:`continuation.CharacteristicEquation` (complex128 + mpmath)."""
+        """The engine's :class:`continuation.CharacteristicEquation` (complex128 + mpmath).
+
+        The equilibrium is checked at ``values`` first (:meth:`require_equilibrium`); the
+        parameters it does not follow are fixed at their values, so they cannot be varied.
+        """
+        fixed = self.require_equilibrium(values)
         expr = self.characteristic_expression() if expression is None else expression
-        return characteristic_from_sympy(expr, OMEGA, list(self.parameters), values, name=name,
+        parameters = [p for p in self.parameters if p.name not in fixed]
+        if fixed:
+            expr = expr.xreplace({p: sympy.Float(values[p.name], 17) for p in self.parameters
+                                  if p.name in fixed})
+        return characteristic_from_sympy(expr, OMEGA, parameters, values, name=name,
                                          kind="quasi-polynomial",
                                          delays=tuple(str(d) for d in self._delays),
                                          time_unit=time_unit)
@@ -218,6 +302,7 @@ class DelayEquations:
         The state is (x_1..x_n, M_1..M_K); the delays are the discrete ones followed by each
         kernel's τ_r (merged when equal).
         """
+        self.require_equilibrium(values)
         subs = {p: float(values[p.name]) for p in self.parameters}
         current, lagged, memory = self._placeholders()
         mem_parts = self._memory_parts(current)

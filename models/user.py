@@ -13,6 +13,10 @@
 
 Parameters are the free symbols of the right-hand sides; ``values`` gives each a default.
 Delays may be numbers or parameters; ``Memory(g, tau_m, tau_r)`` is an exponential kernel.
+The equilibrium (default x = 0; solved for by sympy when x = 0 is none and no
+``equilibrium`` is given; it may be an expression of the parameters) is checked to satisfy
+rhs(x*) = 0 whenever the model is linearised.  Neutral terms (derivatives of delayed states)
+are refused.
 """
 from __future__ import annotations
 
@@ -66,6 +70,11 @@ def define_model(name: str, states: Sequence, rhs: Sequence[sympy.Expr], values:
                              description="user parameter") for s in symbols)
     equations = DelayEquations(states=list(states), rhs=list(rhs), parameters=symbols,
                                equilibrium=dict(equilibrium or {}))
+    if equilibrium is None and any(r != 0 for r in equations.check_equilibrium()):
+        # x = 0 is no equilibrium: linearise about the one the equations have (or refuse)
+        equations = DelayEquations(states=list(states), rhs=list(rhs), parameters=symbols,
+                                   equilibrium=equations.solve_equilibrium())
+    equations.require_equilibrium(values)
     cls = type(f"UserModel_{name}", (UserModel,), {"name": name, "description": description,
                                                    "reference": "user", "parameters": params,
                                                    "time_unit": time_unit})
