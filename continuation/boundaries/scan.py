@@ -84,7 +84,7 @@ def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
                 if any(_near(curve, px, py, problem, hp.omega) for curve in curves):
                     continue
                 start = start_from_hopf_at(problem, hp, px, py)
-                curves.append(trace_boundary(problem, start, options))
+                _add_distinct(curves, trace_boundary(problem, start, options), problem)
         if curves:
             break
     return curves
@@ -104,21 +104,44 @@ def _options_for(points: int) -> BoundaryOptions:
 
 
 def _near(curve, px, py, problem, xi) -> bool:
-    """Is (px, py) with frequency ξ on ``curve``?  Distance to its polyline in box-scaled units
-    below 5e-3 (chords of a curved boundary miss it by ~h²κ/8) and the same ξ to 1e-3."""
+    """Is (px, py) with frequency ξ on ``curve``?  Judged by geometry in (x, y, ξ).
+
+    The curve's points are exact solutions joined by chords, so the tolerance scales with the
+    chord: within 5e-3 (box-scaled) or a quarter of the nearest chord's length of the
+    polyline, and ξ within 1e-3 relative or the chord's own change of ξ of the value
+    interpolated there.  A fixed ξ tolerance would reject points between two curve points
+    whose ξ differ by more than it (the same curve traced again, once per scan line).
+    """
     sx = problem.x.hi - problem.x.lo
     sy = problem.y.hi - problem.y.lo
     pts = np.column_stack([curve.x / sx, curve.y / sy])
     p = np.array([px / sx, py / sy])
-    if np.min(np.abs(curve.xi - xi)) > 1e-3 * max(1.0, abs(xi)):
-        return False
+    xi_tol = 1e-3 * max(1.0, abs(xi))
     if len(pts) == 1:
-        return bool(np.hypot(*(pts[0] - p)) < 5e-3)
+        return bool(np.hypot(*(pts[0] - p)) < 5e-3 and abs(curve.xi[0] - xi) <= xi_tol)
     a, b = pts[:-1], pts[1:]
     ab = b - a
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
+    length2 = np.einsum("ij,ij->i", ab, ab)
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(length2, 1e-300), 0, 1)
     d = np.hypot(*(a + t[:, None] * ab - p).T)
-    return bool(d.min() < 5e-3)
+    xi_a, xi_b = curve.xi[:-1], curve.xi[1:]
+    xi_at = xi_a + t * (xi_b - xi_a)
+    close = d < np.maximum(5e-3, 0.25 * np.sqrt(length2))
+    same_xi = np.abs(xi_at - xi) <= np.maximum(xi_tol, np.abs(xi_b - xi_a))
+    return bool(np.any(close & same_xi))
+
+
+def _covers(curve, other, problem) -> bool:
+    """Whether every point of ``other`` lies on ``curve`` (in the sense of :func:`_near`)."""
+    return all(_near(curve, px, py, problem, xi) for px, py, xi in zip(other.x, other.y, other.xi))
+
+
+def _add_distinct(curves: list, new, problem) -> None:
+    """Append ``new`` unless a curve already covers it; replace the curves it covers."""
+    if any(_covers(curve, new, problem) for curve in curves):
+        return
+    curves[:] = [c for c in curves if not _covers(new, c, problem)]
+    curves.append(new)
 
 
 def regions(equation, x, y, values=None, *, n: int = 24, box=DEFAULT_BOX):

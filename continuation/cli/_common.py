@@ -22,10 +22,64 @@ def load_models() -> dict:
 
 
 def make_model(name: str, settings: list[str] | None):
+    """The model named on the command line, with ``--set`` values applied.
+
+    ``name`` is a registered model (``motility models``) or ``path/to/file.py:NAME``: the
+    object ``NAME`` of that file, a model instance (what ``models.user.define_model``
+    returns) or a model class.
+    """
+    overrides = parse_settings(settings)
+    if _is_file_spec(name):
+        found = load_model_file(name)
+        return found.with_values(**overrides) if overrides else found
     models = load_models()
     if name not in models:
-        raise UsageError(f"model: unknown model {name!r}; valid: {', '.join(sorted(models))}")
-    return models[name](**parse_settings(settings))
+        raise UsageError(f"model: unknown model {name!r}; valid: {', '.join(sorted(models))} "
+                         "or path/to/model.py:NAME")
+    return models[name](**overrides)
+
+
+def _is_file_spec(name: str) -> bool:
+    path, sep, attribute = name.rpartition(":")
+    return bool(sep) and path.endswith(".py")
+
+
+def load_model_file(spec: str):
+    """The model ``NAME`` defined in ``path.py`` (``spec = "path.py:NAME"``), as an instance.
+
+    Raises UsageError when the file or the name is missing or the object is not a model.
+    """
+    import importlib.util
+    import os
+
+    from models.base import Model
+    path, _, attribute = spec.rpartition(":")
+    if not attribute.isidentifier():
+        raise UsageError(f"model: expected path/to/model.py:NAME with NAME a Python name, got {spec!r}")
+    if not os.path.isfile(path):
+        raise UsageError(f"model: no such file {path!r} (in {spec!r})")
+    module_name = "motility_user_model_" + "".join(c if c.isalnum() else "_" for c in os.path.abspath(path))
+    module = sys.modules.get(module_name)
+    if module is None:
+        loader_spec = importlib.util.spec_from_file_location(module_name, path)
+        module = importlib.util.module_from_spec(loader_spec)
+        sys.modules[module_name] = module
+        try:
+            loader_spec.loader.exec_module(module)
+        except Exception:
+            del sys.modules[module_name]
+            raise
+    if not hasattr(module, attribute):
+        names = sorted(k for k, v in vars(module).items()
+                       if isinstance(v, Model) or (isinstance(v, type) and issubclass(v, Model) and v is not Model))
+        raise UsageError(f"model: {path} defines no {attribute!r}; models there: {', '.join(names) or 'none'}")
+    found = getattr(module, attribute)
+    if isinstance(found, type) and issubclass(found, Model):
+        found = found()
+    if not isinstance(found, Model):
+        raise UsageError(f"model: {spec} is a {type(found).__name__}, not a model "
+                         "(use models.user.define_model or a models.base.Model subclass)")
+    return found
 
 
 def parse_settings(settings: list[str] | None) -> dict[str, str]:

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from continuation.cli._common import (UsageError, emit_json, equation_parameter, load_models,
+from continuation.cli._common import (UsageError, emit_json, equation_parameter,
                                       make_model, parse_range, parse_settings)
 from continuation.errors import NumericalFailure
 
@@ -109,15 +109,17 @@ def _parse_grid(model, equation, text):
 
 
 @functools.lru_cache(maxsize=8)
-def _equation_for(model_name: str, settings: tuple):
-    model = load_models()[model_name](**dict(settings))
+def _equation_for(model_spec: str, settings: tuple):
+    model = make_model(model_spec, [f"{k}={v}" for k, v in settings])
     return model, model.characteristic()
 
 
-def sweep_point(model_name: str, settings: tuple, names: tuple, point: dict) -> dict:
-    """Per-point analysis of ``motility sweep`` (module level, so processes and dask can pickle it)."""
+def sweep_point(model_spec: str, settings: tuple, names: tuple, point: dict) -> dict:
+    """Per-point analysis of ``motility sweep`` (module level, so processes and dask can pickle it).
+
+    ``model_spec`` is what the command line was given: a registered name or ``path.py:NAME``."""
     from continuation.boundaries.scan import point_analysis
-    model, equation = _equation_for(model_name, settings)
+    model, equation = _equation_for(model_spec, settings)
     eq_point = {}
     for cli_name, eq_name in names:
         eq_point[eq_name] = equation_parameter(model, equation, cli_name, (repr(point[cli_name]),))[1][0]
@@ -135,7 +137,7 @@ def run_sweep(args) -> int:
     from continuation.atlas.sweep import grid
     points = grid(**{name: values for name, _, values in axes})
     settings = tuple(sorted(parse_settings(args.set).items()))
-    analysis = functools.partial(sweep_point, model.name, settings, tuple((n, e) for n, e, _ in axes))
+    analysis = functools.partial(sweep_point, args.model, settings, tuple((n, e) for n, e, _ in axes))
     # a point whose analysis fails numerically is recorded with its error (and redone on resume);
     # the sweep goes on, and the command exits 3 at the end naming the failed points
     result = sweep(points, analysis, executor=args.executor, out=args.out, on_error="record")
