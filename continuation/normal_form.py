@@ -214,10 +214,18 @@ def _c1(system: DelaySystem, xi: float, route: str):
 
 
 def _dlambda_dmu(system_at, mu0, lam, q, p, system):
+    """−p^H ∂_μΔ(λ) q by central differences of Δ(λ; μ) = λI − Σ_j A_j(μ) e^{−λτ_j(μ)}.
+
+    Each system's characteristic matrix uses its own delays, so a bifurcation parameter that
+    is a delay (or that delays depend on) is differentiated through e^{−λτ_j(μ)} too; only
+    the structure (dimension, number of lags) must stay the same.
+    """
     h = 1e-6 * (1 + abs(mu0))
     plus, minus = system_at(mu0 + h), system_at(mu0 - h)
-    if plus.delays != system.delays:
-        raise ValueError("system_at: delays that depend on the parameter are not supported")
+    for other in (plus, minus):
+        if len(other.delays) != len(system.delays) or other.dimension != system.dimension:
+            raise ValueError(f"system_at: the system's structure changes with the parameter "
+                             f"({len(system.delays)} lags at {mu0}, {len(other.delays)} nearby)")
     d_delta = (plus.characteristic_matrix(lam) - minus.characteristic_matrix(lam)) / (2 * h)
     return complex(-(p.conj() @ d_delta @ q))
 

@@ -254,8 +254,24 @@ class DelayEquations:
         which needs no clearing: a factor e^{ω max(…)} with a symbolic maximum would be
         non-smooth in the delays and would scale |Δ| by e^{Re ω · max} for nothing.
         """
+        terms = self._lag_terms(omega)
+        total = [lag for lag, _ in terms]
+        largest = next((lag for lag in total if all(_dominates(lag, other) for other in total)),
+                       sympy.Integer(0) if all(lag == 0 for lag in total) else None)
+        if largest is not None:
+            det = sympy.expand(self.characteristic_matrix(omega).det())
+            shifted = sympy.expand(sympy.powsimp(sympy.expand(det * sympy.exp(omega * largest))))
+            cleared, _ = sympy.fraction(sympy.together(shifted))
+            return sympy.collect(sympy.expand(cleared), sympy.exp(omega * largest))
+        out = sympy.Integer(0)
+        for lag, coefficient in terms:
+            out += coefficient * sympy.exp(-sympy.expand(omega * lag))
+        return sympy.expand(out, power_exp=False)
+
+    def _lag_terms(self, omega: sympy.Symbol = OMEGA) -> list[tuple[sympy.Expr, sympy.Expr]]:
+        """Δ = Σ_k Q_k(ω) e^{−ωλ_k} (denominators cleared) as [(λ_k, Q_k)], λ_k ≥ 0 the total
+        lags of the determinant's terms (sums of delays), Q_k polynomials in ω."""
         matrix = self.characteristic_matrix(omega)
-        det = sympy.expand(matrix.det())
         # each e^{−ωλ} becomes a symbol: the determinant is a polynomial in them, whose
         # monomials give the total lags of its terms
         factors = sorted(matrix.atoms(sympy.exp), key=sympy.default_sort_key)
@@ -263,18 +279,49 @@ class DelayEquations:
         shifts = [sympy.Symbol(f"shift__{k}") for k in range(len(lags))]
         in_shifts = sympy.expand(matrix.xreplace(dict(zip(factors, shifts))).det())
         numerator, _ = sympy.fraction(sympy.together(in_shifts))
-        terms = sympy.Poly(sympy.expand(numerator), *shifts).terms() if shifts else []
-        total = [sum((k * lag for k, lag in zip(powers, lags)), sympy.Integer(0)) for powers, _ in terms]
-        largest = next((lag for lag in total if all(_dominates(lag, other) for other in total)),
-                       sympy.Integer(0) if not shifts else None)
-        if largest is not None:
-            shifted = sympy.expand(sympy.powsimp(sympy.expand(det * sympy.exp(omega * largest))))
-            cleared, _ = sympy.fraction(sympy.together(shifted))
-            return sympy.collect(sympy.expand(cleared), sympy.exp(omega * largest))
-        out = sympy.Integer(0)
-        for (powers, coefficient), lag in zip(terms, total):
-            out += sympy.expand(coefficient) * sympy.exp(-sympy.expand(omega * lag))
-        return sympy.expand(out, power_exp=False)
+        if not shifts:
+            return [(sympy.Integer(0), sympy.expand(numerator))]
+        return [(sympy.expand(sum((k * lag for k, lag in zip(powers, lags)), sympy.Integer(0))),
+                 sympy.expand(coefficient))
+                for powers, coefficient in sympy.Poly(sympy.expand(numerator), *shifts).terms()]
+
+    def unstable_radius(self, parameters: Sequence[sympy.Symbol], omega: sympy.Symbol = OMEGA):
+        """``(*p) -> R``: no root with Re ω ≥ 0 has |ω| ≥ R, or None when Δ is not retarded.
+
+        For Δ = P(ω) + Σ_k Q_k(ω) e^{−ωλ_k} with λ_k > 0 and deg Q_k < deg P = n, on Re ω ≥ 0
+        |e^{−ωλ_k}| ≤ 1, so Δ ≠ 0 where |P| > Σ|Q_k|.  With p_n the leading coefficient of P
+        and c_j = |p_j| + Σ_k |q_kj| (j < n), for |ω| ≥ 1: |P| − Σ|Q_k| ≥ |ω|^{n−1}(|p_n||ω| −
+        Σ_j c_j) > 0 once |ω| > Σ_j c_j/|p_n|.  Hence R = max(1, Σ_j c_j/|p_n|)·(1 + 1e-9)
+        (the factor keeps the contour off a root on |ω| = R).  Valid for any non-negative
+        delays, commensurate or not.
+        """
+        terms = self._lag_terms(omega)
+        principal = sympy.Integer(0)
+        delayed = []
+        for lag, coefficient in terms:
+            if lag == 0:
+                principal += coefficient
+            else:
+                delayed.append(coefficient)
+        if principal == 0:
+            return None
+        n = sympy.degree(principal, omega)
+        polys = [sympy.Poly(principal, omega)] + [sympy.Poly(q, omega) for q in delayed]
+        if n < 1 or any(q.degree() >= n for q in polys[1:]):
+            return None   # not retarded: no radius from this bound
+        rows = [[poly.coeff_monomial(omega ** j) for j in range(n + 1)] for poly in polys]
+        compiled = sympy.lambdify(list(parameters), rows, modules="math")
+
+        def radius(*p):
+            values = [[complex(c) for c in row] for row in compiled(*p)]
+            leading = abs(values[0][n])
+            if not leading > 0:
+                raise ValueError(f"the leading coefficient of the characteristic function "
+                                 f"vanishes at {dict(zip((q.name for q in parameters), p))}: "
+                                 "no bound on unstable roots there")
+            lower = sum(abs(row[j]) for row in values for j in range(n))
+            return max(1.0, lower / leading) * (1 + 1e-9)
+        return radius
 
     # -- compiled objects ----------------------------------------------------------------------
     def characteristic(self, values: Mapping[str, float], *, name: str, time_unit=lambda v: 1.0,
@@ -293,7 +340,22 @@ class DelayEquations:
         return characteristic_from_sympy(expr, OMEGA, parameters, values, name=name,
                                          kind="quasi-polynomial",
                                          delays=tuple(str(d) for d in self._delays),
-                                         time_unit=time_unit)
+                                         time_unit=time_unit,
+                                         unstable_radius=self._radius_for(parameters, values, fixed))
+
+    def _radius_for(self, parameters, values, fixed):
+        radius = self.unstable_radius(self.parameters)
+        if radius is None:
+            return None
+        if not fixed:
+            return radius
+        order = [p.name for p in parameters]
+        full = [p.name for p in self.parameters]
+
+        def reduced(*p):
+            given = dict(zip(order, p))
+            return radius(*(given[name] if name in given else float(values[name]) for name in full))
+        return reduced
 
     def delay_system(self, values: Mapping[str, float], *, name: str, time_unit: float = 1.0,
                      derivatives: bool = True) -> DelaySystem:
