@@ -313,6 +313,55 @@ def first_lyapunov(system: DelaySystem, omega: float, *, parameter: str | None =
                           dlambda_dmu=dlambda_dmu, residual=abs(lam.real), evidence=evidence)
 
 
+def zero_eigenvalue_kind(system: DelaySystem, *, tol: float = 1e-8) -> str | None:
+    """What a simple root ω = 0 of the linearisation does to a branch of equilibria.
+
+    With Δ(0) = −Σ_j A_j singular, q, p its right and left null vectors normalised by
+    p^H Δ'(0) q = 1 (Δ'(0) = I + Σ_j τ_j A_j), and φ ≡ q the constant eigenfunction, the
+    centre-manifold equation is ż = μ-terms + a2 z² + a3 z³ with
+
+        a2 = ½ p^H B(φ, φ),
+        a3 = ⅙ p^H [C(φ, φ, φ) + 3 B(φ, h)]  where Δ(0) h = B(φ, φ)  (when a2 = 0).
+
+    The equilibrium is a branch through the point (the linearisation is about it on both
+    sides), so the point is no fold: ``"transcritical"`` when a2 ≠ 0, ``"pitchfork"`` when
+    a2 = 0 and a3 ≠ 0, None when both vanish (to ``tol`` relative to the forms' size) or
+    the system has no multilinear forms.
+
+    Raises
+    ------
+    NumericalFailure
+        When Δ(0) is not singular (the system is not at a zero eigenvalue).
+    """
+    if system.jacobians is None:
+        raise ValueError(f"{system.name}: jacobians are required for the normal form")
+    delta0 = system.characteristic_matrix(0.0)
+    scale = max(1.0, float(np.abs(delta0).max()))
+    u, sigma, vh = np.linalg.svd(delta0)
+    if not sigma[-1] <= 1e-8 * scale:
+        raise NumericalFailure(f"{system.name}: Δ(0) is not singular (smallest singular value "
+                               f"{sigma[-1]:.3g}); not a zero-eigenvalue point")
+    q = vh[-1].conj()
+    p = u[:, -1]
+    p = p / np.conj(p.conj() @ _delta_prime(system, 0.0) @ q)
+    if system.second is None and system.third is None:
+        return None
+    phi = _lagged(system, q, 0.0)
+    b_qq = np.asarray(system.second(phi, phi), dtype=complex) if system.second is not None else np.zeros(len(q))
+    a2 = 0.5 * (p.conj() @ b_qq)
+    size = max(1.0, float(np.abs(b_qq).max()), float(np.abs(p).max()))
+    if abs(a2) > tol * size:
+        return "transcritical"
+    h, *_ = np.linalg.lstsq(delta0, b_qq, rcond=None)
+    cubic = np.asarray(system.third(phi, phi, phi), dtype=complex) if system.third is not None else 0.0
+    quadratic = 3 * np.asarray(system.second(phi, _lagged(system, h, 0.0)), dtype=complex) \
+        if system.second is not None else 0.0
+    a3 = (p.conj() @ (cubic + quadratic)) / 6
+    if abs(a3) > tol * max(size, float(np.abs(cubic).max()) if np.ndim(cubic) else 1.0):
+        return "pitchfork"
+    return None
+
+
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Multilinear:

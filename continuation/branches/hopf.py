@@ -57,6 +57,9 @@ class HopfOptions:
     max_bisections : int
         A sub-interval whose count change is not explained by tracked crossings is bisected
         at most this many times, then :class:`NumericalFailure` is raised.
+    real_grid : int
+        Samples of Δ(0; p) per sub-interval in the scan for real roots through ω = 0
+        (0: no such scan).  Two crossings closer than a sample spacing cancel out.
     """
 
     checkpoints: int = 4
@@ -70,8 +73,11 @@ class HopfOptions:
     merger_grid: int = 200
     unstable_extent: float = 20.0
     max_bisections: int = 8
+    real_grid: int = 16
 
     def __post_init__(self):
+        if isinstance(self.real_grid, bool) or not isinstance(self.real_grid, int) or not 0 <= self.real_grid <= 100_000:
+            raise ValueError(f"real_grid: must be an integer in [0, 100000]; got {self.real_grid!r}")
         if isinstance(self.checkpoints, bool) or not isinstance(self.checkpoints, int) or not 1 <= self.checkpoints <= 10_000:
             raise ValueError(f"checkpoints: must be an integer in [1, 10000]; got {self.checkpoints!r}")
         if isinstance(self.resonance_orders, bool) or not isinstance(self.resonance_orders, int) or not 0 <= self.resonance_orders <= 100:
@@ -288,6 +294,53 @@ def _births(fn0, parameter, p0, p1, box, options: HopfOptions):
     return starts
 
 
+def _zero_crossings(fn0, parameter, a, b, samples: int) -> list[HopfPoint]:
+    """Real roots through ω = 0 for p in [a, b]: sign changes of Δ(0; p), refined by Brent's
+    method (Δ real on the real axis).  Returned as points of kind ``"real"`` with ξ = 0 and
+    transversality dω/dp = −Δ_p(0)/Δ_ω(0); a root of Δ_ω(0) there too (a double root at 0)
+    raises NumericalFailure rather than being called a simple crossing."""
+    from scipy.optimize import brentq
+
+    def g(p):
+        return fn0.with_param(parameter, p).f(0.0).real
+
+    ps = [a + (b - a) * k / samples for k in range(samples + 1)]
+    values = [g(p) for p in ps]
+    found = []
+    k = 0
+    while k < samples:
+        v0 = values[k]
+        if v0 == 0.0 and k == 0:
+            # on the range's start: a crossing there belongs to a range that contains it
+            k += 1
+            continue
+        j = k + 1
+        while j < samples and values[j] == 0.0:
+            j += 1   # skip samples exactly on a crossing: the sign either side decides
+        v1 = values[j]
+        if v0 != 0.0 and v1 != 0.0 and (v0 < 0) != (v1 < 0):
+            if j == k + 1:
+                p = brentq(g, ps[k], ps[j], xtol=1e-15 * max(1.0, abs(ps[k])), rtol=1e-15)
+            else:
+                p = ps[k + 1]
+            found.append((p, (ps[k], ps[j])))
+        k = j
+    points = []
+    for p, bracket in found:
+        fn = fn0.with_param(parameter, p)
+        d_omega = fn.df(0.0).real
+        d_p = fn.dp(parameter, 0.0).real
+        if not abs(d_omega) > 1e-10 * max(1.0, abs(d_p)):
+            raise NumericalFailure(f"hopf: at {parameter}={p} ω = 0 is a double root (Δ = Δ_ω = 0): "
+                                   "not a simple real crossing")
+        slope = -d_p / d_omega
+        points.append(HopfPoint(parameter=parameter, value=p, omega=0.0,
+                                crossing="to_unstable" if slope > 0 else "to_stable",
+                                transversality=slope, bracket=bracket, nonresonant=None,
+                                residual=abs(fn.f(0.0)), precision="double", kind="real"))
+    return points
+
+
 def _distinct(crossings):
     """Drop repeated detections of one crossing (same frequency, overlapping brackets)."""
     out = []
@@ -324,7 +377,10 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
     list of HopfPoint
         Sorted by parameter value.  Each has the frequency ξ, crossing direction,
         transversality dRe ω/dp = Re(−Δ_p/Δ_ω) at (iξ, p), the bracket in which it was detected,
-        the non-resonance flag of Theorem B.2.8(i), residual and precision.
+        the non-resonance flag of Theorem B.2.8(i), residual and precision.  When the box
+        holds the real axis and Δ is real there, real roots crossing ω = 0 are listed too,
+        with ``kind="real"``, ξ = 0 and dω/dp (a fold, transcritical or pitchfork point of
+        the equilibrium: one root changes side, not a pair).
 
     Raises
     ------
@@ -426,6 +482,8 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
             raise NumericalFailure(f"hopf: at {parameter}={p} the tracked roots cross {tracked} but "
                                    f"dRe ω/d{parameter} = {transversality:.3g}; the crossing is not transversal")
         points.append(point)
+    if real and options.real_grid and not any(abs(z) < 1e-12 for z in fn0.singular_points()):
+        points.extend(_zero_crossings(fn0, parameter, a, b, options.real_grid * options.checkpoints))
     points.sort(key=lambda q: q.value)
     return points
 

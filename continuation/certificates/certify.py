@@ -111,8 +111,15 @@ def certify_hopf_points(equation, points: Sequence[HopfPoint], *, values=None,
     for point in points:
         def at(v, name=point.parameter):
             return base.with_param(name, v)
-        ok, certs = verify_hopf(at, point, point.parameter, counter=lambda fn: certify(fn),
-                                delta=certification_offset(point, points))
+        delta = certification_offset(point, points)
+        if point.kind == "real":
+            # one real root through ω = 0: the count changes by one
+            certs = (certify(at(point.value - delta)), certify(at(point.value + delta)))
+            change = certs[1].unstable_roots - certs[0].unstable_roots
+            ok = change == (1 if point.crossing == "to_unstable" else -1)
+        else:
+            ok, certs = verify_hopf(at, point, point.parameter, counter=lambda fn: certify(fn),
+                                    delta=delta)
         if enforce and not ok:
             raise CertificateDisagreement(
                 f"Hopf point {point.parameter} = {point.value:.12g} ({point.crossing}): certified unstable "
@@ -145,14 +152,21 @@ def certification_offset(point: HopfPoint, points: Sequence[HopfPoint]) -> float
 
 
 def classify_hopf_points(points: Sequence[HopfPoint], system_at: Callable) -> list[HopfPoint]:
-    """Fill ``criticality`` and ``lyapunov`` from the first Lyapunov coefficient.
+    """Fill ``criticality`` and ``lyapunov`` from the first Lyapunov coefficient (for points
+    of kind ``"real"``, ``criticality`` is ``"transcritical"`` or ``"pitchfork"``).
 
     ``system_at(value) -> DelaySystem`` at the bifurcation parameter's value.  A point whose
     sign is not certified keeps ``criticality=None``.
     """
-    from continuation.normal_form import first_lyapunov
+    from continuation.normal_form import first_lyapunov, zero_eigenvalue_kind
     out = []
     for point in points:
+        if point.kind == "real":   # ω = 0 crossing: transcritical or pitchfork, from the forms
+            try:
+                out.append(replace(point, criticality=zero_eigenvalue_kind(system_at(point.value))))
+            except NumericalFailure:
+                out.append(point)
+            continue
         try:
             nf = first_lyapunov(system_at(point.value), point.omega, parameter=point.parameter,
                                 value=point.value, system_at=system_at, bracket=point.bracket)

@@ -109,8 +109,16 @@ def run_hopf(args) -> int:
         emit_json({"model": model.name, "parameter": args.param, "equation_parameter": name,
                    "range": [lo, hi], "hopf_points": rows})
     else:
-        print(f"{model.name}: {len(rows)} Hopf point(s) in {args.param} ∈ [{lo:g}, {hi:g}]")
+        real = sum(1 for row in rows if row["kind"] == "real")
+        print(f"{model.name}: {len(rows) - real} Hopf point(s)"
+              + (f" and {real} real root(s) through 0" if real else "")
+              + f" in {args.param} ∈ [{lo:.12g}, {hi:.12g}]")
         for row in rows:
+            if row["kind"] == "real":
+                print(f"  {name} = {row['value']:.12g}  real root through ω = 0  {row['crossing']}"
+                      f"  dω/dp = {row['transversality']:.4g}  type: {row['criticality']}"
+                      f"  certified: {row['certified']}")
+                continue
             print(f"  {name} = {row['value']:.12g}  ω̂ = {row['omega_hat']:.12g}  period = {row['period']:.6g} s"
                   f"  {row['crossing']}  dRe ω/dp = {row['transversality']:.4g}"
                   f"  criticality: {row['criticality']}  certified: {row['certified']}")
@@ -134,8 +142,8 @@ def _hopf_row(model, equation, name, point) -> dict:
     bound = equation.bind({name: point.value})
     unit = bound.time_unit()
     omega = point.omega / unit
-    row = {"value": point.value, "omega": omega, "omega_hat": point.omega,
-           "period": 2 * math.pi / omega, "crossing": point.crossing,
+    row = {"kind": point.kind, "value": point.value, "omega": omega, "omega_hat": point.omega,
+           "period": 2 * math.pi / omega if omega else None, "crossing": point.crossing,
            "transversality": point.transversality, "criticality": point.criticality,
            "certified": bool(point.certified), "bracket": list(point.bracket),
            "nonresonant": point.nonresonant, "residual": point.residual, "precision": point.precision}
