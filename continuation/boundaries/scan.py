@@ -12,6 +12,7 @@ from typing import Mapping
 
 import numpy as np
 
+from continuation.boundaries.real import real_on_axis, real_starts, trace_real_boundary
 from continuation.boundaries.tracer import BoundaryOptions, BoundaryProblem, classify_regions, trace_boundary
 from continuation.errors import NumericalFailure
 from continuation.branches.hopf import hopf_points
@@ -58,11 +59,14 @@ def _real_roots(fn, lo: float, hi: float, n: int = 200) -> list[complex]:
 def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
                        values: Mapping[str, float] | None = None, *, box=DEFAULT_BOX,
                        points: int | None = None, scan: int = 5):
-    """Trace every Hopf boundary in the box ``x × y`` that meets a scan line.
+    """Trace every Hopf boundary in the box ``x × y`` that meets a scan line, and every curve
+    where a real root crosses ω = 0 (kind ``"real"``, when ``box`` holds the real axis and Δ
+    is real there).
 
     Starting points: Hopf points along y at ``scan`` values of x, then along x at ``scan``
     values of y (a vertical boundary, like the microgravity τg*, meets only the latter).  Each
-    start whose point is not already on a traced curve is traced both ways.
+    start whose point is not already on a traced curve is traced both ways; a traced curve
+    that an earlier one covers (by geometry in (x, y, ξ)) is dropped.
 
     ``points`` sets the step so that a curve crossing the box has about that many points.
     Returns a list of :class:`continuation.boundaries.tracer.BoundaryCurve` (empty when the box holds
@@ -87,6 +91,12 @@ def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
                 _add_distinct(curves, trace_boundary(problem, start, options), problem)
         if curves:
             break
+    if box[2] <= 0 <= box[3] and real_on_axis(problem):
+        # real roots through ω = 0 bound the stable region too (Hayes: the line b = −a)
+        for px, py in real_starts(problem, scan):
+            if any(c.kind == "real" and _near(c, px, py, problem, 0.0) for c in curves):
+                continue
+            _add_distinct(curves, trace_real_boundary(problem, (px, py), options), problem)
     return curves
 
 

@@ -633,6 +633,8 @@ class BoundaryCurve:
     residual: np.ndarray
     status: tuple[str, ...] = ()
     evaluations: int = 0
+    #: "hopf" (Δ(iξ; x, y) = 0, ξ > 0) or "real" (a real root through ω = 0: Δ(0; x, y) = 0)
+    kind: str = "hopf"
 
     @classmethod
     def from_points(cls, problem: BoundaryProblem, points: Sequence[BoundaryPoint],
@@ -662,7 +664,7 @@ class BoundaryCurve:
                 writer.writerow([repr(float(v)) for v in row])
 
     def as_json(self) -> dict:
-        return {"x": self.x_name, "y": self.y_name, "status": list(self.status),
+        return {"kind": self.kind, "x": self.x_name, "y": self.y_name, "status": list(self.status),
                 "evaluations": self.evaluations,
                 "points": [{self.x_name: float(a), self.y_name: float(b), "xi": float(c),
                             "residual": float(d)}

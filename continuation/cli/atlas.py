@@ -69,7 +69,8 @@ def run_boundary(args) -> int:
     if args.plot:
         from continuation.boundaries.tracer import plot_boundary
         plot_boundary(curves, region_map, path=args.plot, title=f"{model.name}: Hopf boundary",
-                      xlabel=x[0], ylabel=y[0], labels=[f"ξ ≈ {c.xi[0]:.3g}" for c in curves])
+                      xlabel=x[0], ylabel=y[0],
+                      labels=["real root at 0" if c.kind == "real" else f"ξ ≈ {c.xi[0]:.3g}" for c in curves])
     payload = {"model": model.name, "x": x[0], "y": y[0], "x_range": [x[1], x[2]], "y_range": [y[1], y[2]],
                "curves": [c.as_json() for c in curves],
                "evaluations_per_point": [c.evaluations_per_point for c in curves]}
@@ -78,7 +79,9 @@ def run_boundary(args) -> int:
     else:
         print(f"{model.name}: {len(curves)} boundary curve(s) in {x[0]} × {y[0]}")
         for c in curves:
-            print(f"  {len(c)} points, ξ from {c.xi.min():.6g} to {c.xi.max():.6g}, stop: {', '.join(c.status)}")
+            what = ("real root through ω = 0" if c.kind == "real"
+                    else f"Hopf, ξ from {c.xi.min():.6g} to {c.xi.max():.6g}")
+            print(f"  {len(c)} points, {what}, stop: {', '.join(c.status)}")
     return 0
 
 
