@@ -46,6 +46,39 @@ class UserModel(Model):
     def rhs(self):
         return self.equations.delay_system(self.values, name=self.name, time_unit=self.time_unit)
 
+    #: the default end time of :meth:`simulate`, in the model's time unit
+    t_end_default: float = 200.0
+    time_dimension = "1"
+
+    def simulate(self, t_end: float | None = None, *, perturbation: float = 0.01, rtol: float = 1e-8):
+        """Run the nonlinear equations from the equilibrium with its first state displaced by
+        ``perturbation`` (constant history; memory kernels start at their equilibrium values).
+
+        The first state is analysed (:func:`continuation.dde.limit_cycle.analyse_time_series`
+        about its equilibrium value).  ``t_end`` is in the model's time unit.
+        """
+        import numpy as np
+
+        from continuation.dde import solve_dde
+        from continuation.dde.limit_cycle import analyse_time_series
+        from continuation.dde.simulation import Simulation
+        t_end = self.t_end_default if t_end is None else float(t_end)
+        if not (t_end > 0 and math.isfinite(t_end)):
+            raise ValueError(f"t_end: must be a finite number > 0; got {t_end}")
+        system = self.rhs()
+        history = np.array(system.equilibrium, dtype=float)
+        history[0] += perturbation
+        result = solve_dde(system, history, (0.0, t_end), rtol=rtol, atol=1e-10, raise_on_failure=True)
+        times = np.linspace(0.0, t_end, int(20 * t_end) + 1)
+        observable = result.sample(times)[:, 0]
+        analysis = analyse_time_series(times, observable, equilibrium=float(system.equilibrium[0]))
+        name = self.equations.state_names[0]
+        return Simulation(model=self.name, t=times, observable=observable, observable_name=name,
+                          analysis=analysis, time_unit=self.time_unit,
+                          units=f"model time ({self.time_unit:g} s each)", parameters=dict(self.values),
+                          stepper={"method": "DP5", "rtol": rtol, "steps": result.n_accepted,
+                                   "nfev": result.nfev})
+
     def derivation_checks(self):
         from continuation.records import DerivationCheck
         residual = self.equations.check_equilibrium()
