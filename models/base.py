@@ -95,7 +95,8 @@ class Model:
 
     Subclasses set ``name``, ``description``, ``reference`` and ``parameters`` (a tuple of
     :class:`Parameter`), optionally ``aliases``, and implement :meth:`characteristic`,
-    :meth:`derivation_checks` and (for the time stepper) :meth:`rhs`.
+    :meth:`derivation_checks` and (for the time stepper) :meth:`rhs`.  The class satisfies
+    the command line's protocol :class:`continuation.cli.protocol.CommandLineModel`.
     """
 
     name: str = ""
@@ -105,6 +106,13 @@ class Model:
     aliases: tuple[Alias, ...] = ()
     #: the parameter ``motility hopf`` varies by default
     default_hopf_parameter: str | None = None
+    #: (re0, re1, im0, im1): where the model's roots are searched by default (None: the
+    #: engine's default box)
+    search_box: tuple | None = None
+    #: ``simulate(t_end=None, **options)`` in subclasses that have a time-stepper run
+    simulate = None
+    #: values of ``simulate(dimension=...)`` when a model offers several simulations
+    simulation_dimensions: tuple = ()
 
     def __init__(self, **overrides):
         self.values = self.resolve(overrides)
@@ -162,6 +170,16 @@ class Model:
     def rhs(self):
         """The nonlinear delay system for the time stepper."""
         raise NotImplementedError(f"{self.name}: no time-stepper right-hand side yet")
+
+    def hopf_extra(self, name: str, point) -> dict:
+        """Model-specific fields of a Hopf point's ``hopf --json`` row (none by default)."""
+        return {}
+
+    def equation_parameter(self, name: str):
+        """The map of command-line parameter ``name`` to the characteristic equation's
+        parameter (an object with ``equation_name``, ``to_equation`` and ``from_equation``),
+        or None when ``name`` is one of the equation's own parameters."""
+        return None
 
     def with_values(self, **values) -> "Model":
         """A copy with some parameter values (SI numbers or unit strings) replaced."""

@@ -18,13 +18,12 @@ from continuation.errors import NumericalFailure
 from continuation.branches.hopf import hopf_points
 from continuation.roots.box import rightmost_roots
 
-DEFAULT_BOX = (-3.0, 3.0, -0.25, 12.0)
-
-
-def rightmost_root(fn, box=DEFAULT_BOX) -> complex:
+def rightmost_root(fn, box=None) -> complex:
     """The rightmost root of ``fn`` in ``box``, and on the real segment [re0, re1] when the box
     keeps away from the real axis (functions with essential singularities on it, like the rods'
-    Airy determinants: real roots are then found by sign changes, ≥ 0.02 from the singularities)."""
+    Airy determinants: real roots are then found by sign changes, ≥ 0.02 from the singularities).
+    Default box: the equation's search box."""
+    box = fn.equation.box if box is None else tuple(box)
     candidates = [r.omega for r in rightmost_roots(fn, box, 1)]
     if box[2] > 0:
         candidates += _real_roots(fn, box[0], box[1])
@@ -57,7 +56,7 @@ def _real_roots(fn, lo: float, hi: float, n: int = 200) -> list[complex]:
 
 
 def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
-                       values: Mapping[str, float] | None = None, *, box=DEFAULT_BOX,
+                       values: Mapping[str, float] | None = None, *, box=None,
                        points: int | None = None, scan: int = 5):
     """Trace every Hopf boundary in the box ``x × y`` that meets a scan line, and every curve
     where a real root crosses ω = 0 (kind ``"real"``, when ``box`` holds the real axis and Δ
@@ -72,6 +71,7 @@ def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
     Returns a list of :class:`continuation.boundaries.tracer.BoundaryCurve` (empty when the box holds
     no boundary).
     """
+    box = equation.box if box is None else tuple(box)
     problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
     options = BoundaryOptions() if points is None else _options_for(points)
     curves = []
@@ -154,16 +154,18 @@ def _add_distinct(curves: list, new, problem) -> None:
     curves.append(new)
 
 
-def regions(equation, x, y, values=None, *, n: int = 24, box=DEFAULT_BOX):
+def regions(equation, x, y, values=None, *, n: int = 24, box=None):
     """Stable node / stable spiral / unstable on an n × n grid (plots of Figs. 3.1b, 3.3b)."""
     problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
     return classify_regions(problem, lambda fn: rightmost_root(fn, box), nx=n, ny=n)
 
 
-def point_analysis(equation, point: Mapping[str, float], *, box=DEFAULT_BOX) -> dict:
+def point_analysis(equation, point: Mapping[str, float], *, box=None) -> dict:
     """Certified unstable-root count, spectral abscissa and rightmost root at ``point``.
 
-    The spectral abscissa is that of the roots in ``box`` (None when the box holds none)."""
+    The spectral abscissa is that of the roots in ``box`` (default: the equation's search
+    box; None when the box holds none)."""
+    box = equation.box if box is None else tuple(box)
     from continuation.certificates.certify import certify
     fn = equation.bind(dict(point))
     cert = certify(fn, method="argument-principle")

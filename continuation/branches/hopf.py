@@ -17,6 +17,7 @@ from typing import Mapping
 
 import mpmath
 
+from continuation.equation.characteristic import DEFAULT_SEARCH_BOX
 from continuation.errors import NumericalFailure
 from continuation.roots.newton import newton2
 from continuation.roots.precision import Precision
@@ -24,9 +25,8 @@ from continuation.records import HopfPoint, MergerPoint
 from continuation.roots.box import RootOptions, _validate_box, count_roots, roots_in_box
 from continuation.branches.tracking import Tracker, TrackerOptions, TrackingProblem
 
-#: default search box (re0, re1, im0, im1) for :func:`hopf_points`: the right part of the
-#: plane near the imaginary axis, with a sliver below the real axis so real roots are inside.
-DEFAULT_BOX = (-2.0, 2.0, -0.25, 20.0)
+#: the engine's default search box (for equations that carry none)
+DEFAULT_BOX = DEFAULT_SEARCH_BOX
 
 
 @dataclass(frozen=True)
@@ -353,7 +353,7 @@ def _distinct(crossings):
 
 
 def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] | None = None,
-                box=DEFAULT_BOX, options: HopfOptions = HopfOptions()) -> list[HopfPoint]:
+                box=None, options: HopfOptions = HopfOptions()) -> list[HopfPoint]:
     """Hopf points of Δ(ω; p) = 0 for ``parameter`` in ``interval``.
 
     Parameters
@@ -365,8 +365,9 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         ``(a, b)`` with a < b.
     values : mapping, optional
         Values of the other parameters (defaults: ``equation.values``).
-    box : tuple
-        ``(re0, re1, im0, im1)``: the region where roots are followed.  It must hold every root
+    box : tuple, optional
+        ``(re0, re1, im0, im1)``: the region where roots are followed (default: the
+        equation's search box, :attr:`CharacteristicEquation.box`).  It must hold every root
         that can reach the imaginary axis in the interval with Im ω in (0, im1), i.e. re1 > 0,
         re0 < 0 and im1 above the Hopf frequencies; roots entering through the left edge are
         picked up at checkpoints.
@@ -389,7 +390,7 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         or the refinement does not converge inside its bracket.
     """
     a, b = _interval(parameter, interval)
-    box = _validate_box(box)
+    box = _validate_box(equation.box if box is None else box)
     re0, re1, im0, im1 = box
     if not (re0 < 0 < re1):
         raise ValueError(f"box: must straddle the imaginary axis (re0 < 0 < re1); got {box}")

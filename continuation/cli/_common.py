@@ -6,6 +6,7 @@ import math
 import sys
 from importlib.metadata import entry_points
 
+from continuation.cli.protocol import CommandLineModel
 from continuation.records import to_jsonable
 
 
@@ -76,7 +77,7 @@ def load_model_file(spec: str):
     found = getattr(module, attribute)
     if isinstance(found, type) and issubclass(found, Model):
         found = found()
-    if not isinstance(found, Model):
+    if not isinstance(found, Model) or not isinstance(found, CommandLineModel):
         raise UsageError(f"model: {spec} is a {type(found).__name__}, not a model "
                          "(use models.user.define_model or a models.base.Model subclass)")
     return found
@@ -125,16 +126,15 @@ def emit_json(payload: dict) -> None:
 def equation_parameter(model, equation, name: str, raw_values: tuple[str, ...]):
     """Map a CLI parameter (maybe an alias, with units) to the equation's parameter and values.
 
-    A model may define ``equation_parameter(name)`` returning an object with ``equation_name``
-    and ``to_equation(value_SI)`` (rods: ``ell`` in metres ↦ ``ell_over_ell_c``); otherwise
-    ``name`` must be one of the equation's parameters.
+    ``model.equation_parameter(name)`` (:class:`continuation.cli.protocol.CommandLineModel`)
+    may map ``name`` to the equation's parameter (rods: ``ell`` in metres ↦
+    ``ell_over_ell_c``); when it returns None, ``name`` must be one of the equation's parameters.
     """
     parameter = model.parameter_map.get(name)
     if parameter is None:
         parameter = next((a.parameter for a in model.aliases if a.name == name and a.parameter), None)
-    hook = getattr(model, "equation_parameter", None)
-    if hook is not None:
-        mapping = hook(name)
+    mapping = model.equation_parameter(name)
+    if mapping is not None:
         parse = parameter.parse if parameter is not None else float
         return mapping.equation_name, tuple(mapping.to_equation(parse(raw)) for raw in raw_values)
     if name not in equation.parameters or parameter is None:

@@ -5,6 +5,7 @@ import math
 
 from continuation.cli._common import (UsageError, emit_json, equation_parameter, make_model,
                                       parse_box, parse_range)
+from continuation.cli.protocol import equation_of
 
 
 def register(sub) -> None:
@@ -49,9 +50,9 @@ def run_roots(args) -> int:
         if args.model is None:
             raise UsageError("roots: give a MODEL or --expr")
         model = make_model(args.model, args.set)
-        equation = model.characteristic()
+        equation = equation_of(model)
         fn = equation.bind()
-        box = parse_box(args.box, getattr(model, "default_box", (-6.0, 1.0, 0.0, 40.0)))
+        box = parse_box(args.box, equation.box)
         unit, label = fn.time_unit(), "dimensionless (omega times the model's time unit)"
     result = roots_in_box(fn, box)
     rows = []
@@ -96,12 +97,12 @@ def run_check(args) -> int:
 def run_hopf(args) -> int:
     from continuation.branches.hopf import hopf_points
     model = make_model(args.model, args.set)
-    equation = model.characteristic()
+    equation = equation_of(model)
     lo_raw, hi_raw = parse_range(args.range)
     name, (lo, hi) = equation_parameter(model, equation, args.param, (lo_raw, hi_raw))
     if not lo < hi:
         raise UsageError(f"--range: need A < B for {args.param}, got {args.range!r}")
-    box = parse_box(args.box, getattr(model, "hopf_box", getattr(model, "default_box", (-6.0, 1.0, 0.0, 40.0))))
+    box = parse_box(args.box, equation.box)
     points = hopf_points(equation, name, (lo, hi), box=box)
     points = _decorate(model, equation, points)
     rows = [_hopf_row(model, equation, name, p) for p in points]
@@ -147,7 +148,5 @@ def _hopf_row(model, equation, name, point) -> dict:
            "transversality": point.transversality, "criticality": point.criticality,
            "certified": bool(point.certified), "bracket": list(point.bracket),
            "nonresonant": point.nonresonant, "residual": point.residual, "precision": point.precision}
-    extra = getattr(model, "hopf_extra", None)
-    if extra is not None:
-        row.update(extra(name, point))
+    row.update(model.hopf_extra(name, point))
     return row

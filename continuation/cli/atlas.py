@@ -8,6 +8,7 @@ import numpy as np
 
 from continuation.cli._common import (UsageError, emit_json, equation_parameter,
                                       make_model, parse_range, parse_settings)
+from continuation.cli.protocol import equation_of
 from continuation.errors import NumericalFailure
 
 
@@ -49,12 +50,12 @@ def _axis(model, equation, name, text, option):
 def run_boundary(args) -> int:
     from continuation.boundaries.scan import regions, stability_boundary
     model = make_model(args.model, args.set)
-    equation = model.characteristic()
+    equation = equation_of(model)
     x = _axis(model, equation, args.x, args.x_range, "--x-range")
     y = _axis(model, equation, args.y, args.y_range, "--y-range")
     if x[0] == y[0]:
         raise UsageError("--x/--y: need two different parameters")
-    box = getattr(model, "hopf_box", None) or _default_box()
+    box = equation.box
     curves = stability_boundary(equation, x, y, box=box, points=args.points)
     region_map = None
     if args.plot and args.regions:
@@ -85,11 +86,6 @@ def run_boundary(args) -> int:
     return 0
 
 
-def _default_box():
-    from continuation.boundaries.scan import DEFAULT_BOX
-    return DEFAULT_BOX
-
-
 def _parse_grid(model, equation, text):
     if "=" not in text:
         raise UsageError(f"--grid: expected P=A:B:N, got {text!r}")
@@ -114,7 +110,7 @@ def _parse_grid(model, equation, text):
 @functools.lru_cache(maxsize=8)
 def _equation_for(model_spec: str, settings: tuple):
     model = make_model(model_spec, [f"{k}={v}" for k, v in settings])
-    return model, model.characteristic()
+    return model, equation_of(model)
 
 
 def sweep_point(model_spec: str, settings: tuple, names: tuple, point: dict) -> dict:
@@ -126,14 +122,14 @@ def sweep_point(model_spec: str, settings: tuple, names: tuple, point: dict) -> 
     eq_point = {}
     for cli_name, eq_name in names:
         eq_point[eq_name] = equation_parameter(model, equation, cli_name, (repr(point[cli_name]),))[1][0]
-    row = point_analysis(equation, eq_point, box=getattr(model, "hopf_box", None) or _default_box())
+    row = point_analysis(equation, eq_point)
     return {k: row[k] for k in ("unstable_roots", "spectral_abscissa", "certified", "rightmost_im", "method")}
 
 
 def run_sweep(args) -> int:
     from continuation.atlas.sweep import sweep
     model = make_model(args.model, args.set)
-    equation = model.characteristic()
+    equation = equation_of(model)
     axes = [_parse_grid(model, equation, g) for g in args.grid]
     if len({a[0] for a in axes}) != len(axes):
         raise UsageError("--grid: each parameter at most once")
@@ -185,8 +181,7 @@ def _plot_sweep(model, equation, axes, result, path):
     y_conv = _converter(model, equation, yn)
     xe_lo, xe_hi = x_conv[0](xs[0]), x_conv[0](xs[-1])
     ye_lo, ye_hi = y_conv[0](ys[0]), y_conv[0](ys[-1])
-    curves = stability_boundary(equation, (xe, xe_lo, xe_hi), (ye, ye_lo, ye_hi),
-                                box=getattr(model, "hopf_box", None) or _default_box())
+    curves = stability_boundary(equation, (xe, xe_lo, xe_hi), (ye, ye_lo, ye_hi))
     for c in curves:
         ax.plot([x_conv[1](v) for v in c.x], [y_conv[1](v) for v in c.y], "w-", lw=1.8)
     ax.set_xlabel(xn)
@@ -198,9 +193,8 @@ def _plot_sweep(model, equation, axes, result, path):
 
 
 def _converter(model, equation, name):
-    hook = getattr(model, "equation_parameter", None)
-    if hook is not None:
-        m = hook(name)
+    m = model.equation_parameter(name)
+    if m is not None:
         return m.to_equation, m.from_equation
     return (lambda v: v), (lambda v: v)
 

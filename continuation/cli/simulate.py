@@ -20,13 +20,13 @@ def register(sub) -> None:
 
 def run_simulate(args) -> int:
     model = make_model(args.model, args.set)
-    simulate = getattr(model, "simulate", None)
+    simulate = model.simulate
     if simulate is None:
         raise UsageError(f"model: {model.name} has no time-stepper simulation")
     t_end = model.parse_t_end(args.t_end) if args.t_end is not None else None
     options = {}
     if args.dimension is not None:
-        offered = tuple(getattr(model, "simulation_dimensions", ()))
+        offered = tuple(model.simulation_dimensions)
         # parsed here, not by argparse, so that "3.5" gets the valid values too
         dimension = int(args.dimension) if args.dimension.strip().isdigit() else args.dimension
         if dimension not in offered:

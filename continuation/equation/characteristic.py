@@ -27,6 +27,11 @@ ComplexFunction = Callable[..., complex]
 
 KINDS = ("quasi-polynomial", "transcendental")
 
+#: the engine's one default search box (re0, re1, im0, im1) for an equation that carries none:
+#: the right part of the plane near the imaginary axis, with a sliver below the real axis so
+#: that real roots are inside
+DEFAULT_SEARCH_BOX = (-2.0, 2.0, -0.25, 20.0)
+
 
 @dataclass(frozen=True)
 class CharacteristicEquation:
@@ -66,6 +71,9 @@ class CharacteristicEquation:
         transcendental Δ (e.g. the Airy determinants); supplied by the model.
     f_acb : callable, optional
         ``f_acb(omega_acb, *p) -> acb``: ball-arithmetic evaluator (python-flint) for exact counts.
+    search_box : (re0, re1, im0, im1), optional
+        Where this equation's roots are searched when a routine is given no box (Hopf
+        scans, boundaries, rightmost roots); None: :data:`DEFAULT_SEARCH_BOX`.
     singular_points : callable, optional
         ``singular_points(*p) -> tuple of complex``: essential singularities of Δ (not roots),
         e.g. ω = 0 and ω = −τr/τm for the rod models' Airy determinants.  Contours keep away
@@ -99,6 +107,7 @@ class CharacteristicEquation:
     singular_points: Callable[..., tuple] | None = None
     log_f: ComplexFunction | None = None
     dlog_f_domega: ComplexFunction | None = None
+    search_box: tuple | None = None
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -106,6 +115,11 @@ class CharacteristicEquation:
         missing = [p for p in self.parameters if p not in self.values]
         if missing:
             raise ValueError(f"values: no default for parameter(s) {', '.join(missing)}")
+
+    @property
+    def box(self) -> tuple:
+        """The search box: ``search_box``, or the engine's default."""
+        return tuple(self.search_box) if self.search_box is not None else DEFAULT_SEARCH_BOX
 
     def bind(self, values: Mapping[str, float] | None = None, **overrides) -> "BoundCharacteristic":
         """Fix all parameters: returns a function of ω alone."""

@@ -58,7 +58,7 @@ class _PendulumBase(Model):
 
     parameters = DIMENSIONLESS
     default_hopf_parameter = "y"
-    default_box = (-6.0, 1.0, 0.0, 40.0)
+    search_box = default_box = (-6.0, 1.0, 0.0, 40.0)
     time_dimension = "1"
 
     def resolve(self, overrides: Mapping[str, str | float]) -> dict[str, float]:

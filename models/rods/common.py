@@ -30,8 +30,8 @@ class RodModel(Model):
     default_hopf_parameter = "ell_over_ell_c"
     #: where Hopf roots are followed: Im ω̂ ≥ 0.3 keeps contours away from the essential
     #: singularity of the Airy determinant at ω = 0 (the flutter frequency is ξ ≈ 0.86)
-    hopf_box = (-0.6, 0.6, 0.3, 3.0)
-    default_box = (-0.6, 0.6, 0.3, 3.0)
+    search_box = (-0.6, 0.6, 0.3, 3.0)
+    hopf_box = default_box = search_box
 
     def hopf_extra(self, name: str, point) -> dict:
         """``ell_over_ell_c`` and ``ell`` (m) of a Hopf point along ℓ (the `hopf --json` fields)."""

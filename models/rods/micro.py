@@ -45,7 +45,7 @@ class RodMicro(Model):
                   "(3.51) check)", "r", low_open=True),
     )
     default_hopf_parameter = "tau_g"
-    default_box = (-6.0, 1.0, 0.0, 40.0)
+    search_box = default_box = (-6.0, 1.0, 0.0, 40.0)
 
     @cached_property
     def equations(self) -> DelayEquations:
