@@ -4,6 +4,7 @@ The characteristic functions are written here as plain callables (the engine nev
 models/): pendulum (3.11), discrete pendulum (3.12)-(3.13), Lemma B.2.12 (B.34).
 """
 import cmath
+import dataclasses
 import math
 
 import mpmath
@@ -209,3 +210,36 @@ def test_root_lost_before_the_first_step_is_a_numerical_failure():
     fn = line.bind({"p": 0.0})
     with pytest.raises(NumericalFailure, match="before the first step"):
         _Follow(fn, "p", 0.0, 1.0, 5.0 + 1.0j, (-10.0, 10.0, -10.0, 10.0), HopfOptions())
+
+
+@pytest.mark.parametrize("box", [None, (-6.0, 1.0, 0.0, 40.0)])
+def test_narrow_range_on_the_crossing_finds_it(box):
+    """Regression: y in [0.99295101177, 0.99295101179] (the critical root's Re ω goes from
+    −4.6e-10 to +3.9e-10) gave 0 Hopf points, or an unexplained count change, because the
+    root counts along Re ω = 0 could not tell on which side a root 1e-10 away lies."""
+    y_star, xi_star = pendulum_reference(1.0, 0.01, 0.8)
+    hopf = hopf_points(pendulum(), "y", (0.99295101177, 0.99295101179), box=box)
+    assert len(hopf) == 1
+    assert abs(hopf[0].value - y_star) <= 1e-12 and abs(hopf[0].omega - xi_star) <= 1e-12
+    assert hopf[0].crossing == "to_unstable"
+
+
+def test_several_hopf_points_close_together_are_each_certified():
+    """Regression: the discrete pendulum has a crossing at every c = βτ2/(τ1(1 − y)) = π/2 + 2πk;
+    a scan reaching close to y = 1 failed ("certified unstable roots 2 before and 6 after")
+    because the counts were taken beyond the neighbouring crossings."""
+    from continuation.certificates.certify import certify_hopf_points
+    tau1, tau2, beta = 1.0, 0.01, 0.8
+    c = beta * tau2 / tau1
+    equation = dataclasses.replace(
+        discrete_pendulum(tau1, tau2, beta),
+        quasi_coefficients=lambda y, t1, t2, b: {(1, 1): 1 - y, (0, 0): b * t2 / t1})
+    points = hopf_points(equation, "y", (0.99, 0.99972), box=(-6.0, 1.0, 0.0, 40.0))
+    xi_k = [math.pi / 2 + 2 * math.pi * k for k in range(5)]
+    assert [p.omega for p in points] == pytest.approx(xi_k, rel=1e-12)
+    assert [p.value for p in points] == pytest.approx([1 - c / x for x in xi_k], abs=1e-13)
+    certified = certify_hopf_points(equation, points)
+    assert all(p.certified for p in certified)
+    for p in certified:
+        before, after = p.certificates
+        assert after.unstable_roots - before.unstable_roots == 2
