@@ -296,3 +296,51 @@ def test_pendulum_regions_match_fig_3_1b_order():
     regions = classify_regions(problem, pendulum_rightmost, x_values=[0.01],
                                y_values=[0.0, 0.9, 0.96, 0.98, 0.999])
     assert list(regions.labels[:, 0]) == [0, 0, 1, 1, 2]  # real pair merges at y ≈ 0.950
+
+
+# --- curves found from several scan lines, and real-root curves --------------------------------
+
+def test_one_boundary_is_one_curve_however_many_scan_lines_meet_it():
+    """Regression: (τ1, y) in [0.5, 3] × [0.9, 0.9999] gave 5 curves, 2 distinct (the
+    ξ ≈ 0.65-1.19 curve of (3.10) and the next branch at ξ ≈ 6.4-6.7): a start on an already
+    traced curve was judged new when no traced point had its ξ to 1e-3."""
+    from continuation.boundaries.scan import stability_boundary
+    curves = stability_boundary(PENDULUM, ("tau1", 0.5, 3.0), ("y", 0.9, 0.9999), box=(-6.0, 1.0, 0.0, 40.0))
+    assert len(curves) == 2
+    low = min(curves, key=lambda c: c.xi.min())
+    assert low.xi.min() == pytest.approx(xi_star(0.5), rel=1e-9)
+    assert low.xi.max() == pytest.approx(xi_star(3.0), rel=1e-9)
+    for tau1, y in zip(low.x, low.y):
+        assert y == pytest.approx(y_star(tau1, 0.01), abs=1e-10)
+
+
+def hayes_f(w, a, b):
+    """Hayes' equation x' = a x + b x(t − 1): Δ(ω) = ω − a − b e^{−ω}."""
+    return w - a - b * cmath.exp(-w)
+
+
+def hayes_df(w, a, b):
+    return 1 + b * cmath.exp(-w)
+
+
+HAYES = from_callables(hayes_f, hayes_df, name="Hayes", parameters=("a", "b"), values={"a": -1.0, "b": -0.5})
+
+
+def test_real_root_boundary_is_traced_as_a_curve():
+    """Δ(0; a, b) = −a − b: the line b = −a is half of Hayes' stability boundary; it is
+    traced edge to edge (kind "real", ξ = 0), next to the Hopf curve a = ξ cot ξ, b = −ξ/sin ξ."""
+    from continuation.boundaries.real import trace_real_boundary
+    from continuation.boundaries.scan import stability_boundary
+    problem = BoundaryProblem(HAYES, x=("a", -2.0, 0.9), y=("b", -4.0, 1.5))
+    line = trace_real_boundary(problem, (0.0, 0.0))
+    assert line.kind == "real" and line.status == ("box", "box")
+    assert np.all(line.xi == 0) and np.max(np.abs(line.x + line.y)) < 1e-13
+    ends = sorted([(line.x[0], line.y[0]), (line.x[-1], line.y[-1])])
+    assert ends[0] == pytest.approx((-1.5, 1.5), abs=1e-12)
+    assert ends[1] == pytest.approx((0.9, -0.9), abs=1e-12)
+    curves = stability_boundary(HAYES, ("a", -2.0, 0.9), ("b", -4.0, 1.5))
+    assert sorted(c.kind for c in curves) == ["hopf", "real"]
+    hopf = next(c for c in curves if c.kind == "hopf")
+    assert np.max(np.abs(hopf.x - hopf.xi / np.tan(hopf.xi))) < 1e-9
+    assert np.max(np.abs(hopf.y + hopf.xi / np.sin(hopf.xi))) < 1e-9
+    assert curves[[c.kind for c in curves].index("real")].as_json()["kind"] == "real"
