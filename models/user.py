@@ -32,8 +32,14 @@ from models.delay import DelayEquations, t
 class UserModel(Model):
     """A model made by :func:`define_model`."""
 
-    def __init__(self, equations: DelayEquations, **overrides):
-        self.equations = equations
+    #: the equations of the class :func:`define_model` built (so that the class alone, as
+    #: registered under the ``motility.models`` entry point, makes the model)
+    defined_equations: DelayEquations | None = None
+
+    def __init__(self, equations: DelayEquations | None = None, **overrides):
+        self.equations = equations if equations is not None else type(self).defined_equations
+        if self.equations is None:
+            raise ValueError(f"{type(self).__name__}: no equations (build models with define_model)")
         super().__init__(**overrides)
 
     def with_values(self, **values) -> "UserModel":
@@ -110,5 +116,6 @@ def define_model(name: str, states: Sequence, rhs: Sequence[sympy.Expr], values:
     equations.require_equilibrium(values)
     cls = type(f"UserModel_{name}", (UserModel,), {"name": name, "description": description,
                                                    "reference": "user", "parameters": params,
-                                                   "time_unit": time_unit})
+                                                   "time_unit": time_unit,
+                                                   "defined_equations": equations})
     return cls(equations)

@@ -122,3 +122,17 @@ def test_every_registered_model_satisfies_the_command_line_protocol():
     for name, cls in load_models().items():
         assert isinstance(cls(), CommandLineModel), name
     assert isinstance(b25(), CommandLineModel)
+
+
+def test_a_defined_model_class_registers_by_name(monkeypatch, capsys):
+    """The class define_model builds makes the model from parameter overrides alone, as the
+    ``motility.models`` entry point needs (docs/tutorial.md)."""
+    import continuation.cli._common as common
+    cls = type(b25())
+    monkeypatch.setattr(common, "load_models", lambda: {"b25": cls})
+    assert cls(a="0.7").values == {"a": 0.7, "b": 0.8}
+    code, out, err = _run(capsys, "hopf", "b25", "--param", "a", "--range", "0.05:2")
+    assert code == 0, err
+    bv = 0.8
+    xi = brentq(lambda s: s * s - bv * math.cos(s), 1e-12, math.pi / 2, xtol=1e-15)
+    assert f"a = {bv * math.sin(xi) / xi:.12g}" in out
