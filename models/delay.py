@@ -271,6 +271,12 @@ class DelayEquations:
     def _lag_terms(self, omega: sympy.Symbol = OMEGA) -> list[tuple[sympy.Expr, sympy.Expr]]:
         """Δ = Σ_k Q_k(ω) e^{−ωλ_k} (denominators cleared) as [(λ_k, Q_k)], λ_k ≥ 0 the total
         lags of the determinant's terms (sums of delays), Q_k polynomials in ω."""
+        cache = self.__dict__.setdefault("_lag_terms_cache", {})
+        if omega not in cache:
+            cache[omega] = self._compute_lag_terms(omega)
+        return cache[omega]
+
+    def _compute_lag_terms(self, omega):
         matrix = self.characteristic_matrix(omega)
         # each e^{−ωλ} becomes a symbol: the determinant is a polynomial in them, whose
         # monomials give the total lags of its terms
