@@ -79,7 +79,7 @@ def trace_real_boundary(problem: BoundaryProblem, start: tuple[float, float],
     options = options or BoundaryOptions()
     g = _ZeroFunction(problem)
     scale = np.array([problem.x.width, problem.y.width])
-    v0 = _correct(g, np.array(start, dtype=float) / scale, None, scale, options)
+    v0 = _correct(g, np.array(start, dtype=float) / scale, scale, options)
     if v0 is None:
         raise NumericalFailure(f"real boundary: no point of Δ(0; x, y) = 0 near {start}")
     halves, statuses = [], []
@@ -111,7 +111,7 @@ def _scaled_gradient(g: _ZeroFunction, v: np.ndarray, scale: np.ndarray) -> np.n
     return g.gradient(*(v * scale)) * scale
 
 
-def _correct(g, v, _tangent_unused, scale, options: BoundaryOptions):
+def _correct(g, v, scale, options: BoundaryOptions):
     """Newton along the gradient onto g = 0 (the correction is orthogonal to the tangent)."""
     for _ in range(options.max_newton):
         value = g.value(*(v * scale))
@@ -134,7 +134,7 @@ def _trace_one(g, problem, v0, direction, scale, options: BoundaryOptions):
     h = options.step
     while len(points) < options.max_points:
         v = points[-1]
-        corrected = _correct(g, v + h * t, t, scale, options)
+        corrected = _correct(g, v + h * t, scale, options)
         if corrected is not None:
             t_new = _tangent(_scaled_gradient(g, corrected, scale))
             if t_new @ t < 0:
