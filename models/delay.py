@@ -23,13 +23,16 @@ Example (the gravitropic pendulum (3.5), dimensionless)::
 
 Linearising about the equilibrium, a delayed term becomes e^{−ωτ} and a memory kernel its
 Laplace factor e^{−ωτ_r}/(1 + ωτ_m); the characteristic function is det(ωI − A(ω)), with
-denominators and negative exponentials cleared (a non-vanishing factor for Re ω > −1/τ_m).
+the denominators cleared (a non-vanishing factor for Re ω > −1/τ_m), and the negative
+exponentials cleared only when one factor e^{ωL} does it for every value of the delays (see
+:meth:`DelayEquations.characteristic_expression`).
 For the time stepper each kernel becomes an auxiliary state (thesis (B.58)-(B.59)):
 M' = (g(x(t − τ_r)) − M)/τ_m.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -67,6 +70,16 @@ class DelayEquations:
     def __post_init__(self):
         if len(self.states) != len(self.rhs):
             raise ValueError("states and rhs must have the same length")
+        self.rhs = [sympy.sympify(e) for e in self.rhs]
+        for i, expr in enumerate(self.rhs):
+            derivatives = sorted(expr.atoms(sympy.Derivative), key=sympy.default_sort_key)
+            if derivatives:
+                # a neutral term c·x'(t − τ) adds c·ω e^{−ωτ} to the characteristic function and
+                # needs the difference operator's stability checked; it is refused rather than
+                # linearised as if it were absent
+                raise ValueError(f"rhs[{i}]: derivative terms such as {sympy.sstr(derivatives[0])} "
+                                 "(neutral equations) are not supported; write the system in "
+                                 "retarded form x_i' = F_i(x(t), x(t - tau), Memory(...))")
         self._memories = sorted({m for e in self.rhs for m in e.atoms(Memory)}, key=sympy.default_sort_key)
         self._delays = self._find_delays()
 
@@ -139,9 +152,73 @@ class DelayEquations:
 
     def check_equilibrium(self) -> list[sympy.Expr]:
         """rhs at the equilibrium (all entries must simplify to 0)."""
+        return list(self._equilibrium_residuals)
+
+    @cached_property
+    def _equilibrium_residuals(self) -> tuple[sympy.Expr, ...]:
         current, lagged, memory = self._placeholders()
         point = self._at_equilibrium(current, lagged, memory)
-        return [sympy.simplify(self._flatten(e, current, lagged, memory).xreplace(point)) for e in self.rhs]
+        return tuple(sympy.simplify(self._flatten(e, current, lagged, memory).xreplace(point))
+                     for e in self.rhs)
+
+    def require_equilibrium(self, values: Mapping[str, float], tol: float = 1e-9) -> tuple[str, ...]:
+        """Check rhs(x*) = 0 at the parameter ``values``; return the parameters it fixes.
+
+        Raises ValueError naming the residuals when x* is not an equilibrium at ``values``
+        (linearising elsewhere gives roots of no meaning).  When the residuals vanish at
+        ``values`` without vanishing identically (a numeric x*, or one valid only at some
+        parameter values), the parameters they depend on are returned: x* does not follow
+        them, so they must stay at their values.
+        """
+        subs = {p: float(values[p.name]) for p in self.parameters}
+        bad = []
+        for i, r in enumerate(self._equilibrium_residuals):
+            if r == 0:
+                continue
+            value = complex(r.xreplace(subs).evalf())
+            scale = 1.0 + max((abs(float(v)) for v in subs.values()), default=0.0)
+            if not abs(value) <= tol * scale:
+                bad.append(f"rhs[{i}] = {value.real:.6g}")
+        if bad:
+            point = {s.__name__: sympy.sstr(self.equilibrium_value(s)) for s in self.states}
+            raise ValueError(f"equilibrium: {point} is not an equilibrium at "
+                             f"{ {p.name: subs[p] for p in self.parameters} } ({', '.join(bad)}); "
+                             "give the equilibrium (it may depend on the parameters) or omit it to have it solved")
+        residuals = [r for r in self._equilibrium_residuals if r != 0]
+        involved = sorted({p for r in residuals for p in r.free_symbols if p in set(self.parameters)},
+                          key=sympy.default_sort_key)
+        # a parameter may vary when the residuals vanish identically in it, the others fixed
+        fixed = [p for p in involved
+                 if any(sympy.simplify(r.xreplace({q: subs[q] for q in involved if q != p})) != 0
+                        for r in residuals)]
+        if any(sympy.simplify(r.xreplace({q: subs[q] for q in fixed})) != 0 for r in residuals):
+            fixed = involved   # the free ones do not vary together
+        return tuple(p.name for p in fixed)
+
+    def solve_equilibrium(self) -> dict[str, sympy.Expr]:
+        """The unique constant solution x(t) ≡ x* of the equations (symbolic in the parameters).
+
+        Raises ValueError when sympy finds none or several (the user must choose one).
+        """
+        constants = {s: sympy.Symbol(f"{s.__name__}__star") for s in self.states}
+        exprs = []
+        for expr in self.rhs:
+            constant = expr.xreplace({m: m.args[0] for m in self._memories})
+            calls = {c: constants[c.func] for c in constant.atoms(sympy.core.function.AppliedUndef)
+                     if c.func in constants}
+            exprs.append(constant.xreplace(calls))
+        try:
+            solutions = sympy.solve(exprs, list(constants.values()), dict=True)
+        except NotImplementedError:
+            solutions = None
+        if not solutions or len(solutions) != 1 or len(solutions[0]) != len(constants):
+            found = "none" if not solutions else "; ".join(
+                ", ".join(f"{k.name.removesuffix('__star')} = {sympy.sstr(v)}" for k, v in sol.items())
+                for sol in solutions)
+            raise ValueError(f"equilibrium: x = 0 is not an equilibrium and sympy finds {found} "
+                             "constant solution(s); give equilibrium={state: value} explicitly")
+        solution = solutions[0]
+        return {s.__name__: solution[constants[s]] for s in self.states}
 
     def characteristic_matrix(self, omega: sympy.Symbol = OMEGA) -> sympy.Matrix:
         """ωI − A_0 − Σ_j A_j e^{−ωτ_j} − Σ_k B_k G_k e^{−ωτ_{r,k}}/(1 + ωτ_{m,k})."""
@@ -165,26 +242,126 @@ class DelayEquations:
         return matrix
 
     def characteristic_expression(self, omega: sympy.Symbol = OMEGA) -> sympy.Expr:
-        """det of the characteristic matrix, denominators and e^{−ω·} factors cleared."""
-        det = sympy.expand(self.characteristic_matrix(omega).det())
-        lags = {-sympy.simplify(e.args[0] / omega) for e in det.atoms(sympy.exp)}
-        lags = [lag for lag in lags if not (lag.is_number and lag <= 0)]
-        # delays are positive: clearing the largest makes every exponent non-negative
-        shift = sympy.Max(*lags) if lags else sympy.Integer(0)
-        shifted = sympy.expand(sympy.powsimp(sympy.expand(det * sympy.exp(omega * shift))))
-        numerator, _ = sympy.fraction(sympy.together(shifted))
-        cleared = sympy.expand(numerator)
-        return sympy.collect(cleared, sympy.exp(omega * shift))
+        """det(ωI − A_0 − Σ_j A_j e^{−ωτ_j} − …): the characteristic function of the linearisation.
+
+        The memory kernels' denominators (1 + ωτ_m) are cleared (they do not vanish for
+        Re ω > −1/τ_m).  The exponentials are cleared by one factor e^{ωL} only when one total
+        lag L of the determinant's terms is at least every other one for all non-negative
+        delays (L − lag a number ≥ 0, or a sum of delays with non-negative coefficients), as
+        for a single delay or commensurate numeric delays: then Δ is an exponential
+        polynomial with exponents ≥ 0, the form of (3.11).  Otherwise (several incomparable
+        delay parameters, e.g. τ1 + τ2 against 2τs) Δ is returned in that standard form,
+        which needs no clearing: a factor e^{ω max(…)} with a symbolic maximum would be
+        non-smooth in the delays and would scale |Δ| by e^{Re ω · max} for nothing.
+        """
+        terms = self._lag_terms(omega)
+        total = [lag for lag, _ in terms]
+        largest = next((lag for lag in total if all(_dominates(lag, other) for other in total)),
+                       sympy.Integer(0) if all(lag == 0 for lag in total) else None)
+        if largest is not None:
+            det = sympy.expand(self.characteristic_matrix(omega).det())
+            shifted = sympy.expand(sympy.powsimp(sympy.expand(det * sympy.exp(omega * largest))))
+            cleared, _ = sympy.fraction(sympy.together(shifted))
+            return sympy.collect(sympy.expand(cleared), sympy.exp(omega * largest))
+        out = sympy.Integer(0)
+        for lag, coefficient in terms:
+            out += coefficient * sympy.exp(-sympy.expand(omega * lag))
+        return sympy.expand(out, power_exp=False)
+
+    def _lag_terms(self, omega: sympy.Symbol = OMEGA) -> list[tuple[sympy.Expr, sympy.Expr]]:
+        """Δ = Σ_k Q_k(ω) e^{−ωλ_k} (denominators cleared) as [(λ_k, Q_k)], λ_k ≥ 0 the total
+        lags of the determinant's terms (sums of delays), Q_k polynomials in ω."""
+        cache = self.__dict__.setdefault("_lag_terms_cache", {})
+        if omega not in cache:
+            cache[omega] = self._compute_lag_terms(omega)
+        return cache[omega]
+
+    def _compute_lag_terms(self, omega):
+        matrix = self.characteristic_matrix(omega)
+        # each e^{−ωλ} becomes a symbol: the determinant is a polynomial in them, whose
+        # monomials give the total lags of its terms
+        factors = sorted(matrix.atoms(sympy.exp), key=sympy.default_sort_key)
+        lags = [-sympy.simplify(e.args[0] / omega) for e in factors]
+        shifts = [sympy.Symbol(f"shift__{k}") for k in range(len(lags))]
+        in_shifts = sympy.expand(matrix.xreplace(dict(zip(factors, shifts))).det())
+        numerator, _ = sympy.fraction(sympy.together(in_shifts))
+        if not shifts:
+            return [(sympy.Integer(0), sympy.expand(numerator))]
+        return [(sympy.expand(sum((k * lag for k, lag in zip(powers, lags)), sympy.Integer(0))),
+                 sympy.expand(coefficient))
+                for powers, coefficient in sympy.Poly(sympy.expand(numerator), *shifts).terms()]
+
+    def unstable_radius(self, parameters: Sequence[sympy.Symbol], omega: sympy.Symbol = OMEGA):
+        """``(*p) -> R``: no root with Re ω ≥ 0 has |ω| ≥ R, or None when Δ is not retarded.
+
+        For Δ = P(ω) + Σ_k Q_k(ω) e^{−ωλ_k} with λ_k > 0 and deg Q_k < deg P = n, on Re ω ≥ 0
+        |e^{−ωλ_k}| ≤ 1, so Δ ≠ 0 where |P| > Σ|Q_k|.  With p_n the leading coefficient of P
+        and c_j = |p_j| + Σ_k |q_kj| (j < n), for |ω| ≥ 1: |P| − Σ|Q_k| ≥ |ω|^{n−1}(|p_n||ω| −
+        Σ_j c_j) > 0 once |ω| > Σ_j c_j/|p_n|.  Hence R = max(1, Σ_j c_j/|p_n|)·(1 + 1e-9)
+        (the factor keeps the contour off a root on |ω| = R).  Valid for any non-negative
+        delays, commensurate or not.
+        """
+        terms = self._lag_terms(omega)
+        principal = sympy.Integer(0)
+        delayed = []
+        for lag, coefficient in terms:
+            if lag == 0:
+                principal += coefficient
+            else:
+                delayed.append(coefficient)
+        if principal == 0:
+            return None
+        n = sympy.degree(principal, omega)
+        polys = [sympy.Poly(principal, omega)] + [sympy.Poly(q, omega) for q in delayed]
+        if n < 1 or any(q.degree() >= n for q in polys[1:]):
+            return None   # not retarded: no radius from this bound
+        rows = [[poly.coeff_monomial(omega ** j) for j in range(n + 1)] for poly in polys]
+        compiled = sympy.lambdify(list(parameters), rows, modules="math")
+
+        def radius(*p):
+            values = [[complex(c) for c in row] for row in compiled(*p)]
+            leading = abs(values[0][n])
+            if not leading > 0:
+                raise ValueError(f"the leading coefficient of the characteristic function "
+                                 f"vanishes at {dict(zip((q.name for q in parameters), p))}: "
+                                 "no bound on unstable roots there")
+            lower = sum(abs(row[j]) for row in values for j in range(n))
+            return max(1.0, lower / leading) * (1 + 1e-9)
+        return radius
 
     # -- compiled objects ----------------------------------------------------------------------
     def characteristic(self, values: Mapping[str, float], *, name: str, time_unit=lambda v: 1.0,
                        expression: sympy.Expr | None = None):
-        """The engine's :class:`continuation.CharacteristicEquation` (complex128 + mpmath)."""
+        """The engine's :class:`continuation.CharacteristicEquation` (complex128 + mpmath).
+
+        The equilibrium is checked at ``values`` first (:meth:`require_equilibrium`); the
+        parameters it does not follow are fixed at their values, so they cannot be varied.
+        """
+        fixed = self.require_equilibrium(values)
         expr = self.characteristic_expression() if expression is None else expression
-        return characteristic_from_sympy(expr, OMEGA, list(self.parameters), values, name=name,
+        parameters = [p for p in self.parameters if p.name not in fixed]
+        if fixed:
+            expr = expr.xreplace({p: sympy.Float(values[p.name], 17) for p in self.parameters
+                                  if p.name in fixed})
+        return characteristic_from_sympy(expr, OMEGA, parameters, values, name=name,
                                          kind="quasi-polynomial",
                                          delays=tuple(str(d) for d in self._delays),
-                                         time_unit=time_unit)
+                                         time_unit=time_unit,
+                                         unstable_radius=self._radius_for(parameters, values, fixed))
+
+    def _radius_for(self, parameters, values, fixed):
+        radius = self.unstable_radius(self.parameters)
+        if radius is None:
+            return None
+        if not fixed:
+            return radius
+        order = [p.name for p in parameters]
+        full = [p.name for p in self.parameters]
+
+        def reduced(*p):
+            given = dict(zip(order, p))
+            return radius(*(given[name] if name in given else float(values[name]) for name in full))
+        return reduced
 
     def delay_system(self, values: Mapping[str, float], *, name: str, time_unit: float = 1.0,
                      derivatives: bool = True) -> DelaySystem:
@@ -193,6 +370,7 @@ class DelayEquations:
         The state is (x_1..x_n, M_1..M_K); the delays are the discrete ones followed by each
         kernel's τ_r (merged when equal).
         """
+        self.require_equilibrium(values)
         subs = {p: float(values[p.name]) for p in self.parameters}
         current, lagged, memory = self._placeholders()
         mem_parts = self._memory_parts(current)
@@ -239,6 +417,19 @@ class DelayEquations:
         return DelaySystem(name=name, state_names=names, delays=tuple(lag_values), rhs=rhs,
                            equilibrium=np.array(equilibrium), time_unit=time_unit,
                            jacobians=jac, second=second, third=third)
+
+
+def _dominates(lag: sympy.Expr, other: sympy.Expr) -> bool:
+    """Whether lag ≥ other for all non-negative delays: the difference is a number ≥ 0 or a
+    polynomial in the delays with non-negative coefficients."""
+    difference = sympy.expand(lag - other)
+    if difference.is_number:
+        return bool(difference >= 0)
+    try:
+        poly = sympy.Poly(difference, *sorted(difference.free_symbols, key=sympy.default_sort_key))
+    except sympy.PolynomialError:
+        return False
+    return all(c.is_number and c >= 0 for c in poly.coeffs())
 
 
 def _index(lags, d):

@@ -11,19 +11,19 @@ from typing import Mapping
 
 import numpy as np
 
+from continuation.boundaries.real import real_on_axis, real_starts, trace_real_boundary
 from continuation.boundaries.tracer import BoundaryOptions, BoundaryProblem, classify_regions, trace_boundary
 from continuation.errors import NumericalFailure
 from continuation.branches.hopf import hopf_points
 from continuation.roots.box import rightmost_roots
 from continuation.roots.real_axis import real_roots
 
-DEFAULT_BOX = (-3.0, 3.0, -0.25, 12.0)
-
-
-def rightmost_root(fn, box=DEFAULT_BOX) -> complex:
+def rightmost_root(fn, box=None) -> complex:
     """The rightmost root of ``fn`` in ``box``, and on the real segment [re0, re1] when the box
     keeps away from the real axis (functions with essential singularities on it, like the rods'
-    Airy determinants: real roots are then found by sign changes, ≥ 0.02 from the singularities)."""
+    Airy determinants: real roots are then found by sign changes, ≥ 0.02 from the singularities).
+    Default box: the equation's search box."""
+    box = fn.equation.box if box is None else tuple(box)
     candidates = [r.omega for r in rightmost_roots(fn, box, 1)]
     if box[2] > 0:
         candidates += [complex(x, 0.0) for x in real_roots(fn, box[0], box[1])]
@@ -33,18 +33,22 @@ def rightmost_root(fn, box=DEFAULT_BOX) -> complex:
 
 
 def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
-                       values: Mapping[str, float] | None = None, *, box=DEFAULT_BOX,
+                       values: Mapping[str, float] | None = None, *, box=None,
                        points: int | None = None, scan: int = 5):
-    """Trace every Hopf boundary in the box ``x × y`` that meets a scan line.
+    """Trace every Hopf boundary in the box ``x × y`` that meets a scan line, and every curve
+    where a real root crosses ω = 0 (kind ``"real"``, when ``box`` holds the real axis and Δ
+    is real there).
 
     Starting points: Hopf points along y at ``scan`` values of x, then along x at ``scan``
     values of y (a vertical boundary, like the microgravity τg*, meets only the latter).  Each
-    start whose point is not already on a traced curve is traced both ways.
+    start whose point is not already on a traced curve is traced both ways; a traced curve
+    that an earlier one covers (by geometry in (x, y, ξ)) is dropped.
 
     ``points`` sets the step so that a curve crossing the box has about that many points.
     Returns a list of :class:`continuation.boundaries.tracer.BoundaryCurve` (empty when the box holds
     no boundary).
     """
+    box = equation.box if box is None else tuple(box)
     problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
     options = BoundaryOptions() if points is None else _options_for(points)
     curves = []
@@ -61,9 +65,15 @@ def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
                 if any(_near(curve, px, py, problem, hp.omega) for curve in curves):
                     continue
                 start = start_from_hopf_at(problem, hp, px, py)
-                curves.append(trace_boundary(problem, start, options))
+                _add_distinct(curves, trace_boundary(problem, start, options), problem)
         if curves:
             break
+    if box[2] <= 0 <= box[3] and real_on_axis(problem):
+        # real roots through ω = 0 bound the stable region too (Hayes: the line b = −a)
+        for px, py in real_starts(problem, scan):
+            if any(c.kind == "real" and _near(c, px, py, problem, 0.0) for c in curves):
+                continue
+            _add_distinct(curves, trace_real_boundary(problem, (px, py), options), problem)
     return curves
 
 
@@ -81,33 +91,58 @@ def _options_for(points: int) -> BoundaryOptions:
 
 
 def _near(curve, px, py, problem, xi) -> bool:
-    """Is (px, py) with frequency ξ on ``curve``?  Distance to its polyline in box-scaled units
-    below 5e-3 (chords of a curved boundary miss it by ~h²κ/8) and the same ξ to 1e-3."""
+    """Is (px, py) with frequency ξ on ``curve``?  Judged by geometry in (x, y, ξ).
+
+    The curve's points are exact solutions joined by chords, so the tolerance scales with the
+    chord: within 5e-3 (box-scaled) or a quarter of the nearest chord's length of the
+    polyline, and ξ within 1e-3 relative or the chord's own change of ξ of the value
+    interpolated there.  A fixed ξ tolerance would reject points between two curve points
+    whose ξ differ by more than it (the same curve traced again, once per scan line).
+    """
     sx = problem.x.hi - problem.x.lo
     sy = problem.y.hi - problem.y.lo
     pts = np.column_stack([curve.x / sx, curve.y / sy])
     p = np.array([px / sx, py / sy])
-    if np.min(np.abs(curve.xi - xi)) > 1e-3 * max(1.0, abs(xi)):
-        return False
+    xi_tol = 1e-3 * max(1.0, abs(xi))
     if len(pts) == 1:
-        return bool(np.hypot(*(pts[0] - p)) < 5e-3)
+        return bool(np.hypot(*(pts[0] - p)) < 5e-3 and abs(curve.xi[0] - xi) <= xi_tol)
     a, b = pts[:-1], pts[1:]
     ab = b - a
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
+    length2 = np.einsum("ij,ij->i", ab, ab)
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(length2, 1e-300), 0, 1)
     d = np.hypot(*(a + t[:, None] * ab - p).T)
-    return bool(d.min() < 5e-3)
+    xi_a, xi_b = curve.xi[:-1], curve.xi[1:]
+    xi_at = xi_a + t * (xi_b - xi_a)
+    close = d < np.maximum(5e-3, 0.25 * np.sqrt(length2))
+    same_xi = np.abs(xi_at - xi) <= np.maximum(xi_tol, np.abs(xi_b - xi_a))
+    return bool(np.any(close & same_xi))
 
 
-def regions(equation, x, y, values=None, *, n: int = 24, box=DEFAULT_BOX):
+def _covers(curve, other, problem) -> bool:
+    """Whether every point of ``other`` lies on ``curve`` (in the sense of :func:`_near`)."""
+    return all(_near(curve, px, py, problem, xi) for px, py, xi in zip(other.x, other.y, other.xi))
+
+
+def _add_distinct(curves: list, new, problem) -> None:
+    """Append ``new`` unless a curve already covers it; replace the curves it covers."""
+    if any(_covers(curve, new, problem) for curve in curves):
+        return
+    curves[:] = [c for c in curves if not _covers(new, c, problem)]
+    curves.append(new)
+
+
+def regions(equation, x, y, values=None, *, n: int = 24, box=None):
     """Stable node / stable spiral / unstable on an n × n grid (plots of Figs. 3.1b, 3.3b)."""
     problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
     return classify_regions(problem, lambda fn: rightmost_root(fn, box), nx=n, ny=n)
 
 
-def point_analysis(equation, point: Mapping[str, float], *, box=DEFAULT_BOX) -> dict:
+def point_analysis(equation, point: Mapping[str, float], *, box=None) -> dict:
     """Certified unstable-root count, spectral abscissa and rightmost root at ``point``.
 
-    The spectral abscissa is that of the roots in ``box`` (None when the box holds none)."""
+    The spectral abscissa is that of the roots in ``box`` (default: the equation's search
+    box; None when the box holds none)."""
+    box = equation.box if box is None else tuple(box)
     from continuation.certificates.certify import certify
     fn = equation.bind(dict(point))
     cert = certify(fn, method="argument-principle")

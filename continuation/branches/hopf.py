@@ -17,6 +17,7 @@ from typing import Mapping
 
 import mpmath
 
+from continuation.equation.characteristic import DEFAULT_SEARCH_BOX
 from continuation.errors import NumericalFailure
 from continuation.roots.newton import newton2
 from continuation.roots.precision import DOUBLE, Precision
@@ -25,9 +26,8 @@ from continuation.records import HopfPoint, MergerPoint
 from continuation.roots.box import RootOptions, _validate_box, count_roots, roots_in_box
 from continuation.branches.tracking import Tracker, TrackerOptions, TrackingProblem
 
-#: default search box (re0, re1, im0, im1) for :func:`hopf_points`: the right part of the
-#: plane near the imaginary axis, with a sliver below the real axis so real roots are inside.
-DEFAULT_BOX = (-2.0, 2.0, -0.25, 20.0)
+#: the engine's default search box (for equations that carry none)
+DEFAULT_BOX = DEFAULT_SEARCH_BOX
 
 
 @dataclass(frozen=True)
@@ -58,6 +58,9 @@ class HopfOptions:
     max_bisections : int
         A sub-interval whose count change is not explained by tracked crossings is bisected
         at most this many times, then :class:`NumericalFailure` is raised.
+    real_grid : int
+        Samples of Δ(0; p) per sub-interval in the scan for real roots through ω = 0
+        (0: no such scan).  Two crossings closer than a sample spacing cancel out.
     """
 
     checkpoints: int = 4
@@ -71,8 +74,10 @@ class HopfOptions:
     merger_grid: int = 200
     unstable_extent: float = 20.0
     max_bisections: int = 8
+    real_grid: int = 16
 
     def __post_init__(self):
+        check_int("real_grid", self.real_grid, 0, 100_000)
         check_int("checkpoints", self.checkpoints, 1, 10_000)
         check_int("resonance_orders", self.resonance_orders, 0, 100)
         check_real("resonance_radius", self.resonance_radius, 0.0, 0.1, low_open=True)
@@ -113,6 +118,10 @@ class _Follow:
         previous = None
         for point in tracker:
             w = point.roots[0].omega
+            if previous is None and abs(w - z) <= 1e-9 * max(1.0, abs(z)):
+                # the caller's root, whose side of the axis the caller has counted (the
+                # re-polished copy may fall on the other side when |Re ω| is at rounding level)
+                w = complex(z)
             if previous is not None and (previous[1].real < 0) != (w.real < 0):
                 (pa, wa), (pb, wb) = sorted([previous, (point.value, w)], key=lambda t: t[0])
                 self.crossings.append((pa, wa, pb, wb))
@@ -144,6 +153,25 @@ class _Follow:
 def _inside(w, box, margin):
     re0, re1, im0, im1 = box
     return re0 + margin < w.real < re1 - margin and im0 + margin < w.imag < im1 - margin
+
+
+def _unstable_count(fn, upper, known, options):
+    """Roots with Re ω > 0 in the strip ``upper`` = (0, re1, im0, im1), also when a root
+    lies within rounding of the imaginary axis (at a range end placed on a crossing).
+
+    A winding number along Re ω = 0 cannot tell on which side a root at distance 1e-10
+    lies.  The count is taken along Re ω = e instead, with e a small abscissa chosen as far
+    as possible from the ``known`` roots (every root of the Hopf box, refined), and the known
+    roots with 0 ≤ Re ω < e are added: their side is decided by their refined real parts,
+    the same values the crossings are read from.
+    """
+    _, re1, im0, im1 = upper
+    eta = 1e-6 * max(1.0, im1)
+    near = [w.real for w in known if im0 < w.imag < im1 and abs(w.real) < 10 * eta]
+    edge = max((k * eta for k in (1, 2, 3, 5, 8)),
+               key=lambda e: min((abs(e - x) for x in near), default=math.inf))
+    count = count_roots(fn, (edge, re1, im0, im1), options.roots)
+    return count + sum(1 for w in known if im0 < w.imag < im1 and not w.real < 0 and w.real < edge)
 
 
 def _complex_roots(fn, box, options):
@@ -262,6 +290,53 @@ def _births(fn0, parameter, p0, p1, box, options: HopfOptions):
     return starts
 
 
+def _zero_crossings(fn0, parameter, a, b, samples: int) -> list[HopfPoint]:
+    """Real roots through ω = 0 for p in [a, b]: sign changes of Δ(0; p), refined by Brent's
+    method (Δ real on the real axis).  Returned as points of kind ``"real"`` with ξ = 0 and
+    transversality dω/dp = −Δ_p(0)/Δ_ω(0); a root of Δ_ω(0) there too (a double root at 0)
+    raises NumericalFailure rather than being called a simple crossing."""
+    from scipy.optimize import brentq
+
+    def g(p):
+        return fn0.with_param(parameter, p).f(0.0).real
+
+    ps = [a + (b - a) * k / samples for k in range(samples + 1)]
+    values = [g(p) for p in ps]
+    found = []
+    k = 0
+    while k < samples:
+        v0 = values[k]
+        if v0 == 0.0 and k == 0:
+            # on the range's start: a crossing there belongs to a range that contains it
+            k += 1
+            continue
+        j = k + 1
+        while j < samples and values[j] == 0.0:
+            j += 1   # skip samples exactly on a crossing: the sign either side decides
+        v1 = values[j]
+        if v0 != 0.0 and v1 != 0.0 and (v0 < 0) != (v1 < 0):
+            if j == k + 1:
+                p = brentq(g, ps[k], ps[j], xtol=1e-15 * max(1.0, abs(ps[k])), rtol=1e-15)
+            else:
+                p = ps[k + 1]
+            found.append((p, (ps[k], ps[j])))
+        k = j
+    points = []
+    for p, bracket in found:
+        fn = fn0.with_param(parameter, p)
+        d_omega = fn.df(0.0).real
+        d_p = fn.dp(parameter, 0.0).real
+        if not abs(d_omega) > 1e-10 * max(1.0, abs(d_p)):
+            raise NumericalFailure(f"hopf: at {parameter}={p} ω = 0 is a double root (Δ = Δ_ω = 0): "
+                                   "not a simple real crossing")
+        slope = -d_p / d_omega
+        points.append(HopfPoint(parameter=parameter, value=p, omega=0.0,
+                                crossing="to_unstable" if slope > 0 else "to_stable",
+                                transversality=slope, bracket=bracket, nonresonant=None,
+                                residual=abs(fn.f(0.0)), precision="double", kind="real"))
+    return points
+
+
 def _distinct(crossings):
     """Drop repeated detections of one crossing (same frequency, overlapping brackets)."""
     out = []
@@ -274,7 +349,7 @@ def _distinct(crossings):
 
 
 def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] | None = None,
-                box=DEFAULT_BOX, options: HopfOptions = HopfOptions()) -> list[HopfPoint]:
+                box=None, options: HopfOptions = HopfOptions()) -> list[HopfPoint]:
     """Hopf points of Δ(ω; p) = 0 for ``parameter`` in ``interval``.
 
     Parameters
@@ -286,8 +361,9 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         ``(a, b)`` with a < b.
     values : mapping, optional
         Values of the other parameters (defaults: ``equation.values``).
-    box : tuple
-        ``(re0, re1, im0, im1)``: the region where roots are followed.  It must hold every root
+    box : tuple, optional
+        ``(re0, re1, im0, im1)``: the region where roots are followed (default: the
+        equation's search box, :attr:`CharacteristicEquation.box`).  It must hold every root
         that can reach the imaginary axis in the interval with Im ω in (0, im1), i.e. re1 > 0,
         re0 < 0 and im1 above the Hopf frequencies; roots entering through the left edge are
         picked up at checkpoints.
@@ -298,7 +374,10 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
     list of HopfPoint
         Sorted by parameter value.  Each has the frequency ξ, crossing direction,
         transversality dRe ω/dp = Re(−Δ_p/Δ_ω) at (iξ, p), the bracket in which it was detected,
-        the non-resonance flag of Theorem B.2.8(i), residual and precision.
+        the non-resonance flag of Theorem B.2.8(i), residual and precision.  When the box
+        holds the real axis and Δ is real there, real roots crossing ω = 0 are listed too,
+        with ``kind="real"``, ξ = 0 and dω/dp (a fold, transcritical or pitchfork point of
+        the equilibrium: one root changes side, not a pair).
 
     Raises
     ------
@@ -307,7 +386,7 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         or the refinement does not converge inside its bracket.
     """
     a, b = _interval(parameter, interval)
-    box = _validate_box(box)
+    box = _validate_box(equation.box if box is None else box)
     re0, re1, im0, im1 = box
     if not (re0 < 0 < re1):
         raise ValueError(f"box: must straddle the imaginary axis (re0 < 0 < re1); got {box}")
@@ -324,8 +403,8 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
     # singularity at ω = 0 of the rod models' Airy determinants)
     upper = (0.0, max(re1, options.unstable_extent), max(1e-6 * max(1.0, im1), im0), im1)
 
-    def unstable(p):
-        return count_roots(fn0.with_param(parameter, p), upper, options.roots)
+    def unstable(p, known):
+        return _unstable_count(fn0.with_param(parameter, p), upper, known, options)
 
     def interval(p0, p1, current):
         starts = [(p0, z) for z in current]
@@ -356,7 +435,7 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
 
     def explained(p0, p1, current, n0, depth):
         found, recount = interval(p0, p1, current)
-        n1 = unstable(p1)
+        n1 = unstable(p1, recount)
         net = sum(1 if wb.real > wa.real else -1 for _, wa, _, wb in found)
         if n1 - n0 == net:
             return found, recount, n1
@@ -371,7 +450,7 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         return left + right, end, n_end
 
     current = _complex_roots(fn0.with_param(parameter, a), box, options)
-    count = unstable(a)
+    count = unstable(a, current)
     candidates = []
     for p0, p1 in zip(grid, grid[1:]):
         found, current, count = explained(p0, p1, current, count, 0)
@@ -400,6 +479,8 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
             raise NumericalFailure(f"hopf: at {parameter}={p} the tracked roots cross {tracked} but "
                                    f"dRe ω/d{parameter} = {transversality:.3g}; the crossing is not transversal")
         points.append(point)
+    if real and options.real_grid and not any(abs(z) < 1e-12 for z in fn0.singular_points()):
+        points.extend(_zero_crossings(fn0, parameter, a, b, options.real_grid * options.checkpoints))
     points.sort(key=lambda q: q.value)
     return points
 

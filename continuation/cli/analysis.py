@@ -5,6 +5,7 @@ import math
 
 from continuation.cli._common import (UsageError, emit_json, equation_parameter, make_model,
                                       parse_box, parse_range)
+from continuation.cli.protocol import equation_of
 
 
 def register(sub) -> None:
@@ -49,9 +50,9 @@ def run_roots(args) -> int:
         if args.model is None:
             raise UsageError("roots: give a MODEL or --expr")
         model = make_model(args.model, args.set)
-        equation = model.characteristic()
+        equation = equation_of(model)
         fn = equation.bind()
-        box = parse_box(args.box, getattr(model, "default_box", (-6.0, 1.0, 0.0, 40.0)))
+        box = parse_box(args.box, equation.box)
         unit, label = fn.time_unit(), "dimensionless (omega times the model's time unit)"
     result = roots_in_box(fn, box)
     rows = []
@@ -96,12 +97,12 @@ def run_check(args) -> int:
 def run_hopf(args) -> int:
     from continuation.branches.hopf import hopf_points
     model = make_model(args.model, args.set)
-    equation = model.characteristic()
+    equation = equation_of(model)
     lo_raw, hi_raw = parse_range(args.range)
     name, (lo, hi) = equation_parameter(model, equation, args.param, (lo_raw, hi_raw))
     if not lo < hi:
         raise UsageError(f"--range: need A < B for {args.param}, got {args.range!r}")
-    box = parse_box(args.box, getattr(model, "hopf_box", getattr(model, "default_box", (-6.0, 1.0, 0.0, 40.0))))
+    box = parse_box(args.box, equation.box)
     points = hopf_points(equation, name, (lo, hi), box=box)
     points = _decorate(model, equation, points)
     rows = [_hopf_row(model, equation, name, p) for p in points]
@@ -109,8 +110,16 @@ def run_hopf(args) -> int:
         emit_json({"model": model.name, "parameter": args.param, "equation_parameter": name,
                    "range": [lo, hi], "hopf_points": rows})
     else:
-        print(f"{model.name}: {len(rows)} Hopf point(s) in {args.param} ∈ [{lo:g}, {hi:g}]")
+        real = sum(1 for row in rows if row["kind"] == "real")
+        print(f"{model.name}: {len(rows) - real} Hopf point(s)"
+              + (f" and {real} real root(s) through 0" if real else "")
+              + f" in {args.param} ∈ [{lo:.12g}, {hi:.12g}]")
         for row in rows:
+            if row["kind"] == "real":
+                print(f"  {name} = {row['value']:.12g}  real root through ω = 0  {row['crossing']}"
+                      f"  dω/dp = {row['transversality']:.4g}  type: {row['criticality']}"
+                      f"  certified: {row['certified']}")
+                continue
             print(f"  {name} = {row['value']:.12g}  ω̂ = {row['omega_hat']:.12g}  period = {row['period']:.6g} s"
                   f"  {row['crossing']}  dRe ω/dp = {row['transversality']:.4g}"
                   f"  criticality: {row['criticality']}  certified: {row['certified']}")
@@ -134,12 +143,10 @@ def _hopf_row(model, equation, name, point) -> dict:
     bound = equation.bind({name: point.value})
     unit = bound.time_unit()
     omega = point.omega / unit
-    row = {"value": point.value, "omega": omega, "omega_hat": point.omega,
-           "period": 2 * math.pi / omega, "crossing": point.crossing,
+    row = {"kind": point.kind, "value": point.value, "omega": omega, "omega_hat": point.omega,
+           "period": 2 * math.pi / omega if omega else None, "crossing": point.crossing,
            "transversality": point.transversality, "criticality": point.criticality,
            "certified": bool(point.certified), "bracket": list(point.bracket),
            "nonresonant": point.nonresonant, "residual": point.residual, "precision": point.precision}
-    extra = getattr(model, "hopf_extra", None)
-    if extra is not None:
-        row.update(extra(name, point))
+    row.update(model.hopf_extra(name, point))
     return row

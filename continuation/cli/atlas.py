@@ -5,8 +5,9 @@ import functools
 
 import numpy as np
 
-from continuation.cli._common import (UsageError, emit_json, equation_parameter, load_models,
+from continuation.cli._common import (UsageError, emit_json, equation_parameter,
                                       make_model, parse_range, parse_settings)
+from continuation.cli.protocol import equation_of
 from continuation.errors import NumericalFailure
 
 
@@ -48,12 +49,12 @@ def _axis(model, equation, name, text, option):
 def run_boundary(args) -> int:
     from continuation.boundaries.scan import regions, stability_boundary
     model = make_model(args.model, args.set)
-    equation = model.characteristic()
+    equation = equation_of(model)
     x = _axis(model, equation, args.x, args.x_range, "--x-range")
     y = _axis(model, equation, args.y, args.y_range, "--y-range")
     if x[0] == y[0]:
         raise UsageError("--x/--y: need two different parameters")
-    box = getattr(model, "hopf_box", None) or _default_box()
+    box = equation.box
     curves = stability_boundary(equation, x, y, box=box, points=args.points)
     region_map = None
     if args.plot and args.regions:
@@ -68,7 +69,8 @@ def run_boundary(args) -> int:
     if args.plot:
         from continuation.boundaries.tracer import plot_boundary
         plot_boundary(curves, region_map, path=args.plot, title=f"{model.name}: Hopf boundary",
-                      xlabel=x[0], ylabel=y[0], labels=[f"ξ ≈ {c.xi[0]:.3g}" for c in curves])
+                      xlabel=x[0], ylabel=y[0],
+                      labels=["real root at 0" if c.kind == "real" else f"ξ ≈ {c.xi[0]:.3g}" for c in curves])
     payload = {"model": model.name, "x": x[0], "y": y[0], "x_range": [x[1], x[2]], "y_range": [y[1], y[2]],
                "curves": [c.as_json() for c in curves],
                "evaluations_per_point": [c.evaluations_per_point for c in curves]}
@@ -77,13 +79,10 @@ def run_boundary(args) -> int:
     else:
         print(f"{model.name}: {len(curves)} boundary curve(s) in {x[0]} × {y[0]}")
         for c in curves:
-            print(f"  {len(c)} points, ξ from {c.xi.min():.6g} to {c.xi.max():.6g}, stop: {', '.join(c.status)}")
+            what = ("real root through ω = 0" if c.kind == "real"
+                    else f"Hopf, ξ from {c.xi.min():.6g} to {c.xi.max():.6g}")
+            print(f"  {len(c)} points, {what}, stop: {', '.join(c.status)}")
     return 0
-
-
-def _default_box():
-    from continuation.boundaries.scan import DEFAULT_BOX
-    return DEFAULT_BOX
 
 
 def _parse_grid(model, equation, text):
@@ -108,33 +107,35 @@ def _parse_grid(model, equation, text):
 
 
 @functools.lru_cache(maxsize=8)
-def _equation_for(model_name: str, settings: tuple):
-    model = load_models()[model_name](**dict(settings))
-    return model, model.characteristic()
+def _equation_for(model_spec: str, settings: tuple):
+    model = make_model(model_spec, [f"{k}={v}" for k, v in settings])
+    return model, equation_of(model)
 
 
-def sweep_point(model_name: str, settings: tuple, names: tuple, point: dict) -> dict:
-    """Per-point analysis of ``motility sweep`` (module level, so processes and dask can pickle it)."""
+def sweep_point(model_spec: str, settings: tuple, names: tuple, point: dict) -> dict:
+    """Per-point analysis of ``motility sweep`` (module level, so processes and dask can pickle it).
+
+    ``model_spec`` is what the command line was given: a registered name or ``path.py:NAME``."""
     from continuation.boundaries.scan import point_analysis
-    model, equation = _equation_for(model_name, settings)
+    model, equation = _equation_for(model_spec, settings)
     eq_point = {}
     for cli_name, eq_name in names:
         eq_point[eq_name] = equation_parameter(model, equation, cli_name, (repr(point[cli_name]),))[1][0]
-    row = point_analysis(equation, eq_point, box=getattr(model, "hopf_box", None) or _default_box())
+    row = point_analysis(equation, eq_point)
     return {k: row[k] for k in ("unstable_roots", "spectral_abscissa", "certified", "rightmost_im", "method")}
 
 
 def run_sweep(args) -> int:
     from continuation.atlas.sweep import sweep
     model = make_model(args.model, args.set)
-    equation = model.characteristic()
+    equation = equation_of(model)
     axes = [_parse_grid(model, equation, g) for g in args.grid]
     if len({a[0] for a in axes}) != len(axes):
         raise UsageError("--grid: each parameter at most once")
     from continuation.atlas.sweep import grid
     points = grid(**{name: values for name, _, values in axes})
     settings = tuple(sorted(parse_settings(args.set).items()))
-    analysis = functools.partial(sweep_point, model.name, settings, tuple((n, e) for n, e, _ in axes))
+    analysis = functools.partial(sweep_point, args.model, settings, tuple((n, e) for n, e, _ in axes))
     # a point whose analysis fails numerically is recorded with its error (and redone on resume);
     # the sweep goes on, and the command exits 3 at the end naming the failed points
     result = sweep(points, analysis, executor=args.executor, out=args.out, on_failure="record")
@@ -179,8 +180,7 @@ def _plot_sweep(model, equation, axes, result, path):
     y_conv = _converter(model, equation, yn)
     xe_lo, xe_hi = x_conv[0](xs[0]), x_conv[0](xs[-1])
     ye_lo, ye_hi = y_conv[0](ys[0]), y_conv[0](ys[-1])
-    curves = stability_boundary(equation, (xe, xe_lo, xe_hi), (ye, ye_lo, ye_hi),
-                                box=getattr(model, "hopf_box", None) or _default_box())
+    curves = stability_boundary(equation, (xe, xe_lo, xe_hi), (ye, ye_lo, ye_hi))
     for c in curves:
         ax.plot([x_conv[1](v) for v in c.x], [y_conv[1](v) for v in c.y], "w-", lw=1.8)
     ax.set_xlabel(xn)
@@ -192,9 +192,8 @@ def _plot_sweep(model, equation, axes, result, path):
 
 
 def _converter(model, equation, name):
-    hook = getattr(model, "equation_parameter", None)
-    if hook is not None:
-        m = hook(name)
+    m = model.equation_parameter(name)
+    if m is not None:
         return m.to_equation, m.from_equation
     return (lambda v: v), (lambda v: v)
 

@@ -37,6 +37,7 @@ from continuation.branches.periodic.floquet import floquet_mode, floquet_multipl
 from continuation.branches.periodic.mesh import Mesh
 from continuation.equation.delay_system import DelaySystem
 from continuation.errors import NumericalFailure
+from continuation.validation import check_int, check_real, check_steps
 
 
 @dataclass(frozen=True)
@@ -76,19 +77,11 @@ class BranchOptions:
     detect: bool = True
 
     def __post_init__(self):
-        for name in ("step", "min_step", "max_step", "initial_amplitude"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a finite number > 0; got {value!r}")
-        if not self.min_step <= self.step <= self.max_step:
-            raise ValueError(f"step: need min_step <= step <= max_step; got {self.min_step} <= "
-                             f"{self.step} <= {self.max_step}")
-        if isinstance(self.max_points, bool) or not isinstance(self.max_points, int) or not 1 <= self.max_points <= 100_000:
-            raise ValueError(f"max_points must be an integer in [1, 100000]; got {self.max_points!r}")
-        if not (isinstance(self.grow, (int, float)) and 1 < self.grow <= 4):
-            raise ValueError(f"grow must be in (1, 4]; got {self.grow!r}")
-        if isinstance(self.adapt_every, bool) or not isinstance(self.adapt_every, int) or self.adapt_every < 0:
-            raise ValueError(f"adapt_every must be an integer >= 0; got {self.adapt_every!r}")
+        check_steps(self.min_step, self.step, self.max_step)
+        check_real("initial_amplitude", self.initial_amplitude, 0.0, low_open=True)
+        check_int("max_points", self.max_points, 1, 100_000)
+        check_real("grow", self.grow, 1.0, 4.0, low_open=True)
+        check_int("adapt_every", self.adapt_every, 0)
 
 
 @dataclass(eq=False)
@@ -221,7 +214,7 @@ class OrbitContinuation:
                 size = np.abs(delta).max()
                 current = evaluate(z, False)
                 scale = max(1.0, float(np.abs(z[:-2]).max()), abs(z[-2]))
-                if size <= opts.tol * scale and np.abs(current.residual).max() <= opts.residual_tol * scale_of(current):
+                if size <= opts.newton_tol * scale and np.abs(current.residual).max() <= opts.residual_tol * scale_of(current):
                     self.newton_iterations += iteration
                     final = evaluate(z, True)
                     return z, final, iteration

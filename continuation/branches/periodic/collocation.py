@@ -35,6 +35,7 @@ import scipy.sparse.linalg as spla
 
 from continuation.equation.delay_system import DelaySystem
 from continuation.errors import NumericalFailure
+from continuation.validation import check_int, check_real
 from continuation.branches.periodic.mesh import Mesh, reference_basis
 
 #: relative step of the central differences for ∂f/∂x
@@ -88,8 +89,8 @@ class CollocationOptions:
         Polynomial degree m on each interval, 3..7 (m Gauss–Legendre points per interval).
     intervals : int
         Mesh intervals N (2..100000).
-    tol : float
-        Newton stops when the update is below ``tol`` (relative to the size of the unknowns)
+    newton_tol : float
+        Newton stops when the update is below ``newton_tol`` (relative to the size of the unknowns)
         and the collocation residual below ``residual_tol`` times the size of u'.
     residual_tol : float
     max_newton : int
@@ -101,19 +102,16 @@ class CollocationOptions:
 
     degree: int = 4
     intervals: int = 40
-    tol: float = 1e-11
+    newton_tol: float = 1e-11
     residual_tol: float = 1e-9
     max_newton: int = 25
     adapt: bool = True
 
     def __post_init__(self):
         Mesh.uniform(self.intervals, self.degree)   # ValueError naming degree / intervals
-        for name in ("tol", "residual_tol"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and 0 < value < 1e-2):
-                raise ValueError(f"{name} must be in (0, 0.01); got {value!r}")
-        if isinstance(self.max_newton, bool) or not isinstance(self.max_newton, int) or not 1 <= self.max_newton <= 200:
-            raise ValueError(f"max_newton must be an integer in [1, 200]; got {self.max_newton!r}")
+        for name in ("newton_tol", "residual_tol"):
+            check_real(name, getattr(self, name), 0.0, 1e-2, low_open=True, high_open=True)
+        check_int("max_newton", self.max_newton, 1, 200)
 
 
 @dataclass(frozen=True, eq=False)
@@ -464,14 +462,14 @@ def correct_orbit(family: SystemFamily, value: float, mesh: Mesh, profile: np.nd
             if T_try > 0:
                 try_lin = linearise(system, mesh, U_try, T_try, jacobian=False)
                 after = float(np.linalg.norm(equations(try_lin, U_try, lam + delta[size_u + 1:])))
-                if after < before or np.abs(delta).max() <= options.tol * max(1.0, T):
+                if after < before or np.abs(delta).max() <= options.newton_tol * max(1.0, T):
                     break
             delta = delta / 2
         U, T = U + delta[:size_u].reshape(U.shape), T + delta[size_u]
         lam = lam + delta[size_u + 1:]
         lin = linearise(system, mesh, U, T)
         size = max(1.0, float(np.abs(U).max()), T)
-        if (np.abs(delta).max() <= options.tol * size
+        if (np.abs(delta).max() <= options.newton_tol * size
                 and np.abs(lin.residual).max() <= options.residual_tol * scale_of(lin)):
             lin.neutral = neutral.vectors
             return U, T, lin, iteration

@@ -120,7 +120,7 @@ def test_mackey_glass_period_doubling_is_detected_switched_and_checked_by_the_st
 
 
 def test_branch_options_refuse_bad_input():
-    with pytest.raises(ValueError, match=r"step: need min_step <= step <= max_step"):
+    with pytest.raises(ValueError, match=r"steps: need 0 < min_step <= step <= max_step; got step=1.0, max_step=0.5"):
         BranchOptions(step=1.0, max_step=0.5)
     with pytest.raises(ValueError, match=r"max_points must be an integer in \[1, 100000\]; got 0"):
         BranchOptions(max_points=0)
