@@ -6,6 +6,9 @@ done (flushed): the swept parameters under their own names, ``index`` (the point
 ``points``) and the analysis' columns.  Run again with ``resume=True`` and the finished points
 are read back (matched by their parameter values, to 12 significant digits, so that a file
 written with other float formatting still matches) and only the missing ones are computed.
+The file names what it holds (``spec``: model, fixed parameters, code version) and each row is
+checked against it, so a run of another computation is refused instead of resumed, damaged
+lines are set aside, and one sweep at a time writes it (:mod:`continuation.atlas.results_file`).
 
 Executors give the same rows: ``"serial"``; ``"processes"`` (``concurrent.futures``, local
 cores); ``"dask"`` (a ``dask.distributed.LocalCluster`` started for the call, on loopback) or
@@ -32,11 +35,20 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from continuation.atlas.progress import Progress
+from continuation.atlas.results_file import ResultsFile
+from continuation.errors import NumericalFailure
 from continuation.records import to_jsonable
 
-__all__ = ["grid", "sweep", "SweepResult", "point_key", "EXECUTORS"]
+__all__ = ["grid", "sweep", "Sweep", "SweepOptions", "SweepResult", "point_key", "EXECUTORS",
+           "MAX_GRID_POINTS"]
 
 EXECUTORS = ("serial", "processes", "dask", "dask:ADDRESS")
+
+#: the most points :func:`grid` builds (each point is a dict held in memory with its row)
+MAX_GRID_POINTS = 1_000_000
+
+#: column names a point or an analysis row may not use
+RESERVED = frozenset({"index", "error", "check"})
 
 Analysis = Callable[[dict], Mapping[str, Any]]
 
@@ -56,6 +68,7 @@ def grid(**axes) -> list[dict]:
     """
     if not axes:
         raise ValueError("grid: give at least one axis, name=(lo, hi, n)")
+    _check_size(axes)
     values = {}
     for name, spec in axes.items():
         if isinstance(spec, tuple):
@@ -64,6 +77,10 @@ def grid(**axes) -> list[dict]:
             lo, hi, n = float(spec[0]), float(spec[1]), int(spec[2])
             if n < 1 or not (math.isfinite(lo) and math.isfinite(hi)):
                 raise ValueError(f"{name}: need finite lo, hi and n in [1, inf); got {spec!r}")
+            if n > 1 and not lo < hi:
+                # reversed or empty: refused rather than swept backwards or as n copies of lo
+                raise ValueError(f"{name}: need lo < hi for n = {n} points (or n = 1); "
+                                 f"got {spec!r}")
             vals = [lo] if n == 1 else [float(v) for v in np.linspace(lo, hi, n)]
         elif isinstance(spec, (list, np.ndarray)):
             vals = [float(v) for v in np.asarray(spec, dtype=float).ravel()]
@@ -76,6 +93,28 @@ def grid(**axes) -> list[dict]:
         values[name] = vals
     names = list(values)
     return [dict(zip(names, combo)) for combo in itertools.product(*values.values())]
+
+
+def _check_size(axes: Mapping[str, Any]) -> None:
+    """Refuse a grid of more than MAX_GRID_POINTS points before building any of it."""
+    total = 1
+    for spec in axes.values():
+        if isinstance(spec, tuple) and len(spec) == 3 and isinstance(spec[2], (int, np.integer)):
+            total *= max(int(spec[2]), 1)
+        elif isinstance(spec, (list, np.ndarray)):
+            total *= max(len(spec) if isinstance(spec, list) else int(np.size(spec)), 1)
+    if total > MAX_GRID_POINTS:
+        raise ValueError(f"grid: at most {MAX_GRID_POINTS} points in all; got {total} "
+                         f"({' x '.join(str(_axis_len(s)) for s in axes.values())}); "
+                         f"split the sweep")
+
+
+def _axis_len(spec) -> int:
+    if isinstance(spec, tuple) and len(spec) == 3:
+        return int(spec[2])
+    if isinstance(spec, (list, np.ndarray)):
+        return len(spec)
+    return 1
 
 
 def _norm(value) -> str:
@@ -102,7 +141,8 @@ class SweepResult:
     """Rows of a sweep, in the order of the points.
 
     ``rows`` holds the finished points only (``complete`` says whether all are there);
-    ``computed`` were evaluated by this call, ``reused`` read back from ``path``.
+    ``computed`` were evaluated by this call, ``reused`` read back from ``path``;
+    ``quarantined`` lines of ``path`` did not validate and were moved to ``quarantine_path``.
     """
 
     parameters: tuple[str, ...]
@@ -114,6 +154,8 @@ class SweepResult:
     elapsed: float = 0.0
     executor: str = "serial"
     path: str | None = None
+    quarantined: int = 0
+    quarantine_path: str | None = None
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -154,7 +196,7 @@ class SweepResult:
 
 def _json_default(obj):
     if isinstance(obj, np.generic):
-        return obj.item()
+        return to_jsonable(obj.item())
     if isinstance(obj, np.ndarray):
         return to_jsonable(obj.tolist())
     raise TypeError(f"analysis row value of type {type(obj).__name__} is not JSON-serialisable")
@@ -164,8 +206,9 @@ def _line(index: int, point: Mapping[str, Any], result: Mapping[str, Any]) -> st
     row = {"index": index}
     row.update(point)
     for key, value in result.items():
-        if key in row:
-            raise ValueError(f"analysis column {key!r} clashes with a parameter name or 'index'")
+        if key in row or (key in RESERVED and key != "error"):
+            raise ValueError(f"analysis column {key!r} clashes with a parameter name or one of "
+                             f"{', '.join(sorted(RESERVED - {'error'}))}")
         row[key] = value
     return json.dumps(to_jsonable(row), default=_json_default)
 
@@ -192,68 +235,19 @@ def _evaluate_chunk(analysis: Analysis, chunk: Sequence[tuple[int, dict]],
 
 
 # ---------------------------------------------------------------------------------------------
-# the file
-
-
-def _read_done(path: Path, names: Sequence[str]) -> dict[tuple, dict]:
-    """Finished rows in ``path`` keyed by their point; unreadable (truncated) lines skipped."""
-    done: dict[tuple, dict] = {}
-    if not path.exists():
-        return done
-    with open(path, encoding="utf-8") as fh:
-        for line in fh:
-            line = line.strip()
-            if not line:
-                continue
-            try:
-                row = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if not isinstance(row, dict) or "error" in row or any(n not in row for n in names):
-                continue
-            try:
-                done[point_key(row, names)] = row
-            except (TypeError, ValueError):
-                continue
-    return done
-
-
-def _open_for_append(path: Path):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    needs_newline = False
-    if path.exists() and path.stat().st_size > 0:
-        with open(path, "rb") as fh:
-            fh.seek(-1, os.SEEK_END)
-            needs_newline = fh.read(1) != b"\n"
-    fh = open(path, "a", encoding="utf-8")
-    if needs_newline:
-        fh.write("\n")  # an interrupted write left half a line: start afresh after it
-    return fh
-
-
-# ---------------------------------------------------------------------------------------------
 # the driver
 
 
-def sweep(points: Iterable[Mapping[str, Any]], analysis: Analysis, *, executor: str = "serial",
-          out: str | os.PathLike | None = None, resume: bool = True,
-          progress: bool | None = None, max_workers: int | None = None,
-          chunksize: int | None = None, max_points: int | None = None,
-          on_error: str = "raise", cluster_kwargs: Mapping[str, Any] | None = None) -> SweepResult:
-    """Evaluate ``analysis`` at every point; rows written to ``out`` (JSON lines) as they finish.
+@dataclass(frozen=True)
+class SweepOptions:
+    """How a sweep runs (what it computes is the points, the analysis and the spec).
 
     Parameters
     ----------
-    points : iterable of mappings
-        Parameter points, all with the same names (see :func:`grid`).
-    analysis : callable
-        ``analysis(point_dict) -> row mapping`` (JSON-serialisable values; numpy scalars are
-        fine).  Picklable for ``processes``/``dask``.
     executor : str
         ``"serial"``, ``"processes"``, ``"dask"`` or ``"dask:ADDRESS"``.
-    out : path, optional
-        JSON-lines file; with ``resume=True`` its finished points are reused, with
-        ``resume=False`` it is overwritten.
+    resume : bool
+        Reuse the finished rows of ``out`` (True) or start it afresh (False).
     progress : bool or None
         Progress bar on stderr; None shows it only when stderr is a terminal.
     max_workers : int, optional
@@ -269,111 +263,209 @@ def sweep(points: Iterable[Mapping[str, Any]], analysis: Analysis, *, executor: 
         and the sweep goes on (such rows are computed again on resume).
     cluster_kwargs : mapping, optional
         Extra keyword arguments of ``dask.distributed.LocalCluster`` (e.g. ``processes=False``).
+    connect_timeout : float
+        Seconds to wait for the scheduler of ``dask:ADDRESS`` before giving up.
+    """
+
+    executor: str = "serial"
+    resume: bool = True
+    progress: bool | None = None
+    max_workers: int | None = None
+    chunksize: int | None = None
+    max_points: int | None = None
+    on_error: str = "raise"
+    cluster_kwargs: Mapping[str, Any] | None = None
+    connect_timeout: float = 5.0
+
+    def __post_init__(self):
+        _check_executor(self.executor)
+        if self.on_error not in ("raise", "record"):
+            raise ValueError(f"on_error must be 'raise' or 'record'; got {self.on_error!r}")
+        for label in ("max_workers", "chunksize"):
+            value = getattr(self, label)
+            if value is not None and not (isinstance(value, int) and value >= 1):
+                raise ValueError(f"{label} must be an integer in [1, inf); got {value!r}")
+        if self.max_points is not None and not (isinstance(self.max_points, int)
+                                                and self.max_points >= 0):
+            raise ValueError(f"max_points must be an integer in [0, inf); got {self.max_points!r}")
+        if not (isinstance(self.connect_timeout, (int, float)) and self.connect_timeout > 0):
+            raise ValueError(f"connect_timeout must be a number in (0, inf) s; got "
+                             f"{self.connect_timeout!r}")
+
+    @property
+    def mode(self) -> str:
+        return _check_executor(self.executor)
+
+    @property
+    def record_errors(self) -> bool:
+        return self.on_error == "record"
+
+
+class Sweep:
+    """One run of a sweep: checks its input, reads back ``out``, evaluates the missing points.
+
+    ``Sweep(points, analysis, options, out=path, spec={...}).run()`` is what :func:`sweep`
+    does; the object keeps the state of the run (rows so far, the file, the first failure),
+    which the executors feed through :meth:`take`.
+    """
+
+    def __init__(self, points: Iterable[Mapping[str, Any]], analysis: Analysis,
+                 options: SweepOptions | None = None, *,
+                 out: str | os.PathLike | None = None, spec: Mapping[str, Any] | None = None):
+        self.points = [dict(p) for p in points]
+        self.analysis = analysis
+        self.options = options if options is not None else SweepOptions()
+        self.path = Path(out) if out is not None else None
+        self.spec = dict(spec or {})
+        self.names = tuple(self.points[0]) if self.points else ()
+        self._check()
+        self.rows: dict[int, dict] = {}
+        self.failure: BaseException | None = None
+        self.file: ResultsFile | None = None
+        self.result: SweepResult | None = None
+        self.bar: Progress | None = None
+
+    def _check(self) -> None:
+        if not callable(self.analysis):
+            raise ValueError(f"analysis must be callable; got {type(self.analysis).__name__}")
+        for i, p in enumerate(self.points):
+            if set(p) != set(self.names):
+                raise ValueError(f"points[{i}]: parameters {sorted(p)} differ from points[0]'s "
+                                 f"{sorted(self.names)}")
+            if RESERVED & set(p):
+                raise ValueError(f"points[{i}]: {', '.join(sorted(RESERVED))} are reserved "
+                                 f"column names")
+        if self.options.mode == "processes":
+            try:
+                pickle.dumps(self.analysis)
+            except Exception as exc:
+                raise ValueError("analysis must be picklable for executor='processes' (a "
+                                 "module-level function or functools.partial of one); got "
+                                 f"{self.analysis!r}: {exc}") from None
+
+    # -- the run ----------------------------------------------------------------------------
+    def run(self) -> SweepResult:
+        start = time.perf_counter()
+        options = self.options
+        self.result = SweepResult(parameters=self.names, rows=[], total=len(self.points),
+                                  executor=options.executor,
+                                  path=str(self.path) if self.path is not None else None)
+        if self.path is None:
+            self._evaluate_missing()
+        else:
+            with ResultsFile(self.path, self.names, self.spec) as self.file:
+                if options.resume:
+                    self._reuse(self.file.read())
+                self.file.start(fresh=not options.resume)
+                self._evaluate_missing()
+            self.file = None
+        self.result.rows = [self.rows[i] for i in sorted(self.rows)]
+        self.result.elapsed = time.perf_counter() - start
+        if self.failure is not None:
+            raise self.failure
+        return self.result
+
+    def _reuse(self, read_back) -> None:
+        """Finished rows of the file matched to the points by their parameter values."""
+        done: dict[tuple, dict] = {}
+        for row in read_back.rows:
+            if "error" not in row:
+                done.setdefault(point_key(row, self.names), row)
+        for i, p in enumerate(self.points):
+            row = done.get(point_key(p, self.names))
+            if row is not None:
+                row = {k: v for k, v in row.items() if k != "check"}
+                row["index"] = i
+                row.update(p)
+                self.rows[i] = row
+        self.result.reused = len(self.rows)
+        self.result.quarantined = read_back.quarantined
+        self.result.quarantine_path = read_back.quarantine_path
+
+    def _evaluate_missing(self) -> None:
+        options = self.options
+        pending = [(i, p) for i, p in enumerate(self.points) if i not in self.rows]
+        if options.max_points is not None:
+            pending = pending[:options.max_points]
+        self.bar = Progress(len(self.points), initial=len(self.rows), enabled=options.progress,
+                            label="sweep")
+        try:
+            if not pending:
+                return
+            if options.mode == "serial":
+                for item in pending:
+                    self.take(_evaluate_chunk(self.analysis, [item], options.record_errors))
+                    if self.failed():
+                        break
+                return
+            workers = options.max_workers or os.cpu_count() or 1
+            size = options.chunksize or max(1, min(64, math.ceil(len(pending) / (8 * workers))))
+            chunks = [pending[k:k + size] for k in range(0, len(pending), size)]
+            if options.mode == "processes":
+                _run_processes(self.analysis, chunks, workers, options.record_errors, self.take,
+                               self.failed)
+            else:
+                _run_dask(options, self.analysis, chunks, workers, self.take, self.failed)
+        finally:
+            self.bar.close()
+
+    def failed(self) -> bool:
+        return self.failure is not None
+
+    def take(self, batch) -> None:
+        """Store a finished chunk: rows kept and written, the first failure remembered."""
+        for index, line, exc in batch:
+            if line is not None:
+                row = json.loads(line)
+                if self.file is not None:
+                    self.file.append(row)
+                self.rows[index] = row
+                if exc is None:
+                    self.result.computed += 1
+                else:
+                    self.result.errors += 1
+                self.bar.update(1)
+            if exc is not None and self.options.on_error == "raise" and self.failure is None:
+                self.failure = exc
+                try:
+                    exc.add_note(f"in sweep at point {index}: {self.points[index]}")
+                except AttributeError:  # Python < 3.11
+                    pass
+
+
+def sweep(points: Iterable[Mapping[str, Any]], analysis: Analysis, *,
+          out: str | os.PathLike | None = None, spec: Mapping[str, Any] | None = None,
+          **options) -> SweepResult:
+    """Evaluate ``analysis`` at every point; rows written to ``out`` (JSON lines) as they finish.
+
+    Parameters
+    ----------
+    points : iterable of mappings
+        Parameter points, all with the same names (see :func:`grid`).
+    analysis : callable
+        ``analysis(point_dict) -> row mapping`` (JSON-serialisable values; numpy scalars are
+        fine).  Picklable for ``processes``/``dask``.
+    out : path, optional
+        JSON-lines file (layout: :mod:`continuation.atlas.results_file`); with ``resume=True``
+        its finished points are reused, with ``resume=False`` it is started afresh.  A file
+        written for another ``spec`` is refused (ValueError naming the difference), a file
+        another sweep is writing is refused, and lines that do not validate are moved to
+        ``out.quarantine``.
+    spec : mapping, optional
+        What the rows depend on besides the point (model, fixed parameters, code version):
+        the part of the resume key the points do not carry.  Default: nothing (the caller
+        vouches that ``analysis`` is the one that wrote ``out``).
+    **options
+        The fields of :class:`SweepOptions` (``executor``, ``resume``, ``progress``,
+        ``max_workers``, ``chunksize``, ``max_points``, ``on_error``, ``cluster_kwargs``,
+        ``connect_timeout``).
 
     Returns
     -------
     SweepResult
         Rows sorted by point index.
     """
-    points = [dict(p) for p in points]
-    mode = _check_executor(executor)
-    if on_error not in ("raise", "record"):
-        raise ValueError(f"on_error must be 'raise' or 'record'; got {on_error!r}")
-    for label, value in (("max_workers", max_workers), ("chunksize", chunksize)):
-        if value is not None and not (isinstance(value, int) and value >= 1):
-            raise ValueError(f"{label} must be an integer in [1, inf); got {value!r}")
-    if max_points is not None and not (isinstance(max_points, int) and max_points >= 0):
-        raise ValueError(f"max_points must be an integer in [0, inf); got {max_points!r}")
-    if not callable(analysis):
-        raise ValueError(f"analysis must be callable; got {type(analysis).__name__}")
-    names = tuple(points[0]) if points else ()
-    for i, p in enumerate(points):
-        if set(p) != set(names):
-            raise ValueError(f"points[{i}]: parameters {sorted(p)} differ from points[0]'s "
-                             f"{sorted(names)}")
-        if "index" in p or "error" in p:
-            raise ValueError(f"points[{i}]: 'index' and 'error' are reserved column names")
-    if mode == "processes":
-        try:
-            pickle.dumps(analysis)
-        except Exception as exc:
-            raise ValueError("analysis must be picklable for executor='processes' (a "
-                             "module-level function or functools.partial of one); got "
-                             f"{analysis!r}: {exc}") from None
-
-    start = time.perf_counter()
-    path = Path(out) if out is not None else None
-    rows: dict[int, dict] = {}
-    if path is not None and resume:
-        done = _read_done(path, names)
-        for i, p in enumerate(points):
-            row = done.get(point_key(p, names))
-            if row is not None:
-                row = dict(row)
-                row["index"] = i
-                row.update(p)
-                rows[i] = row
-    elif path is not None and path.exists():
-        path.unlink()
-    reused = len(rows)
-    pending = [(i, p) for i, p in enumerate(points) if i not in rows]
-    if max_points is not None:
-        pending = pending[:max_points]
-
-    result = SweepResult(parameters=names, rows=[], total=len(points), reused=reused,
-                         executor=executor, path=str(path) if path is not None else None)
-    bar = Progress(len(points), initial=reused, enabled=progress, label="sweep")
-    fh = _open_for_append(path) if path is not None else None
-    failure: BaseException | None = None
-
-    def take(batch):
-        nonlocal failure
-        for index, line, exc in batch:
-            if line is not None:
-                row = json.loads(line)
-                if exc is None:
-                    rows[index] = row
-                    result.computed += 1
-                else:
-                    rows[index] = row
-                    result.errors += 1
-                if fh is not None:
-                    fh.write(line + "\n")
-                    fh.flush()
-                bar.update(1)
-            if exc is not None and on_error == "raise" and failure is None:
-                failure = exc
-                try:
-                    exc.add_note(f"in sweep at point {index}: {points[index]}")
-                except AttributeError:  # Python < 3.11
-                    pass
-
-    try:
-        if pending:
-            if mode == "serial":
-                for item in pending:
-                    take(_evaluate_chunk(analysis, [item], on_error == "record"))
-                    if failure is not None:
-                        break
-            else:
-                workers = max_workers or os.cpu_count() or 1
-                size = chunksize or max(1, min(64, math.ceil(len(pending) / (8 * workers))))
-                chunks = [pending[k:k + size] for k in range(0, len(pending), size)]
-                if mode == "processes":
-                    _run_processes(analysis, chunks, workers, on_error == "record", take,
-                                   lambda: failure is not None)
-                else:
-                    _run_dask(executor, analysis, chunks, workers, on_error == "record", take,
-                              lambda: failure is not None, cluster_kwargs or {})
-    finally:
-        if fh is not None:
-            fh.close()
-        bar.close()
-    result.rows = [rows[i] for i in sorted(rows)]
-    result.elapsed = time.perf_counter() - start
-    if failure is not None:
-        raise failure
-    return result
+    return Sweep(points, analysis, SweepOptions(**options), out=out, spec=spec).run()
 
 
 def _check_executor(executor) -> str:
@@ -407,26 +499,33 @@ def _run_processes(analysis, chunks, workers, record, take, failed) -> None:
     pool.shutdown(wait=True)
 
 
-def _run_dask(executor, analysis, chunks, workers, record, take, failed, cluster_kwargs) -> None:
+def _run_dask(options: SweepOptions, analysis, chunks, workers, take, failed) -> None:
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
         raise ValueError("executor 'dask' needs dask.distributed: pip install "
                          "'motility[dask]' (or 'dask[distributed]')") from None
     cluster = None
-    if executor == "dask":
+    if options.executor == "dask":
         kwargs = {"n_workers": workers, "threads_per_worker": 1, "host": "127.0.0.1",
                   "dashboard_address": None}
-        kwargs.update(cluster_kwargs)
+        kwargs.update(options.cluster_kwargs or {})
         if not kwargs.get("processes", True):
             kwargs.pop("host", None)  # in-process workers talk over inproc://
         cluster = LocalCluster(**kwargs)
         client = Client(cluster)
     else:
-        client = Client(executor[len("dask:"):])
+        address = options.executor[len("dask:"):]
+        try:
+            client = Client(address, timeout=options.connect_timeout)
+        except (OSError, TimeoutError) as exc:
+            # no scheduler there: a failure of the run's environment, said in one line
+            raise NumericalFailure(f"executor: no dask scheduler answered at {address} within "
+                                   f"{options.connect_timeout:g} s ({type(exc).__name__}); start "
+                                   f"one (dask scheduler) or use --executor processes") from None
     try:
-        futures = [client.submit(_evaluate_chunk, analysis, chunk, record, pure=False)
-                   for chunk in chunks]
+        futures = [client.submit(_evaluate_chunk, analysis, chunk, options.record_errors,
+                                 pure=False) for chunk in chunks]
         stream = as_completed(futures)
         for fut in stream:
             take(fut.result())

@@ -2,12 +2,15 @@
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
+import sys
 
 import numpy as np
 
 from continuation.cli._common import (UsageError, emit_json, equation_parameter, load_models,
                                       make_model, parse_range, parse_settings)
+from continuation.cli._checks import characteristic_of, check_output_file
 from continuation.errors import NumericalFailure
 
 
@@ -46,10 +49,29 @@ def _axis(model, equation, name, text, option):
     return eq_name, lo, hi
 
 
+#: the most points of a ``sweep`` grid (all axes together) and of one axis
+MAX_SWEEP_POINTS = 100_000
+#: largest ``--regions`` N (an N × N grid of rightmost-root computations) and ``--points``
+MAX_REGIONS = 200
+MAX_CURVE_POINTS = 10_000
+
+
+def _check_boundary_sizes(args) -> None:
+    if not 0 <= args.regions <= MAX_REGIONS:
+        raise UsageError(f"--regions must be an integer in [0, {MAX_REGIONS}] (0: no regions); "
+                         f"got {args.regions}")
+    if args.points is not None and not 2 <= args.points <= MAX_CURVE_POINTS:
+        raise UsageError(f"--points must be an integer in [2, {MAX_CURVE_POINTS}]; got {args.points}")
+    for option in ("csv", "plot"):
+        if getattr(args, option) is not None:
+            check_output_file(getattr(args, option), f"--{option}")
+
+
 def run_boundary(args) -> int:
     from continuation.boundaries.scan import regions, stability_boundary
+    _check_boundary_sizes(args)
     model = make_model(args.model, args.set)
-    equation = model.characteristic()
+    equation = characteristic_of(model, "boundary")
     x = _axis(model, equation, args.x, args.x_range, "--x-range")
     y = _axis(model, equation, args.y, args.y_range, "--y-range")
     if x[0] == y[0]:
@@ -97,13 +119,19 @@ def _parse_grid(model, equation, text):
     try:
         n = int(parts[2])
     except ValueError:
-        raise UsageError(f"--grid: N must be an integer ≥ 1 in {text!r}") from None
-    if n < 1:
-        raise UsageError(f"--grid: N must be an integer ≥ 1 in {text!r}")
+        raise UsageError(f"--grid: N must be an integer in [1, {MAX_SWEEP_POINTS}] in {text!r}") from None
+    if not 1 <= n <= MAX_SWEEP_POINTS:
+        raise UsageError(f"--grid: N must be an integer in [1, {MAX_SWEEP_POINTS}] in {text!r}")
     parameter = model.parameter_map.get(name) or next((a.parameter for a in model.aliases if a.name == name), None)
     if parameter is None:
         raise UsageError(f"--grid: unknown parameter {name!r} for model {model.name}")
     lo, hi = parameter.parse(parts[0]), parameter.parse(parts[1])
+    if n == 1 and lo != hi:
+        raise UsageError(f"--grid: N = 1 is a single point; give A = B (or N ≥ 2) for {name}, "
+                         f"got {text!r}")
+    if n > 1 and not lo < hi:
+        # reversed or empty (y=0.5:0.5:3 would be three copies of one point), as hopf refuses
+        raise UsageError(f"--grid: need A < B for {name} with N = {n} points, got {text!r}")
     eq_name, _ = equation_parameter(model, equation, name, (parts[0],))
     return name, eq_name, [float(v) for v in np.linspace(lo, hi, n)]
 
@@ -125,25 +153,87 @@ def sweep_point(model_name: str, settings: tuple, names: tuple, point: dict) -> 
     return {k: row[k] for k in ("unstable_roots", "spectral_abscissa", "certified", "rightmost_im", "method")}
 
 
+def _swept_targets(model, axes) -> set[str]:
+    """Every model parameter a grid axis sets: its name, its equation name, an alias' target."""
+    names = set()
+    for cli_name, eq_name, _ in axes:
+        names |= {cli_name, eq_name}
+        names |= {a.target for a in model.aliases if a.name in (cli_name, eq_name)}
+    return names
+
+
+def sweep_spec(model, axes) -> dict:
+    """What the rows of ``motility sweep`` depend on besides the grid point (the resume key).
+
+    The model, every fixed parameter value (SI, after --set), the per-point analysis and the
+    code version of the computation: a results file written under another of these is
+    refused rather than resumed.
+    """
+    swept = _swept_targets(model, axes)
+    fixed = {k: v for k, v in sorted(model.values.items()) if k not in swept}
+    return {"model": model.name, "fixed": fixed, "analysis": "point_analysis",
+            "code": code_version(type(model))}
+
+
+def code_version(model_class) -> str:
+    """A digest of the engine's sources and of the model's package (or its own file)."""
+    import continuation
+    import sys
+    from pathlib import Path
+    module = sys.modules[model_class.__module__]
+    roots = [Path(continuation.__file__).parent]
+    top = sys.modules.get(model_class.__module__.split(".")[0])
+    if top is not None and getattr(top, "__path__", None):
+        roots.append(Path(list(top.__path__)[0]))
+    elif getattr(module, "__file__", None):
+        roots.append(Path(module.__file__))
+    digest = hashlib.sha256()
+    for root in roots:
+        files = sorted(root.rglob("*.py")) if root.is_dir() else [root]
+        for path in files:
+            digest.update(path.name.encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def run_sweep(args) -> int:
-    from continuation.atlas.sweep import sweep
+    from continuation.atlas.sweep import grid, sweep, SweepOptions
+    options = SweepOptions(executor=args.executor, on_error="record")  # checked before any work
+    if args.out is not None:
+        check_output_file(args.out, "--out")
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot")
     model = make_model(args.model, args.set)
-    equation = model.characteristic()
+    equation = characteristic_of(model, "sweep")
     axes = [_parse_grid(model, equation, g) for g in args.grid]
     if len({a[0] for a in axes}) != len(axes):
         raise UsageError("--grid: each parameter at most once")
-    from continuation.atlas.sweep import grid
+    settings = parse_settings(args.set)
+    for cli_name, eq_name, _ in axes:
+        clash = _swept_targets(model, [(cli_name, eq_name, None)]) & set(settings)
+        if clash:
+            raise UsageError(f"--set: {', '.join(sorted(clash))} is swept by --grid {cli_name}; "
+                             f"give it in one of the two")
+    total = math.prod(len(values) for _, _, values in axes)
+    if total > MAX_SWEEP_POINTS:
+        raise UsageError(f"--grid: at most {MAX_SWEEP_POINTS} points in all; got {total} "
+                         f"({' x '.join(str(len(v)) for _, _, v in axes)}); split the sweep")
     points = grid(**{name: values for name, _, values in axes})
-    settings = tuple(sorted(parse_settings(args.set).items()))
-    analysis = functools.partial(sweep_point, model.name, settings, tuple((n, e) for n, e, _ in axes))
+    analysis = functools.partial(sweep_point, model.name, tuple(sorted(settings.items())),
+                                 tuple((n, e) for n, e, _ in axes))
     # a point whose analysis fails numerically is recorded with its error (and redone on resume);
     # the sweep goes on, and the command exits 3 at the end naming the failed points
-    result = sweep(points, analysis, executor=args.executor, out=args.out, on_error="record")
+    result = sweep(points, analysis, out=args.out, spec=sweep_spec(model, axes),
+                   **{f: getattr(options, f) for f in ("executor", "on_error")})
+    if result.quarantined:
+        sys.stderr.write(f"motility: sweep: {result.quarantined} damaged line(s) of {args.out} "
+                         f"moved to {result.quarantine_path}\n")
     if args.plot and len(axes) == 2:
         _plot_sweep(model, equation, axes, result, args.plot)
     summary = {"model": model.name, "parameters": [a[0] for a in axes], "points": result.total,
                "computed": result.computed, "reused": result.reused, "complete": result.complete,
                "seconds": result.elapsed, "executor": args.executor, "out": args.out,
+               "quarantined": result.quarantined,
                "unstable_counts": sorted({r["unstable_roots"] for r in result.rows if "unstable_roots" in r})}
     failed = [r for r in result.rows if r.get("error")]
     summary["failed"] = len(failed)
@@ -200,4 +290,4 @@ def _converter(model, equation, name):
     return (lambda v: v), (lambda v: v)
 
 
-__all__ = ["register", "sweep_point", "math"]
+__all__ = ["register", "sweep_point", "sweep_spec", "code_version"]

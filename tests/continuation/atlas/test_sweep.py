@@ -38,6 +38,13 @@ def pendulum_root(point, counter: str | None = None, fail_after: int | None = No
             "certified": False, "np_value": np.float64(w.real)}
 
 
+def file_rows(path) -> list[dict]:
+    """The rows of a results file (its header line skipped, each row's check dropped)."""
+    lines = [json.loads(s) for s in Path(path).read_text().splitlines() if s.strip()]
+    assert "motility_sweep" in lines[0]
+    return [{k: v for k, v in row.items() if k != "check"} for row in lines[1:]]
+
+
 def _count(path) -> int:
     try:
         with open(path) as fh:
@@ -82,7 +89,7 @@ def test_serial_and_processes_give_identical_rows(tmp_path):
     row = serial.rows[0]
     assert set(row) == {"index", "y", "tau2", "re", "im", "unstable_roots", "certified", "np_value"}
     # the file holds the same rows, one per line (order of completion)
-    lines = [json.loads(s) for s in (tmp_path / "p.jsonl").read_text().splitlines()]
+    lines = file_rows(tmp_path / "p.jsonl")
     assert sorted(lines, key=lambda r: r["index"]) == serial.rows
     # physics sanity: the root crosses near y* = 1 − 0.8 τ2 sin ξ*/ξ* (≈ 0.993 at τ2 = 0.01)
     assert any(r["unstable_roots"] == 2 for r in serial.rows)
@@ -94,7 +101,7 @@ def test_interrupted_sweep_resumes_with_only_the_missing_points(tmp_path):
     k = 11
     with pytest.raises(RuntimeError, match="simulated interruption"):
         sweep(POINTS, functools.partial(pendulum_root, counter=str(counter), fail_after=k), out=out)
-    assert _count(counter) == k and len(out.read_text().splitlines()) == k
+    assert _count(counter) == k and len(file_rows(out)) == k
     again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out)
     assert _count(counter) == len(POINTS)  # only the missing points were evaluated
     assert again.reused == k and again.computed == len(POINTS) - k and again.complete
@@ -110,7 +117,7 @@ def test_interrupted_parallel_sweep_keeps_finished_rows(tmp_path):
     with pytest.raises(RuntimeError, match="simulated interruption"):
         sweep(POINTS, functools.partial(pendulum_root, counter=str(counter), fail_after=9),
               out=out, executor="processes", max_workers=2, chunksize=3)
-    written = len(out.read_text().splitlines())
+    written = len(file_rows(out))
     assert 0 < written <= _count(counter)
     again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out,
                   executor="processes", max_workers=2)
@@ -130,9 +137,9 @@ def test_max_points_then_resume(tmp_path):
 def test_resume_survives_a_truncated_line_and_reformatted_floats(tmp_path):
     out, counter = tmp_path / "run.jsonl", tmp_path / "count"
     full = sweep(POINTS, pendulum_root, out=out)
-    lines = out.read_text().splitlines()
+    header, *lines = out.read_text().splitlines()
     # rewrite parameter values with another float formatting (%.15g), truncate the last line
-    rewritten = []
+    rewritten = [header]
     for line in lines[:-1]:
         row = json.loads(line)
         row["y"], row["tau2"] = float(f"{row['y']:.15g}"), float(f"{row['tau2']:.15g}")
@@ -141,8 +148,10 @@ def test_resume_survives_a_truncated_line_and_reformatted_floats(tmp_path):
     again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out)
     assert _count(counter) == 1 and again.reused == len(POINTS) - 1
     assert again.rows == [dict(r, y=p["y"], tau2=p["tau2"]) for r, p in zip(full.rows, POINTS)]
-    # the appended row starts on its own line
-    assert all(json.loads(s) for s in out.read_text().splitlines()[-1:])
+    # the truncated line was moved aside, the file is valid JSON lines again
+    assert again.quarantined == 1
+    assert Path(again.quarantine_path).read_text() == lines[-1][: len(lines[-1]) // 2] + "\n"
+    assert len(file_rows(out)) == len(POINTS)
 
 
 def test_resume_false_overwrites(tmp_path):
@@ -151,7 +160,7 @@ def test_resume_false_overwrites(tmp_path):
     again = sweep(POINTS[:4], functools.partial(pendulum_root, counter=str(counter)), out=out,
                   resume=False)
     assert _count(counter) == 4 and again.reused == 0
-    assert len(out.read_text().splitlines()) == 4
+    assert len(file_rows(out)) == 4
 
 
 def test_killed_subprocess_then_resume(tmp_path):
@@ -179,7 +188,7 @@ def test_killed_subprocess_then_resume(tmp_path):
     finally:
         if proc.poll() is None:
             proc.kill()
-    done = len([s for s in out.read_text().splitlines() if s.strip()])
+    done = len(file_rows(out))
     assert 8 <= done < len(POINTS)
     before = _count(counter)
     again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out)
