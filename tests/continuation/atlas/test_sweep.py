@@ -5,6 +5,7 @@ import cmath
 import functools
 import io
 import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -250,3 +251,122 @@ def test_progress_line_and_eta():
     assert Progress(5, stream=io.StringIO()).enabled is False  # not a terminal
     assert format_duration(3725) == "1:02:05" and format_duration(65) == "1:05"
     assert format_duration(float("inf")) == "--:--"
+
+
+# ---------------------------------------------------------------------------------------------
+# the results file: resume key, one writer, damaged lines
+
+
+SPEC = {"model": "pendulum", "fixed": {"beta": 0.8}, "code": "abc"}
+
+
+def test_resume_refuses_a_file_of_another_specification(tmp_path):
+    """A file written with beta = 0.8 was resumed by a run with beta = 3 (rows of the wrong
+    computation reused); it is refused, naming the parameter that differs, and left intact."""
+    out = tmp_path / "run.jsonl"
+    sweep(POINTS[:4], pendulum_root, out=out, spec=SPEC)
+    before = out.read_bytes()
+    other = {**SPEC, "fixed": {"beta": 3.0}}
+    with pytest.raises(ValueError, match=r"holds another sweep \(fixed.beta: 0.8 in the file, "
+                                         r"3.0 now\)"):
+        sweep(POINTS[:4], pendulum_root, out=out, spec=other)
+    with pytest.raises(ValueError, match=r"model: 'pendulum' in the file, 'pendulum-discrete' now"):
+        sweep(POINTS[:4], pendulum_root, out=out, spec={**SPEC, "model": "pendulum-discrete"})
+    with pytest.raises(ValueError, match=r"parameters: \['y', 'tau2'\] in the file, \['y'\] now"):
+        sweep([{"y": 0.9}], pendulum_root, out=out, spec=SPEC)
+    assert out.read_bytes() == before
+    # the same specification resumes
+    again = sweep(POINTS[:4], pendulum_root, out=out, spec=dict(SPEC))
+    assert again.reused == 4 and again.computed == 0
+
+
+def test_a_row_copied_from_another_specification_is_not_reused(tmp_path):
+    """Rows carry a digest binding them to their specification: splicing one file's rows into
+    another's (same header) does not make them reusable."""
+    a, b = tmp_path / "a.jsonl", tmp_path / "b.jsonl"
+    sweep(POINTS[:4], pendulum_root, out=a, spec=SPEC)
+    sweep(POINTS[4:8], pendulum_root, out=b, spec={**SPEC, "code": "other"})
+    header, *rows_a = a.read_text().splitlines()
+    rows_b = b.read_text().splitlines()[1:]
+    a.write_text("\n".join([header, *rows_a, *rows_b]) + "\n")
+    counter = tmp_path / "count"
+    again = sweep(POINTS[:8], functools.partial(pendulum_root, counter=str(counter)), out=a,
+                  spec=SPEC)
+    assert again.reused == 4 and _count(counter) == 4 and again.quarantined == 4
+    assert again.rows == sweep(POINTS[:8], pendulum_root).rows
+
+
+@pytest.mark.parametrize("damage", ["garbage", "nul", "merged", "tampered", "truncated"])
+def test_damaged_lines_are_quarantined_and_recomputed(tmp_path, damage):
+    """Damaged lines were resumed and left in the file forever, and a tampered row (a count
+    edited by hand) was reused; now each is moved to F.quarantine, the file is valid JSON
+    lines again, and the point is computed afresh."""
+    out, counter = tmp_path / "run.jsonl", tmp_path / "count"
+    full = sweep(POINTS[:6], pendulum_root, out=out, spec=SPEC)
+    header, *lines = out.read_text().splitlines()
+    row = json.loads(lines[2])
+    if damage == "garbage":
+        lines[2] = "}{ not json"
+    elif damage == "nul":
+        lines[2] = "\0" * 40
+    elif damage == "merged":
+        lines[2] = lines[2] + lines[3]
+        del lines[3]
+    elif damage == "tampered":
+        row["unstable_roots"] = 7 - row["unstable_roots"]
+        lines[2] = json.dumps(row)
+    elif damage == "truncated":
+        lines[2] = lines[2][:25]
+    out.write_text("\n".join([header, *lines]) + "\n")
+    again = sweep(POINTS[:6], functools.partial(pendulum_root, counter=str(counter)), out=out,
+                  spec=SPEC)
+    recomputed = 2 if damage == "merged" else 1
+    assert again.quarantined == 1 and _count(counter) == recomputed
+    assert again.rows == full.rows
+    assert Path(again.quarantine_path).read_text().count("\n") == 1
+    stored = file_rows(out)  # every line parses, the header first, one row per point
+    assert sorted(r["index"] for r in stored) == list(range(6))
+
+
+def test_a_file_without_header_is_refused_untouched(tmp_path):
+    out = tmp_path / "notes.jsonl"
+    out.write_text('{"y": 0.97, "tau2": 0.005, "re": 1}\nplain text\n')
+    before = out.read_bytes()
+    with pytest.raises(ValueError, match="is not a sweep results file written by motility"):
+        sweep(POINTS[:2], pendulum_root, out=out)
+    assert out.read_bytes() == before and not (tmp_path / "notes.jsonl.quarantine").exists()
+
+
+def test_a_second_writer_is_refused(tmp_path):
+    """Two sweeps on one file both wrote every point (twice the lines); the second is refused
+    while the first holds the file."""
+    from continuation.atlas.results_file import ResultsFile
+    out = tmp_path / "run.jsonl"
+    with ResultsFile(out, ("y", "tau2"), {}):
+        with pytest.raises(ValueError, match=r"is being written by another sweep \(process "
+                                             rf"{os.getpid()}\)"):
+            sweep(POINTS[:2], pendulum_root, out=out)
+    assert sweep(POINTS[:2], pendulum_root, out=out).computed == 2  # released on exit
+
+
+def test_grid_refuses_reversed_empty_and_oversized_ranges():
+    with pytest.raises(ValueError, match=r"y: need lo < hi for n = 3 points \(or n = 1\); "
+                                         r"got \(0.5, 0.5, 3\)"):
+        grid(y=(0.5, 0.5, 3))
+    with pytest.raises(ValueError, match="y: need lo < hi for n = 3 points"):
+        grid(y=(0.9, 0.5, 3))
+    with pytest.raises(ValueError, match=r"grid: at most 1000000 points in all; got 100000000 "
+                                         r"\(10000 x 10000\)"):
+        grid(a=(0, 1, 10_000), b=(0, 1, 10_000))
+    assert grid(y=(0.5, 0.5, 1)) == [{"y": 0.5}]
+
+
+def test_dask_address_without_scheduler_fails_fast_with_the_address():
+    """`--executor dask:tcp://127.0.0.1:1` waited 30 s and ended in an OSError traceback."""
+    pytest.importorskip("dask.distributed")
+    from continuation.errors import NumericalFailure
+    start = time.perf_counter()
+    with pytest.raises(NumericalFailure, match=r"no dask scheduler answered at "
+                                               r"tcp://127.0.0.1:1 within 1 s"):
+        sweep(POINTS[:2], pendulum_root, executor="dask:tcp://127.0.0.1:1", connect_timeout=1.0)
+    assert time.perf_counter() - start < 15
