@@ -1,7 +1,9 @@
 """Build the report: figures (PNG + SVG + data), values.json, derivation checks, index.html.
 
-The report is written to a temporary folder beside ``out`` and moved into place at the end,
-so an interrupted build leaves the previous report whole.
+Each build is written into a folder of its own and published in one atomic step
+(:mod:`reports.publish`), so a build killed at any moment, or ended by a full or read-only
+disk, leaves the previous report whole.  ``--only`` rebuilds some items of the current report
+(the others are carried over), so a partial build never replaces a complete report.
 """
 from __future__ import annotations
 
@@ -11,12 +13,12 @@ import os
 import platform
 import shutil
 import sys
-import tempfile
 import time
 import traceback
 from pathlib import Path
 
 from reports import cache
+from reports.publish import ReportTarget
 from reports.registry import EXPECTED_FIGURES, FIGURES, VALUES, load_all
 
 
@@ -58,6 +60,8 @@ def build_figures(folder: Path, quick: bool, only) -> list[dict]:
             rows.append({"id": fid, "status": "built", "title": spec.title, "caption": spec.caption,
                          "method": spec.method, "cached": hit,
                          "seconds": round(time.perf_counter() - start, 3)})
+        except OSError:  # the disk, not the builder: the whole build stops, the old report stays
+            raise
         except Exception as exc:  # a failed builder is reported, never hidden
             rows.append({"id": fid, "status": "failed", "title": spec.title, "error": f"{type(exc).__name__}: {exc}",
                          "traceback": traceback.format_exc(limit=5),
@@ -87,6 +91,8 @@ def build_values(quick: bool, only) -> list[dict]:
                          "second_method": data.get("second_method", ""), "note": data.get("note", ""),
                          "reason": spec.reason if not agrees else "", "cached": hit,
                          "seconds": round(time.perf_counter() - start, 3)})
+        except OSError:
+            raise
         except Exception as exc:
             rows.append({"id": vid, "description": spec.description, "published": spec.published,
                          "computed": None, "unit": spec.unit, "tolerance": spec.implied_tolerance(),
@@ -153,29 +159,53 @@ def environment() -> dict:
     return env
 
 
+def check_only(only) -> None:
+    """Refuse unknown ``--only`` ids, naming the valid ones (before any work)."""
+    valid = set(EXPECTED_FIGURES) | set(FIGURES) | set(VALUES)
+    unknown = sorted(set(only) - valid)
+    if unknown:
+        raise ValueError(f"--only: unknown id {', '.join(unknown)}; valid: {', '.join(sorted(valid))}")
+
+
 def build_report(out: str, quick: bool = False, only=()) -> int:
-    """Build into ``out`` atomically; returns 0 when complete and consistent, else 1."""
+    """Build into ``out`` and publish atomically; returns 0 when complete and consistent, else 1.
+
+    Raises ValueError (exit 2) for an ``out`` motility did not create or unknown ``only`` ids,
+    OSError (exit 3) when the disk refuses the build; in both cases the previous report stays.
+    """
     load_all()
-    out_path = Path(out).resolve()
-    out_path.parent.mkdir(parents=True, exist_ok=True)
+    check_only(only)
+    target = ReportTarget(out)
+    out_path = target.out
     started = time.perf_counter()
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_path.name}-", dir=out_path.parent))
-    try:
-        figures = build_figures(tmp, quick, set(only))
-        values = build_values(quick, set(only))
-        checks = build_checks() if not only else []
-        summary = {"quick": quick, "seconds": round(time.perf_counter() - started, 2),
-                   "environment": environment(), "figures": figures, "values": values,
-                   "derivation_checks": checks}
-        (tmp / "values.json").write_text(json.dumps({"values": values, "derivation_checks": checks},
-                                                    indent=1, default=_jsonable))
-        (tmp / "report.json").write_text(json.dumps(summary, indent=1, default=_jsonable))
-        from reports.html import render_index
-        (tmp / "index.html").write_text(render_index(summary))
-        _replace(tmp, out_path)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    with target:
+        previous = target.manifest()
+        build = target.new_build()
+        try:
+            # --only over a complete report: rebuild those items, carry the rest over
+            merge = bool(only) and previous is not None and previous.get("complete")
+            if merge:
+                _carry_over(target.current(), build)
+            figures = build_figures(build, quick, set(only))
+            values = build_values(quick, set(only))
+            checks = build_checks() if not only else []
+            if merge:
+                figures, values, checks = _merged(target.current(), figures, values)
+            summary = {"quick": quick, "seconds": round(time.perf_counter() - started, 2),
+                       "environment": environment(), "figures": figures, "values": values,
+                       "derivation_checks": checks}
+            (build / "values.json").write_text(json.dumps({"values": values, "derivation_checks": checks},
+                                                          indent=1, default=_jsonable))
+            (build / "report.json").write_text(json.dumps(summary, indent=1, default=_jsonable))
+            from reports.html import render_index
+            (build / "index.html").write_text(render_index(summary))
+            complete = not only or bool(merge)
+            target.publish(build, {"complete": complete, "quick": quick, "only": sorted(only),
+                                   "code_version": cache.code_version(),
+                                   "files": sorted(p.name for p in build.iterdir())})
+        except BaseException:
+            target.discard(build)
+            raise
     missing = [f["id"] for f in figures if f["status"] != "built"]
     disagree = [v["id"] for v in values if not v["agrees"] and not v.get("reason")]
     failed_checks = [f"{c['model']}: {c['name']}" for c in checks if not c["passed"]]
@@ -190,12 +220,20 @@ def build_report(out: str, quick: bool = False, only=()) -> int:
     return 0 if not (missing or disagree or failed_checks) else 1
 
 
-def _replace(new: Path, target: Path) -> None:
-    """Swap ``new`` into ``target``; the old report is kept until the new one is in place."""
-    old = None
-    if target.exists():
-        old = target.with_name(f".{target.name}-old-{os.getpid()}")
-        os.replace(target, old)
-    os.replace(new, target)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+def _carry_over(current: Path, build: Path) -> None:
+    """Copy the current report's files into a new build (copies, not links: the new build
+    rewrites some of them, and the current report must not change under its readers)."""
+    from reports.publish import MARKER
+    for path in current.iterdir():
+        if path.is_file() and path.name != MARKER:
+            shutil.copy2(path, build / path.name)
+
+
+def _merged(current: Path, figures: list[dict], values: list[dict]):
+    """The current report's rows with the rebuilt ones put in their place."""
+    old = json.loads((current / "report.json").read_text())
+    new_figures = {f["id"]: f for f in figures}
+    new_values = {v["id"]: v for v in values}
+    merged_figures = [new_figures.pop(f["id"], f) for f in old.get("figures", [])] + list(new_figures.values())
+    merged_values = [new_values.pop(v["id"], v) for v in old.get("values", [])] + list(new_values.values())
+    return merged_figures, merged_values, old.get("derivation_checks", [])

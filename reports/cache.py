@@ -36,16 +36,47 @@ def key(kind: str, id: str, quick: bool) -> str:
 
 
 def load(kind: str, id: str, quick: bool):
+    """The cached data, or None when absent or unreadable (a damaged entry is dropped)."""
     path = cache_dir() / f"{kind}-{id}-{key(kind, id, quick)}.json"
-    if path.exists():
+    try:
         return json.loads(path.read_text())
-    return None
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError):
+        try:
+            path.unlink()
+        except OSError:
+            pass
+        return None
 
 
-def store(kind: str, id: str, quick: bool, data) -> None:
+def store(kind: str, id: str, quick: bool, data) -> bool:
+    """Store ``data``; a cache that cannot be written (full or read-only disk) is skipped,
+    never an error of the build: returns whether the entry was stored."""
     directory = cache_dir()
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / f"{kind}-{id}-{key(kind, id, quick)}.json"
-    with tempfile.NamedTemporaryFile("w", dir=directory, delete=False, suffix=".tmp") as handle:
-        json.dump(data, handle)
-    os.replace(handle.name, path)
+    handle = None
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        path = directory / f"{kind}-{id}-{key(kind, id, quick)}.json"
+        with tempfile.NamedTemporaryFile("w", dir=directory, delete=False, suffix=".tmp") as handle:
+            json.dump(data, handle)
+        os.replace(handle.name, path)
+        return True
+    except OSError as exc:
+        if handle is not None:
+            try:
+                os.unlink(handle.name)
+            except OSError:
+                pass
+        _warn_once(f"cache not written ({exc.strerror or exc}); the build goes on without it")
+        return False
+
+
+_warned: set[str] = set()
+
+
+def _warn_once(message: str) -> None:
+    import sys
+    if message not in _warned:
+        _warned.add(message)
+        sys.stderr.write(f"[report] {message}\n")

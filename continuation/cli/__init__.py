@@ -59,8 +59,16 @@ def main(argv: list[str] | None = None) -> int:
         sys.stderr.write(f"motility: numerical failure: {exc}\n")
         return 3
     except ValueError as exc:
-        sys.stderr.write(f"motility: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}\n")
+        sys.stderr.write(f"motility: {_first_line(exc)}\n")
         return 2
+    except OSError as exc:  # a full or read-only disk, a vanished folder: not the input's fault
+        sys.stderr.write(f"motility: cannot write: {_first_line(exc)}\n")
+        return 3
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc)
+    return text.splitlines()[0] if text.strip() else type(exc).__name__
 
 
 if __name__ == "__main__":  # pragma: no cover
