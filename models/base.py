@@ -8,6 +8,7 @@ and its derivation checks.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
@@ -55,6 +56,10 @@ class Parameter:
             value = parse_quantity(text, dimension, self.name)
         except ValueError as exc:
             raise ValueError(f"{exc}; valid range {self.range_text}") from None
+        if value == 0 and isinstance(text, str) and re.search(r"[1-9]", text.split("e")[0].split("E")[0]):
+            # 1e-400 reads as 0.0: a value the user did not give, refused rather than used
+            raise ValueError(f"{self.name}: {text.strip()!r} is below the smallest positive "
+                             f"double (underflows to 0); valid range {self.range_text}")
         return self.validate(value)
 
     def validate(self, value: float) -> float:
@@ -131,6 +136,13 @@ class Model:
             else:
                 valid = ", ".join(list(params) + list(alias_map))
                 raise ValueError(f"unknown parameter {key!r} for model {self.name}; valid: {valid}")
+        for alias, _ in pending_alias:
+            # ell and ell_over_ell_c together: one of them would be silently ignored
+            given = [a.name for a, _ in pending_alias if a.target == alias.target]
+            if alias.target in overrides or len(given) > 1:
+                names = ([alias.target] if alias.target in overrides else []) + given
+                raise ValueError(f"{' and '.join(names)} set the same parameter "
+                                 f"({alias.target}); give one of them")
         for alias, raw in pending_alias:
             value = alias.parameter.parse(raw) if alias.parameter else float(raw)
             values[alias.target] = params[alias.target].validate(alias.to_target(value, values))
@@ -153,7 +165,11 @@ class Model:
     # -- what a model provides ----------------------------------------------------------------
     def characteristic(self):
         """The :class:`continuation.CharacteristicEquation` at the current values."""
-        raise NotImplementedError(f"{self.name}: no characteristic equation")
+        offered = (["derive"] + (["simulate"] if callable(getattr(self, "simulate", None)) else [])
+                   + list(getattr(self, "extra_commands", ())))
+        raise NotImplementedError(f"model: {self.name} has no characteristic equation (roots, "
+                                  f"check, hopf, boundary, sweep and orbits need one); "
+                                  f"{self.name} supports: {', '.join(offered)}")
 
     def derivation_checks(self):
         """List of :class:`continuation.DerivationCheck`."""
@@ -181,9 +197,16 @@ class Model:
     #: "s" when the model's simulations run in SI time, "1" when dimensionless
     time_dimension: str = "s"
 
+    #: longest ``--t-end`` accepted, in the model's time (None: 1e5 time units for
+    #: dimensionless models, 365 days for SI ones); the stepper's work grows with it
+    max_t_end: float | None = None
+
     def parse_t_end(self, text: str) -> float:
-        """``--t-end`` in the model's time (unit suffixes for SI models)."""
-        t_end = Parameter("t_end", self.time_dimension, 0.0, 0.0, float("inf"), low_open=True).parse(text)
+        """``--t-end`` in the model's time (unit suffixes for SI models), at most ``max_t_end``."""
+        high = self.max_t_end
+        if high is None:
+            high = 1e5 if self.time_dimension == "1" else 365 * 86400.0
+        t_end = Parameter("t_end", self.time_dimension, 0.0, 0.0, high, low_open=True).parse(text)
         return t_end
 
     def summary(self) -> dict:

@@ -58,9 +58,13 @@ def main(argv: list[str] | None = None) -> int:
     except NumericalFailure as exc:
         sys.stderr.write(f"motility: numerical failure: {exc}\n")
         return 3
-    except ValueError as exc:
+    except (ValueError, NotImplementedError) as exc:  # bad input; a model without the feature
         sys.stderr.write(f"motility: {_first_line(exc)}\n")
         return 2
+    except ArithmeticError as exc:  # overflow, division by zero deep in a computation
+        sys.stderr.write(f"motility: numerical failure: {type(exc).__name__}: {_first_line(exc)} "
+                         f"(the parameter values are beyond what double precision resolves)\n")
+        return 3
     except OSError as exc:  # a full or read-only disk, a vanished folder: not the input's fault
         sys.stderr.write(f"motility: cannot write: {_first_line(exc)}\n")
         return 3

@@ -37,6 +37,10 @@ def parse_settings(settings: list[str] | None) -> dict[str, str]:
         key = key.strip()
         if not key:
             raise UsageError(f"--set: empty parameter name in {item!r}")
+        if key in out:
+            # the last one would win silently: refused, as a typo is likelier than intent
+            raise UsageError(f"--set: {key} given twice ({key}={out[key]} and {key}={value.strip()}); "
+                             f"give it once")
         out[key] = value.strip()
     return out
 

@@ -1,6 +1,7 @@
 """``motility simulate MODEL [--set K=V]... [--t-end T] [--json] [--plot F]``."""
 from __future__ import annotations
 
+from continuation.cli._checks import check_output_file
 from continuation.cli._common import UsageError, emit_json, make_model
 from continuation.dde.simulation import Simulation
 
@@ -19,6 +20,8 @@ def register(sub) -> None:
 
 
 def run_simulate(args) -> int:
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot")
     model = make_model(args.model, args.set)
     simulate = getattr(model, "simulate", None)
     if simulate is None:
@@ -48,8 +51,11 @@ def run_simulate(args) -> int:
     if args.json:
         emit_json(summary)
     else:
-        for key in ("verdict", "settled", "message", "period", "amplitude", "growth_rate",
-                    "orbit", "time_units"):
-            if key in summary:
-                print(f"{key:>12}: {summary[key]}")
+        keys = [k for k in ("verdict", "settled", "message", "period", "amplitude", "growth_rate",
+                            "orbit", "time_units") if k in summary]
+        if not keys:  # a summary of another shape (tip growth): its scalar entries
+            keys = [k for k, v in summary.items()
+                    if isinstance(v, (int, float, str)) and not isinstance(v, bool)]
+        for key in keys:
+            print(f"{key:>12}: {summary[key]}")
     return 0

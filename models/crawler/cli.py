@@ -5,16 +5,21 @@ range and the value) or :class:`continuation.errors.NumericalFailure`.
 """
 from __future__ import annotations
 
+import math
 
 import numpy as np
 
+from continuation.errors import NumericalFailure
 from continuation.records import to_jsonable
 from models.crawler._validate import check_int, check_real
 from models.crawler.gaits import euler_lagrange_residual, ipd_fit, optimal_gait, symmetry_errors
 from models.crawler.matrices import G_closed, V_closed
 from models.crawler.periodic import periodic_optimal_gait, zero_sum_basis
 
-__all__ = ["gait", "derive"]
+__all__ = ["gait", "derive", "MAX_SEGMENTS"]
+
+#: largest N of ``crawler gait``: dense N × N eigenproblems (N = 2000: a few seconds, 100 MB)
+MAX_SEGMENTS = 2000
 
 
 def gait(N: int, p: float, w: float, periodic: bool = False, T: float = 1.0, ell: float = 1.0) -> dict:
@@ -22,7 +27,7 @@ def gait(N: int, p: float, w: float, periodic: bool = False, T: float = 1.0, ell
 
     Parameters
     ----------
-    N : int, number of segments: ≥ 2 (≥ 3 with ``periodic``)
+    N : int, number of segments: in [2, MAX_SEGMENTS] ([3, MAX_SEGMENTS] with ``periodic``)
     p : float, friction exponent of (1.7), in [0, 1) ∪ (1, inf) (V = 0 at p = 1)
     w : float, control-cost weight of (1.62), ≥ 0
     periodic : bool, the periodic crawler (1.79)-(1.81)
@@ -37,7 +42,7 @@ def gait(N: int, p: float, w: float, periodic: bool = False, T: float = 1.0, ell
     (1.73)-(1.74), ``motion`` ("retrograde" for p > 1, "prograde" for p < 1), and with
     ``periodic`` the ``wavenumber`` k ∈ 1..N/2 and ``wavenumber_law`` (1.88).
     """
-    N = check_int("N", N, 3 if periodic else 2)
+    N = check_int("N", N, 3 if periodic else 2, MAX_SEGMENTS)
     p = check_real("p", p, 0.0)
     if p == 1.0:
         raise ValueError("p must be in [0, 1) or (1, inf): at p = 1 the matrix V vanishes and "
@@ -45,7 +50,40 @@ def gait(N: int, p: float, w: float, periodic: bool = False, T: float = 1.0, ell
     w = check_real("w", w, 0.0)
     T = check_real("T", T, 0.0, low_open=True)
     ell = check_real("ell", ell, 0.0, low_open=True)
-    V, G = V_closed(N, p, ell), G_closed(N, w, ell)
+    try:
+        out = _gait(N, p, w, periodic, T, ell)
+    except (ArithmeticError, np.linalg.LinAlgError) as exc:
+        # LinAlgError is a ValueError, but it says the numbers, not the input, failed
+        raise NumericalFailure(f"crawler gait at N={N}, p={p:g}, w={w:g}, T={T:g}, ell={ell:g}: "
+                               f"{type(exc).__name__}: {exc}; the scales are too far apart for "
+                               f"double precision") from None
+    bad = [key for key, value in _scalars(out) if not math.isfinite(value)]
+    if bad:
+        raise NumericalFailure(f"crawler gait at N={N}, p={p:g}, w={w:g}, T={T:g}, ell={ell:g}: "
+                               f"{', '.join(bad[:3])} not finite (overflow or underflow in double "
+                               f"precision); bring the values closer to 1")
+    return to_jsonable(out)
+
+
+def _scalars(tree, prefix=""):
+    """``(name, float)`` for every number in a nested dict/list result."""
+    if isinstance(tree, dict):
+        for k, v in tree.items():
+            yield from _scalars(v, f"{prefix}{k}.")
+    elif isinstance(tree, (list, tuple)):
+        for v in tree:
+            yield from _scalars(v, prefix)
+    elif isinstance(tree, (int, float, np.number)) and not isinstance(tree, bool):
+        yield prefix.rstrip("."), float(tree)
+
+
+def _gait(N, p, w, periodic, T, ell) -> dict:
+    with np.errstate(over="ignore", invalid="ignore"):  # non-finite results are checked after
+        V, G = V_closed(N, p, ell), G_closed(N, w, ell)
+        return _gait_from(N, p, w, periodic, T, ell, V, G)
+
+
+def _gait_from(N, p, w, periodic, T, ell, V, G) -> dict:
     if periodic:
         pg = periodic_optimal_gait(N, p, w, ell, T)
         g = pg.gait
@@ -70,7 +108,7 @@ def gait(N: int, p: float, w: float, periodic: bool = False, T: float = 1.0, ell
         out["wavenumber"] = pg.wavenumber
         out["wavenumber_law"] = pg.wavenumber_real
         out["mu_max_fourier"] = pg.mu_max_fourier
-    return to_jsonable(out)
+    return out
 
 
 def derive(n_symbolic: int = 5, n_numeric: int = 12) -> dict:

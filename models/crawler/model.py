@@ -12,6 +12,8 @@ class CrawlerModel(Model):
     name = "crawler"
     description = "1D crawlers: friction law, waves, discrete crawler, optimal gaits (ch. 1, A)"
     reference = "thesis chapter 1, appendix A"
+    #: commands of its own besides the common ones
+    extra_commands = ("crawler gait",)
     parameters = (
         Parameter("N", "1", 15, 1, math.inf, "number of segments", "N"),
         Parameter("p", "1", 100.0, 0.0, math.inf, "friction exponent of (1.7)", "p"),

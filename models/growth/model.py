@@ -19,12 +19,23 @@ class GrowthModel(Model):
         Parameter("example", "1", 1, 1, 5, "growth-rate profile: Example 1-5 of section 2.4", "example"),
     )
 
-    def simulate(self, t_end: float | None = None, *, h: float = 0.05 * 3600.0):
-        """Scheme (2.31) for Example ``example`` (``motility simulate growth``); SI summary."""
+    #: scheme (2.31) takes steps of at most 3 min: 1000 h is at most 20000 steps
+    max_t_end = 1000 * 3600.0
+
+    def simulate(self, t_end: float | None = None, *, h: float | None = None):
+        """Scheme (2.31) for Example ``example`` (``motility simulate growth``); SI summary.
+
+        ``h`` (s) defaults to 3 min, or t_end/20 for runs shorter than an hour, so that a short
+        ``--t-end`` is not refused over a step the user never chose.
+        """
         from models.growth.cli import simulate_growth
         example = self.values["example"]
         if example != int(example):
             raise ValueError(f"example must be an integer in [1, 5]; got {example:g}")
+        if t_end is not None and not 0 < t_end <= self.max_t_end:
+            raise ValueError(f"t_end must be in (0, {self.max_t_end / 3600:g} h]; got {t_end:g} s")
+        if h is None:
+            h = min(0.05 * 3600.0, (60 * 3600.0 if t_end is None else t_end) / 20)
         kwargs = {"ell_0": self.values["ell_0"], "ell_g": self.values["ell_g"], "k": 1.0 / self.values["tau_g"]}
         return simulate_growth(int(example), t_end=60 * 3600.0 if t_end is None else t_end, h=h, **kwargs)
 

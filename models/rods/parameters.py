@@ -26,8 +26,8 @@ TAU_R = Parameter("tau_r", "s", 12 * MINUTE, 0.0, math.inf,
                   "gravitropic delay (the time unit of ω)", "τr", low_open=True)
 TAU_M = Parameter("tau_m", "s", 12 * MINUTE, 0.0, math.inf, "gravitropic memory", "τm",
                   low_open=True)
-TAU_RP = Parameter("tau_rp", "s", 12 * MINUTE, 0.0, math.inf, "proprioceptive delay", "τ̄r")
-TAU_MP = Parameter("tau_mp", "s", 12 * MINUTE, 0.0, math.inf, "proprioceptive memory", "τ̄m")
+TAU_RP = Parameter("tau_rp", "s", 12 * MINUTE, 0.0, math.inf, "proprioceptive delay", "τ̄r", low_open=True)
+TAU_MP = Parameter("tau_mp", "s", 12 * MINUTE, 0.0, math.inf, "proprioceptive memory", "τ̄m", low_open=True)
 BETA = Parameter("beta", "1", 0.8, 0.0, math.inf, "gravitropic sensitivity", "β")
 ETA = Parameter("eta", "1", 20.0, 0.0, math.inf, "proprioceptive sensitivity", "η")
 RADIUS = Parameter("r", "m", 0.5e-3, 0.0, math.inf, "cross-sectional radius", "r",

@@ -19,7 +19,7 @@ def run(capsys, *argv):
     (["roots", "pendulum", "--set", "y=1"], "y must be in [0, 1); got 1"),
     (["roots", "pendulum", "--set", "y=1.5"], "y must be in [0, 1); got 1.5"),
     (["roots", "rod-micro", "--set", "tau_g=-3h"], "tau_g must be in (0, inf) s; got -10800"),
-    (["simulate", "shoot", "--t-end", "-1h"], "t_end must be in (0, inf) s; got -3600"),
+    (["simulate", "shoot", "--t-end", "-1h"], "t_end must be in (0, 3.1536e+07] s; got -3600"),
     (["roots", "rod-micro", "--set", "tau_g=2..0h"], "tau_g: malformed value"),
     (["roots", "rod-micro", "--set", "tau_g=20 parsecs"], "tau_g: unknown unit 'parsecs'"),
     (["roots", "rod-micro", "--set", "tau_g=20kg"], "tau_g: unknown unit 'kg'"),

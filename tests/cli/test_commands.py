@@ -83,14 +83,30 @@ def test_sweep_resumes(capsys, tmp_path):
     first = run_json(capsys, *argv)
     second = run_json(capsys, *argv)
     assert first["computed"] == 9 and second["computed"] == 0 and second["reused"] == 9
-    rows = [json.loads(line) for line in out.read_text().splitlines()]
+    header, *rows = [json.loads(line) for line in out.read_text().splitlines()]
+    assert header["parameters"] == ["tau2", "y"] and header["spec"]["model"] == "pendulum"
+    assert header["spec"]["fixed"] == {"beta": 0.8, "tau1": 1.0}
+    assert len(rows) == 9
     assert {"tau2", "y", "unstable_roots", "spectral_abscissa", "certified"} <= set(rows[0])
 
 
-def test_crawler_gait_periodic(capsys):
-    payload = run_json(capsys, "crawler", "gait", "--N", "15", "--p", "100", "--w", "1", "--periodic")
-    assert 1 <= payload["wavenumber"] <= 7
-    assert len(payload["moduli"]) == 15 and payload["mu_max"] > 0
+@pytest.mark.parametrize("N, w", [(15, 1.0), (20, 0.05), (12, 30.0)])
+def test_crawler_gait_periodic(capsys, N, w):
+    """The wavenumber is the integer k in 1..N/2 maximising sin θ/(a + b cos θ) at θ = 2πk/N,
+    a = ℓ/3 + w/ℓ², b = ℓ/6 − w/ℓ² (the function whose stationary point gives (1.88)), and
+    the gait is that travelling wave: consecutive phases differ by ±2πk/N."""
+    payload = run_json(capsys, "crawler", "gait", "--N", str(N), "--p", "100", "--w", str(w), "--periodic")
+    a, b = 1 / 3 + w, 1 / 6 - w
+    ratio = [math.sin(2 * math.pi * k / N) / (a + b * math.cos(2 * math.pi * k / N))
+             for k in range(1, N // 2 + 1)]
+    expected = 1 + max(range(len(ratio)), key=ratio.__getitem__)
+    assert payload["wavenumber"] == expected
+    assert abs(payload["wavenumber_law"] - N / (2 * math.pi) * math.acos(0.5 * (6 * w - 1) / (3 * w + 1))) < 1e-12
+    step = 2 * math.pi * expected / N
+    for d in payload["phase_differences"]:
+        assert min(abs(math.remainder(d - step, 2 * math.pi)),
+                   abs(math.remainder(d + step, 2 * math.pi))) < 1e-8
+    assert len(payload["moduli"]) == N and payload["mu_max"] > 0
 
 
 def test_crawler_gait_bad_input(capsys):
