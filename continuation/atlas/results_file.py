@@ -242,9 +242,8 @@ class ResultsFile:
         stored = dict(row)
         stored["check"] = row_check(self.spec_digest, stored)
         data = (json.dumps(stored, allow_nan=False) + "\n").encode()
-        written = os.write(self._fd, data)
-        if written != len(data):  # a full disk mid-line: the partial line is quarantined on resume
-            raise OSError(f"short write to {self.path} ({written} of {len(data)} bytes)")
+        while data:  # a short write is retried; a full disk then raises ENOSPC itself, and the
+            data = data[os.write(self._fd, data):]  # partial line is quarantined on resume
         return stored
 
 
