@@ -3,7 +3,10 @@ import json
 import math
 
 import matplotlib
+import numpy as np
 import pytest
+from scipy.optimize import brentq
+from scipy.special import jv
 
 matplotlib.use("Agg")
 
@@ -44,8 +47,20 @@ def test_boundaries_fig3_7():
     assert abs(data["micro_tau_g_star_h"] - data["micro_closed_form_h"]) < 1e-8
     assert len(data["gravi"]) == 1 and len(data["pg"]) == 1
     assert data["b54_max_difference_h"] < 1e-6    # second route (B.54)
-    # the rod-pg curve passes below the red dot's neighbourhood at τg = 20 h: ℓ* ≈ 0.827 < 0.831
-    assert data["red_dot"]["ell_over_ell_c"] == pytest.approx(0.83, abs=0.005)
+    # the red dot is ℓ = 6.59 cm (Fig. 3.5) in units of ℓc = (α0 EI/q)^(1/3), α0 from Greenhill's
+    # condition J_{-1/3}(2√α0/3) = 0 and Table 3.1 (E = 10 MPa, r = 0.5 mm, ρ = 1000, g = 9.81)
+    x0 = brentq(lambda x: jv(-1 / 3, x), 1.0, 2.5)
+    alpha0 = 9 / 4 * x0 ** 2
+    E, r, rho, g = 10e6, 0.5e-3, 1000.0, 9.81
+    ell_c = (alpha0 * E * math.pi * r ** 4 / 4 / (rho * g * math.pi * r ** 2)) ** (1 / 3)
+    assert data["red_dot"]["ell_over_ell_c"] == pytest.approx(0.0659 / ell_c, rel=1e-9)
+    # the rod-pg curve crosses τg = 20 h at ℓ* ≈ 0.827 ℓc (Fig. 3.6a), just below the red dot
+    curve = data["pg"][0]
+    order = np.argsort(curve["tau_g_h"])
+    ell_at_20h = np.interp(20.0, np.asarray(curve["tau_g_h"])[order],
+                           np.asarray(curve["ell_over_ell_c"])[order])
+    assert abs(ell_at_20h - 0.827) < 2e-3
+    assert ell_at_20h < data["red_dot"]["ell_over_ell_c"]
     for panel in ("fig3_7a", "fig3_7b", "fig3_7c"):
         fig = FIGURES[panel].plot(data)
         assert fig.axes[0].lines

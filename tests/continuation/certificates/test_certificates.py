@@ -143,9 +143,19 @@ def test_lemma_B212_on_the_axis_at_a_b():
 
 
 # ---- pendulum (3.11) -------------------------------------------------------------------
-def test_pendulum_y_star_reference():
-    y_star, _ = pendulum_y_star()
-    assert abs(y_star - 0.99295) < 5e-5   # thesis: y* ≈ 0.993
+def test_pendulum_y_star_is_where_the_engine_finds_the_hopf_point():
+    """The closed form (3.10) against the engine: the reference is a root on the imaginary
+    axis, and ``hopf_points`` along y finds exactly that crossing, at that frequency."""
+    from continuation.branches.hopf import hopf_points
+    y_star, xi_star = pendulum_y_star()
+    assert abs(y_star - 0.993) < 5e-4   # thesis: y* ≈ 0.993
+    w = 1j * xi_star
+    assert abs((1 - y_star) * (w * w + TAU1 * w) * np.exp(w) + BETA * TAU2) < 1e-15
+    found = hopf_points(pendulum_equation(), "y", (0.98, 0.999), box=(-1.0, 0.5, 0.1, 3.0))
+    assert len(found) == 1
+    assert abs(found[0].value - y_star) < 1e-10
+    assert abs(found[0].omega - xi_star) < 1e-8   # omega is ξ, the root being iξ
+    assert found[0].crossing == "to_unstable"
 
 
 @pytest.mark.parametrize("dy, expected", [(-0.3, 0), (-1e-3, 0), (-1e-5, 0), (1e-5, 2), (1e-3, 2),
