@@ -1,8 +1,10 @@
 """Report builders of chapters 1-2: every figure computes JSON-ready data in quick
 mode and draws it; every published value of chapters 1-2 agrees at its stated tolerance."""
 import json
+import re
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -29,23 +31,48 @@ def quick_data():
     return {fid: FIGURES[fid].compute(True) for fid in FIGURE_IDS}
 
 
-def _axes_with_data(fig):
-    return [ax for ax in fig.axes if ax.lines or ax.collections or ax.patches or ax.images]
+def _cited_equations(text: str) -> list[str]:
+    return re.findall(r"\((\d\.\d+)\)", text)
+
+
+def _numbers(tree, out: set) -> set:
+    """Every number of a JSON tree, rounded to 9 digits."""
+    if isinstance(tree, dict):
+        for v in tree.values():
+            _numbers(v, out)
+    elif isinstance(tree, list):
+        for v in tree:
+            _numbers(v, out)
+    elif isinstance(tree, (int, float)) and not isinstance(tree, bool):
+        out.add(round(float(tree), 9))
+    return out
 
 
 @pytest.mark.parametrize("fid", FIGURE_IDS)
-def test_builder_is_registered_with_caption_and_method(fid):
+def test_builder_caption_cites_equations_of_its_chapter(fid):
+    """A builder registered under Fig. c.n describes chapter c's equations (a caption or
+    method copied from another figure's chapter fails)."""
     spec = FIGURES[fid]
-    assert spec.title and spec.caption and spec.method
+    cited = _cited_equations(spec.caption + " " + spec.method)
+    assert cited, spec.caption
+    chapter = fid[3]
+    assert any(e.split(".")[0] == chapter for e in cited), (fid, cited)
 
 
 @pytest.mark.parametrize("fid", FIGURE_IDS)
-def test_quick_data_is_json_and_plot_has_data(fid, quick_data):
-    data = quick_data[fid]
-    text = json.dumps(data, allow_nan=False)
-    fig = FIGURES[fid].plot(json.loads(text))     # the build plots cached (JSON round-tripped) data
+def test_plot_draws_the_computed_data(fid, quick_data):
+    """The lines drawn are the data's numbers (after a JSON round trip, as the build plots
+    cached data): at least one, and at least half of all lines; guides may be extra."""
+    data = json.loads(json.dumps(quick_data[fid], allow_nan=False))
+    numbers = _numbers(data, set())
+    fig = FIGURES[fid].plot(data)
     try:
-        assert _axes_with_data(fig)
+        lines = [ln for ax in fig.axes for ln in ax.lines]
+        from_data = [ln for ln in lines
+                     if np.size(ln.get_ydata()) and all(round(float(v), 9) in numbers
+                                                        for v in np.asarray(ln.get_ydata(), float)
+                                                        if np.isfinite(v))]
+        assert from_data and 2 * len(from_data) >= len(lines), (len(from_data), len(lines))
     finally:
         plt.close(fig)
 
@@ -69,9 +96,12 @@ def test_second_routes_of_the_figures_agree(quick_data):
         assert panel["closed_form_max_difference"] < 0.02 * max(panel["ell_v_ode"])
 
 
-def test_value_ids_cover_chapters_1_and_2():
-    assert sum(v.startswith("ch1_") for v in VALUE_IDS) >= 10
-    assert sum(v.startswith("ch2_") for v in VALUE_IDS) >= 2
+@pytest.mark.parametrize("vid", VALUE_IDS)
+def test_value_cites_an_equation_of_its_chapter(vid):
+    """Each value names where the thesis states it, in its own chapter."""
+    cited = _cited_equations(VALUES[vid].reference)
+    assert cited, VALUES[vid].reference
+    assert all(e.split(".")[0] == vid[2] for e in cited), (vid, cited)
 
 
 @pytest.mark.parametrize("vid", VALUE_IDS)
