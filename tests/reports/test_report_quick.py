@@ -1,8 +1,11 @@
 """`motility report --quick` builds every figure and value."""
 import json
 import os
+import signal
+import struct
 import subprocess
 import sys
+from xml.etree import ElementTree
 
 import pytest
 
@@ -24,14 +27,29 @@ def test_quick_report_builds(quick_report):
     assert (out / "index.html").exists()
 
 
+def _png_size(path) -> tuple[int, int]:
+    """Width and height from a PNG's IHDR chunk; fails on anything that is not a PNG."""
+    data = path.read_bytes()[:24]
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR", path
+    return struct.unpack(">II", data[16:24])
+
+
 def test_every_figure_id_present_with_png_svg_and_data(quick_report):
+    """Each figure is a real PNG, an SVG document, and the JSON data its plot was drawn from;
+    the page shows every PNG."""
     out, _ = quick_report
     summary = json.loads((out / "report.json").read_text())
     built = {f["id"] for f in summary["figures"] if f["status"] == "built"}
     assert set(EXPECTED_FIGURES) <= built, sorted(set(EXPECTED_FIGURES) - built)
+    index = (out / "index.html").read_text()
     for fid in EXPECTED_FIGURES:
-        for ext in ("png", "svg", "json"):
-            assert (out / f"{fid}.{ext}").stat().st_size > 0
+        width, height = _png_size(out / f"{fid}.png")
+        assert width >= 200 and height >= 150, (fid, width, height)
+        root = ElementTree.parse(out / f"{fid}.svg").getroot()
+        assert root.tag.endswith("svg"), fid
+        data = json.loads((out / f"{fid}.json").read_text())
+        assert isinstance(data, dict) and data, fid
+        assert f"{fid}.png" in index, fid
 
 
 def test_values_rows_complete_and_checks_pass(quick_report):
@@ -45,16 +63,27 @@ def test_values_rows_complete_and_checks_pass(quick_report):
     assert all(c["passed"] for c in values["derivation_checks"])
 
 
-def test_interrupted_build_leaves_previous_report(tmp_path, monkeypatch):
-    from reports import build
-    out = tmp_path / "rep"
-    out.mkdir()
-    (out / "index.html").write_text("previous")
-
-    def boom(*args, **kwargs):
-        raise KeyboardInterrupt
-    monkeypatch.setattr(build, "build_figures", boom)
-    with pytest.raises(KeyboardInterrupt):
-        build.build_report(str(out), quick=True)
-    assert (out / "index.html").read_text() == "previous"
-    assert [p.name for p in tmp_path.iterdir()] == ["rep"]
+def test_killed_build_leaves_the_previous_report(quick_report, tmp_path):
+    """A second build of the same report, killed with SIGKILL a few seconds in, leaves the
+    first one whole (same files, same bytes) and its half-built folder is removed by the
+    next build."""
+    out, proc = quick_report
+    assert proc.returncode == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    env = dict(os.environ, MOTILITY_CACHE=str(tmp_path / "cold-cache"))
+    build = subprocess.Popen([sys.executable, "-m", "continuation.cli", "report", "--quick",
+                              "--out", str(out)], env=env, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL)
+    try:
+        build.wait(timeout=4)
+    except subprocess.TimeoutExpired:
+        build.send_signal(signal.SIGKILL)
+        build.wait(timeout=30)
+    assert build.returncode == -signal.SIGKILL, "the build ended before it was killed"
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    builds = out.parent / f".{out.name}.builds"
+    assert len([p for p in builds.iterdir() if p.name != ".lock"]) == 2  # the killed one stays
+    from reports.publish import ReportTarget
+    with ReportTarget(str(out)):  # what the next build does first
+        pass
+    assert [p.name for p in builds.iterdir() if p.name != ".lock"] == [os.path.basename(os.readlink(out))]
