@@ -13,6 +13,7 @@ from __future__ import annotations
 import ast
 import cmath
 import math
+import time
 from typing import Callable
 
 import mpmath
@@ -20,7 +21,10 @@ import mpmath
 from continuation.equation.characteristic import CharacteristicEquation
 
 MAX_LENGTH = 2000
+#: nesting depth allowed; a chain of one operator (a + b + c ..., a * b * c ...) is one level
 MAX_DEPTH = 60
+#: wall-clock bound of the evaluations of one parsed expression (seconds; None: unbounded)
+MAX_SECONDS = 120.0
 FUNCTIONS = ("exp", "log", "sqrt", "sin", "cos", "sinh", "cosh",
              "airyai", "airybi", "airyaip", "airybip")
 
@@ -60,7 +64,7 @@ Node = Callable[[object, object], tuple]   # (z, backend) -> (value, derivative)
 def _compile(node: ast.AST, var: str, depth: int = 0) -> tuple[Node, bool]:
     """Return (closure, depends_on_var)."""
     if depth > MAX_DEPTH:
-        raise ValueError("expr: expression nested too deeply")
+        raise ValueError(f"expr: expression nested too deeply (more than {MAX_DEPTH} levels)")
     if isinstance(node, ast.Expression):
         return _compile(node.body, var, depth + 1)
     if isinstance(node, ast.Constant) and isinstance(node.value, (int, float, complex)) \
@@ -83,6 +87,9 @@ def _compile(node: ast.AST, var: str, depth: int = 0) -> tuple[Node, bool]:
         if isinstance(node.op, ast.UAdd):
             return inner, dep
         return (lambda z, k: tuple(-x for x in inner(z, k))), dep
+    if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub)):
+        terms = [(_compile(operand, var, depth + 1), sign) for operand, sign in _chain(node)]
+        return _sum([(closure, sign) for (closure, _), sign in terms]), any(d for (_, d), _ in terms)
     if isinstance(node, ast.BinOp):
         left, dl = _compile(node.left, var, depth + 1)
         right, dr = _compile(node.right, var, depth + 1)
@@ -126,12 +133,52 @@ def _binop(op, left: Node, right: Node, right_depends: bool) -> Node:
     raise ValueError(f"expr: operator {type(op).__name__} is not allowed; allowed: + - * / **")
 
 
-def _add(x, y):
-    return x[0] + y[0], x[1] + y[1]
+def _chain(node: ast.BinOp) -> list[tuple[ast.AST, int]]:
+    """The terms of ``a + b - c + ...`` with their signs, read without recursion (a long flat
+    sum is one level of nesting, not one per term)."""
+    terms = []
+    while isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub)):
+        terms.append((node.right, 1 if isinstance(node.op, ast.Add) else -1))
+        node = node.left
+    terms.append((node, 1))
+    return terms[::-1]
 
 
-def _sub(x, y):
-    return x[0] - y[0], x[1] - y[1]
+def _sum(terms: list[tuple[Node, int]]) -> Node:
+    def total(z, k):
+        value, slope = k.const(0), k.const(0)
+        for closure, sign in terms:
+            v, d = closure(z, k)
+            if sign > 0:
+                value, slope = value + v, slope + d
+            else:
+                value, slope = value - v, slope - d
+        return value, slope
+    return total
+
+
+class _Deadline:
+    """Raises NumericalFailure once the evaluations of one expression have run ``seconds``
+    (checked every few evaluations, so the cost of the check stays negligible)."""
+
+    def __init__(self, seconds: float | None, text: str):
+        self.seconds, self.text = seconds, text
+        self.start: float | None = None
+        self.count = 0
+
+    def tick(self) -> None:
+        if self.seconds is None:
+            return
+        self.count += 1
+        if self.start is None:
+            self.start = time.monotonic()
+        elif self.count % 64 == 0 and time.monotonic() - self.start > self.seconds:
+            from continuation.errors import NumericalFailure
+            each = (time.monotonic() - self.start) / self.count
+            raise NumericalFailure(
+                f"expr: evaluating the expression took more than {self.seconds:g} s "
+                f"({self.count} evaluations, {each * 1e3:.3g} ms each); simplify it or give a "
+                f"smaller --box")
 
 
 def _call(name: str, inner: Node) -> Node:
@@ -160,13 +207,23 @@ def _call(name: str, inner: Node) -> Node:
     return f
 
 
-def parse_expression(text: str, var: str = "s") -> CharacteristicEquation:
+_DEFAULT = object()
+
+
+def parse_expression(text: str, var: str = "s", *,
+                     max_seconds=_DEFAULT) -> CharacteristicEquation:
     """Parse ``text`` into a :class:`CharacteristicEquation` in the variable ``var``.
+
+    ``max_seconds`` bounds the wall-clock time of all evaluations of the returned equation
+    (a root search has a budget of evaluations, but one evaluation of a long sum of Airy
+    functions can cost milliseconds); default :data:`MAX_SECONDS`, None leaves them unbounded.
 
     Raises
     ------
     ValueError
         Anything outside the whitelist, with the offending construct named.
+    NumericalFailure
+        From the evaluations, once they have run longer than ``max_seconds``.
     """
     if not var.isidentifier() or var in FUNCTIONS or var in ("pi", "e", "I"):
         raise ValueError(f"var: {var!r} is not a valid variable name")
@@ -176,20 +233,27 @@ def parse_expression(text: str, var: str = "s") -> CharacteristicEquation:
         tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError as exc:
         raise ValueError(f"expr: cannot parse {text!r}: {exc.msg}") from None
+    except (RecursionError, MemoryError):
+        raise ValueError(f"expr: expression nested too deeply (more than {MAX_DEPTH} levels)") from None
     node, depends = _compile(tree, var)
     if not depends:
         raise ValueError(f"expr: the expression does not depend on {var!r}")
+    deadline = _Deadline(MAX_SECONDS if max_seconds is _DEFAULT else max_seconds, text)
 
     def f(z):
+        deadline.tick()
         return node(complex(z), _Double)[0]
 
     def df(z):
+        deadline.tick()
         return node(complex(z), _Double)[1]
 
     def f_mp(z):
+        deadline.tick()
         return node(mpmath.mpmathify(z), _Mp)[0]
 
     def df_mp(z):
+        deadline.tick()
         return node(mpmath.mpmathify(z), _Mp)[1]
 
     return CharacteristicEquation(name=f"expr: {text}", parameters=(), values={}, f=f, df_domega=df,
