@@ -10,27 +10,14 @@ from pathlib import Path
 
 from continuation.cli._common import UsageError
 
-#: commands that need a characteristic equation
-EQUATION_COMMANDS = ("roots", "check", "hopf", "boundary", "sweep", "orbits")
-
-
 def characteristic_of(model, command: str):
-    """``model.characteristic()``, or a UsageError naming the commands the model supports."""
+    """``model.characteristic()``, or a UsageError (exit 2) when the model has none: the
+    model's own message says which commands it supports."""
     try:
         return model.characteristic()
-    except NotImplementedError:
-        raise UsageError(f"model: {model.name} has no characteristic equation, so `{command}` "
-                         f"does not apply; {model.name} supports: "
-                         f"{', '.join(supported_commands(model))}") from None
-
-
-def supported_commands(model) -> list[str]:
-    """The commands that apply to ``model`` (judged from what it provides, not a list)."""
-    commands = ["derive"]
-    if callable(getattr(model, "simulate", None)):
-        commands.append("simulate")
-    commands += list(getattr(model, "extra_commands", ()))
-    return commands
+    except NotImplementedError as exc:
+        raise UsageError(str(exc) or f"model: {model.name} has no characteristic equation, "
+                                     f"which `{command}` needs") from None
 
 
 def check_output_file(path: str, option: str) -> Path:
