@@ -184,6 +184,10 @@ def build_report(out: str, quick: bool = False, only=()) -> int:
         try:
             # --only over a complete report: rebuild those items, carry the rest over
             merge = bool(only) and previous is not None and previous.get("complete")
+            if merge and bool(previous.get("quick")) != bool(quick):
+                mode = "with" if previous.get("quick") else "without"
+                raise ValueError(f"--only: the report in {out_path} was built {mode} --quick; "
+                                 f"rebuild items in the same mode, or rebuild it whole")
             if merge:
                 _carry_over(target.current(), build)
             figures = build_figures(build, quick, set(only))

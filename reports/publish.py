@@ -104,8 +104,12 @@ class ReportTarget:
             return None
         try:
             return json.loads((current / MARKER).read_text())
-        except (OSError, ValueError):
-            return {"complete": (current / "report.json").exists(), "legacy": True}
+        except (OSError, ValueError):  # a report of the older layout: its summary says
+            try:
+                summary = json.loads((current / "report.json").read_text())
+            except (OSError, ValueError):
+                return {"complete": False, "legacy": True}
+            return {"complete": True, "quick": bool(summary.get("quick")), "legacy": True}
 
     def clean(self) -> None:
         """Remove what dead builds left: build folders not shown by ``out``, stray links, and

@@ -170,3 +170,13 @@ def test_cache_damaged_entries_are_dropped_and_unwritable_cache_is_skipped(stand
     monkeypatch.setenv("MOTILITY_CACHE", str(stand_in / "blocked" / "cache"))
     assert cache.store("figure", "f1", True, {"a": 1}) is False
     assert "cache not written" in capsys.readouterr().err
+
+
+def test_only_in_another_mode_than_the_report_is_refused(stand_in):
+    """Rebuilding one item with --quick inside a full report would mix coarse and fine data."""
+    out = stand_in / "report"
+    build.build_report(str(out), quick=False)
+    before = sorted(p.name for p in out.iterdir())
+    with pytest.raises(ValueError, match=r"--only: the report in .* was built without --quick"):
+        build.build_report(str(out), quick=True, only=["f2"])
+    assert sorted(p.name for p in out.iterdir()) == before and _marker(out)["complete"]
