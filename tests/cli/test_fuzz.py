@@ -115,6 +115,15 @@ def structural_cases() -> list[tuple[list[str], str]]:
         (["report", "--out", "."], "--out"),
         (["report", "--out", ""], "--out"),
         (["check", "nosuch-model"], "nosuch-model"),
+        (["roots", "--expr", "__import__('os').system('rm -rf .')"], "expr"),
+        (["roots", "--expr", "s.__class__"], "expr"),
+        (["roots", "--expr", "(" * 300 + "s" + ")" * 300], "expr"),
+        (["roots", "--expr", "exp(" * 80 + "s" + ")" * 80], "expr"),
+        (["roots", "--expr", "s" * 2001], "expr"),
+        (["roots", "--expr", "1 + 2"], "expr"),
+        (["roots", "--expr", "s +"], "expr"),
+        (["roots", "--expr", "s", "--var", "exp"], "var"),
+        (["roots", "--expr", "s + 1", "pendulum"], "roots"),
     ]
     for model in ("rod-3d", "shoot", "crawler", "growth"):
         structural += [(["check", model], model), (["roots", model], model),
