@@ -1,11 +1,14 @@
 """The ``motility`` command (the command-line contract: README, "Command line").
 
 Exit status: 0 success; 1 a derivation check failed; 2 bad input (one line on stderr naming
-the parameter and its valid range); 3 numerical failure (a diagnostic on stderr).
+the parameter and its valid range), including a model without what the command needs; 3
+numerical failure (a diagnostic on stderr), an arithmetic error deep in a computation, or a
+disk that refuses the output (full, read-only), one line.
 """
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 from importlib.metadata import entry_points
 
@@ -66,8 +69,12 @@ def main(argv: list[str] | None = None) -> int:
                          f"(the parameter values are beyond what double precision resolves)\n")
         return 3
     except OSError as exc:  # a full or read-only disk, a vanished folder: not the input's fault
-        sys.stderr.write(f"motility: cannot write: {_first_line(exc)}\n")
+        what = "cannot write" if exc.errno in _DISK_FULL_OR_READ_ONLY else "file system error"
+        sys.stderr.write(f"motility: {what}: {_first_line(exc)}\n")
         return 3
+
+
+_DISK_FULL_OR_READ_ONLY = {errno.ENOSPC, errno.EROFS, errno.EDQUOT, errno.EFBIG}
 
 
 def _first_line(exc: BaseException) -> str:
