@@ -370,3 +370,20 @@ def test_dask_address_without_scheduler_fails_fast_with_the_address():
                                                r"tcp://127.0.0.1:1 within 1 s"):
         sweep(POINTS[:2], pendulum_root, executor="dask:tcp://127.0.0.1:1", connect_timeout=1.0)
     assert time.perf_counter() - start < 15
+
+
+def test_sweep_object_and_options():
+    """The driver is an object with frozen, self-checking options; sweep() is a thin call."""
+    from continuation.atlas.sweep import Sweep, SweepOptions
+    with pytest.raises(ValueError, match=r"max_workers must be an integer in \[1, inf\); got 0"):
+        SweepOptions(max_workers=0)
+    with pytest.raises(ValueError, match=r"connect_timeout must be a number in \(0, inf\) s"):
+        SweepOptions(connect_timeout=0)
+    with pytest.raises(ValueError, match="on_error must be 'raise' or 'record'"):
+        SweepOptions(on_error="ignore")
+    run = Sweep(POINTS, pendulum_root, SweepOptions(max_points=3))
+    result = run.run()
+    assert result.computed == 3 and not result.complete and sorted(run.rows) == [0, 1, 2]
+    assert result.rows == sweep(POINTS, pendulum_root, max_points=3).rows
+    with pytest.raises(TypeError):
+        sweep(POINTS, pendulum_root, no_such_option=1)
