@@ -115,6 +115,8 @@ class ReportTarget:
         """Remove what dead builds left: build folders not shown by ``out``, stray links, and
         the temporary folders of the older layout (``.DIR-xxxxxxxx``, ``.DIR-old-PID``)."""
         current = self.current()
+        if current is None and not (self.out.exists() or self.out.is_symlink()):
+            current = self._recover()
         for entry in self.builds.iterdir():
             if entry.name == ".lock" or (current is not None and entry == current):
                 continue
@@ -123,6 +125,28 @@ class ReportTarget:
         for entry in self.out.parent.iterdir():
             if pattern.match(entry.name):
                 _remove(entry)
+
+    def _recover(self) -> Path | None:
+        """``out`` is absent but a finished report is among the builds (a build killed between
+        moving an older-layout report aside and linking the new one): show the newest again."""
+        # a build is finished once its marker is written (last); a moved older-layout report
+        # has none, but was whole when it was moved
+        finished = [entry for entry in self.builds.iterdir() if entry.is_dir() and (
+            (entry / MARKER).is_file() or (entry.name.startswith("previous-") and _is_report(entry)))]
+        if not finished:
+            return None
+        newest = max(finished, key=lambda entry: entry.stat().st_mtime)
+        self._link(newest)
+        return newest
+
+    def _link(self, build: Path) -> None:
+        """Point ``out`` at ``build`` in one rename (a new link moved over the old one)."""
+        link = self.out.parent / f".{self.out.name}-link-{os.getpid()}"
+        if link.is_symlink() or link.exists():
+            link.unlink()
+        os.symlink(os.path.join(self.builds.name, build.name), link)
+        os.replace(link, self.out)
+        _sync_folder(self.out.parent)
 
     # -- a build --------------------------------------------------------------------------------
     def new_build(self) -> Path:
@@ -143,12 +167,7 @@ class ReportTarget:
                 previous = self.builds / f"previous-{os.getpid()}"
             else:
                 self.out.rmdir()
-        link = self.out.parent / f".{self.out.name}-link-{os.getpid()}"
-        if link.is_symlink() or link.exists():
-            link.unlink()
-        os.symlink(os.path.join(self.builds.name, build.name), link)
-        os.replace(link, self.out)
-        _sync_folder(self.out.parent)
+        self._link(build)
         if previous is not None and previous.resolve() != build.resolve():
             _remove(previous)
 

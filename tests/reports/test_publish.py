@@ -180,3 +180,26 @@ def test_only_in_another_mode_than_the_report_is_refused(stand_in):
     with pytest.raises(ValueError, match=r"--only: the report in .* was built without --quick"):
         build.build_report(str(out), quick=True, only=["f2"])
     assert sorted(p.name for p in out.iterdir()) == before and _marker(out)["complete"]
+
+
+def test_a_report_moved_aside_by_a_killed_build_is_shown_again(stand_in):
+    """Killed between moving an older-layout report among the builds and linking the new
+    one, a build left no `report/`; the next build shows the moved report again first."""
+    out = stand_in / "report"
+    builds = stand_in / ".report.builds"
+    builds.mkdir()
+    moved = builds / "previous-4242"
+    moved.mkdir()
+    (moved / "report.json").write_text(json.dumps({"figures": [], "environment": {}}))
+    (moved / "index.html").write_text("the old report")
+    with ReportTarget(str(out)):
+        assert out.is_symlink() and (out / "index.html").read_text() == "the old report"
+
+
+def test_a_killed_first_build_without_its_marker_is_not_shown(stand_in):
+    out = stand_in / "report"
+    half = stand_in / ".report.builds" / "20260101T000000-999-1"
+    half.mkdir(parents=True)
+    (half / "report.json").write_text(json.dumps({"figures": [], "environment": {}}))
+    with ReportTarget(str(out)):
+        assert not out.exists() and not half.exists()
