@@ -5,6 +5,7 @@ import functools
 import hashlib
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -178,8 +179,6 @@ def sweep_spec(model, axes) -> dict:
 def code_version(model_class) -> str:
     """A digest of the engine's sources and of the model's package (or its own file)."""
     import continuation
-    import sys
-    from pathlib import Path
     module = sys.modules[model_class.__module__]
     roots = [Path(continuation.__file__).parent]
     top = sys.modules.get(model_class.__module__.split(".")[0])
@@ -197,7 +196,9 @@ def code_version(model_class) -> str:
 
 
 def run_sweep(args) -> int:
-    from continuation.atlas.sweep import grid, sweep, SweepOptions
+    from continuation.atlas.sweep import Sweep, SweepOptions, grid
+    # a point whose analysis fails numerically is recorded with its error (and redone on resume);
+    # the sweep goes on, and the command exits 3 at the end naming the failed points
     options = SweepOptions(executor=args.executor, on_error="record")  # checked before any work
     if args.out is not None:
         check_output_file(args.out, "--out")
@@ -221,10 +222,7 @@ def run_sweep(args) -> int:
     points = grid(**{name: values for name, _, values in axes})
     analysis = functools.partial(sweep_point, model.name, tuple(sorted(settings.items())),
                                  tuple((n, e) for n, e, _ in axes))
-    # a point whose analysis fails numerically is recorded with its error (and redone on resume);
-    # the sweep goes on, and the command exits 3 at the end naming the failed points
-    result = sweep(points, analysis, out=args.out, spec=sweep_spec(model, axes),
-                   **{f: getattr(options, f) for f in ("executor", "on_error")})
+    result = Sweep(points, analysis, options, out=args.out, spec=sweep_spec(model, axes)).run()
     if result.quarantined:
         sys.stderr.write(f"motility: sweep: {result.quarantined} damaged line(s) of {args.out} "
                          f"moved to {result.quarantine_path}\n")
