@@ -1,11 +1,14 @@
 """The ``motility`` command (the command-line contract: README, "Command line").
 
 Exit status: 0 success; 1 a derivation check failed; 2 bad input (one line on stderr naming
-the parameter and its valid range); 3 numerical failure (a diagnostic on stderr).
+the parameter and its valid range), including a model without what the command needs; 3
+numerical failure (a diagnostic on stderr), an arithmetic error deep in a computation, or a
+disk that refuses the output (full, read-only), one line.
 """
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 from importlib.metadata import entry_points
 
@@ -59,9 +62,25 @@ def main(argv: list[str] | None = None) -> int:
     except NumericalFailure as exc:
         sys.stderr.write(f"motility: numerical failure: {exc}\n")
         return 3
-    except ValueError as exc:
-        sys.stderr.write(f"motility: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}\n")
+    except (ValueError, NotImplementedError) as exc:  # bad input; a model without the feature
+        sys.stderr.write(f"motility: {_first_line(exc)}\n")
         return 2
+    except ArithmeticError as exc:  # overflow, division by zero deep in a computation
+        sys.stderr.write(f"motility: numerical failure: {type(exc).__name__}: {_first_line(exc)} "
+                         f"(the parameter values are beyond what double precision resolves)\n")
+        return 3
+    except OSError as exc:  # a full or read-only disk, a vanished folder: not the input's fault
+        what = "cannot write" if exc.errno in _DISK_FULL_OR_READ_ONLY else "file system error"
+        sys.stderr.write(f"motility: {what}: {_first_line(exc)}\n")
+        return 3
+
+
+_DISK_FULL_OR_READ_ONLY = {errno.ENOSPC, errno.EROFS, errno.EDQUOT, errno.EFBIG}
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc)
+    return text.splitlines()[0] if text.strip() else type(exc).__name__
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -50,7 +50,7 @@ def run_roots(args) -> int:
         if args.model is None:
             raise UsageError("roots: give a MODEL or --expr")
         model = make_model(args.model, args.set)
-        equation = equation_of(model)
+        equation = equation_of(model, args.command)
         fn = equation.bind()
         box = parse_box(args.box, equation.box)
         unit, label = fn.time_unit(), "dimensionless (omega times the model's time unit)"
@@ -97,7 +97,7 @@ def run_check(args) -> int:
 def run_hopf(args) -> int:
     from continuation.branches.hopf import hopf_points
     model = make_model(args.model, args.set)
-    equation = equation_of(model)
+    equation = equation_of(model, "hopf")
     lo_raw, hi_raw = parse_range(args.range)
     name, (lo, hi) = equation_parameter(model, equation, args.param, (lo_raw, hi_raw))
     if not lo < hi:

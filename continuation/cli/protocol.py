@@ -75,10 +75,12 @@ class CommandLineModel(Protocol):
         itself a parameter of the characteristic equation."""
 
 
-def equation_of(model: CommandLineModel) -> CharacteristicEquation:
-    """The model's characteristic equation, carrying the model's search box."""
+def equation_of(model: CommandLineModel, command: str = "this command") -> CharacteristicEquation:
+    """The model's characteristic equation, carrying the model's search box; a UsageError
+    (exit 2) naming what the model supports when it has none."""
     from dataclasses import replace
-    equation = model.characteristic()
+    from continuation.cli._checks import characteristic_of
+    equation = characteristic_of(model, command)
     if model.search_box is not None and equation.search_box is None:
         equation = replace(equation, search_box=tuple(model.search_box))
     return equation

@@ -5,6 +5,7 @@ import cmath
 import functools
 import io
 import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -36,6 +37,13 @@ def pendulum_root(point, counter: str | None = None, fail_after: int | None = No
         w -= f / d
     return {"re": w.real, "im": abs(w.imag), "unstable_roots": 2 if w.real > 0 else 0,
             "certified": False, "np_value": np.float64(w.real)}
+
+
+def file_rows(path) -> list[dict]:
+    """The rows of a results file (its header line skipped, each row's check dropped)."""
+    lines = [json.loads(s) for s in Path(path).read_text().splitlines() if s.strip()]
+    assert "motility_sweep" in lines[0]
+    return [{k: v for k, v in row.items() if k != "check"} for row in lines[1:]]
 
 
 def _count(path) -> int:
@@ -82,7 +90,7 @@ def test_serial_and_processes_give_identical_rows(tmp_path):
     row = serial.rows[0]
     assert set(row) == {"index", "y", "tau2", "re", "im", "unstable_roots", "certified", "np_value"}
     # the file holds the same rows, one per line (order of completion)
-    lines = [json.loads(s) for s in (tmp_path / "p.jsonl").read_text().splitlines()]
+    lines = file_rows(tmp_path / "p.jsonl")
     assert sorted(lines, key=lambda r: r["index"]) == serial.rows
     # physics sanity: the root crosses near y* = 1 − 0.8 τ2 sin ξ*/ξ* (≈ 0.993 at τ2 = 0.01)
     assert any(r["unstable_roots"] == 2 for r in serial.rows)
@@ -94,7 +102,7 @@ def test_interrupted_sweep_resumes_with_only_the_missing_points(tmp_path):
     k = 11
     with pytest.raises(RuntimeError, match="simulated interruption"):
         sweep(POINTS, functools.partial(pendulum_root, counter=str(counter), fail_after=k), out=out)
-    assert _count(counter) == k and len(out.read_text().splitlines()) == k
+    assert _count(counter) == k and len(file_rows(out)) == k
     again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out)
     assert _count(counter) == len(POINTS)  # only the missing points were evaluated
     assert again.reused == k and again.computed == len(POINTS) - k and again.complete
@@ -110,7 +118,7 @@ def test_interrupted_parallel_sweep_keeps_finished_rows(tmp_path):
     with pytest.raises(RuntimeError, match="simulated interruption"):
         sweep(POINTS, functools.partial(pendulum_root, counter=str(counter), fail_after=9),
               out=out, executor="processes", max_workers=2, chunksize=3)
-    written = len(out.read_text().splitlines())
+    written = len(file_rows(out))
     assert 0 < written <= _count(counter)
     again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out,
                   executor="processes", max_workers=2)
@@ -130,9 +138,9 @@ def test_max_points_then_resume(tmp_path):
 def test_resume_survives_a_truncated_line_and_reformatted_floats(tmp_path):
     out, counter = tmp_path / "run.jsonl", tmp_path / "count"
     full = sweep(POINTS, pendulum_root, out=out)
-    lines = out.read_text().splitlines()
+    header, *lines = out.read_text().splitlines()
     # rewrite parameter values with another float formatting (%.15g), truncate the last line
-    rewritten = []
+    rewritten = [header]
     for line in lines[:-1]:
         row = json.loads(line)
         row["y"], row["tau2"] = float(f"{row['y']:.15g}"), float(f"{row['tau2']:.15g}")
@@ -141,8 +149,10 @@ def test_resume_survives_a_truncated_line_and_reformatted_floats(tmp_path):
     again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out)
     assert _count(counter) == 1 and again.reused == len(POINTS) - 1
     assert again.rows == [dict(r, y=p["y"], tau2=p["tau2"]) for r, p in zip(full.rows, POINTS)]
-    # the appended row starts on its own line
-    assert all(json.loads(s) for s in out.read_text().splitlines()[-1:])
+    # the truncated line was moved aside, the file is valid JSON lines again
+    assert again.quarantined == 1
+    assert Path(again.quarantine_path).read_text() == lines[-1][: len(lines[-1]) // 2] + "\n"
+    assert len(file_rows(out)) == len(POINTS)
 
 
 def test_resume_false_overwrites(tmp_path):
@@ -151,7 +161,7 @@ def test_resume_false_overwrites(tmp_path):
     again = sweep(POINTS[:4], functools.partial(pendulum_root, counter=str(counter)), out=out,
                   resume=False)
     assert _count(counter) == 4 and again.reused == 0
-    assert len(out.read_text().splitlines()) == 4
+    assert len(file_rows(out)) == 4
 
 
 def test_killed_subprocess_then_resume(tmp_path):
@@ -179,7 +189,7 @@ def test_killed_subprocess_then_resume(tmp_path):
     finally:
         if proc.poll() is None:
             proc.kill()
-    done = len([s for s in out.read_text().splitlines() if s.strip()])
+    done = len(file_rows(out))
     assert 8 <= done < len(POINTS)
     before = _count(counter)
     again = sweep(POINTS, functools.partial(pendulum_root, counter=str(counter)), out=out)
@@ -241,3 +251,139 @@ def test_progress_line_and_eta():
     assert Progress(5, stream=io.StringIO()).enabled is False  # not a terminal
     assert format_duration(3725) == "1:02:05" and format_duration(65) == "1:05"
     assert format_duration(float("inf")) == "--:--"
+
+
+# ---------------------------------------------------------------------------------------------
+# the results file: resume key, one writer, damaged lines
+
+
+SPEC = {"model": "pendulum", "fixed": {"beta": 0.8}, "code": "abc"}
+
+
+def test_resume_refuses_a_file_of_another_specification(tmp_path):
+    """A file written with beta = 0.8 was resumed by a run with beta = 3 (rows of the wrong
+    computation reused); it is refused, naming the parameter that differs, and left intact."""
+    out = tmp_path / "run.jsonl"
+    sweep(POINTS[:4], pendulum_root, out=out, spec=SPEC)
+    before = out.read_bytes()
+    other = {**SPEC, "fixed": {"beta": 3.0}}
+    with pytest.raises(ValueError, match=r"holds another sweep \(fixed.beta: 0.8 in the file, "
+                                         r"3.0 now\)"):
+        sweep(POINTS[:4], pendulum_root, out=out, spec=other)
+    with pytest.raises(ValueError, match=r"model: 'pendulum' in the file, 'pendulum-discrete' now"):
+        sweep(POINTS[:4], pendulum_root, out=out, spec={**SPEC, "model": "pendulum-discrete"})
+    with pytest.raises(ValueError, match=r"parameters: \['y', 'tau2'\] in the file, \['y'\] now"):
+        sweep([{"y": 0.9}], pendulum_root, out=out, spec=SPEC)
+    assert out.read_bytes() == before
+    # the same specification resumes
+    again = sweep(POINTS[:4], pendulum_root, out=out, spec=dict(SPEC))
+    assert again.reused == 4 and again.computed == 0
+
+
+def test_a_row_copied_from_another_specification_is_not_reused(tmp_path):
+    """Rows carry a digest binding them to their specification: splicing one file's rows into
+    another's (same header) does not make them reusable."""
+    a, b = tmp_path / "a.jsonl", tmp_path / "b.jsonl"
+    sweep(POINTS[:4], pendulum_root, out=a, spec=SPEC)
+    sweep(POINTS[4:8], pendulum_root, out=b, spec={**SPEC, "code": "other"})
+    header, *rows_a = a.read_text().splitlines()
+    rows_b = b.read_text().splitlines()[1:]
+    a.write_text("\n".join([header, *rows_a, *rows_b]) + "\n")
+    counter = tmp_path / "count"
+    again = sweep(POINTS[:8], functools.partial(pendulum_root, counter=str(counter)), out=a,
+                  spec=SPEC)
+    assert again.reused == 4 and _count(counter) == 4 and again.quarantined == 4
+    assert again.rows == sweep(POINTS[:8], pendulum_root).rows
+
+
+@pytest.mark.parametrize("damage", ["garbage", "nul", "merged", "tampered", "truncated"])
+def test_damaged_lines_are_quarantined_and_recomputed(tmp_path, damage):
+    """Damaged lines were resumed and left in the file forever, and a tampered row (a count
+    edited by hand) was reused; now each is moved to F.quarantine, the file is valid JSON
+    lines again, and the point is computed afresh."""
+    out, counter = tmp_path / "run.jsonl", tmp_path / "count"
+    full = sweep(POINTS[:6], pendulum_root, out=out, spec=SPEC)
+    header, *lines = out.read_text().splitlines()
+    row = json.loads(lines[2])
+    if damage == "garbage":
+        lines[2] = "}{ not json"
+    elif damage == "nul":
+        lines[2] = "\0" * 40
+    elif damage == "merged":
+        lines[2] = lines[2] + lines[3]
+        del lines[3]
+    elif damage == "tampered":
+        row["unstable_roots"] = 7 - row["unstable_roots"]
+        lines[2] = json.dumps(row)
+    elif damage == "truncated":
+        lines[2] = lines[2][:25]
+    out.write_text("\n".join([header, *lines]) + "\n")
+    again = sweep(POINTS[:6], functools.partial(pendulum_root, counter=str(counter)), out=out,
+                  spec=SPEC)
+    recomputed = 2 if damage == "merged" else 1
+    assert again.quarantined == 1 and _count(counter) == recomputed
+    assert again.rows == full.rows
+    assert Path(again.quarantine_path).read_text().count("\n") == 1
+    stored = file_rows(out)  # every line parses, the header first, one row per point
+    assert sorted(r["index"] for r in stored) == list(range(6))
+
+
+def test_a_file_without_header_is_refused_untouched(tmp_path):
+    out = tmp_path / "notes.jsonl"
+    out.write_text('{"y": 0.97, "tau2": 0.005, "re": 1}\nplain text\n')
+    before = out.read_bytes()
+    with pytest.raises(ValueError, match="is not a sweep results file written by motility"):
+        sweep(POINTS[:2], pendulum_root, out=out)
+    assert out.read_bytes() == before and not (tmp_path / "notes.jsonl.quarantine").exists()
+
+
+def test_a_second_writer_is_refused(tmp_path):
+    """Two sweeps on one file both wrote every point (twice the lines); the second is refused
+    while the first holds the file."""
+    from continuation.atlas.results_file import ResultsFile
+    out = tmp_path / "run.jsonl"
+    with ResultsFile(out, ("y", "tau2"), {}):
+        with pytest.raises(ValueError, match=r"is being written by another sweep \(process "
+                                             rf"{os.getpid()}\)"):
+            sweep(POINTS[:2], pendulum_root, out=out)
+    assert sweep(POINTS[:2], pendulum_root, out=out).computed == 2  # released on exit
+
+
+def test_grid_refuses_reversed_empty_and_oversized_ranges():
+    with pytest.raises(ValueError, match=r"y: need lo < hi for n = 3 points \(or n = 1\); "
+                                         r"got \(0.5, 0.5, 3\)"):
+        grid(y=(0.5, 0.5, 3))
+    with pytest.raises(ValueError, match="y: need lo < hi for n = 3 points"):
+        grid(y=(0.9, 0.5, 3))
+    with pytest.raises(ValueError, match=r"grid: at most 1000000 points in all; got 100000000 "
+                                         r"\(10000 x 10000\)"):
+        grid(a=(0, 1, 10_000), b=(0, 1, 10_000))
+    assert grid(y=(0.5, 0.5, 1)) == [{"y": 0.5}]
+
+
+def test_dask_address_without_scheduler_fails_fast_with_the_address():
+    """`--executor dask:tcp://127.0.0.1:1` waited 30 s and ended in an OSError traceback."""
+    pytest.importorskip("dask.distributed")
+    from continuation.errors import NumericalFailure
+    start = time.perf_counter()
+    with pytest.raises(NumericalFailure, match=r"no dask scheduler answered at "
+                                               r"tcp://127.0.0.1:1 within 1 s"):
+        sweep(POINTS[:2], pendulum_root, executor="dask:tcp://127.0.0.1:1", connect_timeout=1.0)
+    assert time.perf_counter() - start < 15
+
+
+def test_sweep_object_and_options():
+    """The driver is an object with frozen, self-checking options; sweep() is a thin call."""
+    from continuation.atlas.sweep import Sweep, SweepOptions
+    with pytest.raises(ValueError, match=r"max_workers must be an integer in \[1, inf\); got 0"):
+        SweepOptions(max_workers=0)
+    with pytest.raises(ValueError, match=r"connect_timeout must be in \(0, inf\); got"):
+        SweepOptions(connect_timeout=0)
+    with pytest.raises(ValueError, match="on_failure must be one of 'raise', 'record'"):
+        SweepOptions(on_failure="ignore")
+    run = Sweep(POINTS, pendulum_root, SweepOptions(max_points=3))
+    result = run.run()
+    assert result.computed == 3 and not result.complete and sorted(run.rows) == [0, 1, 2]
+    assert result.rows == sweep(POINTS, pendulum_root, max_points=3).rows
+    with pytest.raises(TypeError):
+        sweep(POINTS, pendulum_root, no_such_option=1)
