@@ -20,8 +20,9 @@ Winding with error control
     quasi-polynomials L is a proven coefficient bound; for general functions L is estimated
     from |Δ'| at the segment ends and middle times a safety factor (then the count is not a
     proof: use the ball-arithmetic mode, :mod:`continuation.certificates.ball`).
-    Failing segments are bisected; the total change of argument divided by 2π must be within
-    1e-6 of an integer, else :class:`NumericalFailure`.
+    Failing segments are bisected (the one winding core, :mod:`continuation.roots.winding`,
+    with its :class:`~continuation.roots.winding.LipschitzTest`); the total change of argument
+    divided by 2π must be within 1e-6 of an integer, else :class:`NumericalFailure`.
 
 Logarithmic mode
     Where |Δ| may be beyond double range on the contour (the rods' Airy determinants at small
@@ -43,9 +44,8 @@ import numpy as np
 from continuation.errors import NumericalFailure
 from continuation.equation.quasipolynomial import QuasiPolynomial
 from continuation.records import Certificate
-
-ARG_STEP = math.pi / 4
-SAFETY = 4.0  # multiplies sampled |Δ'| when no proven derivative bound exists
+from continuation.roots.winding import (LipschitzTest, LogLipschitzTest, Unresolved, partition,
+                                        refine, vectorised, winding_turns)
 
 
 @dataclass(frozen=True)
@@ -76,23 +76,11 @@ def rectangle(re0: float, re1: float, im0: float, im1: float) -> np.ndarray:
 
 
 def _vectorised(func: Callable) -> Callable:
-    def call(z: np.ndarray) -> np.ndarray:
-        try:
-            out = np.asarray(func(z), dtype=complex)
-            if out.shape == z.shape:
-                return out
-        except Exception:  # scalar-only callables
-            pass
-        out = np.empty(len(z), dtype=complex)
-        for i, x in enumerate(z):
-            try:
-                out[i] = complex(func(complex(x)))
-            except ArithmeticError as exc:   # e.g. OverflowError of exp beyond double range
-                raise NumericalFailure(f"the function cannot be evaluated in double precision at "
-                                       f"ω = {complex(x):.6g} ({type(exc).__name__}: {exc}); "
-                                       "supply log_f for functions beyond double range") from exc
-        return out
-    return call
+    def failure(x, exc):
+        return NumericalFailure(f"the function cannot be evaluated in double precision at "
+                                f"ω = {complex(x):.6g} ({type(exc).__name__}: {exc}); "
+                                "supply log_f for functions beyond double range")
+    return vectorised(func, on_error=failure)
 
 
 def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = None,
@@ -101,6 +89,9 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
                    what: str = "Δ", log_f: Callable | None = None,
                    dlog_f: Callable | None = None) -> Winding:
     """Winding number of ``f`` around 0 along the closed polygon ``vertices``.
+
+    The partition is refined by the one winding core (:func:`continuation.roots.winding.refine`)
+    with the Lipschitz segment test (module docstring).
 
     Parameters
     ----------
@@ -126,116 +117,47 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
         When the partition cannot be refined to meet both criteria (a zero on or very near
         the contour), or the count is not within 1e-6 of an integer.
     """
-    if log_f is not None:
-        return _log_winding(log_f, vertices, dlog_f=dlog_f, lipschitz=lipschitz,
-                            initial_points=initial_points, max_points=max_points, what=what)
-    if f is None:
-        raise ValueError("f: give the characteristic function (or log_f for logarithmic mode)")
-    fv = _vectorised(f)
-    dfv = _vectorised(df) if df is not None else None
-
-    def test(z, values):
-        z1, z2, f1, f2 = z[:-1], z[1:], values[:-1], values[1:]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            darg = np.angle(f2 / f1)
-        h = np.abs(z2 - z1)
-        if lipschitz is not None:
-            bound = lipschitz(z1, z2)
-        elif dfv is not None:
-            d_mid = np.abs(dfv(0.5 * (z1 + z2)))
-            d_end = np.abs(dfv(z))
-            bound = SAFETY * np.maximum(d_mid, np.maximum(d_end[:-1], d_end[1:]))
-        else:
-            # secant-based estimate from the samples themselves
-            slope = np.abs(f2 - f1) / np.where(h > 0, h, 1.0)
-            bound = SAFETY * np.maximum(slope, np.concatenate([slope[1:], slope[-1:]]))
-        return darg, (bound * h < np.abs(f1)) & (np.abs(f1) > 0)
-
-    z, values, count, raw = _refine(_initial_partition(vertices, initial_points), fv, test,
-                                    np.abs, what=f"|{what}|", max_points=max_points)
-    return Winding(count, raw, z, values, float(np.min(np.abs(values))), lipschitz is not None)
-
-
-def _refine(z, evaluate, test, size, *, what: str, max_points: int):
-    """Bisect the segments of the partition ``z`` that fail ``test`` until all pass.
-
-    ``test(z, samples) -> (darg, ok)`` gives each segment's change of argument and whether it
-    meets criteria (a) and (b); ``size(samples)`` is what is reported where the function
-    nearly vanishes (|Δ| or log|Δ|, named ``what``).  Returns (z, samples, count, raw)."""
-    samples = evaluate(z)
-    for _ in range(60):
-        if not np.all(np.isfinite(samples)):
-            bad = z[~np.isfinite(samples)][0]
-            raise NumericalFailure(f"{what} is not finite at ω = {bad:.6g} on the contour; "
-                                   "reduce the radius or use higher precision")
-        darg, ok = test(z, samples)
-        if ok.all():
-            raw = float(np.sum(darg)) / (2 * math.pi)
-            count = int(round(raw))
-            if abs(raw - count) > 1e-6:
-                raise NumericalFailure(f"winding of {what} = {raw:.9f} is not an integer")
-            return z, samples, count, raw
-        bad = np.nonzero(~ok)[0]
-        if len(z) + len(bad) > max_points:
-            small = size(samples[:-1][bad])
-            raise NumericalFailure(
-                f"argument principle: the function nearly vanishes on the contour near "
-                f"ω = {z[bad[np.argmin(small)]]:.8g} ({what} = {np.min(small):.4g}); a root is "
-                "on or next to the contour — move the parameter or raise max_points")
-        mids = 0.5 * (z[:-1][bad] + z[1:][bad])
-        z = np.insert(z, bad + 1, mids)
-        samples = np.insert(samples, bad + 1, evaluate(mids))
-    small = size(samples)
-    raise NumericalFailure(f"argument principle: the function nearly vanishes on the contour "
-                           f"near ω = {z[int(np.argmin(small))]:.8g} ({what} = {np.min(small):.4g}); "
-                           "refinement did not converge — a root is on or next to the contour")
-
-
-def _initial_partition(vertices, initial_points: int) -> np.ndarray:
-    vertices = np.asarray(vertices, dtype=complex)
     if initial_points < 2:
         raise ValueError(f"initial_points must be >= 2; got {initial_points}")
-    pieces = []
-    for a, b in zip(vertices[:-1], vertices[1:]):
-        pieces.append(a + (b - a) * np.linspace(0.0, 1.0, initial_points, endpoint=False))
-    return np.concatenate(pieces + [vertices[-1:]])
-
-
-def _log_winding(log_f, vertices, *, dlog_f, lipschitz, initial_points, max_points,
-                 what) -> Winding:
-    """:func:`winding_number` in logarithmic mode: the same partition tests on log Δ."""
-    lv = _vectorised(log_f)
-    dv = _vectorised(dlog_f) if dlog_f is not None else None
-
-    def test(z, logs):
-        z1, z2, l1, l2 = z[:-1], z[1:], logs[:-1], logs[1:]
-        darg = np.remainder(l2.imag - l1.imag + math.pi, 2 * math.pi) - math.pi
-        h = np.abs(z2 - z1)
-        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
-            if lipschitz is not None:
-                # L h < |Δ(z1)|  ⇔  log(L h) < log|Δ(z1)|
-                return darg, np.log(lipschitz(z1, z2) * h) < l1.real
-            if dv is not None:
-                mid = 0.5 * (z1 + z2)
-                d_mid = np.abs(dv(mid)) * np.exp(lv(mid).real - l1.real)
-                d_end = np.abs(dv(z))
-                ratio = SAFETY * np.maximum(d_mid, np.maximum(
-                    d_end[:-1], d_end[1:] * np.exp(l2.real - l1.real)))
-            else:
-                # secant estimate, relative to |Δ(z1)|: |Δ(z2)/Δ(z1) − 1| / h and the next one
-                step = np.where(h > 0, h, 1.0)
-                slope = np.abs(np.exp(l2 - l1) - 1.0) / step
-                nxt = np.abs(np.exp(logs[2:] - l1[:-1]) - np.exp(l2[:-1] - l1[:-1])) / step[1:]
-                ratio = SAFETY * np.maximum(slope, np.concatenate([nxt, slope[-1:]]))
-        return darg, ratio * h < 1.0
-
-    z, logs, count, raw = _refine(_initial_partition(vertices, initial_points), lv, test,
-                                  lambda s: s.real, what=f"log|{what}|", max_points=max_points)
+    if log_f is not None:
+        test = LogLipschitzTest(_vectorised(log_f),
+                                dlog_f=_vectorised(dlog_f) if dlog_f is not None else None,
+                                lipschitz=lipschitz, what=f"log|{what}|")
+    elif f is None:
+        raise ValueError("f: give the characteristic function (or log_f for logarithmic mode)")
+    else:
+        test = LipschitzTest(_vectorised(f), df=_vectorised(df) if df is not None else None,
+                             lipschitz=lipschitz, what=f"|{what}|")
+    part = _refine(partition(vertices, initial_points), test, max_points)
+    count, raw = _integer(part, test.what)
+    if log_f is None:
+        return Winding(count, raw, part.points, part.samples,
+                       float(np.min(np.abs(part.samples))), lipschitz is not None)
+    logs = part.samples
     with np.errstate(over="ignore"):
         values = np.exp(logs)
     min_log = float(np.min(logs.real))
     min_abs = math.exp(min_log) if min_log < 709.7 else math.inf   # beyond double range
-    return Winding(count, raw, z, values, min_abs, lipschitz is not None, logs)
+    return Winding(count, raw, part.points, values, min_abs, lipschitz is not None, logs)
+
+
+def _refine(z, test, max_points: int = 200_000):
+    try:
+        return refine(z, test, max_points=max_points)
+    except Unresolved as why:
+        tail = ("a root is on or next to the contour — move the parameter or raise max_points"
+                if why.reason == "max_points" else
+                "refinement did not converge — a root is on or next to the contour")
+        raise NumericalFailure(f"argument principle: the function nearly vanishes on the contour "
+                               f"near ω = {why.z:.8g} ({test.what} = {why.size:.4g}); {tail}") from None
+
+
+def _integer(part, what: str) -> tuple[int, float]:
+    try:
+        return winding_turns(part.total, 1e-6)
+    except ValueError:
+        raise NumericalFailure(f"winding of {what} = {part.total / (2 * math.pi):.9f} is not an "
+                               "integer") from None
 
 
 def log_route(fn) -> dict:

@@ -5,7 +5,8 @@ segment's midpoint and half-length radii) and Δ is evaluated on that box.  When
 resulting enclosure of Δ(S) excludes 0 it is a convex set not containing 0, so it lies in an
 open half-plane through 0 and the change of arg Δ along S is exactly the principal
 Arg(Δ(z2)/Δ(z1)), which is computed as an ``arb`` enclosure.  Segments whose enclosure
-contains 0 are bisected.  The sum of the enclosures divided by 2π must contain exactly one
+contains 0 are bisected (the one winding core, :func:`continuation.roots.winding.refine`, with
+:class:`BallTest` as its segment test).  The sum of the enclosures divided by 2π must contain exactly one
 integer: that integer is the winding number, rigorously.
 
 python-flint is imported lazily; without it :func:`ball_winding` raises ImportError.
@@ -19,6 +20,7 @@ import numpy as np
 
 from continuation.errors import NumericalFailure
 from continuation.equation.quasipolynomial import QuasiPolynomial
+from continuation.roots.winding import refine
 
 
 def _flint():
@@ -112,27 +114,61 @@ def ball_winding(vertices, *, quasi: QuasiPolynomial | None = None, f_acb: Calla
                            "contains no unique integer even at 8× precision")
 
 
+class BallTest:
+    """Segment test of the winding core in ball arithmetic: accept [z1, z2] when the enclosure
+    of Δ over the segment's box excludes 0; the change of arg is the ``arb`` enclosure of
+    Arg(Δ(z2)/Δ(z1))."""
+
+    def __init__(self, acb, arb, f_acb, max_segments: int):
+        self.acb, self.arb, self.f_acb = acb, arb, f_acb
+        self.max_segments = max_segments
+        self.bisections = 0
+        self._accepted = {}   # (z1, z2) -> arg enclosure: each segment is enclosed once
+
+    def sample(self, z):
+        out = np.empty(len(z), dtype=object)
+        for i, x in enumerate(z.tolist()):
+            out[i] = self.f_acb(_point(self.acb, x))
+        return out
+
+    def size(self, samples):
+        return np.array([float(abs(v).mid()) if v.is_finite() else math.inf for v in samples])
+
+    def judge(self, z, values):
+        n = len(z) - 1
+        darg = np.empty(n, dtype=object)
+        ok = np.zeros(n, dtype=bool)
+        points = z.tolist()
+        for i in range(n):
+            z1, z2 = points[i], points[i + 1]
+            known = self._accepted.get((z1, z2))
+            if known is not None:
+                ok[i], darg[i] = True, known
+                continue
+            image = self.f_acb(_segment_box(self.acb, self.arb, z1, z2))
+            if image.contains(0) or not image.is_finite():
+                self.bisections += 1
+                if n + self.bisections > self.max_segments or abs(z2 - z1) < 1e-13 * (1 + abs(z1)):
+                    raise NumericalFailure(f"ball arithmetic: Δ cannot be separated from 0 near "
+                                           f"ω = {z1:.8g}; a root is on or next to the contour")
+                darg[i] = self.arb(0)
+                continue
+            ok[i] = True
+            darg[i] = self._accepted[(z1, z2)] = (values[i + 1] / values[i]).arg()
+        return darg, ok
+
+
 def _wind(acb, arb, f_acb, points, max_segments):
+    test = BallTest(acb, arb, f_acb, max_segments)
+    # bisection is bounded by the test itself (segment length and max_segments)
+    part = refine(np.asarray(points, dtype=complex), test, max_rounds=10_000)
     total = arb(0)
-    stack = [(points[i], points[i + 1]) for i in range(len(points) - 1)][::-1]
-    segments = bisections = 0
-    while stack:
-        z1, z2 = stack.pop()
-        image = f_acb(_segment_box(acb, arb, z1, z2))
-        if image.contains(0) or not image.is_finite():
-            bisections += 1
-            if segments + len(stack) > max_segments or abs(z2 - z1) < 1e-13 * (1 + abs(z1)):
-                raise NumericalFailure(f"ball arithmetic: Δ cannot be separated from 0 near "
-                                       f"ω = {z1:.8g}; a root is on or next to the contour")
-            mid = 0.5 * (z1 + z2)
-            stack.append((mid, z2))
-            stack.append((z1, mid))
-            continue
-        segments += 1
-        total += (f_acb(_point(acb, z2)) / f_acb(_point(acb, z1))).arg()
+    for value in part.darg.tolist():
+        total += value
     turns = total / (2 * arb.pi())
     low = math.ceil(float(turns.lower()))
     high = math.floor(float(turns.upper()))
     if low != high:
         return None
-    return low, {"segments": segments, "bisections": bisections, "turns": str(turns)}
+    return low, {"segments": len(part.points) - 1, "bisections": test.bisections,
+                 "turns": str(turns)}

@@ -1,9 +1,11 @@
 """All zeros of Δ(ω) in a rectangle: argument principle, subdivision, Newton, mp confirmation.
 
 The number of zeros in a box is the winding number of Δ along its boundary (argument
-principle, thesis Theorem B.2.11 / Rouché).  The phase is followed with adaptive sampling: a
-segment is split until the phase change between consecutive samples is small *and* agrees
-with the change predicted by Δ'/Δ at both ends (a guard against aliasing).  A boundary
+principle, thesis Theorem B.2.11 / Rouché).  The phase is followed by the one winding core,
+:mod:`continuation.roots.winding`: a segment is split until the phase change between
+consecutive samples is small, agrees with the change predicted by Δ'/Δ at both ends, and
+(default) Δ stays close to its log-linear model on the segment — a guard against zeros next to
+the boundary whose phase changes cancel, which matters where |Δ| spans many orders.  A boundary
 passing too close to a zero is nudged and the count redone.  Boxes are bisected until each
 holds at most one zero; each zero is polished by Newton in double precision and, if the
 characteristic function has an mpmath evaluator, confirmed by Newton at higher precision.
@@ -16,13 +18,17 @@ import math
 from dataclasses import dataclass, field
 from typing import Iterator
 
+import numpy as np
+
 from continuation.errors import NumericalFailure
 from continuation.roots.newton import newton, newton_mp
 from continuation.roots.precision import Precision
 from continuation.records import Root
+from continuation.roots.winding import LogLinearTest, PhaseTest, Unresolved, refine
 
 Box = tuple  # (re0, re1, im0, im1)
 
+SEGMENT_TESTS = ("log-linear", "phase")
 _SPLIT_FRACTIONS = (0.5 + 0.0137, 0.5 - 0.0731, 0.5 + 0.1123, 0.5 - 0.1871, 0.5 + 0.2311)
 
 
@@ -45,6 +51,11 @@ class RootOptions:
     ----------
     max_phase_step : float
         Largest phase change (rad) accepted between consecutive boundary samples; in (0, π/2].
+    segment_test : {"log-linear", "phase"}
+        When a boundary segment is accepted (:mod:`continuation.roots.winding`):
+        ``"log-linear"`` (default) also bounds the derivative of Δ relative to its log-linear
+        model on the segment, so that zeros next to the boundary are seen however fast |Δ|
+        grows; ``"phase"`` checks only the phase step and its prediction from Δ'/Δ.
     initial_samples : int
         Samples per box edge before adaptive refinement.
     edge_clearance : float
@@ -66,6 +77,7 @@ class RootOptions:
     """
 
     max_phase_step: float = math.pi / 4
+    segment_test: str = "log-linear"
     initial_samples: int = 8
     edge_clearance: float = 1e-9
     max_depth: int = 50
@@ -78,6 +90,9 @@ class RootOptions:
 
     def __post_init__(self):
         _check("max_phase_step", self.max_phase_step, 0.0, math.pi / 2, low_open=True)
+        if self.segment_test not in SEGMENT_TESTS:
+            raise ValueError(f"segment_test: must be one of {', '.join(SEGMENT_TESTS)}; "
+                             f"got {self.segment_test!r}")
         _check("initial_samples", self.initial_samples, 1, 10_000, integer=True)
         _check("edge_clearance", self.edge_clearance, 0.0, 1e-2, low_open=True)
         _check("max_depth", self.max_depth, 1, 200, integer=True)
@@ -144,12 +159,14 @@ class _EdgeHit(Exception):
 
 
 class _Counter:
-    """Phase of Δ along segments, with adaptive sampling; counts evaluations."""
+    """Phase of Δ along segments by the winding core (:func:`continuation.roots.winding.refine`)
+    with the segment test of the options; counts evaluations."""
 
     def __init__(self, f, df, options: RootOptions, diameter: float):
         self.f = f
         self.df = df
-        self.mps = options.max_phase_step
+        test = {"log-linear": LogLinearTest, "phase": PhaseTest}[options.segment_test]
+        self.test = test(self.evaluate, options.max_phase_step)
         self.clearance = options.edge_clearance * diameter
         self.min_segment = 1e-3 * self.clearance
         self.samples = options.initial_samples
@@ -177,29 +194,11 @@ class _Counter:
     def phase(self, a: complex, b: complex) -> float:
         """Continuous change of arg Δ from a to b along the straight segment."""
         n = self.samples
-        points = [a + (b - a) * (k / n) for k in range(n + 1)]
-        values = [self.evaluate(z) for z in points]
-        stack = [(points[k], values[k][0], values[k][1], points[k + 1], values[k + 1][0],
-                  values[k + 1][1]) for k in range(n)]
-        mps = self.mps
-        half = 0.5 * mps
-        total = 0.0
-        phase = cmath.phase
-        while stack:
-            z1, f1, d1, z2, f2, d2 = stack.pop()
-            dz = z2 - z1
-            actual = phase(f2 / f1)
-            predicted = (0.5 * (d1 + d2) * dz).imag
-            if abs(actual) <= mps and abs(predicted) <= mps and abs(actual - predicted) <= half:
-                total += actual
-                continue
-            if abs(dz) < self.min_segment:
-                raise _EdgeHit(z1)
-            zm = 0.5 * (z1 + z2)
-            fm, dm = self.evaluate(zm)
-            stack.append((z1, f1, d1, zm, fm, dm))
-            stack.append((zm, fm, dm, z2, f2, d2))
-        return total
+        points = a + (b - a) * (np.arange(n + 1) / n)
+        try:
+            return refine(points, self.test, min_step=self.min_segment, max_rounds=200).total
+        except Unresolved as why:
+            raise _EdgeHit(why.z) from None
 
 
 def _winding(phases) -> int:
