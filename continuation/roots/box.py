@@ -284,6 +284,32 @@ def count_roots(fn, box, options: RootOptions = RootOptions()) -> int:
     return _count_box(counter, box, options)[2]
 
 
+def _check_analytic(fn, box) -> None:
+    """A function that knows where it is not analytic (a typed expression's branch cuts,
+    :class:`continuation.equation.expr.ExpressionEquation`) refuses a box that meets them."""
+    check = getattr(fn.equation, "check_box", None)
+    if check is not None:
+        check(box)
+
+
+def _refuse_common_zeros(fn, roots, options) -> None:
+    """When ``fn`` is the numerator N of a meromorphic Δ = N/D (the equation carries D as
+    ``denominator``), a zero of N at which D vanishes too may be a zero of Δ, a removable
+    point or a pole: refuse to decide it (ValueError) rather than list it."""
+    denominator = getattr(fn.equation, "denominator", None)
+    if denominator is None:
+        return
+    d = denominator.bind()
+    local = RootOptions(confirm_dps=None, max_evaluations=options.max_evaluations)
+    for root in roots:
+        z = root.omega
+        r = 1e-6 * max(1.0, abs(z))
+        if count_roots(d, (z.real - r, z.real + r, z.imag - r, z.imag + r), local) > 0:
+            raise ValueError(f"expr: the numerator and the denominator of {fn.equation.expression!r} "
+                             f"both vanish at ω ≈ {z:.10g}: a removable point, a pole or a zero "
+                             "there cannot be told apart numerically; cancel the common factor")
+
+
 def _polish(fn, z, box, options, multiplicity=1):
     result = newton(fn.f, fn.df, z, tol=options.newton_tol, max_iter=options.newton_max_iter,
                     multiplicity=multiplicity)
@@ -316,6 +342,7 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
         give the same zero, or the mp confirmation moves a zero: the message names the box.
     """
     box = _validate_box(box)
+    _check_analytic(fn, box)
     re0, re1, im0, im1 = box
     diameter0 = math.hypot(re1 - re0, im1 - im0)
     counter = _Counter(fn.f, fn.df, options, diameter0)
@@ -399,6 +426,7 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
         roots.append(Root(omega=z, multiplicity=multiplicity, residual=residual,
                           condition=condition, precision=label, on_imaginary_axis=on_axis))
     roots.sort(key=lambda r: (-r.omega.real, r.omega.imag))
+    _refuse_common_zeros(fn, roots, options)
     if sum(r.multiplicity for r in roots) != total:
         raise NumericalFailure(f"roots: {len(roots)} zeros polished but {total} counted in box {box}")
     return RootSet(box=box, roots=tuple(roots), count=total, evaluations=counter.evaluations,
