@@ -16,7 +16,8 @@ def certify(fn, *, exact: bool = False, method: str = "auto") -> Certificate:
 
     Quasi-polynomials: the argument principle with a radius proven from the coefficients
     (``method="argument-principle"``) or Pontryagin's criterion (``"pontryagin"``); ``"auto"``
-    uses the argument principle and, when it says stable, confirms with Pontryagin.
+    uses the argument principle and, when it says stable, confirms with Pontryagin (with the
+    Routh-Hurwitz criterion for a polynomial, an equation without delay).
     Transcendental functions: the argument principle inside the model's proven
     ``unstable_radius``.  ``exact=True`` evaluates the contour in ball arithmetic.
     """
@@ -34,8 +35,10 @@ def certify(fn, *, exact: bool = False, method: str = "auto") -> Certificate:
                 raise CertificateDisagreement(
                     f"{fn.equation.name}: argument principle says stable, Pontryagin's criterion "
                     f"finds {second.unstable_roots} unstable roots at {fn.values}")
-            evidence = dict(cert.evidence, pontryagin=second.evidence)
-            cert = Certificate(0, cert.method + "+pontryagin", cert.proof, evidence)
+            # a polynomial (no delay) is confirmed by the Routh-Hurwitz criterion instead
+            second_name = "routh-hurwitz" if second.method == "routh-hurwitz" else "pontryagin"
+            evidence = dict(cert.evidence, **{second_name.replace("-", "_"): second.evidence})
+            cert = Certificate(0, f"{cert.method}+{second_name}", cert.proof, evidence)
         return cert
     radius = fn.unstable_radius()
     if radius is None:

@@ -287,6 +287,8 @@ def pontryagin(quasi: QuasiPolynomial, *, use: str = "auto", k_min: int = 2, k_m
     Returns
     -------
     Certificate
+        For a polynomial (N = 0, no delay) the Routh-Hurwitz count
+        (:func:`continuation.certificates.routh_hurwitz.routh_hurwitz`).
         ``method="pontryagin"`` when stable (``unstable_roots=0``); otherwise
         ``"pontryagin+argument-principle"`` with the count from the argument principle.
 
@@ -300,6 +302,11 @@ def pontryagin(quasi: QuasiPolynomial, *, use: str = "auto", k_min: int = 2, k_m
     if not isinstance(k_min, int) or not (1 <= k_min <= k_max):
         raise ValueError(f"k_min must be an integer in [1, k_max={k_max}]; got {k_min}")
     quasi.principal_term  # raises ValueError without p_MN ≠ 0
+    if quasi.N == 0:
+        # no delay: a polynomial, where Theorem B.2.9's strips are empty; Routh's criterion
+        # is the polynomial case of the same question
+        from continuation.certificates.routh_hurwitz import routh_hurwitz
+        return routh_hurwitz(quasi)
     split = _Split(quasi)
     order = {"auto": ("G", "F"), "F": ("F",), "G": ("G",)}[use]
     verdicts = {}
@@ -310,7 +317,11 @@ def pontryagin(quasi: QuasiPolynomial, *, use: str = "auto", k_min: int = 2, k_m
         raise NumericalFailure(f"{quasi.name}: Pontryagin's criterion gives {decided} for F and G")
     evidence = {w: e for w, (_, e) in verdicts.items()}
     if len(verdicts) == 2 and all(v == "stable" for v, _ in verdicts.values()):
-        window = tuple(np.array(evidence["G"]["strip"]))
+        # F's and G's zeros were found on strips with their own offsets ε: compare them where
+        # both are known, on the common part of the two strips
+        (g0, g1), (f0, f1) = evidence["G"]["strip"], evidence["F"]["strip"]
+        window = (max(g0, f0), min(g1, f1))
+        evidence["interlacing_window"] = window
         evidence["interlacing"] = _interlace(np.array(evidence["F"]["zeros"]),
                                              np.array(evidence["G"]["zeros"]), window)
         if not evidence["interlacing"]:

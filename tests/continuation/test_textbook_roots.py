@@ -1,0 +1,94 @@
+"""Textbook delay equations with closed-form or independent references.
+
+Each test names the equation and the reference: Lambert W (roots of s − a − b e^{−sτ} are
+a + W_k(bτ e^{−aτ})/τ), eigenvalues of the ODE system matrix, or a dense-sampled winding number.
+"""
+import math
+
+import numpy as np
+import pytest
+from scipy.special import lambertw
+
+from continuation.certificates.argument import count_unstable
+from continuation.certificates.certify import certify
+from continuation.certificates.pontryagin import pontryagin
+from continuation.equation.characteristic import CharacteristicEquation
+from continuation.equation.quasipolynomial import QuasiPolynomial
+
+
+def hayes_roots(a, b, tau, branches=range(-40, 41)):
+    """Roots of s = a + b e^{−sτ}: s = a + W_k(bτ e^{−aτ})/τ (all of them, over the branches k)."""
+    return np.array([a + lambertw(b * tau * math.exp(-a * tau), k) / tau for k in branches])
+
+
+def hayes_quasi(a, b, tau):
+    """ω − aτ − bτ e^{−ω} in the time unit τ (ω = sτ): coefficients of the quasi-polynomial."""
+    return QuasiPolynomial({(1, 0): 1.0, (0, 0): -a * tau, (0, -1): -b * tau},
+                           name=f"Hayes a={a}, b={b}, tau={tau}")
+
+
+# ---- Pontryagin's criterion on stable equations -------------------------------------------
+
+@pytest.mark.parametrize("a, b, tau", [(-1.0, -1.0, 2.0), (-1.0, 0.9, 50.0), (-1.0, -0.9, 50.0),
+                                       (-3.0, 2.5, 1.0)])
+def test_pontryagin_on_stable_hayes_equations(a, b, tau):
+    """s + 1 + e^{−2s} and x' = −x + 0.9x(t − 50) are stable (Lambert W: every root has
+    Re s < 0); the interlacing check compared F's and G's zeros on strips with different
+    offsets and refused them.  Now compared on the common strip."""
+    assert np.max(hayes_roots(a, b, tau).real) < 0
+    cert = pontryagin(hayes_quasi(a, b, tau))
+    assert cert.unstable_roots == 0 and cert.method == "pontryagin"
+    assert cert.evidence["interlacing"] is True
+    lo, hi = cert.evidence["interlacing_window"]
+    assert lo < hi
+
+
+@pytest.mark.parametrize("a, b, tau", [(0.5, -0.2, 1.0), (-1.0, -3.0, 2.0)])
+def test_unstable_hayes_count_against_lambert_w(a, b, tau):
+    expected = int(np.sum(hayes_roots(a, b, tau).real > 0))
+    assert expected > 0
+    assert count_unstable(quasi=hayes_quasi(a, b, tau)).unstable_roots == expected
+    assert pontryagin(hayes_quasi(a, b, tau)).unstable_roots == expected
+
+
+# ---- equations without delay --------------------------------------------------------------
+
+def chain_trick(b, stages=3, rate=3.0):
+    """x' = −x + b y_n, y_1' = r(x − y_1), y_j' = r(y_{j−1} − y_j): the system matrix and its
+    characteristic polynomial det(ωI − A) = (ω + 1)(ω + r)^n − b r^n (no delay)."""
+    n = stages + 1
+    A = np.zeros((n, n))
+    A[0, 0], A[0, -1] = -1.0, b
+    A[1, 0], A[1, 1] = rate, -rate
+    for j in range(2, n):
+        A[j, j - 1], A[j, j] = rate, -rate
+    poly = np.polymul([1.0, 1.0], np.poly1d([1.0, rate]) ** stages)
+    poly = np.polysub(poly, [b * rate ** stages])
+    return A, np.asarray(poly)
+
+
+@pytest.mark.parametrize("b", [0.5, -2.0, 3.0, 20.0, -20.0])
+def test_polynomial_route_for_a_chain_trick_system(b):
+    """Without delay Pontryagin's criterion refused ("N = 0"); the Routh-Hurwitz criterion
+    confirms the argument principle.  Reference: eigenvalues of the system matrix."""
+    A, poly = chain_trick(b)
+    expected = int(np.sum(np.linalg.eigvals(A).real > 0))
+    degree = len(poly) - 1
+    coefficients = {(degree - i, 0): float(c) for i, c in enumerate(poly)}
+    equation = CharacteristicEquation(
+        "chain trick", (), {}, f=lambda w: np.polyval(poly, w),
+        df_domega=lambda w: np.polyval(np.polyder(poly), w), kind="quasi-polynomial",
+        quasi_coefficients=lambda: coefficients)
+    cert = certify(equation.bind())
+    assert cert.unstable_roots == expected
+    if expected == 0:
+        assert cert.method == "argument-principle+routh-hurwitz"
+    assert pontryagin(QuasiPolynomial(coefficients)).method == "routh-hurwitz"
+
+
+def test_routh_array_refuses_a_root_on_the_axis():
+    """ω² + 1 (roots ±i): the first column has a zero; the criterion says so."""
+    from continuation.errors import NumericalFailure
+    from continuation.certificates.routh_hurwitz import routh_hurwitz
+    with pytest.raises(NumericalFailure, match="imaginary axis"):
+        routh_hurwitz(QuasiPolynomial({(2, 0): 1.0, (0, 0): 1.0}))
