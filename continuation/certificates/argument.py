@@ -42,7 +42,7 @@ from typing import Callable
 import numpy as np
 
 from continuation.errors import NumericalFailure
-from continuation.equation.quasipolynomial import QuasiPolynomial
+from continuation.equation.quasipolynomial import ExponentialPolynomial, QuasiPolynomial
 from continuation.records import Certificate
 from continuation.roots.winding import (LipschitzTest, LogLipschitzTest, Unresolved, partition,
                                         refine, vectorised, winding_turns)
@@ -176,8 +176,20 @@ def quasi_lipschitz(quasi: QuasiPolynomial) -> Callable:
     return bound
 
 
-def _check_same_function(fn, quasi: QuasiPolynomial) -> None:
-    """``fn`` must equal c·e^{sω}·quasi for a constant c ≠ 0 and an integer s."""
+def _check_same_function(fn, quasi) -> None:
+    """``fn`` must equal c·e^{sω}·quasi for a constant c ≠ 0 and an integer s (a real s for
+    an :class:`ExponentialPolynomial`)."""
+    if isinstance(quasi, ExponentialPolynomial):
+        x = np.array([0.3, 0.5])
+        r = np.array([fn.f(complex(w)) for w in x]) / quasi.delay_form(x)
+        shift = math.log(abs(r[1] / r[0])) / (x[1] - x[0]) if np.all(r != 0) else 0.0
+        points = np.array([0.31 + 0.17j, 0.77 - 0.45j, 0.12 + 1.3j])
+        scaled = np.array([fn.f(complex(w)) for w in points]) / quasi.delay_form(points) \
+            * np.exp(-shift * points)
+        if np.allclose(scaled, scaled[0], rtol=1e-8, atol=0) and scaled[0] != 0:
+            return
+        raise ValueError("quasi: the exponential polynomial given does not match the characteristic "
+                         "function (ratio not c·e^{sω}); pass the one of this function")
     points = np.array([0.31 + 0.17j, 0.77 - 0.45j, 0.12 + 1.3j])
     ratio = np.array([fn.f(complex(w)) for w in points]) / quasi.evaluate(points)
     for s in range(-quasi.N - 2, quasi.N + 3):
@@ -201,9 +213,11 @@ def count_unstable(fn=None, *, radius: float | None = None, quasi: QuasiPolynomi
     radius : float, optional
         Proven bound: no root with Re ω ≥ 0 has |ω| ≥ radius.  Required for non-quasi
         functions; for quasi-polynomials it is computed from the coefficients.
-    quasi : QuasiPolynomial, optional
+    quasi : QuasiPolynomial or ExponentialPolynomial, optional
         The same function as a retarded quasi-polynomial (checked against ``fn`` up to a
-        factor c·e^{sω}); gives the radius and a proven derivative bound.
+        factor c·e^{sω}); gives the radius and a proven derivative bound.  An
+        :class:`ExponentialPolynomial` has any non-negative real delays: the radius follows
+        from |P| > Σ|Q_k| on Re ω ≥ 0.
     exact : bool
         Re-run the count in python-flint ball arithmetic (a proof); see
         :mod:`continuation.certificates.ball`.
@@ -218,7 +232,7 @@ def count_unstable(fn=None, *, radius: float | None = None, quasi: QuasiPolynomi
         and derivative bound; rounding errors are far below the accepted margins, which the
         evidence reports as ``min_abs``).
     """
-    if isinstance(fn, QuasiPolynomial):
+    if isinstance(fn, (QuasiPolynomial, ExponentialPolynomial)):
         quasi, fn = fn, None
     if fn is None and quasi is None:
         raise ValueError("fn: give a characteristic function or quasi=QuasiPolynomial")

@@ -7,7 +7,7 @@ from typing import Callable, Sequence
 
 from continuation.certificates import count_unstable, pontryagin, verify_hopf
 from continuation.errors import CertificateDisagreement, NumericalFailure
-from continuation.equation.quasipolynomial import QuasiPolynomial
+from continuation.equation.quasipolynomial import ExponentialPolynomial, QuasiPolynomial
 from continuation.records import Certificate, HopfPoint
 
 
@@ -15,6 +15,8 @@ def certify(fn, *, exact: bool = False, method: str = "auto") -> Certificate:
     """Certified number of roots of ``fn`` (a BoundCharacteristic) with Re ω > 0.
 
     Quasi-polynomials: the argument principle with a radius proven from the coefficients
+    (coefficients ``{(m, n): p}`` of ω^m e^{nω} with non-integer n — incommensurate delays —
+    give an :class:`ExponentialPolynomial`, certified by the argument principle alone)
     (``method="argument-principle"``) or Pontryagin's criterion (``"pontryagin"``); ``"auto"``
     uses the argument principle and, when it says stable, confirms with Pontryagin (with the
     Routh-Hurwitz criterion for a polynomial, an equation without delay).
@@ -24,6 +26,14 @@ def certify(fn, *, exact: bool = False, method: str = "auto") -> Certificate:
     if method not in ("auto", "argument-principle", "pontryagin"):
         raise ValueError(f"method must be auto, argument-principle or pontryagin; got {method!r}")
     coefficients = fn.quasi_coefficients()
+    if coefficients is not None and any(float(n) != int(n) for _, n in coefficients):
+        # incommensurate delays: the argument principle with the radius from |P| > Σ|Q_k|
+        # (Pontryagin's criterion needs commensurate delays)
+        if method == "pontryagin":
+            raise ValueError(f"method: Pontryagin's criterion needs commensurate delays; "
+                             f"{fn.equation.name} has incommensurate ones (use argument-principle)")
+        quasi = ExponentialPolynomial.from_exponents(coefficients, name=fn.equation.name)
+        return count_unstable(fn, quasi=quasi, exact=exact)
     if coefficients is not None:
         quasi = QuasiPolynomial(coefficients, name=fn.equation.name)
         if method == "pontryagin":

@@ -24,6 +24,7 @@ import mpmath
 import numpy as np
 
 from continuation.equation.characteristic import CharacteristicEquation
+from continuation.roots.bounds import retarded_radius
 
 
 @dataclass(frozen=True)
@@ -157,34 +158,19 @@ class QuasiPolynomial:
         |p_MN| r^M − Σ_m c_m r^m, c_m = Σ_n |p_mn| over the other terms; for r ≥ R the
         principal term strictly dominates (Rouché, Theorem B.2.11).
         """
+        return self.root_radius(0.0)
+
+    def root_radius(self, margin: float = 0.0) -> float:
+        """R such that every root with Re ω ≥ −``margin`` has |ω| < R (so |Im ω| < R).
+
+        :func:`continuation.roots.bounds.retarded_radius` on the delay form; raises
+        ValueError when the quasi-polynomial is not retarded."""
         if not self.is_retarded():
             raise ValueError(f"{self.name}: not retarded (ω^{self.M} appears with a delay); "
                              "no radius bound from the principal term")
-        M, _, p_principal = self.principal_term
-        if M == 0:
+        if self.M == 0:
             raise ValueError(f"{self.name}: M = 0, nothing to bound")
-        c = np.zeros(M + 1)
-        for m, k, p in self.delay_terms():
-            if (m, k) != (M, 0):
-                c[m] += abs(p)
-        if not c.any():
-            return 1e-12
-        # Cauchy-type bound on the positive root of |p| r^M = Σ c_m r^m; then bisection.
-        lead = abs(p_principal)
-        upper = max(1.0, sum(c) / lead) * 1.0001 + 1e-12
-        def excess(r):
-            return lead * r ** M - sum(c[m] * r ** m for m in range(M))
-        lower = 0.0
-        for _ in range(200):
-            mid = 0.5 * (lower + upper)
-            if excess(mid) > 0:
-                upper = mid
-            else:
-                lower = mid
-        radius = upper * (1 + 1e-9) + 1e-12
-        if not excess(radius) > 0:
-            raise ArithmeticError("radius bound failed")  # pragma: no cover
-        return radius
+        return retarded_radius(self.delay_terms(), margin)
 
     def derivative_bound(self, r: float, *, real_axis_form: bool = False) -> float:
         """Upper bound of |D'(ω)| on Re ω ≥ 0, |ω| ≤ r (or of |P'(ω)| for real-axis use).
@@ -233,3 +219,105 @@ class QuasiPolynomial:
 
     def __repr__(self) -> str:
         return f"QuasiPolynomial({self.text()})"
+
+
+@dataclass(frozen=True)
+class ExponentialPolynomial:
+    """D(ω) = Σ p ω^m e^{−τω} with any non-negative real delays τ (not only commensurate).
+
+    The delay form of a retarded equation with incommensurate delays,
+    P(ω) + Σ_k Q_k(ω) e^{−ωτ_k} with deg Q_k < deg P.  It offers what the argument-principle
+    certificate needs (:func:`continuation.certificates.argument.count_unstable`): the proven
+    radius from |P| > Σ|Q_k| on Re ω ≥ 0 (:func:`continuation.roots.bounds.retarded_radius`),
+    a proven bound of |D'| and evaluation in double precision and in ball arithmetic.
+
+    Parameters
+    ----------
+    coefficients : mapping of (m, tau) to float
+        p for the term p ω^m e^{−τω}; τ ≥ 0 real, m ≥ 0 integer.
+    """
+
+    coefficients: Mapping[tuple[int, float], float]
+    name: str = "exponential polynomial"
+
+    def __post_init__(self):
+        cleaned = {}
+        for key, value in dict(self.coefficients).items():
+            try:
+                m, tau = int(key[0]), float(key[1])
+            except (TypeError, ValueError, IndexError):
+                raise ValueError(f"coefficients: keys must be (m, tau) pairs; got {key!r}") from None
+            if m < 0 or m != key[0] or not (tau >= 0 and math.isfinite(tau)):
+                raise ValueError(f"coefficients: m must be an integer >= 0 and tau a finite "
+                                 f"number >= 0; got {key!r}")
+            value = float(value)
+            if not math.isfinite(value):
+                raise ValueError(f"coefficients: p for {key!r} must be finite; got {value}")
+            if value != 0.0:
+                cleaned[(m, tau)] = cleaned.get((m, tau), 0.0) + value
+        cleaned = {k: v for k, v in cleaned.items() if v != 0.0}
+        if not cleaned:
+            raise ValueError("coefficients: at least one nonzero coefficient is needed; got all zero")
+        object.__setattr__(self, "coefficients", dict(sorted(cleaned.items())))
+
+    @classmethod
+    def from_exponents(cls, coefficients: Mapping[tuple[int, float], float],
+                       name: str = "exponential polynomial") -> "ExponentialPolynomial":
+        """From Σ p_mn ω^m e^{nω} with real n (the convention of :class:`QuasiPolynomial`,
+        n < 0 for delays): the delay form e^{−n_max ω}·(…), τ = n_max − n."""
+        top = max(float(n) for _, n in coefficients)
+        return cls({(m, top - float(n)): p for (m, n), p in coefficients.items()}, name=name)
+
+    @property
+    def M(self) -> int:
+        return max(m for m, _ in self.coefficients)
+
+    @property
+    def N(self) -> float:
+        """The largest delay."""
+        return max(tau for _, tau in self.coefficients)
+
+    def delay_terms(self) -> list[tuple[int, float, float]]:
+        """[(m, τ, p)] of D(ω) = Σ p ω^m e^{−τω}."""
+        return [(m, tau, p) for (m, tau), p in self.coefficients.items()]
+
+    def is_retarded(self) -> bool:
+        M = self.M
+        return (M, 0.0) in self.coefficients and all(tau == 0 for m, tau in self.coefficients if m == M)
+
+    def evaluate(self, omega):
+        return self.delay_form(omega)
+
+    def delay_form(self, omega):
+        """D(ω) in complex128; ``omega`` may be an array."""
+        w = np.asarray(omega, dtype=complex)
+        total = np.zeros_like(w)
+        for m, tau, p in self.delay_terms():
+            total = total + p * w ** m * (np.exp(-tau * w) if tau else 1.0)
+        return total if total.ndim else complex(total)
+
+    def delay_form_derivative(self, omega):
+        w = np.asarray(omega, dtype=complex)
+        total = np.zeros_like(w)
+        for m, tau, p in self.delay_terms():
+            term = -tau * w ** m if tau else 0.0
+            if m:
+                term = term + m * w ** (m - 1)
+            total = total + p * term * (np.exp(-tau * w) if tau else 1.0)
+        return total if total.ndim else complex(total)
+
+    def unstable_radius(self) -> float:
+        """Proven: no root with Re ω ≥ 0 has |ω| ≥ R (|P| > Σ|Q_k| there)."""
+        return self.root_radius(0.0)
+
+    def root_radius(self, margin: float = 0.0) -> float:
+        return retarded_radius(self.delay_terms(), margin)
+
+    def derivative_bound(self, r: float) -> float:
+        """Upper bound of |D'(ω)| on Re ω ≥ 0, |ω| ≤ r: Σ |p| (m r^{m−1} + τ r^m)."""
+        return sum(abs(p) * ((m * r ** (m - 1) if m else 0.0) + tau * r ** m)
+                   for m, tau, p in self.delay_terms())
+
+    def __repr__(self) -> str:
+        parts = [f"{p:+.6g}·ω^{m}·e^(−{tau:g}ω)" for m, tau, p in self.delay_terms()]
+        return f"ExponentialPolynomial({' '.join(parts)})"

@@ -92,3 +92,51 @@ def test_routh_array_refuses_a_root_on_the_axis():
     from continuation.certificates.routh_hurwitz import routh_hurwitz
     with pytest.raises(NumericalFailure, match="imaginary axis"):
         routh_hurwitz(QuasiPolynomial({(2, 0): 1.0, (0, 0): 1.0}))
+
+
+# ---- incommensurate delays ----------------------------------------------------------------
+
+def _dense_count(f, box, per_edge=20_000):
+    """Reference: winding of f on the rectangle, sampled densely and unwrapped."""
+    re0, re1, im0, im1 = box
+    corners = [complex(re0, im0), complex(re1, im0), complex(re1, im1), complex(re0, im1), complex(re0, im0)]
+    z = np.concatenate([a + (b - a) * np.linspace(0, 1, per_edge, endpoint=False)
+                        for a, b in zip(corners[:-1], corners[1:])] + [np.array(corners[-1:])])
+    return int(round(np.sum(np.diff(np.unwrap(np.angle(f(z))))) / (2 * math.pi)))
+
+
+@pytest.mark.parametrize("a, b1, b2, expected_sign", [(-2.0, 0.5, 0.7, 0), (0.5, 0.1, 0.1, 1),
+                                                        (0.2, -1.5, -1.0, 1)])
+def test_incommensurate_delays_certified(a, b1, b2, expected_sign):
+    """x' = a x + b1 x(t − 1) + b2 x(t − √2): D(ω) = ω − a − b1 e^{−ω} − b2 e^{−√2ω}.  On
+    Re ω ≥ 0 a root has |ω| ≤ |a| + |b1| + |b2| (closed form), so the dense-sampled winding on
+    [0, R]×[−R, R] with R above that is the reference; the certificate's radius comes from
+    |P| > Σ|Q_k| and must be at least as large."""
+    from continuation.equation.quasipolynomial import ExponentialPolynomial
+    tau2 = math.sqrt(2)
+    ep = ExponentialPolynomial({(1, 0.0): 1.0, (0, 0.0): -a, (0, 1.0): -b1, (0, tau2): -b2})
+    closed = abs(a) + abs(b1) + abs(b2)
+    assert ep.unstable_radius() >= closed * (1 - 1e-12)
+    f = lambda w: w - a - b1 * np.exp(-w) - b2 * np.exp(-tau2 * w)
+    expected = _dense_count(f, (1e-9, 1.5 * closed, -1.5 * closed, 1.5 * closed))
+    assert (expected > 0) == bool(expected_sign)
+    cert = count_unstable(quasi=ep)
+    assert cert.unstable_roots == expected and cert.proof
+    ball = count_unstable(quasi=ep, exact=True)
+    assert ball.unstable_roots == expected and ball.method == "argument-principle-ball"
+    # through certify(): quasi coefficients with a non-integer exponent
+    coefficients = {(1, 0): 1.0, (0, 0): -a, (0, -1): -b1, (0, -tau2): -b2}
+    equation = CharacteristicEquation("two delays", (), {}, f=f, df_domega=lambda w: 1 + b1 * np.exp(-w)
+                                      + tau2 * b2 * np.exp(-tau2 * w), kind="quasi-polynomial",
+                                      quasi_coefficients=lambda: coefficients)
+    assert certify(equation.bind()).unstable_roots == expected
+
+
+def test_root_radius_with_margin_bounds_every_root_right_of_the_line():
+    """Hayes at a = −3, b = −40: roots s = a + W_k(b e^{−a}); every one with Re s ≥ −ε has
+    |s| below the proven radius (ε = 2)."""
+    a, b = -3.0, -40.0
+    roots = hayes_roots(a, b, 1.0, branches=range(-200, 201))
+    radius = hayes_quasi(a, b, 1.0).root_radius(2.0)
+    right = roots[roots.real >= -2.0]
+    assert len(right) > 0 and np.all(np.abs(right) < radius)
