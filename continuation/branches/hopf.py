@@ -276,6 +276,23 @@ def _distinct(crossings):
     return out
 
 
+def _proven_height(fn0, parameter, a, b, checkpoints):
+    """Largest proven bound on |ω| of the roots with Re ω ≥ 0 over the checkpoints of [a, b],
+    for an equation with retarded quasi-polynomial coefficients (None otherwise): a Hopf
+    frequency is below it (:func:`continuation.roots.bounds.retarded_radius`)."""
+    from continuation.equation.quasipolynomial import root_radius_from_coefficients
+    heights = []
+    for k in range(checkpoints + 1):
+        coefficients = fn0.with_param(parameter, a + (b - a) * k / checkpoints).quasi_coefficients()
+        if coefficients is None:
+            return None
+        try:
+            heights.append(root_radius_from_coefficients(coefficients))
+        except ValueError:   # not retarded: no bound
+            return None
+    return max(heights)
+
+
 def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] | None = None,
                 box=DEFAULT_BOX, options: HopfOptions = HopfOptions()) -> list[HopfPoint]:
     """Hopf points of Δ(ω; p) = 0 for ``parameter`` in ``interval``.
@@ -293,7 +310,9 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         ``(re0, re1, im0, im1)``: the region where roots are followed.  It must hold every root
         that can reach the imaginary axis in the interval with Im ω in (0, im1), i.e. re1 > 0,
         re0 < 0 and im1 above the Hopf frequencies; roots entering through the left edge are
-        picked up at checkpoints.
+        picked up at checkpoints.  For an equation with retarded quasi-polynomial coefficients
+        im1 is raised, where needed, above the proven bound on |ω| of the roots with
+        Re ω ≥ 0 at every checkpoint, so that no crossing passes above the box.
     options : HopfOptions
 
     Returns
@@ -316,6 +335,10 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         raise ValueError(f"box: must straddle the imaginary axis (re0 < 0 < re1); got {box}")
     fn0 = equation.bind(values)
     fn0.param(parameter)
+    height = _proven_height(fn0, parameter, a, b, options.checkpoints)
+    if height is not None and height >= im1:   # crossings above the box would be missed
+        box = (re0, re1, im0, 1.05 * height + 1.0)
+        re0, re1, im0, im1 = box
     margin = 1e-6 * math.hypot(re1 - re0, im1 - im0)
     match_tol = 1e-6
     grid = [a + (b - a) * k / options.checkpoints for k in range(options.checkpoints + 1)]

@@ -53,7 +53,13 @@ def run_roots(args) -> int:
         fn = equation.bind()
         box = parse_box(args.box, getattr(model, "default_box", (-6.0, 1.0, 0.0, 40.0)))
         unit, label = fn.time_unit(), "dimensionless (omega times the model's time unit)"
+    bound = _height_bound(fn, box[0])
+    if args.box is None and bound is not None and bound >= box[3]:
+        box = (box[0], box[1], box[2], 1.05 * bound + 1.0)   # the default box holds the strip
     result = roots_in_box(fn, box)
+    # the box used may have been nudged outward: the bound must hold on its strip
+    bound = _height_bound(fn, result.box[0])
+    complete = _complete(result.box, bound)
     rows = []
     for root in result.roots:
         row = root.as_json()
@@ -62,12 +68,22 @@ def run_roots(args) -> int:
         rows.append(row)
     if args.json:
         payload = {"equation": equation.name, "box": list(result.box), "count": result.count,
-                   "units": label, "roots": rows}
+                   "complete": complete, "height_bound": bound, "units": label, "roots": rows}
         if unit:
             payload["time_unit_s"] = unit
         emit_json(payload)
     else:
         print(f"{equation.name}: {result.count} root(s) in box {result.box} ({label})")
+        re0, re1, _, im1 = result.box
+        if complete:
+            print(f"  complete: every root with {re0:g} ≤ Re ω ≤ {re1:g} is in the box "
+                  f"(proven |ω| < {bound:.6g} for Re ω ≥ {min(re0, 0.0):g})")
+        elif bound is not None:
+            print(f"  partial: roots with {re0:g} ≤ Re ω ≤ {re1:g} may lie above Im ω = {im1:g} "
+                  f"(proven bound |ω| < {bound:.6g}); enlarge the box")
+        else:
+            print(f"  partial: no proven bound on |Im ω| for this function; roots above "
+                  f"Im ω = {im1:g} are not searched")
         ordered = sorted(result.roots, key=lambda r: (0.0 if r.on_imaginary_axis else -r.omega.real, r.omega.imag))
         for root in ordered:
             axis = "  (on the imaginary axis)" if root.on_imaginary_axis else ""
@@ -75,6 +91,28 @@ def run_roots(args) -> int:
             print(f"  {re:>22} {root.omega.imag:+.15g}i  multiplicity {root.multiplicity}"
                   f"  |Δ| = {root.residual:.1e}{axis}")
     return 0
+
+
+def _height_bound(fn, re0: float) -> float | None:
+    """Proven bound on |ω| of the roots with Re ω ≥ min(re0, 0) (retarded quasi-polynomial
+    coefficients), else None."""
+    coefficients = fn.quasi_coefficients()
+    if coefficients is None:
+        return None
+    from continuation.equation.quasipolynomial import root_radius_from_coefficients
+    try:
+        return root_radius_from_coefficients(coefficients, max(0.0, -re0))
+    except ValueError:   # not retarded
+        return None
+
+
+def _complete(box, bound) -> bool:
+    """Does ``box`` hold every root in its strip re0 ≤ Re ω ≤ re1?  Real coefficients make the
+    roots symmetric about the real axis, so im0 ≤ 0 stands for the lower half."""
+    if bound is None:
+        return False
+    _, _, im0, im1 = box
+    return im1 >= bound and im0 <= 0.0
 
 
 def run_check(args) -> int:

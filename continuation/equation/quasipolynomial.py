@@ -321,3 +321,13 @@ class ExponentialPolynomial:
     def __repr__(self) -> str:
         parts = [f"{p:+.6g}·ω^{m}·e^(−{tau:g}ω)" for m, tau, p in self.delay_terms()]
         return f"ExponentialPolynomial({' '.join(parts)})"
+
+
+def root_radius_from_coefficients(coefficients: Mapping[tuple[int, float], float],
+                                  margin: float = 0.0) -> float:
+    """Proven radius of the roots with Re ω ≥ −``margin`` of Σ p_mn ω^m e^{nω}: through
+    :class:`QuasiPolynomial` for integer n, :class:`ExponentialPolynomial` otherwise.
+    Raises ValueError when the function is not retarded."""
+    if all(float(n) == int(n) for _, n in coefficients):
+        return QuasiPolynomial(coefficients).root_radius(margin)
+    return ExponentialPolynomial.from_exponents(coefficients).root_radius(margin)

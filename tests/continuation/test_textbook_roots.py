@@ -140,3 +140,57 @@ def test_root_radius_with_margin_bounds_every_root_right_of_the_line():
     radius = hayes_quasi(a, b, 1.0).root_radius(2.0)
     right = roots[roots.real >= -2.0]
     assert len(right) > 0 and np.all(np.abs(right) < radius)
+
+
+# ---- crossings above the search box -------------------------------------------------------
+
+def hayes_equation(a=-3.0):
+    """Hayes' equation x' = a x + b x(t − 1): Δ(ω) = ω − a − b e^{−ω}, parameter b."""
+    import cmath
+
+    import mpmath
+    return CharacteristicEquation(
+        "Hayes", ("a", "b"), {"a": a, "b": -10.0},
+        f=lambda w, a, b: w - a - b * cmath.exp(-w), df_domega=lambda w, a, b: 1 + b * cmath.exp(-w),
+        f_mp=lambda w, a, b: w - a - b * mpmath.exp(-w),
+        df_domega_mp=lambda w, a, b: 1 + b * mpmath.exp(-w),
+        df_dparams={"b": lambda w, a, b: -cmath.exp(-w)}, kind="quasi-polynomial",
+        quasi_coefficients=lambda a, b: {(1, 0): 1.0, (0, 0): -a, (0, -1): -b})
+
+
+def test_hayes_every_hopf_crossing_found():
+    """a = −3, b ∈ [−45, −3.5]: seven Hopf points, at ξ with tan ξ = −ξ/3 in ((2k + ½)π, (2k+1)π)
+    and b = 3/cos ξ (from iξ = a + b e^{−iξ}); the default box (Im ω ≤ 20) held three of them.
+    The box is raised above the proven bound on |ω| of roots with Re ω ≥ 0."""
+    from scipy.optimize import brentq
+
+    from continuation.branches.hopf import hopf_points
+    reference = []
+    for k in range(10):
+        xi = brentq(lambda x: math.tan(x) + x / 3, (2 * k + 0.5) * math.pi + 1e-9, (2 * k + 1) * math.pi - 1e-9,
+                    xtol=1e-15)
+        if -45 < 3 / math.cos(xi) < -3.5:
+            reference.append((3 / math.cos(xi), xi))
+    reference.sort()
+    points = hopf_points(hayes_equation(), "b", (-45.0, -3.5))
+    assert len(reference) == 7 and len(points) == 7
+    for point, (b, xi) in zip(points, reference):
+        assert abs(point.value - b) < 1e-9 * abs(b) and abs(point.omega - xi) < 1e-9 * xi
+
+
+def test_roots_command_says_whether_the_search_was_complete(capsys):
+    """`motility roots pendulum --json`: the default box is raised above the proven bound and
+    the output says `complete: true`; a box below the bound gives `complete: false` with the
+    box used; a function without a bound (a typed expression) is never called complete."""
+    import json
+
+    from continuation.cli import main
+
+    def run(*argv):
+        assert main(list(argv) + ["--json"]) == 0
+        return json.loads(capsys.readouterr()[0])
+    full = run("roots", "pendulum")
+    assert full["complete"] is True and full["box"][3] >= full["height_bound"] > 0
+    partial = run("roots", "pendulum", "--box", "-6,1,0,1")
+    assert partial["complete"] is False and partial["box"][3] < partial["height_bound"]
+    assert run("roots", "--expr", "s + exp(-s)")["complete"] is False
