@@ -294,7 +294,7 @@ def _proven_height(fn0, parameter, a, b, checkpoints):
 
 
 def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] | None = None,
-                box=DEFAULT_BOX, options: HopfOptions = HopfOptions()) -> list[HopfPoint]:
+                box=None, options: HopfOptions = HopfOptions()) -> list[HopfPoint]:
     """Hopf points of Δ(ω; p) = 0 for ``parameter`` in ``interval``.
 
     Parameters
@@ -306,13 +306,14 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         ``(a, b)`` with a < b.
     values : mapping, optional
         Values of the other parameters (defaults: ``equation.values``).
-    box : tuple
+    box : tuple, optional
         ``(re0, re1, im0, im1)``: the region where roots are followed.  It must hold every root
         that can reach the imaginary axis in the interval with Im ω in (0, im1), i.e. re1 > 0,
         re0 < 0 and im1 above the Hopf frequencies; roots entering through the left edge are
-        picked up at checkpoints.  For an equation with retarded quasi-polynomial coefficients
-        im1 is raised, where needed, above the proven bound on |ω| of the roots with
-        Re ω ≥ 0 at every checkpoint, so that no crossing passes above the box.
+        picked up at checkpoints.  Default: :data:`DEFAULT_BOX`, and for an equation with
+        retarded quasi-polynomial coefficients its im1 raised, where needed, above the proven
+        bound on |ω| of the roots with Re ω ≥ 0 at every checkpoint, so that no crossing
+        passes above the box.
     options : HopfOptions
 
     Returns
@@ -329,13 +330,14 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         or the refinement does not converge inside its bracket.
     """
     a, b = _interval(parameter, interval)
-    box = _validate_box(box)
+    chosen = box is None
+    box = _validate_box(DEFAULT_BOX if chosen else box)
     re0, re1, im0, im1 = box
     if not (re0 < 0 < re1):
         raise ValueError(f"box: must straddle the imaginary axis (re0 < 0 < re1); got {box}")
     fn0 = equation.bind(values)
     fn0.param(parameter)
-    height = _proven_height(fn0, parameter, a, b, options.checkpoints)
+    height = _proven_height(fn0, parameter, a, b, options.checkpoints) if chosen else None
     if height is not None and height >= im1:   # crossings above the box would be missed
         box = (re0, re1, im0, 1.05 * height + 1.0)
         re0, re1, im0, im1 = box

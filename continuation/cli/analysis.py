@@ -139,7 +139,9 @@ def run_hopf(args) -> int:
     name, (lo, hi) = equation_parameter(model, equation, args.param, (lo_raw, hi_raw))
     if not lo < hi:
         raise UsageError(f"--range: need A < B for {args.param}, got {args.range!r}")
-    box = parse_box(args.box, getattr(model, "hopf_box", getattr(model, "default_box", (-6.0, 1.0, 0.0, 40.0))))
+    model_box = getattr(model, "hopf_box", getattr(model, "default_box", None))
+    # without a box of the model's or the user's, hopf_points chooses one from the proven bound
+    box = parse_box(args.box, model_box) if (args.box is not None or model_box is not None) else None
     points = hopf_points(equation, name, (lo, hi), box=box)
     points = _decorate(model, equation, points)
     rows = [_hopf_row(model, equation, name, p) for p in points]

@@ -205,10 +205,11 @@ def _compile(node: ast.AST, var: str, cuts: list, depth: int = 0) -> _Piece:
 
 
 def _fold(piece: _Piece) -> _Piece:
-    """A piece that does not depend on the variable becomes one constant."""
+    """A piece that does not depend on the variable is affine (0, its value); its closure is
+    kept, so that mpmath evaluates it at the working precision (exp(−1), 1/3)."""
     if piece.depends:
         return piece
-    return _constant(_constant_value(piece), piece.text)
+    return _Piece(piece.num, piece.den, False, (0j, _constant_value(piece)), piece.text)
 
 
 def _binop(op, a: _Piece, b: _Piece, text: str, cuts: list) -> _Piece:
@@ -235,10 +236,12 @@ def _binop(op, a: _Piece, b: _Piece, text: str, cuts: list) -> _Piece:
             if c == 0:
                 raise ValueError(f"expr: division by zero in {text!r}")
             affine = None if a.affine is None else (a.affine[0] / c, a.affine[1] / c)
-            inverse = 1 / c
-            num = a.num
-            return _fold(_Piece(lambda z, k: tuple(inverse * x for x in num(z, k)), a.den,
-                                depends, affine, text))
+            num, divisor = a.num, b.num
+
+            def divided(z, k):
+                value = divisor(z, k)[0]
+                return tuple(x / value for x in num(z, k))
+            return _fold(_Piece(divided, a.den, depends, affine, text))
         return _Piece(_mul_opt(a.num, b.den), _mul_opt(a.den, b.num), depends, None, text)
     if isinstance(op, (ast.Pow, ast.BitXor)):
         return _power(a, b, text, cuts)
@@ -247,7 +250,10 @@ def _binop(op, a: _Piece, b: _Piece, text: str, cuts: list) -> _Piece:
 
 def _power(a: _Piece, b: _Piece, text: str, cuts: list) -> _Piece:
     if not a.depends and not b.depends:
-        return _constant(_constant_value(a) ** _constant_value(b), text)
+        base, exponent = a.num, b.num
+        value = _constant_value(a) ** _constant_value(b)   # raises on 0 ** negative
+        return _Piece(lambda z, k: (base(z, k)[0] ** exponent(z, k)[0], k.const(0)), None, False,
+                      (0j, complex(value)), text)
     if not b.depends:
         c = _constant_value(b)
         if c.imag == 0 and c.real == int(c.real) and abs(c.real) <= MAX_POWER:
@@ -310,7 +316,7 @@ def _branch(text: str, name: str, inner: _Piece, cuts: list) -> None:
 def _function(name: str, inner: _Piece, text: str, cuts: list) -> _Piece:
     inner = _fold(inner)
     if not inner.depends:
-        return _constant(complex(_call(name, inner.num)(0j, _Double)[0]), text)
+        return _fold(_Piece(_call(name, inner.num), None, False, None, text))
     if name in ("log", "sqrt"):
         _branch(text, name, inner, cuts)
     else:

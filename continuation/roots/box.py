@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import cmath
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Iterator
 
 import numpy as np
@@ -62,10 +62,13 @@ class RootOptions:
         A boundary sample whose Newton distance |Δ/Δ'| is below ``edge_clearance`` times the
         box diameter counts as "on a zero": the edge is nudged and the count redone.
     max_depth : int
-        Maximum bisection depth.
+        Maximum bisection depth (the default lets ``min_box`` decide: a box shrinks by at
+        least 0.73 per split).
     min_box : float
         A box smaller than ``min_box`` times the initial diameter that still holds ≥ 2 zeros
-        is reported as one zero of that multiplicity (a cluster).
+        is searched again with Δ evaluated in mpmath at twice ``confirm_dps`` digits (and so
+        on, up to ``MAX_ESCALATED_DPS``): near-multiple zeros separate by themselves; what
+        is still one cluster then is reported as one zero of that multiplicity.
     newton_tol, newton_max_iter : float, int
         Double-precision Newton polishing.
     confirm_dps : int or None
@@ -80,7 +83,7 @@ class RootOptions:
     segment_test: str = "log-linear"
     initial_samples: int = 8
     edge_clearance: float = 1e-9
-    max_depth: int = 50
+    max_depth: int = 200
     min_box: float = 1e-10
     newton_tol: float = 1e-14
     newton_max_iter: int = 60
@@ -177,8 +180,8 @@ class _Counter:
         self.evaluations += 1
         if self.evaluations > self.budget:
             raise NumericalFailure(
-                f"argument principle: more than max_evaluations={self.budget} evaluations; "
-                "raise max_evaluations or use a smaller box")
+                f"argument principle: more than max_evaluations={self.budget} evaluations of Δ; "
+                "use a smaller box")
         try:
             fz = self.f(z)
             dfz = self.df(z)
@@ -206,7 +209,7 @@ def _winding(phases) -> int:
     n = round(total)
     if abs(total - n) > 0.05:
         raise NumericalFailure(f"argument principle: winding number {total:.4f} is not an integer; "
-                               "lower max_phase_step or raise initial_samples")
+                               "the phase of Δ varies too fast along the boundary to be followed")
     return int(n)
 
 
@@ -310,6 +313,82 @@ def _refuse_common_zeros(fn, roots, options) -> None:
                              "there cannot be told apart numerically; cancel the common factor")
 
 
+#: confirmation and near-multiple zeros escalate to at most this many digits
+MAX_ESCALATED_DPS = 120
+
+
+def _ladder(precision: Precision):
+    """The precisions tried in turn: the options' digits, then doubled up to MAX_ESCALATED_DPS."""
+    current = precision
+    while True:
+        yield current
+        if current.dps >= MAX_ESCALATED_DPS:
+            return
+        current = Precision(min(MAX_ESCALATED_DPS, 2 * current.dps), current.guard_digits)
+
+
+def _confirm(fn, z, leaf, multiplicity, precision: Precision, slack: float):
+    """Newton in mpmath from the double-precision zero, at rising precision until it converges
+    inside its leaf box near ``z`` (a zero close to another needs more digits)."""
+    last = None
+    for level in _ladder(precision):
+        confirmed = newton_mp(fn, z, level, multiplicity=multiplicity)
+        if confirmed.status in ("converged", "stalled") and _inside(confirmed.omega, leaf, slack) \
+                and abs(confirmed.omega - z) <= 1e-6 * max(1.0, abs(z)):
+            return confirmed
+        last = confirmed
+    raise NumericalFailure(f"roots: Newton in mpmath did not confirm the zero {z} of box {leaf} "
+                           f"up to {last.precision} (status {last.status}, last iterate {last.omega})")
+
+
+class _AtPrecision:
+    """``fn`` evaluated in mpmath at a given precision and rounded to complex128: the search
+    in a tiny box then sees Δ without the cancellation of its double-precision formula."""
+
+    has_mp = True
+
+    def __init__(self, fn, precision: Precision):
+        self._fn = getattr(fn, "_fn", fn)
+        self.precision = precision
+        self.equation = self._fn.equation
+
+    def f(self, z):
+        with self.precision.guard():
+            return complex(self._fn.f_mp(z))
+
+    def df(self, z):
+        with self.precision.guard():
+            return complex(self._fn.df_mp(z))
+
+    def f_mp(self, z):
+        return self._fn.f_mp(z)
+
+    def df_mp(self, z):
+        return self._fn.df_mp(z)
+
+
+def _at_higher_precision(fn, box, n, options) -> "RootSet | None":
+    """The zeros of a leaf box that double precision cannot split any further, searched again
+    with Δ evaluated in mpmath at twice the digits (recursively up to MAX_ESCALATED_DPS).
+    None when there is no mpmath evaluator or the digits are exhausted."""
+    if options.confirm_dps is None or not fn.has_mp:
+        return None
+    re0, re1, im0, im1 = box
+    scale = max(1.0, abs(complex(re0, im0)), abs(complex(re1, im1)))
+    if math.hypot(re1 - re0, im1 - im0) < 1e-13 * scale:
+        return None   # the box's corners are double numbers: nothing smaller can be searched
+    current = getattr(fn, "precision", None)
+    digits = 2 * (current.dps if current is not None else options.confirm_dps)
+    if digits > MAX_ESCALATED_DPS:
+        return None
+    inner = replace(options, confirm_dps=digits)
+    result = roots_in_box(_AtPrecision(fn, Precision(digits)), box, inner)
+    if result.count != n:
+        raise NumericalFailure(f"roots: box {box} holds {n} zeros in double precision but "
+                               f"{result.count} at {digits} digits")
+    return result
+
+
 def _polish(fn, z, box, options, multiplicity=1):
     result = newton(fn.f, fn.df, z, tol=options.newton_tol, max_iter=options.newton_max_iter,
                     multiplicity=multiplicity)
@@ -351,7 +430,9 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
         raise NumericalFailure(f"argument principle: negative winding number {total} on box {box}: "
                                "Δ has a pole there (not an entire function?)")
     found = []   # (omega, multiplicity, NewtonResult, leaf box)
+    ready = []   # Roots already confirmed at a raised precision (near-multiple zeros)
     leaves = []
+    evaluations = 0
     stack = [(box, edges, total, 0)]
     while stack:
         current, cur_edges, n, depth = stack.pop()
@@ -361,23 +442,37 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
         width, height = b1 - b0, c1 - c0
         diameter = math.hypot(width, height)
         center = complex(0.5 * (b0 + b1), 0.5 * (c0 + c1))
-        slack = 1e-12 * diameter0
+        # a zero on the boundary belongs to the box, but in a tiny box the slack must not
+        # reach the next zero
+        slack = min(1e-12 * diameter0, 1e-2 * diameter)
         if n == 1:
             result = _polish(fn, center, current, options)
             if result is not None and _inside(result.omega, current, slack):
                 found.append((result.omega, 1, result, current))
                 leaves.append((current, 1))
                 continue
-        if depth >= options.max_depth or diameter < options.min_box * diameter0:
+        def unsplittable(why: str) -> None:
+            """The box cannot be split further here: search it at raised precision, else
+            report its zeros as one cluster of multiplicity n, else fail."""
+            nonlocal evaluations
+            escalated = _at_higher_precision(fn, current, n, options)
+            if escalated is not None:   # the zeros separated (or confirmed as one) in mpmath
+                ready.extend(escalated.roots)
+                leaves.extend(escalated.boxes)
+                evaluations += escalated.evaluations
+                return
             if n == 1:
                 raise NumericalFailure(f"roots: Newton did not converge to the zero counted in box "
-                                       f"{current} (depth {depth}); raise newton_max_iter or max_depth")
+                                       f"{current} ({why})")
             result = _polish(fn, center, current, options, multiplicity=n)
             if result is None or not _inside(result.omega, current, max(slack, diameter)):
                 raise NumericalFailure(f"roots: a cluster of {n} zeros in box {current} could not be "
-                                       "resolved; raise confirm_dps or lower min_box")
+                                       f"separated ({why}) at the highest precision available")
             found.append((result.omega, n, result, current))
             leaves.append((current, n))
+
+        if depth >= options.max_depth or diameter < options.min_box * diameter0:
+            unsplittable(f"depth {depth}, diameter {diameter:.3g}")
             continue
         vertical = width >= height
         for fraction in _SPLIT_FRACTIONS:
@@ -388,20 +483,29 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
                 continue
             if n1 + n2 != n or n1 < 0 or n2 < 0:
                 raise NumericalFailure(f"argument principle: sub-box counts {n1} + {n2} differ from "
-                                       f"{n} in box {current}; lower max_phase_step")
+                                       f"{n} in box {current}; the phase of Δ varies too fast there "
+                                       "to be followed")
             stack.append((first[0], first[1], n1, depth + 1))
             stack.append((second[0], second[1], n2, depth + 1))
             break
         else:
-            raise NumericalFailure(f"roots: every split line of box {current} passes through a zero; "
-                                   "zeros are clustered there (lower min_box)")
+            unsplittable("every split line passes next to a zero")
     # deduplicate: a zero must not be found from two boxes
     omegas = [z for z, *_ in found]
+    boxes_of = [leaf for *_, leaf in found]
+    for root in ready:
+        # zeros separated at raised precision may be closer than the double tolerance
+        if any(abs(root.omega - z) <= 1e-10 * max(1.0, abs(z)) for z in omegas):
+            raise NumericalFailure(f"roots: the zero {root.omega} was reached twice")
+    def size(leaf):
+        return math.hypot(leaf[1] - leaf[0], leaf[3] - leaf[2])
     for i in range(len(omegas)):
         for j in range(i):
-            if abs(omegas[i] - omegas[j]) <= 1e-10 * max(1.0, abs(omegas[i])):
+            # zeros in two tiny leaves may be closer than 1e-10 and still distinct
+            close = min(1e-10 * max(1.0, abs(omegas[i])), 1e-3 * min(size(boxes_of[i]), size(boxes_of[j])))
+            if abs(omegas[i] - omegas[j]) <= close:
                 raise NumericalFailure(f"roots: the zero {omegas[i]} was reached from boxes "
-                                       f"{found[j][3]} and {found[i][3]}; lower newton_tol")
+                                       f"{boxes_of[j]} and {boxes_of[i]}")
     precision = options.precision
     roots = []
     for z, multiplicity, result, leaf in found:
@@ -409,14 +513,9 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
         residual = result.residual
         derivative = result.derivative
         if options.confirm_dps is not None and fn.has_mp:
-            confirmed = newton_mp(fn, z, precision, multiplicity=multiplicity)
-            if confirmed.status not in ("converged", "stalled") or not _inside(
-                    confirmed.omega, leaf, 1e-9 * diameter0):
-                raise NumericalFailure(f"roots: mp{options.confirm_dps} Newton did not confirm the zero "
-                                       f"{z} of box {leaf} (status {confirmed.status}); raise confirm_dps")
-            if abs(confirmed.omega - z) > 1e-6 * max(1.0, abs(z)):
-                raise NumericalFailure(f"roots: double and mp{options.confirm_dps} zeros differ "
-                                       f"({z} vs {confirmed.omega}) in box {leaf}; raise confirm_dps")
+            leaf_diameter = math.hypot(leaf[1] - leaf[0], leaf[3] - leaf[2])
+            confirmed = _confirm(fn, z, leaf, multiplicity, precision,
+                                 min(1e-9 * diameter0, 1e-2 * leaf_diameter))
             z = confirmed.omega
             residual = confirmed.residual
             derivative = confirmed.derivative
@@ -425,12 +524,13 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
         on_axis = abs(z.real) <= options.imaginary_axis_tol * max(1.0, abs(z))
         roots.append(Root(omega=z, multiplicity=multiplicity, residual=residual,
                           condition=condition, precision=label, on_imaginary_axis=on_axis))
+    roots.extend(ready)
     roots.sort(key=lambda r: (-r.omega.real, r.omega.imag))
     _refuse_common_zeros(fn, roots, options)
     if sum(r.multiplicity for r in roots) != total:
         raise NumericalFailure(f"roots: {len(roots)} zeros polished but {total} counted in box {box}")
-    return RootSet(box=box, roots=tuple(roots), count=total, evaluations=counter.evaluations,
-                   boxes=tuple(leaves))
+    return RootSet(box=box, roots=tuple(roots), count=total,
+                   evaluations=counter.evaluations + evaluations, boxes=tuple(leaves))
 
 
 def rightmost_roots(fn, box, n: int = 1, options: RootOptions = RootOptions(),

@@ -122,7 +122,8 @@ def newton_mp(fn, z0, precision: Precision, *, max_iter: int = 30,
     """Newton's method in mpmath for a :class:`~continuation.equation.characteristic.BoundCharacteristic`.
 
     Works at ``precision.dps`` digits plus guard digits; converged when the correction is
-    below ``10**-precision.dps`` relative to ``max(1, |ω|)``.
+    below ``10**(-precision.dps / multiplicity)`` relative to ``max(1, |ω|)`` (a zero of
+    multiplicity m is determined only to about the m-th root of the precision).
 
     Parameters
     ----------
@@ -138,7 +139,8 @@ def newton_mp(fn, z0, precision: Precision, *, max_iter: int = 30,
         raise ValueError(f"fn: {fn.equation.name} has no mpmath evaluator; newton_mp needs f_mp and df_mp")
     with precision.guard():
         z = mpmath.mpc(z0)
-        tol = mpmath.mpf(10) ** (-precision.dps)
+        # a zero of multiplicity m is determined to about ε^{1/m} by values accurate to ε
+        tol = mpmath.mpf(10) ** (-precision.dps / multiplicity)
         step = mpmath.inf
         previous = mpmath.inf
         status = "max_iter"
@@ -146,6 +148,10 @@ def newton_mp(fn, z0, precision: Precision, *, max_iter: int = 30,
         fz = fn.f_mp(z)
         dfz = fn.df_mp(z)
         for iteration in range(1, max_iter + 1):
+            if fz == 0:   # an exact zero (e.g. a multiple root hit exactly, where Δ' = 0 too)
+                status = "converged"
+                step = mpmath.mpf(0)
+                break
             if dfz == 0:
                 status = "singular"
                 break
@@ -158,7 +164,8 @@ def newton_mp(fn, z0, precision: Precision, *, max_iter: int = 30,
             if step <= tol * scale or fz == 0:
                 status = "converged"
                 break
-            if iteration >= 4 and step >= 0.5 * previous and step <= mpmath.mpf(10) ** (-precision.dps // 2) * scale:
+            if iteration >= 4 and step >= 0.5 * previous and \
+                    step <= mpmath.mpf(10) ** (-precision.dps / (2 * multiplicity)) * scale:
                 status = "stalled"
                 break
             previous = step

@@ -194,3 +194,84 @@ def test_roots_command_says_whether_the_search_was_complete(capsys):
     partial = run("roots", "pendulum", "--box", "-6,1,0,1")
     assert partial["complete"] is False and partial["box"][3] < partial["height_bound"]
     assert run("roots", "--expr", "s + exp(-s)")["complete"] is False
+
+
+# ---- near-double roots: precision escalates by itself --------------------------------------
+
+KNOBS = ("raise confirm_dps", "lower min_box", "max_depth", "newton_max_iter", "newton_tol",
+         "max_phase_step", "initial_samples", "raise max_evaluations")
+
+
+def _expr_roots(text, box=(-3, 3, -3, 3)):
+    from continuation.equation.expr import parse_expression
+    from continuation.roots.box import roots_in_box
+    return roots_in_box(parse_expression(text).bind(), box)
+
+
+@pytest.mark.parametrize("gap", [1e-7, 1e-9, 1e-12])
+def test_two_real_roots_closer_than_double_precision_separates(gap):
+    """(s − 1)(s − 1 − δ): double precision sees one cluster; the box is searched again with Δ
+    in mpmath at twice the digits.  Both roots, to 1e-15."""
+    roots = sorted(_expr_roots(f"(s-1)*(s-1-{gap!r})").omegas, key=lambda z: z.real)
+    assert len(roots) == 2
+    assert abs(roots[0] - 1) < 1e-15 and abs(roots[1] - (1 + gap)) < 1e-15
+
+
+def test_complex_pair_split_by_1e_8():
+    """(s − 1)² + 1e-16: roots 1 ± 1e-8 i."""
+    roots = sorted(_expr_roots("(s-1)**2 + 1e-16").omegas, key=lambda z: z.imag)
+    assert len(roots) == 2
+    assert abs(roots[0] - (1 - 1e-8j)) < 1e-15 and abs(roots[1] - (1 + 1e-8j)) < 1e-15
+
+
+def test_exact_double_root_of_lambert_type():
+    """s e^s + e^{−1}: the double root s = W_0(−1/e) = W_{−1}(−1/e) = −1 (Lambert W's branch
+    point), reported once with multiplicity 2, not as an error asking for a knob."""
+    import mpmath
+    (root,) = _expr_roots("s*exp(s) + exp(-1)").roots
+    with mpmath.workdps(40):
+        exact = complex(mpmath.lambertw(-mpmath.exp(-1), 0))
+        assert abs(exact - complex(mpmath.lambertw(-mpmath.exp(-1), -1))) < 1e-15
+    assert root.multiplicity == 2
+    assert abs(root.omega - exact) < 1e-15
+
+
+@pytest.mark.parametrize("factor", [1.0, 1 - 1e-14, 1 + 1e-13])
+def test_hayes_near_double_real_root(factor):
+    """Hayes s = a + b e^{−s} near b = −e^{a−1}, where b e^{−a} = −1/e and the two real roots
+    a + W_0, a + W_{−1} merge at s = a − 1.  With b a double next to that value they are
+    ~1e-8 apart (or a pair ~1e-7 off the axis): double precision cannot split them, mpmath
+    at raised precision does.  Reference: mpmath's Lambert W at 40 digits, b taken exactly."""
+    import mpmath
+    from continuation.roots.box import roots_in_box
+    a = -3.0
+    b = -math.exp(a - 1) * factor
+    found = sorted(roots_in_box(hayes_equation(a).bind(b=b), (-6, 0, -1, 1)),
+                   key=lambda r: (r.omega.real, r.omega.imag))
+    with mpmath.workdps(40):
+        exact = sorted((complex(a + mpmath.lambertw(mpmath.mpf(b) * mpmath.exp(-a), k)) for k in (0, -1)),
+                       key=lambda z: (z.real, z.imag))
+    assert sum(r.multiplicity for r in found) == 2
+    if len(found) == 2:
+        for root, z in zip(found, exact):
+            assert abs(root.omega - z) < 1e-14
+    else:   # closer than double precision can write: one zero of multiplicity 2
+        assert abs(found[0].omega - exact[0]) < 1e-7
+
+
+def test_failures_do_not_ask_for_options_the_command_line_lacks():
+    """The messages the root finder raises name what happened, not an option to turn (the
+    command line has none of them)."""
+    import ast
+    import inspect
+
+    import continuation.roots.box as box
+    texts = []
+    for node in ast.walk(ast.parse(inspect.getsource(box))):
+        if isinstance(node, ast.Raise) and node.exc is not None:
+            texts.extend(c.value for c in ast.walk(node.exc)
+                         if isinstance(c, ast.Constant) and isinstance(c.value, str))
+    messages = " ".join(texts)
+    assert "argument principle" in messages   # the walk sees the messages
+    for knob in KNOBS:
+        assert knob not in messages, knob
