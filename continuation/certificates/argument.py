@@ -130,15 +130,17 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
                              lipschitz=lipschitz, what=f"|{what}|")
     part = _refine(partition(vertices, initial_points), test, max_points)
     count, raw = _integer(part, test.what)
+    samples = np.array(part.samples, dtype=complex)
+    points = np.array(part.points, dtype=complex)
     if log_f is None:
-        return Winding(count, raw, part.points, part.samples,
-                       float(np.min(np.abs(part.samples))), lipschitz is not None)
-    logs = part.samples
+        return Winding(count, raw, points, samples, float(np.min(np.abs(samples))),
+                       lipschitz is not None)
+    logs = samples
     with np.errstate(over="ignore"):
         values = np.exp(logs)
     min_log = float(np.min(logs.real))
     min_abs = math.exp(min_log) if min_log < 709.7 else math.inf   # beyond double range
-    return Winding(count, raw, part.points, values, min_abs, lipschitz is not None, logs)
+    return Winding(count, raw, points, values, min_abs, lipschitz is not None, logs)
 
 
 def _refine(z, test, max_points: int = 200_000):

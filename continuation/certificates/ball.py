@@ -123,47 +123,36 @@ class BallTest:
         self.acb, self.arb, self.f_acb = acb, arb, f_acb
         self.max_segments = max_segments
         self.bisections = 0
-        self._accepted = {}   # (z1, z2) -> arg enclosure: each segment is enclosed once
 
     def sample(self, z):
-        out = np.empty(len(z), dtype=object)
-        for i, x in enumerate(z.tolist()):
-            out[i] = self.f_acb(_point(self.acb, x))
-        return out
+        return [self.f_acb(_point(self.acb, x)) for x in z]
 
     def size(self, samples):
-        return np.array([float(abs(v).mid()) if v.is_finite() else math.inf for v in samples])
+        return [float(abs(v).mid()) if v.is_finite() else math.inf for v in samples]
 
-    def judge(self, z, values):
-        n = len(z) - 1
-        darg = np.empty(n, dtype=object)
-        ok = np.zeros(n, dtype=bool)
-        points = z.tolist()
-        for i in range(n):
-            z1, z2 = points[i], points[i + 1]
-            known = self._accepted.get((z1, z2))
-            if known is not None:
-                ok[i], darg[i] = True, known
-                continue
-            image = self.f_acb(_segment_box(self.acb, self.arb, z1, z2))
+    def judge(self, z1, s1, z2, s2):
+        darg, ok = [], []
+        for a, fa, b, fb in zip(z1, s1, z2, s2):
+            image = self.f_acb(_segment_box(self.acb, self.arb, a, b))
             if image.contains(0) or not image.is_finite():
                 self.bisections += 1
-                if n + self.bisections > self.max_segments or abs(z2 - z1) < 1e-13 * (1 + abs(z1)):
+                if self.bisections > self.max_segments or abs(b - a) < 1e-13 * (1 + abs(a)):
                     raise NumericalFailure(f"ball arithmetic: Δ cannot be separated from 0 near "
-                                           f"ω = {z1:.8g}; a root is on or next to the contour")
-                darg[i] = self.arb(0)
+                                           f"ω = {a:.8g}; a root is on or next to the contour")
+                darg.append(None)
+                ok.append(False)
                 continue
-            ok[i] = True
-            darg[i] = self._accepted[(z1, z2)] = (values[i + 1] / values[i]).arg()
+            darg.append((fb / fa).arg())
+            ok.append(True)
         return darg, ok
 
 
 def _wind(acb, arb, f_acb, points, max_segments):
     test = BallTest(acb, arb, f_acb, max_segments)
     # bisection is bounded by the test itself (segment length and max_segments)
-    part = refine(np.asarray(points, dtype=complex), test, max_rounds=10_000)
+    part = refine(points, test, max_rounds=10_000)
     total = arb(0)
-    for value in part.darg.tolist():
+    for value in part.darg:
         total += value
     turns = total / (2 * arb.pi())
     low = math.ceil(float(turns.lower()))

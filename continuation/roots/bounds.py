@@ -32,9 +32,8 @@ def principal_radius(lead: float, lower) -> float:
     lower : sequence of float
         c_0 … c_{M−1} ≥ 0.
 
-    The positive root of the difference is bracketed by a Cauchy-type bound and bisected; the
-    returned R is slightly above it and checked (the check is exact in the sense that the
-    difference is increasing beyond its largest positive root).
+    The difference has exactly one positive root (one change of sign in its coefficients);
+    R is slightly above it and checked: a positive difference at R proves R above the root.
     """
     c = np.asarray(lower, dtype=float)
     M = len(c)
@@ -46,10 +45,19 @@ def principal_radius(lead: float, lower) -> float:
         raise ValueError("lower: the bounds c_m must be finite and >= 0")
     if not c.any():
         return 1e-12
-    upper = max(1.0, float(np.sum(c)) / lead) * 1.0001 + 1e-12
 
     def excess(r):
         return lead * r ** M - sum(c[m] * r ** m for m in range(M))
+    # The coefficients of the difference change sign once (Descartes): it has one positive
+    # root r*, is negative below and positive above it.  So excess(R) > 0 proves R > r*:
+    # take the root from numpy.roots, step slightly above it and check; bisect otherwise.
+    roots = np.roots(np.concatenate([[lead], -c[::-1]]))
+    positive = roots[(np.abs(roots.imag) <= 1e-9 * np.abs(roots)) & (roots.real > 0)].real
+    if len(positive):
+        radius = float(np.max(positive)) * (1 + 1e-9) + 1e-12
+        if excess(radius) > 0:
+            return radius
+    upper = max(1.0, float(np.sum(c)) / lead) * 1.0001 + 1e-12
     low = 0.0
     for _ in range(200):
         mid = 0.5 * (low + upper)

@@ -18,8 +18,6 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Iterator
 
-import numpy as np
-
 from continuation.errors import NumericalFailure
 from continuation.roots.newton import newton, newton_mp
 from continuation.roots.precision import Precision
@@ -197,7 +195,7 @@ class _Counter:
     def phase(self, a: complex, b: complex) -> float:
         """Continuous change of arg Δ from a to b along the straight segment."""
         n = self.samples
-        points = a + (b - a) * (np.arange(n + 1) / n)
+        points = [a + (b - a) * (k / n) for k in range(n + 1)]
         try:
             return refine(points, self.test, min_step=self.min_segment, max_rounds=200).total
         except Unresolved as why:

@@ -21,6 +21,7 @@ principal Arg(Δ(z2)/Δ(z1)).  The tests differ in how much of that they prove.
 """
 from __future__ import annotations
 
+import cmath
 import math
 from dataclasses import dataclass
 from typing import Callable, Protocol
@@ -59,39 +60,54 @@ class Unresolved(Exception):
 
 
 class SegmentTest(Protocol):
-    """What a client supplies to :func:`refine`."""
+    """What a client supplies to :func:`refine`.
 
-    def sample(self, z: np.ndarray) -> np.ndarray:
-        """Samples at the points ``z`` (a 1-d array; rows of the result follow ``z``)."""
+    Points, samples and segments travel as Python lists (cheap for the few segments of a box
+    edge); a test that evaluates in numpy converts them itself.
+    """
 
-    def judge(self, z: np.ndarray, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(darg, ok)`` for the ``len(z) − 1`` segments: change of arg and acceptance."""
+    def sample(self, z: list) -> list:
+        """Samples at the points ``z`` (one per point, in order)."""
 
-    def size(self, samples: np.ndarray) -> np.ndarray:
+    def judge(self, z1: list, s1: list, z2: list, s2: list) -> tuple[list, list]:
+        """``(darg, ok)`` for the segments [z1[i], z2[i]] with samples s1[i], s2[i]: the change
+        of arg along each and whether it is accepted."""
+
+    def size(self, samples: list) -> list:
         """The size of Δ at the samples, for messages (|Δ| or log|Δ|)."""
 
 
 @dataclass(frozen=True)
 class Partition:
-    """An accepted partition of a polyline: points, samples and each segment's change of arg."""
+    """An accepted partition of a polyline: points, samples and each segment's change of arg
+    (lists, in the order of the polyline)."""
 
-    points: np.ndarray
-    samples: np.ndarray
-    darg: np.ndarray
+    points: list
+    samples: list
+    darg: list
 
     @property
     def total(self):
         """The change of arg Δ along the polyline (a float, or an enclosure for ball tests)."""
-        return sum(self.darg.tolist()) if self.darg.dtype == object else float(np.sum(self.darg))
+        if self.darg and not isinstance(self.darg[0], (float, int, np.floating)):
+            total = self.darg[0]
+            for value in self.darg[1:]:
+                total += value
+            return total
+        return math.fsum(self.darg)
 
 
-def refine(points: np.ndarray, test: SegmentTest, *, max_points: int | None = None,
+def refine(points, test: SegmentTest, *, max_points: int | None = None,
            min_step: float = 0.0, max_rounds: int = 60) -> Partition:
     """Bisect the segments of the polyline ``points`` that ``test`` rejects until all pass.
 
+    Each round judges only the segments not yet accepted (all of them at first, then the
+    halves of those rejected), so a segment is judged once; the accepted partition is
+    returned in the order of the polyline.
+
     Parameters
     ----------
-    points : ndarray of complex
+    points : sequence of complex
         The polyline (at least two points); a closed contour repeats its first point.
     test : SegmentTest
     max_points : int, optional
@@ -106,28 +122,76 @@ def refine(points: np.ndarray, test: SegmentTest, *, max_points: int | None = No
     Unresolved
         On the first segment that cannot be accepted within the limits.
     """
-    z = np.asarray(points, dtype=complex)
-    samples = test.sample(z)
+    z = points if isinstance(points, list) else [complex(x) for x in points]
+    samples = list(test.sample(z))
+    if hasattr(test, "accept"):
+        return _refine_one_by_one(z, samples, test, max_points, min_step, max_rounds)
+    # (key, z1, s1, z2, s2): keys are paths of halvings, in the order of the polyline
+    pending = [((i,), z[i], samples[i], z[i + 1], samples[i + 1]) for i in range(len(z) - 1)]
+    accepted = []
+    count = len(z)
     for _ in range(max_rounds):
-        darg, ok = test.judge(z, samples)
-        if ok.all():
-            return Partition(z, samples, darg)
-        bad = np.nonzero(~ok)[0]
+        darg, ok = test.judge([p[1] for p in pending], [p[2] for p in pending],
+                              [p[3] for p in pending], [p[4] for p in pending])
+        rejected = []
+        for segment, change, good in zip(pending, darg, ok):
+            if good:
+                accepted.append((segment[0], segment[1], segment[2], change))
+            else:
+                rejected.append(segment)
+        if not rejected:
+            accepted.sort(key=lambda item: item[0])
+            return Partition([a[1] for a in accepted] + [z[-1]],
+                             [a[2] for a in accepted] + [samples[-1]], [a[3] for a in accepted])
         if min_step > 0:
-            short = np.abs(z[bad + 1] - z[bad]) < min_step
-            if short.any():
-                i = bad[np.argmax(short)]
-                raise Unresolved(z[i], float(test.size(samples[i:i + 1])[0]), "min_step")
-        if max_points is not None and len(z) + len(bad) > max_points:
-            small = test.size(samples[:-1][bad])
+            for segment in rejected:
+                if abs(segment[3] - segment[1]) < min_step:
+                    raise Unresolved(segment[1], float(test.size([segment[2]])[0]), "min_step")
+        if max_points is not None and count + len(rejected) > max_points:
+            small = list(test.size([r[2] for r in rejected]))
             i = int(np.argmin(small))
-            raise Unresolved(z[bad[i]], float(small[i]), "max_points")
-        mids = 0.5 * (z[bad] + z[bad + 1])
-        z = np.insert(z, bad + 1, mids)
-        samples = np.insert(samples, bad + 1, test.sample(mids), axis=0)
-    small = test.size(samples)
+            raise Unresolved(rejected[i][1], float(small[i]), "max_points")
+        mids = [0.5 * (r[1] + r[3]) for r in rejected]
+        values = list(test.sample(mids))
+        count += len(mids)
+        pending = []
+        for (key, z1, s1, z2, s2), zm, sm in zip(rejected, mids, values):
+            pending.append((key + (0,), z1, s1, zm, sm))
+            pending.append((key + (1,), zm, sm, z2, s2))
+    small = list(test.size([p[2] for p in pending]))
     i = int(np.argmin(small))
-    raise Unresolved(z[i], float(small[i]), "rounds")
+    raise Unresolved(pending[i][1], float(small[i]), "rounds")
+
+
+def _refine_one_by_one(z, samples, test, max_points, min_step, max_rounds) -> Partition:
+    """:func:`refine` for a test that judges one segment at a time (``test.accept``):
+    depth first, left half first, so the accepted segments come out in order.  Same
+    partition as the rounds of :func:`refine`, without building batches — for cheap Δ the
+    bookkeeping would cost as much as the evaluations."""
+    accept, sample = test.accept, test.sample_one
+    stack = [(z[i], samples[i], z[i + 1], samples[i + 1], 0) for i in range(len(z) - 2, -1, -1)]
+    points, values, darg = [], [], []
+    count = len(z)
+    while stack:
+        z1, s1, z2, s2, depth = stack.pop()
+        change = accept(z1, s1, z2, s2)
+        if change is not None:
+            points.append(z1)
+            values.append(s1)
+            darg.append(change)
+            continue
+        if min_step > 0 and abs(z2 - z1) < min_step:
+            raise Unresolved(z1, float(test.size([s1])[0]), "min_step")
+        if depth >= max_rounds:
+            raise Unresolved(z1, float(test.size([s1])[0]), "rounds")
+        count += 1
+        if max_points is not None and count > max_points:
+            raise Unresolved(z1, float(test.size([s1])[0]), "max_points")
+        zm = 0.5 * (z1 + z2)
+        sm = sample(zm)
+        stack.append((zm, sm, z2, s2, depth + 1))
+        stack.append((z1, s1, zm, sm, depth + 1))
+    return Partition(points + [z[-1]], values + [samples[-1]], darg)
 
 
 def partition(vertices, per_edge: int) -> np.ndarray:
@@ -153,20 +217,23 @@ def winding_turns(total_arg: float, tolerance: float) -> tuple[int, float]:
 # ---- double-precision tests on (Δ, Δ'/Δ) samples ---------------------------------------------
 
 class _PointSamples:
-    """Samples rows (Δ, Δ'/Δ) from scalar callables; ``check(z, f, d)`` may raise to flag a
-    point on a zero (used by the box counter for its edge clearance and budget)."""
+    """Samples (Δ, Δ'/Δ) from a scalar ``evaluate(z)``, which may raise to flag a point on a
+    zero (the box counter's edge clearance and evaluation budget).  Judges one segment at a
+    time (``accept``)."""
 
     def __init__(self, evaluate: Callable[[complex], tuple[complex, complex]]):
         self.evaluate = evaluate
+        self.sample_one = evaluate
 
-    def sample(self, z: np.ndarray) -> np.ndarray:
-        out = np.empty((len(z), 2), dtype=complex)
-        for i, x in enumerate(z.tolist()):
-            out[i] = self.evaluate(x)
-        return out
+    def sample(self, z: list) -> list:
+        return [self.evaluate(x) for x in z]
 
-    def size(self, samples: np.ndarray) -> np.ndarray:
-        return np.abs(samples[:, 0])
+    def size(self, samples: list) -> list:
+        return [abs(f) for f, _ in samples]
+
+    def judge(self, z1, s1, z2, s2):
+        darg = [self.accept(*segment) for segment in zip(z1, s1, z2, s2)]
+        return darg, [d is not None for d in darg]
 
 
 class PhaseTest(_PointSamples):
@@ -181,14 +248,15 @@ class PhaseTest(_PointSamples):
         super().__init__(evaluate)
         self.max_phase_step = float(max_phase_step)
 
-    def judge(self, z, samples):
-        f, d = samples[:, 0], samples[:, 1]
-        dz = z[1:] - z[:-1]
-        actual = np.angle(f[1:] / f[:-1])
-        predicted = (0.5 * (d[:-1] + d[1:]) * dz).imag
+    def accept(self, z1, s1, z2, s2):
+        """The change of arg along [z1, z2], or None when the segment must be split."""
+        (f1, d1), (f2, d2) = s1, s2
+        actual = _phase(f2 / f1)
+        predicted = (0.5 * (d1 + d2) * (z2 - z1)).imag
         mps = self.max_phase_step
-        ok = (np.abs(actual) <= mps) & (np.abs(predicted) <= mps) & (np.abs(actual - predicted) <= 0.5 * mps)
-        return actual, ok
+        if abs(actual) <= mps and abs(predicted) <= mps and abs(actual - predicted) <= 0.5 * mps:
+            return actual
+        return None
 
 
 class LogLinearTest(PhaseTest):
@@ -197,24 +265,33 @@ class LogLinearTest(PhaseTest):
     On a segment [z1, z2] write Δ(z) = e^{c(z − z1)} g(z), c = (d1 + d2)/2 the mean of
     d = Δ'/Δ at the ends.  g has the zeros of Δ, and the change of arg Δ is that of g plus
     Im c(z2 − z1).  g' = (d − c) g, so a sampled bound of |g'| on the segment is
-    L = LOG_LINEAR_SAFETY·|d2 − d1|/2·max(|g(z1)|, |g(z2)|), and L·h < |g(z1)| (h = |z2 − z1|) keeps g
-    inside a disc around g(z1) not containing 0: no winding is missed.  Dividing out the
-    exponential makes the test blind to the size of Δ — an e^{6ω} factor costs nothing — but
-    a zero at distance δ from the segment is seen as soon as h ≳ δ, whatever the phase does.
-    The bound is sampled, not proven (proofs: :class:`LipschitzTest` with a proven L, or ball
-    arithmetic).
+    L = LOG_LINEAR_SAFETY·|d2 − d1|/2·max(|g(z1)|, |g(z2)|), and L·h < |g(z1)| (h = |z2 − z1|)
+    keeps g inside a disc around g(z1) not containing 0: no winding is missed.  Dividing out
+    the exponential makes the test blind to the size of Δ — an e^{6ω} factor costs nothing —
+    but a zero at distance δ from the segment is seen as soon as h ≳ δ, whatever the phase
+    does.  The bound is sampled, not proven (proofs: :class:`LipschitzTest` with a proven L,
+    or ball arithmetic).
     """
 
-    def judge(self, z, samples):
-        actual, ok = super().judge(z, samples)
-        f, d = samples[:, 0], samples[:, 1]
-        dz = z[1:] - z[:-1]
-        c = 0.5 * (d[:-1] + d[1:])
-        with np.errstate(over="ignore", invalid="ignore"):
-            # |g(z2)/g(z1)| = |Δ(z2)/Δ(z1)| e^{−Re c(z2 − z1)}
-            growth = np.abs(f[1:] / f[:-1]) * np.exp(-(c * dz).real)
-            spread = LOG_LINEAR_SAFETY * 0.5 * np.abs(d[1:] - d[:-1]) * np.maximum(1.0, growth) * np.abs(dz)
-        return actual, ok & (spread < 1.0)
+    def accept(self, z1, s1, z2, s2):
+        (f1, d1), (f2, d2) = s1, s2
+        actual = _phase(f2 / f1)
+        dz = z2 - z1
+        c = 0.5 * (d1 + d2)
+        mps = self.max_phase_step
+        predicted = (c * dz).imag
+        if not (abs(actual) <= mps and abs(predicted) <= mps and abs(actual - predicted) <= 0.5 * mps):
+            return None
+        spread = LOG_LINEAR_SAFETY * 0.5 * abs(d2 - d1) * abs(dz)
+        if spread >= 1.0:
+            return None
+        # |g(z2)/g(z1)| = |Δ(z2)/Δ(z1)| e^{−Re c(z2 − z1)}
+        exponent = -(c * dz).real
+        growth = abs(f2 / f1) * math.exp(exponent) if exponent < 700 else math.inf
+        return actual if spread * max(1.0, growth) < 1.0 else None
+
+
+_phase = cmath.phase
 
 
 # ---- vectorised tests on Δ (or log Δ) with a Lipschitz bound ----------------------------------
@@ -239,12 +316,16 @@ def vectorised(func: Callable, *, on_error: Callable[[complex, ArithmeticError],
     return call
 
 
-def _finite(values: np.ndarray, z: np.ndarray, what: str) -> np.ndarray:
+def _finite(values: np.ndarray, z: np.ndarray, what: str) -> list:
     if not np.all(np.isfinite(values)):
         bad = z[~np.isfinite(values)][0]
         raise NumericalFailure(f"{what} is not finite at ω = {bad:.6g} on the contour; "
                                "reduce the radius or use higher precision")
-    return values
+    return values.tolist()
+
+
+def _arrays(*lists):
+    return tuple(np.array(x, dtype=complex) for x in lists)
 
 
 class LipschitzTest:
@@ -253,7 +334,7 @@ class LipschitzTest:
 
     L bounds |Δ'| on the segment: ``lipschitz(z1, z2)`` (proven, e.g. from the coefficients of
     a quasi-polynomial), else SAFETY × the largest sampled |Δ'| (ends and middle), else
-    SAFETY × the secant slopes of the samples.
+    SAFETY × the secant slopes of the two halves of the segment.
     """
 
     def __init__(self, f: Callable, *, df: Callable | None = None,
@@ -261,26 +342,28 @@ class LipschitzTest:
         self.f, self.df, self.lipschitz, self.what = f, df, lipschitz, what
 
     def sample(self, z):
+        z = np.array(z, dtype=complex)
         return _finite(self.f(z), z, self.what)
 
     def size(self, samples):
-        return np.abs(samples)
+        return np.abs(np.array(samples, dtype=complex))
 
-    def judge(self, z, values):
-        z1, z2, f1, f2 = z[:-1], z[1:], values[:-1], values[1:]
+    def judge(self, z1, f1, z2, f2):
+        z1, f1, z2, f2 = _arrays(z1, f1, z2, f2)
         with np.errstate(divide="ignore", invalid="ignore"):
             darg = np.angle(f2 / f1)
         h = np.abs(z2 - z1)
+        mid = 0.5 * (z1 + z2)
         if self.lipschitz is not None:
             bound = self.lipschitz(z1, z2)
         elif self.df is not None:
-            d_mid = np.abs(self.df(0.5 * (z1 + z2)))
-            d_end = np.abs(self.df(z))
-            bound = SAFETY * np.maximum(d_mid, np.maximum(d_end[:-1], d_end[1:]))
+            bound = SAFETY * np.maximum(np.abs(self.df(mid)),
+                                        np.maximum(np.abs(self.df(z1)), np.abs(self.df(z2))))
         else:
-            slope = np.abs(f2 - f1) / np.where(h > 0, h, 1.0)
-            bound = SAFETY * np.maximum(slope, np.concatenate([slope[1:], slope[-1:]]))
-        return darg, (bound * h < np.abs(f1)) & (np.abs(f1) > 0)
+            fm = np.array(self.sample(mid), dtype=complex)
+            step = np.where(h > 0, 0.5 * h, 1.0)
+            bound = SAFETY * np.maximum(np.abs(fm - f1), np.abs(f2 - fm)) / step
+        return darg.tolist(), ((bound * h < np.abs(f1)) & (np.abs(f1) > 0)).tolist()
 
 
 class LogLipschitzTest:
@@ -293,29 +376,29 @@ class LogLipschitzTest:
         self.log_f, self.dlog_f, self.lipschitz, self.what = log_f, dlog_f, lipschitz, what
 
     def sample(self, z):
+        z = np.array(z, dtype=complex)
         return _finite(self.log_f(z), z, self.what)
 
     def size(self, samples):
-        return samples.real
+        return np.array(samples, dtype=complex).real
 
-    def judge(self, z, logs):
-        z1, z2, l1, l2 = z[:-1], z[1:], logs[:-1], logs[1:]
+    def judge(self, z1, l1, z2, l2):
+        z1, l1, z2, l2 = _arrays(z1, l1, z2, l2)
         darg = np.remainder(l2.imag - l1.imag + math.pi, 2 * math.pi) - math.pi
         h = np.abs(z2 - z1)
+        mid = 0.5 * (z1 + z2)
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
             if self.lipschitz is not None:
                 # L h < |Δ(z1)|  ⇔  log(L h) < log|Δ(z1)|
-                return darg, np.log(self.lipschitz(z1, z2) * h) < l1.real
+                return darg.tolist(), (np.log(self.lipschitz(z1, z2) * h) < l1.real).tolist()
+            lm = np.array(self.sample(mid), dtype=complex)
             if self.dlog_f is not None:
-                mid = 0.5 * (z1 + z2)
-                d_mid = np.abs(self.dlog_f(mid)) * np.exp(self.log_f(mid).real - l1.real)
-                d_end = np.abs(self.dlog_f(z))
+                d_mid = np.abs(self.dlog_f(mid)) * np.exp(lm.real - l1.real)
                 ratio = SAFETY * np.maximum(d_mid, np.maximum(
-                    d_end[:-1], d_end[1:] * np.exp(l2.real - l1.real)))
+                    np.abs(self.dlog_f(z1)), np.abs(self.dlog_f(z2)) * np.exp(l2.real - l1.real)))
             else:
-                # secant estimate, relative to |Δ(z1)|: |Δ(z2)/Δ(z1) − 1| / h and the next one
-                step = np.where(h > 0, h, 1.0)
-                slope = np.abs(np.exp(l2 - l1) - 1.0) / step
-                nxt = np.abs(np.exp(logs[2:] - l1[:-1]) - np.exp(l2[:-1] - l1[:-1])) / step[1:]
-                ratio = SAFETY * np.maximum(slope, np.concatenate([nxt, slope[-1:]]))
-        return darg, ratio * h < 1.0
+                # secant estimate on the two halves, relative to |Δ(z1)|
+                step = np.where(h > 0, 0.5 * h, 1.0)
+                ratio = SAFETY * np.maximum(np.abs(np.exp(lm - l1) - 1.0),
+                                            np.abs(np.exp(l2 - l1) - np.exp(lm - l1))) / step
+        return darg.tolist(), (ratio * h < 1.0).tolist()
