@@ -111,3 +111,28 @@ def test_cut_geometry():
     assert cut.meets((-1, 1, -1, 1)) and cut.meets((-3, -2, -0.5, 0.5))
     assert not cut.meets((0.1, 1, -1, 1)) and not cut.meets((-3, -2, 0.1, 1))
     assert not cut.meets((-3, -2, -1, -1e-3))
+
+
+def test_constant_subexpressions_keep_mpmath_precision():
+    """exp(−1) and 1/3 are evaluated by the backend, not folded into doubles: the root of
+    s − exp(−1)/3 at 50 digits is e^{−1}/3 to 1e-45."""
+    fn = parse_expression("s - exp(-1)/3", "s").bind()
+    with mpmath.workdps(50):
+        root = mpmath.findroot(fn.f_mp, mpmath.mpf("0.1"))
+        assert abs(root - mpmath.exp(-1) / 3) < mpmath.mpf(10) ** -45
+
+
+@pytest.mark.parametrize("argv, code, text", [
+    (["roots", "--expr", "s + 1 + 2/(1+s)**2", "--box", "-3,3,-3,3"], 0, "3 root(s)"),
+    (["roots", "--expr", "sqrt(s) - 1"], 2, "branch cut"),
+    (["roots", "--expr", "sqrt(s) - 1", "--box", "0.5,2,-1,1"], 0, "1 root(s)"),
+    (["roots", "--expr", "s*(s-1)/(s-1)", "--box", "-3,3,-3,3"], 2, "both vanish"),
+    (["roots", "--expr", "exp(1/s) - 2"], 2, "essential singularities"),
+])
+def test_command_line_on_meromorphic_and_branch_cut_input(capsys, argv, code, text):
+    from continuation.cli import main
+    assert main(argv) == code
+    out, err = capsys.readouterr()
+    assert text in (out if code == 0 else err)
+    if code:
+        assert len(err.strip().splitlines()) == 1
