@@ -412,11 +412,22 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
         Every zero in the box, once, with multiplicity, residual |Δ|, condition 1/|Δ'| and
         the precision that confirmed it.
 
+    Notes
+    -----
+    Zeros closer than double precision separates are searched again in mpmath at raised
+    precision (``min_box``); the mp confirmation raises its digits the same way.  A typed
+    expression (:class:`continuation.equation.expr.ExpressionEquation`) brings its
+    denominator and branch cuts: ``fn`` is then the cleared numerator, a box meeting a cut
+    and a zero shared with the denominator are refused (ValueError).
+
     Raises
     ------
     NumericalFailure
         If the winding number is not an integer, a polished zero leaves its box, two boxes
         give the same zero, or the mp confirmation moves a zero: the message names the box.
+    ValueError
+        A box meeting a branch cut of a typed expression; a zero of its numerator where the
+        denominator vanishes too.
     """
     box = _validate_box(box)
     _check_analytic(fn, box)

@@ -10,14 +10,20 @@ Only the test differs:
   Δ is compared with its log-linear model e^{c(z − z1)} on the segment; accepted when the
   relative derivative bound of Δ·e^{−cz} keeps Δ inside a disc not containing 0.
 - :class:`PhaseTest` (double precision): the phase step and its prediction from Δ'/Δ agree.
-- :class:`LipschitzTest` (double precision or log Δ): L·|z2 − z1| < |Δ(z1)| with L ≥ |Δ'| on
-  the segment, proven (quasi-polynomials) or sampled.
+- :class:`LipschitzTest` (double precision) and :class:`LogLipschitzTest` (log Δ, for Δ beyond
+  double range): L·|z2 − z1| < |Δ(z1)| with L ≥ |Δ'| on the segment, proven
+  (quasi-polynomials) or sampled; used by the certificates.
 - ball arithmetic (:mod:`continuation.certificates.ball`): the enclosure of Δ over the
   segment excludes 0.
 
 All tests share one fact: if every value of Δ on a segment lies in a disc of centre Δ(z1) and
 radius < |Δ(z1)| (or in any convex set avoiding 0), the change of arg Δ along it is the
 principal Arg(Δ(z2)/Δ(z1)).  The tests differ in how much of that they prove.
+
+A test judges a batch of segments at a time (``judge``; the numpy and ball tests, whose
+evaluations are cheaper in bulk) or one at a time (``accept``; the box counter's tests, where
+Δ is a Python callable and batching would cost as much as the evaluations): :func:`refine`
+drives either, and each segment is judged once.
 """
 from __future__ import annotations
 
@@ -34,7 +40,8 @@ from continuation.errors import NumericalFailure
 SAFETY = 4.0
 #: the same for :class:`LogLinearTest`, whose derivative g' = (Δ'/Δ − c)·g vanishes for a pure
 #: exponential and is linear in z for a quadratic g, where the end values bound it exactly;
-#: 2 leaves a margin for the middle of the segment at 2-5 % more samples than the phase test
+#: 2 leaves a margin for the middle of the segment, at 0-4 % more samples than the phase test
+#: on the thesis' models
 LOG_LINEAR_SAFETY = 2.0
 
 
@@ -75,6 +82,9 @@ class SegmentTest(Protocol):
 
     def size(self, samples: list) -> list:
         """The size of Δ at the samples, for messages (|Δ| or log|Δ|)."""
+
+    # a test that judges one segment at a time defines instead (or as well)
+    #   accept(z1, s1, z2, s2) -> change of arg, or None to split, and sample_one(z)
 
 
 @dataclass(frozen=True)
