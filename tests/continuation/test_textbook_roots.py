@@ -275,3 +275,26 @@ def test_failures_do_not_ask_for_options_the_command_line_lacks():
     assert "argument principle" in messages   # the walk sees the messages
     for knob in KNOBS:
         assert knob not in messages, knob
+
+
+def test_ikeda_type_hopf_points_are_certified():
+    """x' = −x + μ sin x(t − 1), linearised at 0: Δ = ω + 1 − μ e^{−ω} (Hayes, a = −1, b = μ).
+    Hopf points at μ = 1/cos ξ, tan ξ = −ξ (ξ in ((2k + ½)π, (2k + 1)π)); each is certified by
+    the counts on either side, whose stable side goes through Pontryagin's criterion with
+    its interlacing check."""
+    from scipy.optimize import brentq
+
+    from continuation.branches.hopf import hopf_points
+    from continuation.certificates.certify import certify_hopf_points
+    equation = hayes_equation(-1.0)
+    points = certify_hopf_points(equation, hopf_points(equation, "b", (-12.0, -1.2)))
+    reference = []
+    for k in range(4):
+        xi = brentq(lambda x: math.tan(x) + x, (2 * k + 0.5) * math.pi + 1e-9, (2 * k + 1) * math.pi - 1e-9,
+                    xtol=1e-15)
+        if -12 < 1 / math.cos(xi) < -1.2:
+            reference.append(1 / math.cos(xi))
+    reference.sort()
+    assert len(points) == len(reference) >= 1
+    for point, b in zip(points, reference):
+        assert point.certified and abs(point.value - b) < 1e-9 * abs(b)
