@@ -265,7 +265,7 @@ def _power(a: _Piece, b: _Piece, text: str, cuts: list) -> _Piece:
                 return _Piece(_power_int(a.num, n), den, True, a.affine if n == 1 else None, text)
             num = _const_node(1.0) if a.den is None else _power_int(a.den, -n)
             return _Piece(num, _power_int(a.num, -n), True, None, text)
-        _branch(f"({a.text})**{b.text}", "**", a, cuts)
+        _branch(text, "log", a, cuts)   # a**c = exp(c log a): the cut of log a
         base, exponent = a.num, complex(c)
         return _Piece(lambda z, k: _principal_power(base(z, k), exponent, k), None, True, None, text)
     _entire_argument("**", b, text)
@@ -281,7 +281,7 @@ def _power(a: _Piece, b: _Piece, text: str, cuts: list) -> _Piece:
             value = k.exp(u * k.const(log_alpha))
             return value, value * du * k.const(log_alpha)
         return _Piece(exponential, None, True, None, text)
-    _branch(text, "**", a, cuts)
+    _branch(text, "log", a, cuts)
     base, exponent = a.num, b.num
 
     def power(z, k):
@@ -306,7 +306,7 @@ def _entire_argument(name: str, inner: _Piece, text: str) -> None:
 def _branch(text: str, name: str, inner: _Piece, cuts: list) -> None:
     """Record the cut of a principal branch of ``inner`` (affine), or refuse."""
     if inner.den is not None or inner.affine is None:
-        raise ValueError(f"expr: {text!r}: the branch cut of {name} is located only for an argument "
+        raise ValueError(f"expr: {text!r}: the branch cut of {name}({inner.text}) is located only for an argument "
                          "αs + β (affine in the variable); this one is not, so the root count could "
                          "be wrong — write the equation without it (e.g. square both sides)")
     alpha, beta = inner.affine
