@@ -348,6 +348,23 @@ def _distinct(crossings):
     return out
 
 
+def _proven_height(fn0, parameter, a, b, checkpoints):
+    """Largest proven bound on |ω| of the roots with Re ω ≥ 0 over the checkpoints of [a, b],
+    for an equation with retarded quasi-polynomial coefficients (None otherwise): a Hopf
+    frequency is below it (:func:`continuation.roots.bounds.retarded_radius`)."""
+    from continuation.equation.quasipolynomial import root_radius_from_coefficients
+    heights = []
+    for k in range(checkpoints + 1):
+        coefficients = fn0.with_param(parameter, a + (b - a) * k / checkpoints).quasi_coefficients()
+        if coefficients is None:
+            return None
+        try:
+            heights.append(root_radius_from_coefficients(coefficients))
+        except ValueError:   # not retarded: no bound
+            return None
+    return max(heights)
+
+
 def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] | None = None,
                 box=None, options: HopfOptions = HopfOptions()) -> list[HopfPoint]:
     """Hopf points of Δ(ω; p) = 0 for ``parameter`` in ``interval``.
@@ -366,7 +383,11 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         equation's search box, :attr:`CharacteristicEquation.box`).  It must hold every root
         that can reach the imaginary axis in the interval with Im ω in (0, im1), i.e. re1 > 0,
         re0 < 0 and im1 above the Hopf frequencies; roots entering through the left edge are
-        picked up at checkpoints.
+        picked up at checkpoints.  When neither the call nor the equation gives a box:
+        :data:`DEFAULT_BOX`, and for an equation with retarded quasi-polynomial coefficients
+        its im1 raised, where needed, above the proven
+        bound on |ω| of the roots with Re ω ≥ 0 at every checkpoint, so that no crossing
+        passes above the box.
     options : HopfOptions
 
     Returns
@@ -386,12 +407,17 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         or the refinement does not converge inside its bracket.
     """
     a, b = _interval(parameter, interval)
+    chosen = box is None and equation.search_box is None
     box = _validate_box(equation.box if box is None else box)
     re0, re1, im0, im1 = box
     if not (re0 < 0 < re1):
         raise ValueError(f"box: must straddle the imaginary axis (re0 < 0 < re1); got {box}")
     fn0 = equation.bind(values)
     fn0.param(parameter)
+    height = _proven_height(fn0, parameter, a, b, options.checkpoints) if chosen else None
+    if height is not None and height >= im1:   # crossings above the box would be missed
+        box = (re0, re1, im0, 1.05 * height + 1.0)
+        re0, re1, im0, im1 = box
     margin = 1e-6 * math.hypot(re1 - re0, im1 - im0)
     match_tol = 1e-6
     grid = [a + (b - a) * k / options.checkpoints for k in range(options.checkpoints + 1)]

@@ -7,7 +7,7 @@ from typing import Callable, Sequence
 
 from continuation.certificates import count_unstable, pontryagin, verify_hopf
 from continuation.errors import CertificateDisagreement, NumericalFailure
-from continuation.equation.quasipolynomial import QuasiPolynomial
+from continuation.equation.quasipolynomial import ExponentialPolynomial, QuasiPolynomial
 from continuation.records import Certificate, HopfPoint
 
 
@@ -15,14 +15,25 @@ def certify(fn, *, exact: bool = False, method: str = "auto") -> Certificate:
     """Certified number of roots of ``fn`` (a BoundCharacteristic) with Re ω > 0.
 
     Quasi-polynomials: the argument principle with a radius proven from the coefficients
+    (coefficients ``{(m, n): p}`` of ω^m e^{nω} with non-integer n — incommensurate delays —
+    give an :class:`ExponentialPolynomial`, certified by the argument principle alone)
     (``method="argument-principle"``) or Pontryagin's criterion (``"pontryagin"``); ``"auto"``
-    uses the argument principle and, when it says stable, confirms with Pontryagin.
+    uses the argument principle and, when it says stable, confirms with Pontryagin (with the
+    Routh-Hurwitz criterion for a polynomial, an equation without delay).
     Transcendental functions: the argument principle inside the model's proven
     ``unstable_radius``.  ``exact=True`` evaluates the contour in ball arithmetic.
     """
     if method not in ("auto", "argument-principle", "pontryagin"):
         raise ValueError(f"method must be auto, argument-principle or pontryagin; got {method!r}")
     coefficients = fn.quasi_coefficients()
+    if coefficients is not None and any(float(n) != int(n) for _, n in coefficients):
+        # incommensurate delays: the argument principle with the radius from |P| > Σ|Q_k|
+        # (Pontryagin's criterion needs commensurate delays)
+        if method == "pontryagin":
+            raise ValueError(f"method: Pontryagin's criterion needs commensurate delays; "
+                             f"{fn.equation.name} has incommensurate ones (use argument-principle)")
+        quasi = ExponentialPolynomial.from_exponents(coefficients, name=fn.equation.name)
+        return count_unstable(fn, quasi=quasi, exact=exact)
     if coefficients is not None:
         quasi = QuasiPolynomial(coefficients, name=fn.equation.name)
         if method == "pontryagin":
@@ -34,8 +45,10 @@ def certify(fn, *, exact: bool = False, method: str = "auto") -> Certificate:
                 raise CertificateDisagreement(
                     f"{fn.equation.name}: argument principle says stable, Pontryagin's criterion "
                     f"finds {second.unstable_roots} unstable roots at {fn.values}")
-            evidence = dict(cert.evidence, pontryagin=second.evidence)
-            cert = Certificate(0, cert.method + "+pontryagin", cert.proof, evidence)
+            # a polynomial (no delay) is confirmed by the Routh-Hurwitz criterion instead
+            second_name = "routh-hurwitz" if second.method == "routh-hurwitz" else "pontryagin"
+            evidence = dict(cert.evidence, **{second_name.replace("-", "_"): second.evidence})
+            cert = Certificate(0, f"{cert.method}+{second_name}", cert.proof, evidence)
         return cert
     radius = fn.unstable_radius()
     if radius is None:

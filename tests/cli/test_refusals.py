@@ -2,8 +2,10 @@
 answered now: exit 2 with one line naming the parameter, or exit 3 for a numerical failure."""
 from __future__ import annotations
 
+import builtins
 import cmath
 import math
+import re
 import time
 
 import pytest
@@ -91,7 +93,8 @@ def test_models_without_a_characteristic_equation_name_what_they_support(capsys,
 def test_extreme_values_end_as_numerical_failures(capsys, argv):
     """ArithmeticError tracebacks from the radius bound: now exit 3 in one line."""
     err = refused(capsys, *argv, code=3)
-    assert err.startswith("motility: numerical failure: ArithmeticError")
+    match = re.match(r"motility: numerical failure: (\w+Error)", err)
+    assert match and issubclass(getattr(builtins, match.group(1)), ArithmeticError), err
 
 
 def test_crawler_overflow_and_eigen_failures_are_numerical_failures(capsys):
