@@ -72,10 +72,13 @@ def _cube_root(g: complex) -> complex:
 
 
 _ROTATIONS = (1.0, cmath.exp(2j * math.pi / 3), cmath.exp(-2j * math.pi / 3))
+#: (exact exponents, cube-root branch) in the order the evaluators try them: every branch
+#: with double exponents first, the 40-digit exponents (twenty times dearer) only after
+_ATTEMPTS = tuple((exact, branch) for exact in (False, True) for branch in (0, 1, 2))
 
 
 def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = True,
-                     branch: int = 0):
+                     branch: int = 0, exact_exponents: bool | None = None):
     """F(a, b, c) of the module docstring in double precision, with partials and error.
 
     Parameters
@@ -103,7 +106,8 @@ def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = Tru
         (use :func:`airy_determinant_scaled`, whose exponent is kept apart, or the mpmath
         evaluator).
     """
-    m, F, F_a, F_b, F_c, err = airy_determinant_scaled(a, b, c, derivatives, branch)
+    m, F, F_a, F_b, F_c, err = airy_determinant_scaled(a, b, c, derivatives, branch,
+                                                       exact_exponents)
     if m > _MAX_EXP:
         raise NumericalFailure(f"Airy determinant: |F| ~ e^{m:.0f} exceeds double precision "
                                "range; use the mpmath evaluator (f_mp)")
@@ -114,7 +118,7 @@ def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = Tru
 
 
 def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: bool = True,
-                            branch: int = 0):
+                            branch: int = 0, exact_exponents: bool | None = None):
     """F(a, b, c) = e^m × (mantissa), with the real exponent m kept apart.
 
     The same computation as :func:`airy_determinant` (the normalised left-hand side of (3.35)
@@ -122,6 +126,12 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     |F| (at small τg and ℓ/ℓc near ω = 0 the principal branch's products, hence e^m, reach
     e^{20000}), so that
     log F = m + log(mantissa) needs F itself never to be formed.
+
+    ``exact_exponents`` chooses how the exponents ζ are formed: ``False`` in double (their
+    rounding, a few ulp of |ζ|, is part of ``err``), ``True`` in 40 digits with the Taylor
+    correction of x0 (:func:`_exponents_mp`, ~0.5 ms), ``None`` (default) in 40 digits only
+    when |ζ0| + |ζ1| > ``EXACT_EXPONENTS_ABOVE``.  The model evaluators take ``False`` first
+    and the exact exponents only where the double estimate fails their cancellation test.
 
     Returns
     -------
@@ -160,26 +170,25 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     zeta0 = (2.0 / 3.0) * x0 * cmath.sqrt(x0)
     zeta1 = (2.0 / 3.0) * x1 * cmath.sqrt(x1)
     size = abs(zeta0) + abs(zeta1)
-    if size <= EXACT_EXPONENTS_ABOVE:
-        e1 = -zeta0 + abs(zeta1.real)          # Ai(x0)·Bi(x1)
-        e2 = abs(zeta0.real) - zeta1           # Bi(x0)·Ai(x1)
-        m = max(e1.real, e2.real)
-        t1 = cmath.exp(e1 - m)
-        t2 = cmath.exp(e2 - m)
-        rel = AIRY_EPS + EXPONENT_ULPS * size
-    else:
-        m, t1, t2 = _exponents_mp(x0, x1)
-        # x0 = fl(x1 − k) is off the exact x1 − k by δ0 (exactly representable, TwoSum), and
-        # F is as sensitive to that as to the exponents: Taylor-correct the values at x0
-        # (Ai'' = x Ai; same scale factor for a function and its derivative in airye).
-        d0 = complex(_two_sum_error(x1.real, -k.real, x0.real),
-                     _two_sum_error(x1.imag, -k.imag, x0.imag))
+    if exact_exponents is None:
+        exact_exponents = size > EXACT_EXPONENTS_ABOVE
+    # x0 = fl(x1 − k) is off the exact x1 − k by δ0 (exactly representable, TwoSum), and F
+    # is as sensitive to that as to the exponents: the values at x0 are Taylor-corrected
+    # (Ai'' = x Ai; same scale factor for a function and its derivative in airye), and the
+    # exponents below are those of the double x0.
+    d0 = complex(_two_sum_error(x1.real, -k.real, x0.real),
+                 _two_sum_error(x1.imag, -k.imag, x0.imag))
+    if d0 != 0:
         half = 0.5 * d0 * d0
         ai0, aip0 = (ai0 + d0 * aip0 + half * x0 * ai0,
                      aip0 + d0 * x0 * ai0 + half * (ai0 + x0 * aip0))
         bi0, bip0 = (bi0 + d0 * bip0 + half * x0 * bi0,
                      bip0 + d0 * x0 * bi0 + half * (bi0 + x0 * bip0))
-        rel = 2 * AIRY_EPS
+    if exact_exponents:
+        m, t1, t2 = _exponents_mp(x0, x1)
+        rel, common_rel = 2 * AIRY_EPS, 0.0
+    else:
+        m, t1, t2, rel, common_rel = _exponents_double(x0, x1, k + d0, zeta0, zeta1)
     pk = p / k
     # Ψ, Ψ' (= ∂Ψ/∂x1) with the common scale e^m removed
     u1 = ai0 * bi1 * t1
@@ -190,7 +199,8 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     dpsi = v1 - v2
     G = pk * psi + dpsi
     F = PI * a * G
-    err = rel * PI * abs(a) * (abs(pk) * (abs(u1) + abs(u2)) + abs(v1) + abs(v2))
+    err = (rel * PI * abs(a) * (abs(pk) * (abs(u1) + abs(u2)) + abs(v1) + abs(v2))
+           + common_rel * abs(F))
     if not derivatives:
         return m, F, None, None, None, err
     psi_0 = (aip0 * bi1 * t1 - bip0 * ai1 * t2)       # ∂Ψ/∂x0
@@ -207,6 +217,48 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     F_c = PI * G_g
     F_a = PI * (G - p * G_p - g * G_g)
     return m, F, F_a, F_b, F_c, err
+
+
+def _exponents_double(x0: complex, x1: complex, x1_minus_x0: complex, zeta0: complex,
+                      zeta1: complex):
+    """(m, e^{e1 − m}, e^{e2 − m}, rel, common_rel) with e1 = −ζ0 + |Re ζ1|, e2 = |Re ζ0| − ζ1
+    in double precision.
+
+    The two products of F differ by the exponent ζ1 − ζ0, a difference of numbers of size
+    up to 10^4 (small ℓ/ℓc and τg) whose rounding, ~|ζ|·1e-16, would be the dominant error
+    of F.  Where Re ζ0 and Re ζ1 have the same sign it is formed without cancellation from
+    x1 − x0 (exact: k plus the TwoSum remainder of x0):
+
+        ζ1 − ζ0 = (2/3) (x1 − x0) (x1 + √x1 √x0 + x0) / (√x1 + √x0),
+
+    and what is left, −i Im ζ0 (and −2 Re ζ0 for negative real parts), is a factor common to
+    both products, whose rounding is a relative error of F as a whole (``common_rel``; it
+    does not move a root).  ``rel`` is the rounding relative to the size of the products.
+    Otherwise (or when √x1 + √x0 cancels, across the cut of the square root) the exponents
+    are formed directly and ``rel`` carries a few ulp of |ζ0| + |ζ1|.
+    """
+    s0, s1 = cmath.sqrt(x0), cmath.sqrt(x1)
+    den = s0 + s1
+    same_sign = (zeta0.real >= 0) == (zeta1.real >= 0)
+    if same_sign and abs(den) >= 0.5 * max(abs(s0), abs(s1)):
+        diff = (2.0 / 3.0) * x1_minus_x0 * (x1 + s1 * s0 + x0) / den    # ζ1 − ζ0
+        if zeta0.real >= 0:
+            common = complex(0.0, -zeta0.imag)
+            r1, r2 = diff.real, -diff
+        else:
+            common = complex(-2.0 * zeta0.real, -zeta0.imag)
+            r1, r2 = -diff.real, -diff
+        m_rel = max(r1, r2.real)
+        phase = cmath.exp(complex(0.0, common.imag))
+        t1 = cmath.exp(r1 - m_rel) * phase
+        t2 = cmath.exp(r2 - m_rel) * phase
+        rel = AIRY_EPS + EXPONENT_ULPS * (abs(diff) + 1.0)
+        return common.real + m_rel, t1, t2, rel, EXPONENT_ULPS * (abs(zeta0) + 1.0)
+    e1 = -zeta0 + abs(zeta1.real)          # Ai(x0)·Bi(x1)
+    e2 = abs(zeta0.real) - zeta1           # Bi(x0)·Ai(x1)
+    m = max(e1.real, e2.real)
+    return (m, cmath.exp(e1 - m), cmath.exp(e2 - m),
+            AIRY_EPS + EXPONENT_ULPS * (abs(zeta0) + abs(zeta1)), 0.0)
 
 
 def _two_sum_error(a: float, b: float, s: float) -> float:
@@ -250,9 +302,16 @@ def airy_determinant_mp(a, b, c, derivatives: bool = True, max_tries: int = 8,
     (computed here, without Airy functions).  Returns ``(F, F_a, F_b, F_c)`` rounded to the
     working precision.
     """
+    return _airy_determinant_mp_bits(a, b, c, derivatives, max_tries, branch)[0]
+
+
+def _airy_determinant_mp_bits(a, b, c, derivatives: bool = True, max_tries: int = 8,
+                              branch: int | None = None, extra_bits: int = 20):
+    """:func:`airy_determinant_mp` starting with ``extra_bits`` guard bits; returns
+    ``(values, bits)`` with the guard bits that sufficed (a good start for a nearby ω)."""
     if branch is None:
         branch = _least_cancelling_branch_mp(a, b, c)
-    extra = 20
+    extra = extra_bits
     for _ in range(max_tries):
         with mpmath.extraprec(extra):
             values, magnitude = _airy_determinant_mp(a, b, c, derivatives, branch)
@@ -264,7 +323,7 @@ def airy_determinant_mp(a, b, c, derivatives: bool = True, max_tries: int = 8,
     else:
         raise NumericalFailure(f"Airy determinant (mpmath): cancellation not resolved with "
                                f"{extra} extra bits; raise max_tries")
-    return tuple(None if v is None else +v for v in values)
+    return tuple(None if v is None else +v for v in values), extra
 
 
 def _arguments_mp(a, b, c, branch):
@@ -334,9 +393,10 @@ def robust_partials(a: complex, b: complex, c: complex):
     derivatives with respect to parameters.  Raises NumericalFailure when every branch
     cancels below 1e-6 relative accuracy (callers then difference the robust F)."""
     best = None
-    for branch in (0, 1, 2):
+    for exact, branch in _ATTEMPTS:
         try:
-            F, Fa, Fb, Fc, err = airy_determinant(a, b, c, branch=branch)
+            F, Fa, Fb, Fc, err = airy_determinant(a, b, c, branch=branch,
+                                                  exact_exponents=exact)
         except NumericalFailure:
             continue
         scale = max(abs(F), abs(Fa), abs(Fb), abs(Fc))
@@ -359,54 +419,79 @@ def _times_exp(value: complex, m: float) -> complex:
 Coefficients = Callable[..., tuple]
 
 
-def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
-    """Turn coefficient functions of (*) into the callables of a characteristic equation.
+class AiryEvaluators:
+    """The characteristic callables of a rod model, from the coefficient functions of (*).
 
-    ``f(omega, *params)`` and ``df_domega`` evaluate F and dF/dω = F_a a' + F_b b' + F_c c'
-    in double precision; when the estimated rounding error of the cancelling products is
-    larger than ``CANCELLATION_TOL`` relative to both |F| and |F'|(1 + |ω|), they are
-    recomputed by mpmath at ``FALLBACK_DPS`` digits.  ``f_mp``/``df_domega_mp`` work at the
-    precision of the mpmath context in force.
+    One object per model, grouped by arithmetic; every group has a value-and-derivative call
+    (F and dF/dω = F_a a' + F_b b' + F_c c' come from the same Airy values):
 
-    Returns
-    -------
-    tuple
-        ``(f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega)``.  ``log_f`` is
-        log F = m + log(mantissa) from :func:`airy_determinant_scaled` (principal log of the
-        mantissa: only increments of Im log F mean anything) and ``dlog_f_domega`` is F'/F;
-        neither forms F, so both stay finite where |F| is beyond double range (small τg and
-        ℓ/ℓc near ω = 0).  The same cancellation test applies: when no cube-root branch passes
-        it, both come from mpmath (unbounded exponent, precision raised by the measured
-        cancellation, :func:`airy_determinant_mp`), and a NumericalFailure is raised when
-        that does not resolve it or F = 0 at ω (a root on the evaluation point).
+    - double: :meth:`f_and_df`, :meth:`f`, :meth:`df_domega` in complex128.  The double
+      result is used when the estimated rounding error of the cancelling products is below
+      ``CANCELLATION_TOL`` relative to |F| or to the Newton scale |F'|(1 + |ω|); each
+      cube-root branch is tried with double exponents first and with 40-digit exponents
+      (:func:`_exponents_mp`, twenty times dearer) only where the double estimate fails;
+      when no branch passes, mpmath at ``FALLBACK_DPS`` digits.
+    - mpmath: :meth:`f_and_df_mp`, :meth:`f_mp`, :meth:`df_domega_mp` at the precision of
+      the mpmath context in force (:func:`airy_determinant_mp`).
+    - log: :meth:`log_f_and_dlog`, :meth:`log_f`, :meth:`dlog_f_domega`: log F = m +
+      log(mantissa) (principal log of the mantissa: only increments of Im log F mean
+      anything) and F'/F, never forming F, so finite where |F| is beyond double range (small
+      τg and ℓ/ℓc near ω = 0).  F itself must pass the cancellation test (strict: arg F is
+      what the winding uses); else mpmath, and NumericalFailure when that does not resolve
+      it or F = 0 at ω (a root on the evaluation point).
+
+    The last double value is remembered, so ``f(ω)`` followed by ``df_domega(ω)`` (a Newton
+    step) costs one evaluation; mpmath and log values are cached (Newton runs repeat from
+    the same starts, contours revisit their vertices).
+
+    Parameters
+    ----------
+    coeff, coeff_mp : callable
+        ``coeff(omega, *params) -> (a, b, c, da, db, dc)`` in complex128 and in mpmath.
     """
 
-    def _scaled(omega, params, strict):
-        """(m, F, dF, True) on the first cube-root branch that passes the cancellation test,
-        else (None, None, None, False): the caller goes to mpmath.
+    def __init__(self, coeff: Coefficients, coeff_mp: Coefficients):
+        self.coeff = coeff
+        self.coeff_mp = coeff_mp
+        self._last = (None, None)
+        self._extra_bits = 20
+        self._mp_cached = functools.lru_cache(maxsize=1024)(self._mp_uncached)
+        self._log_cached = functools.lru_cache(maxsize=16384)(self._log_uncached)
+
+    # --- double -------------------------------------------------------------------------
+
+    def _scaled(self, omega: complex, params: tuple, strict: bool):
+        """(m, F, dF) on the first cube-root branch that passes the cancellation test, else
+        None (the caller goes to mpmath).
 
         ``strict``: F itself must be good to CANCELLATION_TOL (log F, arg F are used); else,
         as for ``f``, an error small against the Newton step |F'|(1 + |ω|) also passes, but
         only with products in double range (m ≤ 700): where the products are e^{10^6} and
         cancel, F' is as much rounding noise as F and says nothing."""
-        a, b, c, da, db, dc = coeff(omega, *params)
-        for branch in (0, 1, 2):
-            m, F, Fa, Fb, Fc, err = airy_determinant_scaled(a, b, c, branch=branch)
+        a, b, c, da, db, dc = self.coeff(omega, *params)
+        for exact, branch in _ATTEMPTS:
+            m, F, Fa, Fb, Fc, err = airy_determinant_scaled(a, b, c, branch=branch,
+                                                            exact_exponents=exact)
             dF = Fa * da + Fb * db + Fc * dc
             newton = not strict and m <= _MAX_EXP
             size = max(abs(F), abs(dF) * (1.0 + abs(omega))) if newton else abs(F)
-            rel = err / size if F != 0 and size > 0 else math.inf
-            if rel <= CANCELLATION_TOL:
-                return m, F, dF, True
-        return None, None, None, False
+            if F != 0 and size > 0 and err <= CANCELLATION_TOL * size:
+                return m, F, dF
+        return None
 
-    def _double(omega, *params):
+    def f_and_df(self, omega, *params) -> tuple[complex, complex]:
+        """(F, dF/dω) in complex128 at ``omega`` (dimensionless), parameters positionally."""
         omega = complex(omega)
-        m, F, dF, ok = _scaled(omega, params, strict=False)
-        if ok and m <= _MAX_EXP:
+        key = (omega, params)
+        if self._last[0] == key:
+            return self._last[1]
+        scaled = self._scaled(omega, params, strict=False)
+        if scaled is not None and scaled[0] <= _MAX_EXP:
+            m, F, dF = scaled
             scale = math.exp(m)
             F, dF = F * scale, dF * scale
-        elif ok:
+        elif scaled is not None:
+            m, F, dF = scaled
             size = m + math.log(max(abs(F), abs(dF)))
             if size > _MAX_EXP:
                 raise NumericalFailure(f"Airy determinant: |F| ~ e^{size:.0f} exceeds double "
@@ -414,61 +499,110 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
             F, dF = _times_exp(F, m), _times_exp(dF, m)
         else:
             with mpmath.workdps(FALLBACK_DPS):
-                F_mp, dF_mp = _mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in params])
+                F_mp, dF_mp = self.f_and_df_mp(mpmath.mpc(omega),
+                                               *[mpmath.mpf(v) for v in params])
             F, dF = complex(F_mp), complex(dF_mp)
         if not (cmath.isfinite(F) and cmath.isfinite(dF)):
             raise NumericalFailure(f"Airy determinant not finite at omega={omega}; use log_f "
                                    "or f_mp")
+        self._last = (key, (F, dF))
         return F, dF
 
-    @functools.lru_cache(maxsize=16384)
-    def _log_cached(omega, *params):
-        # strict: log F and arg F are used as values (the winding), so F itself must be good
-        # to CANCELLATION_TOL; next to a root the Newton-step criterion would accept noise
-        m, F, dF, ok = _scaled(omega, params, strict=True)
-        if ok:
+    def f(self, omega, *params) -> complex:
+        return self.f_and_df(omega, *params)[0]
+
+    def df_domega(self, omega, *params) -> complex:
+        return self.f_and_df(omega, *params)[1]
+
+    # --- mpmath -------------------------------------------------------------------------
+
+    def f_and_df_mp(self, omega, *params, branch=None):
+        """(F, dF/dω) in mpmath at the working precision (``branch`` as in
+        :func:`airy_determinant_mp`)."""
+        return self._mp_cached(omega, params, mpmath.mp.prec, branch)
+
+    def _mp_uncached(self, omega, params, prec, branch):
+        a, b, c, da, db, dc = self.coeff_mp(omega, *params)
+        # start from the guard bits the last evaluation needed (Newton iterates are close)
+        (F, Fa, Fb, Fc), self._extra_bits = _airy_determinant_mp_bits(
+            a, b, c, branch=branch, extra_bits=min(self._extra_bits, 256))
+        return F, Fa * da + Fb * db + Fc * dc
+
+    def f_mp(self, omega, *params):
+        # with dF/dω: every caller that steps (Newton) asks for the derivative next, and the
+        # derivative costs two Airy values more than F's six
+        return self.f_and_df_mp(omega, *params)[0]
+
+    def df_domega_mp(self, omega, *params):
+        return self.f_and_df_mp(omega, *params)[1]
+
+    # --- log ----------------------------------------------------------------------------
+
+    def _log_uncached(self, omega: complex, *params):
+        scaled = self._scaled(omega, params, strict=True)
+        if scaled is not None:
+            m, F, dF = scaled
             log_F = m + cmath.log(F)
             dlog = dF / F
         else:
             with mpmath.workdps(FALLBACK_DPS):
-                F_mp, dF_mp = _mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in params])
+                F_mp, dF_mp = self.f_and_df_mp(mpmath.mpc(omega),
+                                               *[mpmath.mpf(v) for v in params])
                 if F_mp == 0:
-                    raise NumericalFailure(f"Airy determinant vanishes at omega={omega} (mpmath); "
-                                           "log F is not defined on a root")
+                    raise NumericalFailure(f"Airy determinant vanishes at omega={omega} "
+                                           "(mpmath); log F is not defined on a root")
                 log_F, dlog = complex(mpmath.log(F_mp)), complex(dF_mp / F_mp)
         if not (cmath.isfinite(log_F) and cmath.isfinite(dlog)):
             raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
         return log_F, dlog
 
-    def _log(omega, *params):
-        return _log_cached(complex(omega), *[float(v) for v in params])
+    def log_f_and_dlog(self, omega, *params) -> tuple[complex, complex]:
+        """(log F, F'/F) in complex128 (see the class docstring)."""
+        return self._log_cached(complex(omega), *[float(v) for v in params])
 
-    def _mp(omega, *params, branch=None):
-        a, b, c, da, db, dc = coeff_mp(omega, *params)
-        F, Fa, Fb, Fc = airy_determinant_mp(a, b, c, branch=branch)
-        return F, Fa * da + Fb * db + Fc * dc
+    def log_f(self, omega, *params) -> complex:
+        return self.log_f_and_dlog(omega, *params)[0]
+
+    def dlog_f_domega(self, omega, *params) -> complex:
+        return self.log_f_and_dlog(omega, *params)[1]
+
+    def cache_clear(self) -> None:
+        """Forget the remembered values (for timing the evaluation itself)."""
+        self._last = (None, None)
+        self._mp_cached.cache_clear()
+        self._log_cached.cache_clear()
+
+
+def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
+    """``(f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega)`` of an :class:`AiryEvaluators`.
+
+    Plain functions for the fields of a characteristic equation; each carries its group's
+    value-and-derivative call as ``.both`` (``f.both`` = :meth:`AiryEvaluators.f_and_df`,
+    ``f_mp.both``, ``log_f.both``) and ``log_f.cache_clear``; ``f.evaluators`` is the object.
+    """
+    ev = AiryEvaluators(coeff, coeff_mp)
 
     def f(omega, *params):
-        return _double(omega, *params)[0]
+        return ev.f_and_df(omega, *params)[0]
 
     def df_domega(omega, *params):
-        return _double(omega, *params)[1]
+        return ev.f_and_df(omega, *params)[1]
 
     def f_mp(omega, *params):
-        a, b, c, *_ = coeff_mp(omega, *params)
-        return airy_determinant_mp(a, b, c, derivatives=False)[0]
+        return ev.f_mp(omega, *params)
 
     def df_domega_mp(omega, *params):
-        return _mp(omega, *params)[1]
+        return ev.f_and_df_mp(omega, *params)[1]
 
     def log_f(omega, *params):
-        return _log(omega, *params)[0]
+        return ev.log_f_and_dlog(omega, *params)[0]
 
     def dlog_f_domega(omega, *params):
-        return _log(omega, *params)[1]
+        return ev.log_f_and_dlog(omega, *params)[1]
 
-    f.both = _double
-    f_mp.both = _mp
-    log_f.both = _log
-    log_f.cache_clear = _log_cached.cache_clear
+    f.both = ev.f_and_df
+    f_mp.both = ev.f_and_df_mp
+    log_f.both = ev.log_f_and_dlog
+    log_f.cache_clear = ev.cache_clear
+    f.evaluators = ev
     return f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega

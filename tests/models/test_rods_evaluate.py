@@ -82,19 +82,24 @@ def test_overflow_raises_instead_of_inf():
 
 def test_cancellation_falls_back_to_mpmath(monkeypatch):
     calls = []
-    original = evaluate.airy_determinant_mp
+    original = evaluate._airy_determinant_mp_bits
 
     def spy(*args, **kwargs):
         calls.append(args)
         return original(*args, **kwargs)
 
-    monkeypatch.setattr(evaluate, "airy_determinant_mp", spy)
+    monkeypatch.setattr(evaluate, "_airy_determinant_mp_bits", spy)
     monkeypatch.setattr(evaluate, "CANCELLATION_TOL", 1e-30)   # force the fallback
     bound = RodGravi().characteristic().bind(ell_over_ell_c=0.85)
+    evaluators = bound.equation.f.evaluators
+    evaluators.cache_clear()
     value = bound.f(0.3 + 0.9j)
     assert calls
     monkeypatch.setattr(evaluate, "CANCELLATION_TOL", 1e-10)
+    evaluators.cache_clear()
+    n = len(calls)
     assert abs(value - bound.f(0.3 + 0.9j)) < 1e-13
+    assert len(calls) == n      # the double route, not the remembered mpmath value
 
 
 def test_pg_with_eta_zero_is_omega_times_gravi():
