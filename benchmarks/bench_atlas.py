@@ -1,12 +1,11 @@
-"""The (τg, ℓ/ℓc) atlas of rod-gravi (issue 8): points per second, serial vs processes vs dask.
+"""The (τg, ℓ/ℓc) atlas of rod-gravi: points per second, serial vs processes vs dask.
 
 Per point: :func:`continuation.cli.atlas.sweep_point` (what ``motility sweep`` runs: the
 notched-contour unstable-root count and the rightmost root in the model's Hopf box) over
 ``grid(tau_g=(3600, 180000, n), ell_over_ell_c=(0.3, 0.97, n))``, rows written as JSON lines to
-a temporary directory.  The full 100 x 100 atlas would take ~17-30 min serially here (6-10 pt/s), so
-the cases use 20 x 20 and 40 x 40 and report the rate; ``on_error="record"`` because the
-τg = 1 h column fails (the certificate's double-precision Airy determinant overflows there;
-the summary counts those rows).
+a temporary directory.  The cases use 20 x 20 and 40 x 40 and report the rate (the full
+100 x 100 atlas is ~6 times the 40 x 40 case); ``on_error="record"``, and the summary counts
+rows that failed, so a fast run that fails shows.
 
 Run: ``.venv/bin/python benchmarks/bench_atlas.py`` (one timed run per case, no warm-up run:
 the cases are long) — or through the harness (one warm-up run first, so twice as long).

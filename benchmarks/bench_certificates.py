@@ -3,11 +3,14 @@
 Targets: one certificate (Pontryagin, or argument principle in double precision) ≤ 50 ms.
 Baseline: a naive argument principle (Δ'/Δ integrated by the trapezoidal rule on 20 000
 uniform points of the same rectangle, no error control).  Ball arithmetic (python-flint) is
-timed separately; so is the first Lyapunov coefficient (symbolic vs finite-difference
-forms).
+timed separately; so is the first Lyapunov coefficient (the normal form with the model's
+symbolic multilinear forms vs finite-difference forms).  The delay systems are built once
+(sympy's derivation and code generation are not timed: a model is compiled once and used
+many times), so the Lyapunov cases time the normal-form computation alone.
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -41,21 +44,28 @@ def naive_count(points: int = 20_000) -> int:
     return int(round((integral / (2j * math.pi)).real))
 
 
+@functools.lru_cache(maxsize=None)
 def pendulum_system(y: float) -> DelaySystem:
     """(3.5) with its memory as an auxiliary state, generated symbolically by models.pendulum.model."""
     from models.pendulum.model import Pendulum
     return Pendulum(y=y, tau1=TAU1, tau2=TAU2, beta=BETA).rhs()
+
+
 def lyapunov_symbolic():
     return first_lyapunov(pendulum_system(Y_STAR), XI, parameter="y", value=Y_STAR,
                           system_at=pendulum_system, bracket=(Y_STAR - 1e-12, Y_STAR + 1e-12))
 
 
-def lyapunov_numerical():
+@functools.lru_cache(maxsize=None)
+def _finite_difference_system() -> DelaySystem:
     base = pendulum_system(Y_STAR)
     forms = numerical_multilinear(base.rhs, np.zeros(2), (1.0,))
-    system = DelaySystem("fd", base.state_names, base.delays, base.rhs, base.equilibrium,
-                         jacobians=forms.jacobians, second=forms.second, third=forms.third)
-    return first_lyapunov(system, XI)
+    return DelaySystem("fd", base.state_names, base.delays, base.rhs, base.equilibrium,
+                       jacobians=forms.jacobians, second=forms.second, third=forms.third)
+
+
+def lyapunov_numerical():
+    return first_lyapunov(_finite_difference_system(), XI)
 
 
 def _count(cert):
@@ -75,6 +85,6 @@ CASES = [
          target=0.05),
     Case("certificate", "argument principle + ball", lambda: count_unstable(quasi=QUASI, exact=True),
          summary=_count),
-    Case("lyapunov", "symbolic forms from models.pendulum.model", lyapunov_symbolic, baseline=True, summary=_ell),
-    Case("lyapunov", "finite-difference forms", lyapunov_numerical, summary=_ell),
+    Case("lyapunov", "normal form, symbolic forms from models.pendulum.model", lyapunov_symbolic, baseline=True, summary=_ell),
+    Case("lyapunov", "normal form, finite-difference forms", lyapunov_numerical, summary=_ell),
 ]

@@ -75,6 +75,16 @@ def fig37():
             "micro": micro_line()}
 
 
+def _fresh(run):
+    """``run`` with the rod evaluators' remembered values forgotten first, so that every
+    timed run costs what the first call in a fresh process costs."""
+    def fresh():
+        for model in ("rod-gravi", "rod-pg"):
+            MODELS[model]().characteristic().f.evaluators.cache_clear()
+        return run()
+    return fresh
+
+
 def fig37_summary(value) -> str:
     parts = [f"{name} {len(value[name])} pts {value[name].evaluations_per_point:.1f} eval/pt"
              for name in ("rod-gravi", "rod-pg")]
@@ -221,14 +231,14 @@ def micro_baseline():
 
 
 CASES = [
-    Case("Fig. 3.7 (3 curves x 100 points)", "motility stability_boundary x2 + hopf_points", fig37,
+    Case("Fig. 3.7 (3 curves x 100 points)", "motility stability_boundary x2 + hopf_points", _fresh(fig37),
          summary=fig37_summary, target=1.0),
-    Case("rod-gravi l*(tau_g)", "motility trace (whole curve, ~100 points)", lambda: rod_boundary("rod-gravi"),
+    Case("rod-gravi l*(tau_g)", "motility trace (whole curve, ~100 points)", _fresh(lambda: rod_boundary("rod-gravi")),
          summary=lambda c: f"{len(c)} points, {c.evaluations_per_point:.1f} evaluations/point"),
     Case("rod-gravi l*(tau_g)", f"mpmath findroot scan + bisection, {SUBSET} tau_g values",
          lambda: mpmath_baseline("rod-gravi"), baseline=True, summary=baseline_summary("rod-gravi"),
          repeats=1),
-    Case("rod-pg l*(tau_g)", "motility trace (whole curve, ~100 points)", lambda: rod_boundary("rod-pg"),
+    Case("rod-pg l*(tau_g)", "motility trace (whole curve, ~100 points)", _fresh(lambda: rod_boundary("rod-pg")),
          summary=lambda c: f"{len(c)} points, {c.evaluations_per_point:.1f} evaluations/point"),
     Case("rod-pg l*(tau_g)", f"mpmath findroot scan + bisection, {SUBSET} tau_g values",
          lambda: mpmath_baseline("rod-pg"), baseline=True, summary=baseline_summary("rod-pg"),

@@ -53,10 +53,14 @@ def _shooting(name):
 
 
 def _per_call(fn, w):
-    """Run ``fn(w)`` CALLS times; return µs per call."""
+    """Run ``fn`` at CALLS points within 1e-9·CALLS of ``w``; return µs per call.
+
+    Distinct points: the rod evaluators remember their last value (a Newton step asks for F
+    and dF/dω at one ω), which a repeated call at one point would time instead."""
+    points = [w + 1e-9 * i for i in range(CALLS)]
     start = time.perf_counter()
-    for _ in range(CALLS):
-        fn(w)
+    for z in points:
+        fn(z)
     return (time.perf_counter() - start) / CALLS * 1e6
 
 
@@ -102,8 +106,10 @@ CASES = [
 ]
 
 
-def _time(fn, number):
-    return timeit.timeit(fn, number=number) / number * 1e6
+def _time(fn, w, number):
+    """µs per call of ``fn`` at ``number`` distinct points next to ``w`` (see _per_call)."""
+    points = iter([w + 1e-9 * i for i in range(number)])
+    return timeit.timeit(lambda: fn(next(points)), number=number) / number * 1e6
 
 
 def listing():
@@ -111,13 +117,13 @@ def listing():
     for name in MODELS:
         bound = _bound(name)
         for label, w in POINTS.items():
-            print(f"{name:10s} {label:16s} f {_time(lambda: bound.f(w), 3000):6.1f} us"
-                  f"   df {_time(lambda: bound.df(w), 3000):6.1f} us")
+            print(f"{name:10s} {label:16s} f {_time(bound.f, w, 3000):6.1f} us"
+                  f"   df {_time(bound.df, w, 3000):6.1f} us")
         with mpmath.workdps(30):
             print(f"{name:10s} f_mp (30 digits)      "
-                  f"{_time(lambda: bound.f_mp(mpmath.mpc(0.86j)), 50):8.1f} us")
+                  f"{_time(lambda z: bound.f_mp(mpmath.mpc(z)), 0.86j, 50):8.1f} us")
         shoot = _shooting(name)
-        print(f"{name:10s} shooting D(omega)     {_time(lambda: shoot(0.86j), 10):8.1f} us")
+        print(f"{name:10s} shooting D(omega)     {_time(shoot, 0.86j, 10):8.1f} us")
 
 
 def main(repeats: int = 7) -> int:

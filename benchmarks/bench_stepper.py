@@ -8,20 +8,16 @@ before its first steps past the initial discontinuity are extrapolations, hence 
 θ_ref from our DOP853 at rtol 1e-12, checked against our DP5 at 1e-12 and against jitcdde at
 1e-11 when available.  Wall times are medians of ``--repeats`` runs.  ``matched_jitcdde_*``
 compares at equal accuracy: for each jitcdde tolerance, the cheapest of our runs whose max_err
-is not larger, and the wall-time ratio (computed in the run).  "baseline" is the
-stepper as committed at git ``BASELINE_REV`` (``--baseline-rev``; 4290f39, before the speed
-work), loaded read-only with ``git show`` into a temporary package, so before/after are
-measured in the same run.  jitcdde (C code,
-its compile time reported apart) runs side by side when importable.
+is not larger, and the wall-time ratio (computed in the run).  jitcdde (C code, its compile
+time reported apart; installed by ``make bench`` only) is the peer every case is compared with.
 """
 from __future__ import annotations
 
 import argparse
-import importlib
+import functools
+import importlib.util
 import json
 import statistics
-import subprocess
-import tempfile
 import warnings
 import sys
 import time
@@ -35,31 +31,10 @@ from pendulum_fixture import pendulum_system  # noqa: E402
 from continuation.dde import solve_dde  # noqa: E402
 
 Y, TAU1, TAU2, BETA = 0.995, 1.0, 0.01, 0.8
-REPO = Path(__file__).resolve().parents[1]
-BASELINE_REV = "4290f39"   # the stepper before the speed work (DP5/BS3, numpy per stage)
-_BASELINES: dict = {}
-# Our tolerances per (label, method); DOP853 runs tighter so that every jitcdde error level
+# Our tolerances per method; DOP853 runs tighter so that every jitcdde error level
 # (rtol 1e-8 .. 1e-10) has a run of ours at least as accurate (see ``matched_accuracy``).
-RTOLS = {("ours", "DOP853"): (1e-6, 1e-7, 3e-8, 2e-8, 1.5e-8, 1e-8, 3e-9, 1e-9, 1e-10)}
-
-
-def baseline_solver(rev=BASELINE_REV):
-    """``solve_dde`` of continuation/dde as committed at ``rev`` (read-only ``git show``)."""
-    if rev in _BASELINES:
-        return _BASELINES[rev]
-    files = subprocess.run(["git", "ls-tree", "--name-only", f"{rev}:continuation/dde"],
-                           cwd=REPO, check=True, capture_output=True, text=True).stdout.split()
-    name = "dde_baseline_" + "".join(ch for ch in rev if ch.isalnum())
-    root = Path(tempfile.mkdtemp(prefix="bench_stepper_"))
-    (root / name).mkdir()
-    for f in files:
-        if f.endswith(".py"):
-            text = subprocess.run(["git", "show", f"{rev}:continuation/dde/{f}"], cwd=REPO,
-                                  check=True, capture_output=True, text=True).stdout
-            (root / name / f).write_text(text.replace("continuation.dde.", f"{name}."))
-    sys.path.insert(0, str(root))
-    _BASELINES[rev] = importlib.import_module(name).solve_dde
-    return _BASELINES[rev]
+RTOLS = {"DOP853": (1e-6, 1e-7, 3e-8, 2e-8, 1.5e-8, 1e-8, 3e-9, 1e-9, 1e-10)}
+HAVE_JITCDDE = importlib.util.find_spec("jitcdde") is not None
 
 
 def ours(t_end, rtol, atol, grid, method="DP5", solver=solve_dde, repeats=1):
@@ -72,7 +47,9 @@ def ours(t_end, rtol, atol, grid, method="DP5", solver=solve_dde, repeats=1):
     return statistics.median(walls), r.sample(grid)[:, 0], r.n_accepted, r.nfev
 
 
-def jitc(t_end, rtol, atol, grid, repeats=1):
+@functools.lru_cache(maxsize=None)
+def _jitcdde_compiled():
+    """The pendulum (3.6) as a compiled jitcdde module and its compile time (once)."""
     import symengine
     from jitcdde import jitcdde, t as jt, y as jy
     sin, cos = symengine.sin, symengine.cos
@@ -81,15 +58,25 @@ def jitc(t_end, rtol, atol, grid, repeats=1):
     start = time.perf_counter()
     dde = jitcdde(f, verbose=False)
     dde.compile_C(verbose=False)
-    compile_time = time.perf_counter() - start
+    return dde, time.perf_counter() - start
+
+
+def jitc_once(t_end, rtol, atol, grid):
+    """One jitcdde integration (compiled module reused): θ on ``grid``."""
+    dde, _ = _jitcdde_compiled()
+    dde.constant_past([0.01, 0.0], time=0.0)
+    dde.set_integration_parameters(rtol=rtol, atol=atol, first_step=1e-3, max_step=1.0,
+                                   min_step=1e-12)
+    dde.step_on_discontinuities()   # jitcdde's own discontinuity handling
+    return np.array([dde.integrate(t)[0] for t in grid])
+
+
+def jitc(t_end, rtol, atol, grid, repeats=1):
+    _, compile_time = _jitcdde_compiled()
     walls = []
     for _ in range(repeats):
         start = time.perf_counter()
-        dde.constant_past([0.01, 0.0], time=0.0)
-        dde.set_integration_parameters(rtol=rtol, atol=atol, first_step=1e-3, max_step=1.0,
-                                       min_step=1e-12)
-        dde.step_on_discontinuities()   # jitcdde's own discontinuity handling
-        out = np.array([dde.integrate(t)[0] for t in grid])
+        out = jitc_once(t_end, rtol, atol, grid)
         walls.append(time.perf_counter() - start)
     return compile_time, statistics.median(walls), out
 
@@ -146,8 +133,6 @@ def main(argv=None):
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--bs3", action="store_true", help="also Bogacki–Shampine (slow)")
     parser.add_argument("--repeats", type=int, default=3, help="median of N runs (default 3)")
-    parser.add_argument("--baseline-rev", default=BASELINE_REV,
-                        help="git revision of the baseline stepper ('' to skip)")
     parser.add_argument("--no-rod", action="store_true")
     args = parser.parse_args(argv)
     warnings.simplefilter("ignore")
@@ -157,15 +142,11 @@ def main(argv=None):
     _, ref, _, _ = ours(t_end, 1e-12, 1e-14, grid, "DOP853")
     _, ref_dp5, _, _ = ours(t_end, 1e-12, 1e-14, grid, "DP5")
     report["reference_DOP853_vs_DP5_1e-12"] = float(np.max(np.abs(ref_dp5 - ref)))
-    runs = [("ours", solve_dde, m) for m in (("DP5", "DOP853", "BS3") if args.bs3
-                                              else ("DP5", "DOP853"))]
-    if args.baseline_rev:
-        runs.insert(0, ("baseline", baseline_solver(args.baseline_rev), "DP5"))
-    for label, solver, method in runs:
-        for rtol in RTOLS.get((label, method), (1e-6, 1e-7, 1e-8)):
-            wall, val, steps, nfev = ours(t_end, rtol, rtol * 1e-2, grid, method, solver,
+    for method in (("DP5", "DOP853", "BS3") if args.bs3 else ("DP5", "DOP853")):
+        for rtol in RTOLS.get(method, (1e-6, 1e-7, 1e-8)):
+            wall, val, steps, nfev = ours(t_end, rtol, rtol * 1e-2, grid, method, solve_dde,
                                           args.repeats)
-            report[f"{label}_{method}_rtol{rtol:g}"] = {
+            report[f"ours_{method}_rtol{rtol:g}"] = {
                 "wall_s": wall, "max_err": float(np.max(np.abs(val - ref))), "steps": steps,
                 "nfev": nfev, "us_per_step": 1e6 * wall / steps}
     try:
@@ -195,24 +176,30 @@ def main(argv=None):
             print(f"{k:30s} {v}")
 
 
-def _case(method, rtol, solver_factory, group):
-    grid = np.arange(10.0, 600.0 + 1e-9, 0.5)
+T_CASE = 600.0
+GRID_CASE = np.arange(10.0, T_CASE + 1e-9, 0.5)
 
+
+def _case(method, rtol):
     def run():
-        r = solver_factory()(pendulum_system(Y, TAU1, TAU2, BETA), [0.01, 0.0], (0.0, 600.0),
-                             rtol=rtol, atol=rtol * 1e-2, method=method, raise_on_failure=True)
-        return r.n_accepted, r.sample(grid)[:, 0]
+        r = solve_dde(pendulum_system(Y, TAU1, TAU2, BETA), [0.01, 0.0], (0.0, T_CASE),
+                      rtol=rtol, atol=rtol * 1e-2, method=method, raise_on_failure=True)
+        return r.n_accepted, r.sample(GRID_CASE)[:, 0]
     return run
 
 
-def _summary(ref_holder):
-    def summary(value):
-        steps, theta = value
-        if "ref" not in ref_holder:
-            grid = np.arange(10.0, 600.0 + 1e-9, 0.5)
-            ref_holder["ref"] = ours(600.0, 1e-12, 1e-14, grid, "DOP853")[1]
-        return f"{steps} steps, max err {np.max(np.abs(theta - ref_holder['ref'])):.2e}"
-    return summary
+@functools.lru_cache(maxsize=None)
+def _reference_case():
+    return ours(T_CASE, 1e-12, 1e-14, GRID_CASE, "DOP853")[1]
+
+
+def _summary(value):
+    steps, theta = value
+    return f"{steps} steps, max err {np.max(np.abs(theta - _reference_case())):.2e}"
+
+
+def _jitc_summary(theta):
+    return f"max err {np.max(np.abs(theta - _reference_case())):.2e} (compile time apart)"
 
 
 try:
@@ -220,16 +207,15 @@ try:
 except ImportError:  # run as a script: CASES unused
     Case = None
 if Case is not None:
-    _REF: dict = {}
-    CASES = [Case("pendulum t=600 rtol 1e-8", "4290f39 stepper DP5",
-                  _case("DP5", 1e-8, baseline_solver, ""), baseline=True,
-                  summary=_summary(_REF), repeats=3),
-             Case("pendulum t=600 rtol 1e-8", "DP5", _case("DP5", 1e-8, lambda: solve_dde, ""),
-                  summary=_summary(_REF)),
-             Case("pendulum t=600 rtol 1e-8", "DOP853",
-                  _case("DOP853", 1e-8, lambda: solve_dde, ""), summary=_summary(_REF)),
-             Case("pendulum t=600 rtol 1e-8", "DOP853 rtol 1e-7",
-                  _case("DOP853", 1e-7, lambda: solve_dde, ""), summary=_summary(_REF))]
+    CASES = []
+    for _rtol in (1e-8, 1e-9):
+        _group = f"pendulum t=600 rtol {_rtol:g}"
+        if HAVE_JITCDDE:
+            CASES.append(Case(_group, "jitcdde (compiled C)", functools.partial(
+                jitc_once, T_CASE, _rtol, _rtol * 1e-2, GRID_CASE), baseline=True,
+                summary=_jitc_summary))
+        CASES += [Case(_group, "DP5", _case("DP5", _rtol), summary=_summary),
+                  Case(_group, "DOP853", _case("DOP853", _rtol), summary=_summary)]
 
 
 if __name__ == "__main__":

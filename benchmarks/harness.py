@@ -11,11 +11,23 @@ Run::
     python benchmarks/harness.py                 # every benchmarks/bench_*.py
     python benchmarks/harness.py foundation -n 9 # benchmarks/bench_foundation.py, 9 repeats
     python -m benchmarks.harness foundation
+    python -m benchmarks.run [NAME ...]          # what ``make bench`` runs: --save --readme
+
+No regression goes unnoticed: ``--save`` keeps each case's median in
+``benchmarks/last_medians.json`` (merged: files not run keep their entries) and every run
+prints the ratio of the new median to the stored one ("x last"); ``--readme`` rewrites the
+tables of ``benchmarks/README.md`` between ``<!-- bench:NAME -->`` and ``<!-- /bench:NAME -->``
+from the run, so that no number there is typed by hand.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import datetime
 import importlib.util
+import json
+import os
+import re
 import statistics
 import sys
 import time
@@ -24,6 +36,9 @@ from pathlib import Path
 from typing import Any, Callable
 
 HERE = Path(__file__).resolve().parent
+#: last medians per case (``--save``), compared with by every run
+LAST = HERE / "last_medians.json"
+README = HERE / "README.md"
 
 
 @dataclass(frozen=True)
@@ -45,6 +60,8 @@ class Case:
         Overrides the command-line repeat count (for slow baselines).
     target : float or None
         Target median in seconds (shown, never asserted).
+    source : str
+        The benchmark file's short name (``fig37`` for ``bench_fig37.py``), set on loading.
     """
 
     group: str
@@ -54,6 +71,12 @@ class Case:
     summary: Callable[[Any], str] | None = None
     repeats: int | None = None
     target: float | None = None
+    source: str = ""
+
+    @property
+    def key(self) -> str:
+        """The case's name in ``last_medians.json``."""
+        return f"{self.source}: {self.group} / {self.name}"
 
 
 @dataclass(frozen=True)
@@ -93,20 +116,81 @@ def _format_time(seconds: float) -> str:
     return f"{seconds:8.3f} s "
 
 
-def table(results: list[Result]) -> str:
-    """A text table: group, case, median, ratio to the group's baseline, target, summary."""
-    baselines = {r.case.group: r.median for r in results if r.case.baseline}
-    rows = [("group", "case", "median", "x baseline", "target", "n", "result")]
+def _rows(results: list[Result], last: dict | None):
+    baselines = {(r.case.source, r.case.group): r.median for r in results if r.case.baseline}
+    header = ["group", "case", "median", "x baseline", "x last", "target", "n", "result"]
+    rows = []
     for r in results:
-        base = baselines.get(r.case.group)
+        base = baselines.get((r.case.source, r.case.group))
         ratio = f"{r.median / base:.3g}" if base else "-"
+        before = (last or {}).get(r.case.key)
+        vs_last = f"{r.median / before['median_s']:.3g}" if before else "-"
         target = _format_time(r.case.target).strip() if r.case.target else "-"
-        rows.append((r.case.group, r.case.name + (" [baseline]" if r.case.baseline else ""),
-                     _format_time(r.median).strip(), ratio, target, str(len(r.times)), r.summary))
+        rows.append([r.case.group, r.case.name + (" [baseline]" if r.case.baseline else ""),
+                     _format_time(r.median).strip(), ratio, vs_last, target,
+                     str(len(r.times)), r.summary])
+    return header, rows
+
+
+def table(results: list[Result], last: dict | None = None) -> str:
+    """A text table: group, case, median, ratio to the group's baseline, ratio to the last
+    stored median, target, repeats, summary."""
+    header, rows = _rows(results, last)
+    rows = [header] + rows
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
+
+
+def markdown_table(results: list[Result], last: dict | None = None) -> str:
+    """The same table in Markdown, for the README."""
+    header, rows = _rows(results, last)
+    def cell(text):
+        return text.replace("|", "\\|")
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(cell(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def load_last(path: Path = LAST) -> dict:
+    """``{case key: {"median_s", "n", "saved"}}`` from the last ``--save`` (empty if none)."""
+    if not path.exists():
+        return {}
+    return json.loads(path.read_text())["cases"]
+
+
+def save_last(results: list[Result], path: Path = LAST) -> None:
+    """Merge this run's medians into ``path`` (cases not run keep their entries)."""
+    cases = load_last(path)
+    saved = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    for r in results:
+        cases[r.case.key] = {"median_s": r.median, "n": len(r.times), "saved": saved}
+    path.write_text(json.dumps({"cases": dict(sorted(cases.items()))}, indent=1) + "\n")
+
+
+def _conditions() -> str:
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    return f"{when}, {os.cpu_count()} cores, load average {load:.1f} at the end of the run"
+
+
+def update_readme(results: list[Result], last: dict, path: Path = README) -> list[str]:
+    """Replace the text between ``<!-- bench:NAME -->`` and ``<!-- /bench:NAME -->`` by the
+    table of the cases of ``bench_NAME.py`` in ``results``; returns the names rewritten."""
+    text = path.read_text()
+    done = []
+    for source in sorted({r.case.source for r in results}):
+        pattern = re.compile(rf"(<!-- bench:{source} -->\n).*?(<!-- /bench:{source} -->)", re.S)
+        if not pattern.search(text):
+            continue
+        mine = [r for r in results if r.case.source == source]
+        body = (f"Generated by `make bench` ({_conditions()}; medians, ratios from the same "
+                f"run):\n\n{markdown_table(mine, last)}\n")
+        text = pattern.sub(lambda m: m.group(1) + body + m.group(2), text)
+        done.append(source)
+    path.write_text(text)
+    return done
 
 
 def load_cases(names: list[str]) -> list[Case]:
@@ -123,7 +207,7 @@ def load_cases(names: list[str]) -> list[Case]:
         spec = importlib.util.spec_from_file_location(path.stem, path)
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-        cases.extend(module.CASES)
+        cases.extend(dataclasses.replace(c, source=path.stem[6:]) for c in module.CASES)
     return cases
 
 
@@ -131,11 +215,21 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description="side-by-side timings with ratios to a baseline")
     parser.add_argument("names", nargs="*", help="benchmark files bench_<name>.py (default: all)")
     parser.add_argument("-n", "--repeats", type=int, default=7)
+    parser.add_argument("--save", action="store_true",
+                        help=f"store the medians in {LAST.name} for the next run's 'x last'")
+    parser.add_argument("--readme", action="store_true",
+                        help="rewrite the generated tables of benchmarks/README.md")
     args = parser.parse_args(argv)
     if args.repeats < 1:
         parser.error(f"--repeats: must be >= 1; got {args.repeats}")
+    last = load_last()
     results = run_cases(load_cases(args.names), repeats=args.repeats)
-    print(table(results))
+    print(table(results, last))
+    if args.readme:
+        done = update_readme(results, last)
+        print(f"\nREADME tables rewritten: {', '.join(done) or 'none'}")
+    if args.save:
+        save_last(results)
     return 0
 
 
