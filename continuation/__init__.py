@@ -8,36 +8,75 @@ Typical use (see docs/tutorial.md)::
     eq = model.characteristic()
     points = continuation.hopf_points(eq, "y", (0.5, 0.999))
     continuation.certify(eq.bind(y=0.995))          # Certificate(unstable_roots=2, ...)
-"""
-from continuation.certificates.certify import certify, certify_hopf_points, classify_hopf_points
-from continuation.boundaries.tracer import BoundaryCurve, BoundaryOptions, BoundaryProblem, trace_boundary
-from continuation.certificates import count_unstable, pontryagin, verify_hopf
-from continuation.equation.characteristic import BoundCharacteristic, CharacteristicEquation, from_callables
-from continuation.dde import solve_dde
-from continuation.equation.delay_system import DelaySystem
-from continuation.errors import CertificateDisagreement, NumericalFailure
-from continuation.equation.expr import parse_expression
-from continuation.branches.hopf import hopf_points, merger_points
-from continuation.dde.limit_cycle import analyse_time_series
-from continuation.normal_form import first_lyapunov
-from continuation.roots.precision import DOUBLE, Precision
-from continuation.equation.quasipolynomial import QuasiPolynomial
-from continuation.records import Certificate, DerivationCheck, HopfPoint, MergerPoint, Root
-from continuation.roots.box import RootOptions, RootSet, roots_in_box, rightmost_roots
-from continuation.dde.simulation import Simulation
-from continuation.boundaries.scan import point_analysis, stability_boundary
-from continuation.atlas.sweep import SweepResult, grid, sweep
-from continuation.branches.tracking import Branch, Tracker, TrackerOptions, TrackingProblem, track
 
-__all__ = [
-    "certify", "certify_hopf_points", "classify_hopf_points",
-    "BoundaryCurve", "BoundaryOptions", "BoundaryProblem", "trace_boundary",
-    "count_unstable", "pontryagin", "verify_hopf",
-    "BoundCharacteristic", "CharacteristicEquation", "from_callables",
-    "solve_dde", "DelaySystem", "CertificateDisagreement", "NumericalFailure", "parse_expression",
-    "hopf_points", "merger_points", "analyse_time_series", "first_lyapunov", "DOUBLE", "Precision",
-    "QuasiPolynomial", "Certificate", "DerivationCheck", "HopfPoint", "MergerPoint", "Root",
-    "RootOptions", "RootSet", "roots_in_box", "rightmost_roots", "Simulation",
-    "point_analysis", "stability_boundary", "SweepResult", "grid", "sweep",
-    "Branch", "Tracker", "TrackerOptions", "TrackingProblem", "track",
-]
+Names are loaded on first use (PEP 562 module ``__getattr__``), so that ``import continuation``
+and the ``motility`` command start without numpy, scipy or mpmath until a command needs them.
+"""
+from __future__ import annotations
+
+import importlib
+
+#: public name -> the module that defines it
+_WHERE = {
+    "certify": "continuation.certificates.certify",
+    "certify_hopf_points": "continuation.certificates.certify",
+    "classify_hopf_points": "continuation.certificates.certify",
+    "BoundaryCurve": "continuation.boundaries.tracer",
+    "BoundaryOptions": "continuation.boundaries.tracer",
+    "BoundaryProblem": "continuation.boundaries.tracer",
+    "trace_boundary": "continuation.boundaries.tracer",
+    "count_unstable": "continuation.certificates",
+    "pontryagin": "continuation.certificates",
+    "verify_hopf": "continuation.certificates",
+    "BoundCharacteristic": "continuation.equation.characteristic",
+    "CharacteristicEquation": "continuation.equation.characteristic",
+    "from_callables": "continuation.equation.characteristic",
+    "solve_dde": "continuation.dde",
+    "DelaySystem": "continuation.equation.delay_system",
+    "CertificateDisagreement": "continuation.errors",
+    "NumericalFailure": "continuation.errors",
+    "parse_expression": "continuation.equation.expr",
+    "hopf_points": "continuation.branches.hopf",
+    "merger_points": "continuation.branches.hopf",
+    "analyse_time_series": "continuation.dde.limit_cycle",
+    "first_lyapunov": "continuation.normal_form",
+    "DOUBLE": "continuation.roots.precision",
+    "Precision": "continuation.roots.precision",
+    "QuasiPolynomial": "continuation.equation.quasipolynomial",
+    "Certificate": "continuation.records",
+    "DerivationCheck": "continuation.records",
+    "HopfPoint": "continuation.records",
+    "MergerPoint": "continuation.records",
+    "Root": "continuation.records",
+    "RootOptions": "continuation.roots.box",
+    "RootSet": "continuation.roots.box",
+    "roots_in_box": "continuation.roots.box",
+    "rightmost_roots": "continuation.roots.box",
+    "Simulation": "continuation.dde.simulation",
+    "point_analysis": "continuation.boundaries.scan",
+    "stability_boundary": "continuation.boundaries.scan",
+    "SweepResult": "continuation.atlas.sweep",
+    "grid": "continuation.atlas.sweep",
+    "sweep": "continuation.atlas.sweep",
+    "Branch": "continuation.branches.tracking",
+    "Tracker": "continuation.branches.tracking",
+    "TrackerOptions": "continuation.branches.tracking",
+    "TrackingProblem": "continuation.branches.tracking",
+    "track": "continuation.branches.tracking",
+}
+
+__all__ = list(_WHERE)
+
+
+def __getattr__(name: str):
+    try:
+        module = _WHERE[name]
+    except KeyError:
+        raise AttributeError(f"module 'continuation' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value     # later look-ups bypass __getattr__
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -4,8 +4,6 @@ from __future__ import annotations
 import functools
 import math
 
-import numpy as np
-
 from continuation.cli._common import (UsageError, emit_json, equation_parameter, load_models,
                                       make_model, parse_range, parse_settings)
 from continuation.errors import NumericalFailure
@@ -105,6 +103,7 @@ def _parse_grid(model, equation, text):
         raise UsageError(f"--grid: unknown parameter {name!r} for model {model.name}")
     lo, hi = parameter.parse(parts[0]), parameter.parse(parts[1])
     eq_name, _ = equation_parameter(model, equation, name, (parts[0],))
+    import numpy as np   # here, not at import: `motility --help` does not load numpy
     return name, eq_name, [float(v) for v in np.linspace(lo, hi, n)]
 
 
@@ -164,6 +163,7 @@ def _plot_sweep(model, equation, axes, result, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
     from continuation.boundaries.scan import stability_boundary
     (xn, xe, xs), (yn, ye, ys) = axes
     counts = np.full((len(ys), len(xs)), np.nan)

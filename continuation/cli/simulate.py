@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 from continuation.cli._common import UsageError, emit_json, make_model
-from continuation.dde.simulation import Simulation
 
 
 def register(sub) -> None:
@@ -37,6 +36,7 @@ def run_simulate(args) -> int:
                              f"{model.name}; got {args.dimension}")
         options["dimension"] = dimension
     run = simulate(t_end=t_end, **options)
+    from continuation.dde.simulation import Simulation   # numpy: only when a run is made
     if isinstance(run, Simulation):
         summary = run.summary()
         if args.plot:
