@@ -147,6 +147,20 @@ class Solution:
         return DenseOutput(float(self._t_start[index]), float(self._h[index]), coef[0].copy(),
                            coef[1:].T.copy())
 
+    def component_polynomials(self, component: int, t_from: float, t_to: float):
+        """The step polynomials of x_component on the steps that meet [t_from, t_to].
+
+        Returns ``(t_start, h, coef)``: step start times (m,), step sizes (m,) and monomial
+        coefficients (m, d + 1) with x_component(t_start + θh) = Σ_j coef[:, j] θ^j on
+        θ ∈ [0, 1] (the dense output itself, for root-finding on it)."""
+        if not 0 <= component < self.n:
+            raise ValueError(f"component must be in [0, {self.n}); got {component}")
+        m = self._m
+        starts = self._t_start[:m]
+        ends = starts + self._h[:m]
+        sel = (ends > t_from) & (starts < t_to)
+        return starts[sel].copy(), self._h[:m][sel].copy(), self._coef[:m, :, component][sel].copy()
+
     def values(self, times: np.ndarray) -> np.ndarray:
         """x at each of ``times`` (1-D), shape (len(times), n).  Times beyond t_last are
         extrapolated with the last polynomial; the stepper never asks for them."""

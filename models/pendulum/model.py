@@ -113,7 +113,7 @@ def _simulate(model, t_end, history_theta, memory0, rtol):
     result = solve_dde(system, history, (0.0, t_end), rtol=rtol, atol=1e-10, raise_on_failure=True)
     t = np.linspace(0.0, t_end, int(20 * t_end) + 1)
     theta = result.sample(t)[:, 0]
-    analysis = analyse_time_series(t, theta)
+    analysis = analyse_time_series(t, theta, solution=result.solution, component=0)
     phase = {"x": theta, "y": np.gradient(theta, t), "xlabel": "θ (rad)",
              "ylabel": "dθ/dt̂ (centred differences)"}
     return Simulation(model=model.name, t=t, observable=theta, observable_name="θ (rad)", analysis=analysis,

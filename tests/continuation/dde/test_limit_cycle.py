@@ -34,7 +34,10 @@ def test_synthetic_growth_rate(sigma):
     x = 1e-3 * np.exp(sigma * t) * np.cos(1.3 * t)
     a = analyse_time_series(t, x, growth_window=(10, 100))
     assert abs(a.growth_rate - sigma) < 1e-3 * abs(sigma)
-    assert a.verdict == ("decays" if sigma < 0 else "diverges")
+    # growth far below ``blowup`` is "growing" (not settled), not "diverges"
+    assert a.verdict == ("decays" if sigma < 0 else "growing")
+    if sigma > 0:
+        assert not a.settled and a.amplitude_trend > 0
 
 
 def test_monotone_decay_does_not_oscillate():
@@ -132,3 +135,76 @@ def test_pendulum_supercritical_scaling_near_y_star():
     target = 2 * np.pi / xi_star()
     errors = np.abs(np.array(periods) - target) / target
     assert errors[0] < 2e-3 and errors[0] <= errors[-1], errors
+
+
+# -- measures from the dense output; the settled verdict ------------------------------------------
+def _neutral_sine_run(rtol):
+    """x' = −(π/2) x(t − 1) with history sin(πt/2): the solution is sin(πt/2) exactly
+    (amplitude 1, period 4), a neutral cycle, so the only error is the integration's."""
+    import math
+    from continuation.equation.delay_system import DelaySystem
+    system = DelaySystem(name="neutral sine", state_names=("x",), delays=(1.0,),
+                         rhs=lambda t, x, xd: np.array([-(math.pi / 2) * xd[0, 0]]),
+                         equilibrium=np.zeros(1))
+    run = solve_dde(system, lambda t: np.array([math.sin(math.pi * t / 2)]), (0.0, 200.0),
+                    rtol=rtol, atol=rtol * 1e-2, initial_value=[0.0], method="DOP853",
+                    raise_on_failure=True)
+    fine = np.linspace(0.0, 200.0, 100_001)
+    integration_error = np.max(np.abs(run.sample(fine)[:, 0] - np.sin(np.pi * fine / 2)))
+    return run, integration_error
+
+
+@pytest.mark.parametrize("rtol", [1e-8, 1e-10])
+def test_dense_amplitude_and_period_carry_only_the_integration_error(rtol):
+    run, integration_error = _neutral_sine_run(rtol)
+    t = np.arange(0.013, 200.0, 0.05)     # samples that miss the extrema (t = 1 + 2k)
+    x = run.sample(t)[:, 0]
+    dense = analyse_time_series(t, x, solution=run.solution)
+    sampled = analyse_time_series(t, x)
+    assert dense.dense and dense.verdict == "limit_cycle" and dense.settled
+    assert abs(dense.amplitude - 1.0) <= max(integration_error, 1e-12)
+    assert abs(dense.period - 4.0) <= max(integration_error, 1e-12)
+    # the sampled max − min misses the peak by ~(π/2 · 0.05)²/8 · ... : far above rtol
+    assert abs(sampled.amplitude - 1.0) > 1e-5
+
+
+def test_dense_extrema_and_crossings_are_roots_of_the_interpolant():
+    from continuation.dde.limit_cycle import dense_crossings, dense_extrema
+    run, _ = _neutral_sine_run(1e-10)
+    ups = dense_crossings(run.solution, 0, 0.0, 0.5, 40.0)
+    assert np.allclose(ups, 4.0 * np.arange(1, 10), atol=1e-8)
+    times, values = dense_extrema(run.solution, 0, 0.5, 40.0)
+    assert np.allclose(times, 1.0 + 2.0 * np.arange(20), atol=1e-6)
+    assert np.allclose(values, np.where(np.arange(20) % 2 == 0, 1.0, -1.0), atol=1e-9)
+    with pytest.raises(ValueError, match=r"component must be in \[0, 1\); got 3"):
+        dense_crossings(run.solution, 3, 0.0, 0.5, 40.0)
+
+
+def test_growing_amplitude_is_not_called_a_limit_cycle():
+    """Regression: the verdict looked only at the change per cycle over the last cycles; on
+    the pendulum 2e-4 above y*, started at θ = 1e-3, the amplitude at t = 600 changes by
+    0.5 % a cycle (below cycle_tol) but is still 3 % short of the cycle it reaches later,
+    and was called a limit cycle."""
+    y = y_star() + 2e-4
+    run = solve_dde(pendulum_system(y), [1e-3, 0.0], (0.0, 2000.0), rtol=1e-8, atol=1e-11,
+                    raise_on_failure=True)
+    early_t = np.arange(0.0, 600.0, 0.05)
+    early = analyse_time_series(early_t, run.sample(early_t)[:, 0], solution=run.solution)
+    assert early.amplitude_change_per_cycle < 1e-2      # the old rule's test passes
+    assert early.verdict == "growing" and not early.settled
+    assert early.amplitude_trend > 0 and early.projected_change > 1e-2
+    t = np.arange(0.0, 2000.0, 0.05)
+    late = analyse_time_series(t, run.sample(t)[:, 0], solution=run.solution)
+    assert late.verdict == "limit_cycle" and late.settled
+    assert late.projected_change < 1e-6
+    assert early.amplitude < 0.98 * late.amplitude
+
+
+def test_amplitude_decreasing_towards_a_cycle_is_not_settled():
+    t = np.linspace(0.0, 300.0, 60_001)
+    x = (1.0 + 0.5 * np.exp(-t / 3000.0)) * np.sin(t)
+    a = analyse_time_series(t, x)
+    assert a.amplitude_change_per_cycle < 1e-2
+    assert a.verdict == "not_settled" and not a.settled and a.amplitude_trend < 0
+    settled = analyse_time_series(t, (1.0 + 0.5 * np.exp(-t / 20.0)) * np.sin(t))
+    assert settled.verdict == "limit_cycle" and settled.settled
