@@ -14,6 +14,13 @@ functions whose size can leave the double range on a contour (the rods' Airy det
 thesis (3.35), (3.60), are differences of products of size up to e^{20000} near ω = 0 at small
 τg; |Δ| itself stayed below e^{64} on every contour measured, τg ≥ 15 min); the argument
 principle then follows Im log Δ (:mod:`continuation.certificates.argument`).
+
+The callables come in groups by arithmetic — double (``f``, ``df_domega``), mpmath
+(``f_mp``, ``df_domega_mp``), log (``log_f``, ``dlog_f_domega``), ball (``f_acb``) — and each
+group may add its value-and-derivative call (``f_and_df``, ``f_and_df_mp``,
+``log_f_and_dlog``), for functions whose value and derivative share their work (an Airy
+determinant: one set of Airy values).  :attr:`CharacteristicEquation.double`, ``.mp``,
+``.log`` and ``.ball`` give each group as one :class:`Arithmetic` record.
 """
 from __future__ import annotations
 
@@ -26,6 +33,27 @@ import mpmath
 ComplexFunction = Callable[..., complex]
 
 KINDS = ("quasi-polynomial", "transcendental")
+
+
+@dataclass(frozen=True)
+class Arithmetic:
+    """The evaluators of one arithmetic: Δ, its ω-derivative and both at once.
+
+    ``f_and_df(omega, *p) -> (f, df)`` is the model's joint call when it has one, else the
+    two calls made one after the other; for the log group ``f`` is log Δ and ``df`` is
+    Δ'/Δ; the ball group has no derivative (``df`` None)."""
+
+    name: str
+    f: ComplexFunction
+    df: ComplexFunction | None
+    joint: ComplexFunction | None = None
+
+    def f_and_df(self, omega, *p):
+        if self.joint is not None:
+            return self.joint(omega, *p)
+        if self.df is None:
+            raise NotImplementedError(f"{self.name} arithmetic: no derivative")
+        return self.f(omega, *p), self.df(omega, *p)
 
 
 @dataclass(frozen=True)
@@ -78,6 +106,10 @@ class CharacteristicEquation:
     dlog_f_domega : callable, optional
         ``dlog_f_domega(omega, *p) -> complex``: the logarithmic derivative Δ'/Δ, with
         ``log_f``.
+    f_and_df, f_and_df_mp, log_f_and_dlog : callable, optional
+        Value and derivative in one call, ``(omega, *p) -> (value, derivative)``, in double,
+        mpmath and log arithmetic (same results as the separate calls; cheaper where the two
+        share their work).
     """
 
     name: str
@@ -99,6 +131,35 @@ class CharacteristicEquation:
     singular_points: Callable[..., tuple] | None = None
     log_f: ComplexFunction | None = None
     dlog_f_domega: ComplexFunction | None = None
+    f_and_df: Callable[..., tuple] | None = None
+    f_and_df_mp: Callable[..., tuple] | None = None
+    log_f_and_dlog: Callable[..., tuple] | None = None
+
+    @property
+    def double(self) -> Arithmetic:
+        """The complex128 evaluators."""
+        return Arithmetic("double", self.f, self.df_domega, self.f_and_df)
+
+    @property
+    def mp(self) -> Arithmetic | None:
+        """The mpmath evaluators (working precision of the caller's context), or None."""
+        if self.f_mp is None:
+            return None
+        return Arithmetic("mpmath", self.f_mp, self.df_domega_mp, self.f_and_df_mp)
+
+    @property
+    def log(self) -> Arithmetic | None:
+        """log Δ and Δ'/Δ in complex128 (:attr:`log_f`), or None."""
+        if self.log_f is None:
+            return None
+        return Arithmetic("log", self.log_f, self.dlog_f_domega, self.log_f_and_dlog)
+
+    @property
+    def ball(self) -> Arithmetic | None:
+        """Ball arithmetic (python-flint ``acb``), value only, or None."""
+        if self.f_acb is None:
+            return None
+        return Arithmetic("ball", self.f_acb, None)
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -144,6 +205,11 @@ class BoundCharacteristic:
     def df(self, omega: complex) -> complex:
         return complex(self.equation.df_domega(omega, *self.args))
 
+    def f_and_df(self, omega: complex) -> tuple[complex, complex]:
+        """(Δ(ω), Δ'(ω)) in complex128, in one call where the model has one."""
+        value, slope = self.equation.double.f_and_df(omega, *self.args)
+        return complex(value), complex(slope)
+
     @property
     def has_log(self) -> bool:
         """Does the model supply log Δ (``log_f`` and ``dlog_f_domega``)?"""
@@ -181,6 +247,21 @@ class BoundCharacteristic:
             raise NotImplementedError(f"{self.equation.name}: no mpmath derivative")
         return self.equation.df_domega_mp(mpmath.mpmathify(omega),
                                           *[mpmath.mpf(a) for a in self.args])
+
+    def f_and_df_mp(self, omega):
+        """(Δ(ω), Δ'(ω)) in mpmath at the working precision."""
+        group = self.equation.mp
+        if group is None or group.df is None:
+            raise NotImplementedError(f"{self.equation.name}: no mpmath evaluator")
+        return group.f_and_df(mpmath.mpmathify(omega), *[mpmath.mpf(a) for a in self.args])
+
+    def log_f_and_dlog(self, omega: complex) -> tuple[complex, complex]:
+        """(log Δ(ω), Δ'(ω)/Δ(ω)): the model's log group, else from ``f`` and ``df``."""
+        group = self.equation.log
+        if group is not None and group.df is not None:
+            value, slope = group.f_and_df(omega, *self.args)
+            return complex(value), complex(slope)
+        return self.log_f(omega), self.dlog_f(omega)
 
     def dp(self, name: str, omega: complex) -> complex:
         """∂Δ/∂p at ω: symbolic when the model supplied it, else a central difference."""

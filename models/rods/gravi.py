@@ -90,6 +90,7 @@ class RodGravi(RodModel):
         return self._equation(
             name="rod-gravi (3.35)", f=f, df_domega=df_domega, f_mp=f_mp,
             df_domega_mp=df_domega_mp, log_f=log_f, dlog_f_domega=dlog_f_domega,
+            f_and_df=f.both, f_and_df_mp=f_mp.both, log_f_and_dlog=log_f.both,
             df_dparams={"ell_over_ell_c": _df_dell_over_ell_c, "tau_g": _df_dtau_g},
             f_acb=ball.gravi_acb, unstable_radius=ball.unstable_radius, singular_points=ball.gravi_singular_points,
             expression=("pi/(2 y^(1/3)) [Ai(x0)(c Bi(x1) + 2 y^(1/3) Bi'(x1)) - "

@@ -95,6 +95,7 @@ class RodPG(RodModel):
         return self._equation(
             name="rod-pg (3.60)", f=f, df_domega=df_domega, f_mp=f_mp,
             df_domega_mp=df_domega_mp, log_f=log_f, dlog_f_domega=dlog_f_domega,
+            f_and_df=f.both, f_and_df_mp=f_mp.both, log_f_and_dlog=log_f.both,
             df_dparams={"ell_over_ell_c": _df_dell_over_ell_c, "tau_g": _df_dtau_g},
             f_acb=ball.pg_acb, unstable_radius=ball.pg_unstable_radius, singular_points=ball.pg_singular_points,
             expression=("pi/(2k) [Ai(x0)(b Bi(x1) + 2 a k Bi'(x1)) - "

@@ -2,6 +2,7 @@
 import cmath
 
 import mpmath
+import numpy as np
 import pytest
 from scipy.special import airy, airye
 
@@ -149,3 +150,78 @@ def test_parameter_derivatives_match_differences_where_branch_zero_cancels():
     h = 1e-6
     numeric = (b.with_param("ell_over_ell_c", ell + h).f(w) - b.with_param("ell_over_ell_c", ell - h).f(w)) / (2 * h)
     assert abs(b.dp("ell_over_ell_c", w) - numeric) < 1e-7 * abs(numeric) + 1e-9
+
+
+# -- the evaluators against the one symbolic source (models.rods.airy_reduction, checks) --------
+def _symbolic_normalised_determinant():
+    """F(a, b, k) = e^{p} (π/k) D from the sympy Airy reduction of a Θ'' + bΘ' + a k³(1 − s)Θ
+    with Θ(0) = 0, aΘ'(1) + bΘ(1) = 0: D/W is the boundary value of the solution with
+    Θ(0) = 0, Θ'(0) = 1 (W = k/π the Wronskian of e^{−ps}Ai, e^{−ps}Bi at s = 0), and
+    e^{p} D/W is the normalised determinant of models/rods/evaluate.py."""
+    import sympy as sp
+    from models.rods.airy_reduction import reduce_to_airy
+    a, b, k = sp.symbols("a b k")
+    red = reduce_to_airy(a, b, a * k ** 3, (1, 0), (b, a), k=k)
+    F = sp.exp(b / (2 * a)) * sp.pi / k * red.determinant
+    primes = {"airyaiprime": lambda z: mpmath.airyai(z, derivative=1),
+              "airybiprime": lambda z: mpmath.airybi(z, derivative=1)}
+    return sp.lambdify((a, b, k), F, modules=[primes, "mpmath"])
+
+
+def test_double_and_mpmath_determinants_equal_the_symbolic_one_at_random_points():
+    F_sym = _symbolic_normalised_determinant()
+    rng = np.random.default_rng(7)
+    for _ in range(25):
+        a, b, c = (complex(*rng.uniform(-2, 2, 2)) for _ in range(3))
+        branch = int(rng.integers(3))
+        with mpmath.workdps(150):   # the Airy products may cancel by ~50 digits on a branch
+            k = mpmath.root(mpmath.mpc(c) / mpmath.mpc(a), 3, branch)   # any cube root
+            ref = complex(F_sym(mpmath.mpc(a), mpmath.mpc(b), k))
+        with mpmath.workdps(30):
+            mp = complex(airy_determinant_mp(mpmath.mpc(a), mpmath.mpc(b), mpmath.mpc(c),
+                                             derivatives=False)[0])
+        F, *_, err = airy_determinant(a, b, c)
+        assert abs(mp - ref) < 1e-25 * max(1.0, abs(ref))
+        assert abs(F - ref) <= max(10 * err, 1e-13 * abs(ref))   # the double error estimate holds
+
+
+@pytest.mark.parametrize("model", [RodGravi, RodPG])
+def test_rod_characteristics_equal_the_symbolic_source_at_random_points(model):
+    """Δ of rod-gravi and rod-pg = the symbolic determinant at the coefficients (a, b, c) of
+    (3.33) / (3.59) as models/rods/checks.py derives them (physical q ℓ³/(EI), τs = τr),
+    at random parameter values and frequencies."""
+    import sympy as sp
+    from models.rods import checks
+    from models.rods import parameters as P
+    F_sym = _symbolic_normalised_determinant()
+    a_s, b_s, c_s = checks.pg_seed_coefficients()
+    coefficients = sp.lambdify(
+        (checks.omega, checks.eta, checks.tau_s, checks.tau_rp, checks.tau_g, checks.tau_mp,
+         checks.beta, checks.ell, checks.r, checks.tau_r, checks.tau_m, checks.q, checks.EI),
+        (a_s, b_s, c_s), modules="mpmath")
+    rng = np.random.default_rng(11 if model is RodGravi else 13)
+    for _ in range(8):
+        values = {"ell_over_ell_c": rng.uniform(0.4, 1.0), "tau_g": rng.uniform(2, 40) * 3600,
+                  "tau_r": rng.uniform(5, 20) * 60, "tau_m": rng.uniform(5, 20) * 60,
+                  "beta": rng.uniform(0.5, 1.5)}
+        if model is RodPG:
+            values.update(tau_rp=rng.uniform(5, 20) * 60, tau_mp=rng.uniform(5, 20) * 60,
+                          eta=rng.uniform(5, 30))
+        fn = model().characteristic().bind(values)
+        v = fn.values
+        ell_c = P.critical_length(v["E"], v["r"], v["rho"], v["g"])
+        q, EI = P.load_per_length(v["rho"], v["g"], v["r"]), v["E"] * P.second_moment(v["r"])
+        omega = complex(rng.uniform(-0.5, 0.5), rng.uniform(0.3, 2.0))
+        with mpmath.workdps(100):
+            w = mpmath.mpc(omega)
+            # rod-gravi is rod-pg with η = 0 divided by ω (see test_pg_with_eta_zero_...)
+            eta = v.get("eta", 0.0)
+            a, b, c = coefficients(w, eta, v["tau_r"], v.get("tau_rp", 1.0), v["tau_g"],
+                                   v.get("tau_mp", 1.0), v["beta"], v["ell_over_ell_c"] * ell_c,
+                                   v["r"], v["tau_r"], v["tau_m"], q, EI)
+            ref = F_sym(a, b, mpmath.cbrt(c / a))
+            if model is RodGravi:
+                ref = ref / w
+            ref = complex(ref)
+        value, slope = fn.f_and_df(omega)
+        assert abs(value - ref) < 1e-9 * max(abs(value), abs(slope) * (1 + abs(omega))), (v, omega)
