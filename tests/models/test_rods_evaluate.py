@@ -225,3 +225,18 @@ def test_rod_characteristics_equal_the_symbolic_source_at_random_points(model):
             ref = complex(ref)
         value, slope = fn.f_and_df(omega)
         assert abs(value - ref) < 1e-9 * max(abs(value), abs(slope) * (1 + abs(omega))), (v, omega)
+
+
+def test_one_airy_evaluation_per_newton_step(monkeypatch):
+    """f(ω) then df_domega(ω) (a Newton step) evaluate the Airy determinant once."""
+    from continuation.roots.newton import newton
+    fn = RodGravi().characteristic().bind(ell_over_ell_c=0.95)
+    evaluators = fn.equation.f.evaluators
+    evaluators.cache_clear()
+    calls = []
+    original = evaluators.coeff
+    monkeypatch.setattr(evaluators, "coeff", lambda *a: calls.append(a) or original(*a))
+    result = newton(fn.f, fn.df, 0.86j, tol=1e-13)
+    assert result.converged
+    assert len(calls) == result.iterations + 1
+    assert fn.f_and_df(result.omega) == (fn.f(result.omega), fn.df(result.omega))
