@@ -71,13 +71,18 @@ class RungeKuttaDDE:
         x(t0) if it differs from ``history(t0)``.
     discontinuity_order : int, optional
         Track t0 + Σ m_j τ_j with Σ m_j ≤ this (default: the method's order).
+    members : int
+        The state holds this many independent copies of one system (an ensemble, see
+        :mod:`continuation.dde.ensemble`), laid out component-major: component i of member m
+        at index i·members + m.  The error norm is then the largest of the members' RMS
+        norms, so each member is integrated to the tolerance a run of its own would meet.
     """
 
     def __init__(self, system: DelaySystem, history, t0: float, t_bound: float,
                  tableau: ButcherTableau, rtol: float = 1e-6, atol: float = 1e-9,
                  max_step: float = math.inf, first_step: float | None = None,
                  fixed_step: float | None = None, initial_value=None,
-                 discontinuity_order: int | None = None):
+                 discontinuity_order: int | None = None, members: int = 1):
         if not (t_bound > t0):
             raise ValueError(f"t_span must have t_end > t0; got t0={t0}, t_end={t_bound}")
         if not (rtol > 0):
@@ -91,6 +96,10 @@ class RungeKuttaDDE:
         self.system = system
         self.tab = tableau
         self.n = system.dimension
+        if not (isinstance(members, int) and members >= 1 and self.n % members == 0):
+            raise ValueError(f"members must be an integer >= 1 dividing the dimension "
+                             f"{self.n}; got {members!r}")
+        self.members = members
         self.delays = np.asarray(system.delays, dtype=float)
         self.rtol, self.atol = float(rtol), float(atol)
         limit = float(np.min(self.delays)) if len(self.delays) else math.inf
@@ -206,6 +215,18 @@ class RungeKuttaDDE:
             h1 = (0.01 / max(d1, d2)) ** (1.0 / (self.tab.order + 1))
         return min(100 * h0, h1, self.max_step)
 
+    def _ensemble_norm(self, est: np.ndarray, h: float) -> float:
+        """The largest member norm (the same formulas as one run's, per member)."""
+        per = self.n // self.members
+        err2 = np.einsum("ij,ij->j", *(est[0].reshape(per, self.members),) * 2)
+        if self._e_low is None:
+            return h * math.sqrt(float(err2.max()) / per)
+        low = est[1].reshape(per, self.members)
+        denom = err2 + 0.01 * np.einsum("ij,ij->j", low, low)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            norms = np.where(denom == 0, 0.0, err2 / np.sqrt(denom * per))
+        return h * float(norms.max())
+
     # -- template method --------------------------------------------------------------------
     def step(self) -> DenseOutput | None:
         """Advance one accepted step; returns its interpolant, or None when it failed."""
@@ -285,10 +306,12 @@ class RungeKuttaDDE:
                 est = self._E.dot(K)   # rows: e·K (and e_low·K)
                 est /= scale
                 err = est[0]
-                err2 = float(err.dot(err))
-                if self._e_low is None:
-                    norm = h * math.sqrt(err2 / self.n)
+                if self.members > 1:
+                    norm = self._ensemble_norm(est, h)
+                elif self._e_low is None:
+                    norm = h * math.sqrt(float(err.dot(err)) / self.n)
                 else:   # DOP853's combination of the 5th- and 3rd-order estimates
+                    err2 = float(err.dot(err))
                     low = est[1]
                     denom = err2 + 0.01 * float(low.dot(low))
                     norm = 0.0 if denom == 0 else h * err2 / math.sqrt(denom * self.n)
@@ -371,7 +394,7 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
               method: str | ButcherTableau = "DP5", first_step: float | None = None,
               fixed_step: float | None = None, initial_value=None,
               discontinuity_order: int | None = None, max_steps: int = 10 ** 7,
-              raise_on_failure: bool = False) -> DDEResult:
+              raise_on_failure: bool = False, members: int = 1) -> DDEResult:
     """Integrate a :class:`DelaySystem` over ``t_span``.
 
     Parameters
@@ -381,8 +404,8 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
         Initial function on t < t0.
     t_span : (t0, t_end)
         System time unit.
-    rtol, atol, max_step, first_step, fixed_step, initial_value, discontinuity_order
-        See :class:`RungeKuttaDDE`.
+    rtol, atol, max_step, first_step, fixed_step, initial_value, discontinuity_order, members
+        See :class:`RungeKuttaDDE` (``members``: an ensemble, :mod:`continuation.dde.ensemble`).
     method : "DP5" (Dormand–Prince 5(4), 4th-order dense output), "DOP853" (Dormand–Prince
         8(5,3), 7th-order dense output; fewest steps at tight tolerances) or "BS3"
         (Bogacki–Shampine 3(2), cubic Hermite), or a :class:`ButcherTableau`.
@@ -404,7 +427,8 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
     t0, t_end = map(float, t_span)
     solver = RungeKuttaDDE(system, history, t0, t_end, method, rtol=rtol, atol=atol,
                            max_step=max_step, first_step=first_step, fixed_step=fixed_step,
-                           initial_value=initial_value, discontinuity_order=discontinuity_order)
+                           initial_value=initial_value, discontinuity_order=discontinuity_order,
+                           members=members)
     advance = solver._advance
     try:
         while solver.status == "running":
