@@ -1,5 +1,9 @@
 """Stepper benchmark: spring-pendulum (3.6) to t = 3000 at rtol 1e-8, and the planar rod.
 
+Single runs (DP5, DOP853) and an ensemble: MEMBERS runs with y spread around 0.995 advanced as
+one vectorised integration (continuation.dde.ensemble), whose throughput is the time per run
+(the wall time over MEMBERS) at the accuracy of its members.
+
     .venv/bin/python benchmarks/bench_stepper.py [--quick] [--json] [--repeats N]
     .venv/bin/python benchmarks/harness.py stepper      # the CASES below (t_end = 600)
 
@@ -158,6 +162,18 @@ def main(argv=None):
         report["reference_vs_jitcdde_1e-11"] = float(np.max(np.abs(tight - ref)))
     except ImportError as exc:  # pragma: no cover - optional
         report["jitcdde"] = f"not available ({exc})"
+    for rtol in (1e-8, 1e-9):
+        walls = []
+        for _ in range(args.repeats):
+            start = time.perf_counter()
+            theta, steps = ensemble_run(t_end, rtol, grid)
+            walls.append(time.perf_counter() - start)
+        checked, refs = _member_references(t_end)
+        wall = statistics.median(walls)
+        report[f"ensemble{MEMBERS}_DOP853_rtol{rtol:g}"] = {
+            "wall_s": wall, "wall_per_run_s": wall / MEMBERS, "steps": steps,
+            "max_err": max(float(np.max(np.abs(theta[:, m] - ref)))
+                           for m, ref in zip(checked, refs))}
     report.update(matched_accuracy(report))
     try:
         wall, val = ddeint_run(t_end, 0.05, grid)
@@ -188,6 +204,53 @@ def _case(method, rtol):
     return run
 
 
+#: ensemble cases: members with y spread around Y (one vectorised integration)
+MEMBERS = 64
+Y_SPREAD = 0.001
+
+
+def _ensemble_ys():
+    return np.linspace(Y - Y_SPREAD, Y + Y_SPREAD, MEMBERS)
+
+
+def pendulum_ensemble_rhs(ys):
+    """(3.6) vectorised over the members' y values (shape (M,))."""
+    def rhs(t, X, X_delayed):
+        theta, omega = X
+        forcing = ys * omega * omega * np.sin(theta) + BETA * TAU2 * np.sin(X_delayed[0, 0])
+        return np.array([omega, -TAU1 * omega - forcing / (1.0 - ys * np.cos(theta))])
+    return rhs
+
+
+def ensemble_run(t_end, rtol, grid, method="DOP853"):
+    """θ of every member on ``grid``: (len(grid), M), and the accepted steps."""
+    from continuation.dde.ensemble import solve_ensemble
+    ys = _ensemble_ys()
+    r = solve_ensemble(pendulum_ensemble_rhs(ys), np.array([0.01, 0.0]), (0.0, t_end),
+                       state_names=("theta", "theta_dot"), delays=(1.0,), members=len(ys),
+                       rtol=rtol, atol=rtol * 1e-2, method=method, raise_on_failure=True)
+    return r.sample(grid)[:, 0, :], r.result.n_accepted
+
+
+@functools.lru_cache(maxsize=None)
+def _member_references(t_end, checked=(0, MEMBERS // 2, MEMBERS - 1)):
+    grid = np.arange(10.0, t_end + 1e-9, 0.5)
+    ys = _ensemble_ys()
+    return checked, [solve_dde(pendulum_system(ys[m], TAU1, TAU2, BETA), [0.01, 0.0],
+                               (0.0, t_end), rtol=1e-12, atol=1e-14, method="DOP853",
+                               raise_on_failure=True).sample(grid)[:, 0] for m in checked]
+
+
+def _ensemble_summary(t_end):
+    def summary(value):
+        theta, steps = value
+        checked, refs = _member_references(t_end)
+        err = max(float(np.max(np.abs(theta[:, m] - ref))) for m, ref in zip(checked, refs))
+        return (f"{MEMBERS} members y in [{Y - Y_SPREAD:g}, {Y + Y_SPREAD:g}], {steps} steps, "
+                f"max err of members {', '.join(map(str, checked))}: {err:.2e}")
+    return summary
+
+
 @functools.lru_cache(maxsize=None)
 def _reference_case():
     return ours(T_CASE, 1e-12, 1e-14, GRID_CASE, "DOP853")[1]
@@ -215,7 +278,10 @@ if Case is not None:
                 jitc_once, T_CASE, _rtol, _rtol * 1e-2, GRID_CASE), baseline=True,
                 summary=_jitc_summary))
         CASES += [Case(_group, "DP5", _case("DP5", _rtol), summary=_summary),
-                  Case(_group, "DOP853", _case("DOP853", _rtol), summary=_summary)]
+                  Case(_group, "DOP853", _case("DOP853", _rtol), summary=_summary),
+                  Case(_group, f"DOP853 ensemble: {MEMBERS} runs in one integration (time for all)",
+                       functools.partial(ensemble_run, T_CASE, _rtol, GRID_CASE),
+                       summary=_ensemble_summary(T_CASE), repeats=3)]
 
 
 if __name__ == "__main__":
