@@ -164,8 +164,10 @@ def save_last(results: list[Result], path: Path = LAST) -> None:
     """Merge this run's medians into ``path`` (cases not run keep their entries)."""
     cases = load_last(path)
     saved = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    load = round(os.getloadavg()[0], 2) if hasattr(os, "getloadavg") else None
     for r in results:
-        cases[r.case.key] = {"median_s": r.median, "n": len(r.times), "saved": saved}
+        cases[r.case.key] = {"median_s": r.median, "n": len(r.times), "saved": saved,
+                             "load_average": load}
     path.write_text(json.dumps({"cases": dict(sorted(cases.items()))}, indent=1) + "\n")
 
 
