@@ -260,4 +260,4 @@ def quasi_coefficients(expr: sympy.Expr, omega: sympy.Symbol, parameters: Sequen
     return _quasi_from(keys, compiled)
 
 
-__all__ = ["OMEGA", "characteristic_from_sympy", "lambdify_complex", "lambdify_mp", "mpmath"]
+__all__ = ["OMEGA", "cache_directory", "characteristic_from_sympy", "lambdify_complex", "lambdify_mp"]
