@@ -21,19 +21,20 @@ as ℓ → 0, where (3.35) has a spurious zero of order y^{1/3}.
 Double precision uses the exponentially scaled Airy functions ``scipy.special.airye``
 (``airy`` returns nan for Bi at large arguments): each product Ai(x0)Bi(x1), Bi(x0)Ai(x1)
 carries the exponent −ζ0 + |Re ζ1| or |Re ζ0| − ζ1 (ζ = (2/3) z^{3/2}), which are combined
-before exponentiating, so F is finite whenever it is representable.  A cancellation estimate
-(rounding of the two products compared with |F| and with |∂F/∂ω|) triggers an mpmath
-fallback in the model evaluators (:func:`make_evaluators`): first the other two cube-root
-branches are tried (they rotate x by ±120°, out of the sectors where Ai and Bi both grow),
+before exponentiating, so F is finite whenever it is representable; their difference
+ζ1 − ζ0 is formed from x1 − x0 = k without cancellation (:func:`_exponents_double`) and the
+rounding of x0 = x1 − k is Taylor-corrected.  A cancellation estimate (rounding of the two
+products compared with |F| and with |∂F/∂ω|) decides, in the model evaluators
+(:class:`AiryEvaluators`), whether the double value is used: the three cube-root branches
+are tried (they rotate x by ±120°, out of the sectors where Ai and Bi both grow), all three
+with double exponents first, then with the exponents in 40 digits (:func:`_exponents_mp`),
 then mpmath with precision raised by the measured cancellation.
 
 At small τg and ℓ/ℓc the principal branch's products reach e^{20000} near ω = 0 and cancel
-to |F| ~ e^{3} (which the old evaluator reported as an overflow; on the notched contours of
-τg = 15 min … 1 h, max log|F| measured 9.5 … 63); the branch loop now goes
-on past such a branch, the exponents ζ of large arguments are evaluated in 40 digits and the
-rounding of x0 = x1 − k is Taylor-corrected (:func:`airy_determinant_scaled`), and the model
-evaluators also give log F = m + log(mantissa) and F'/F (``log_f``, ``dlog_f_domega``),
-which never form F and so stay finite where |F| itself is beyond double range.
+to |F| ~ e^{3} (on the notched contours of τg = 15 min … 1 h, max log|F| is 9.5 … 63): the
+evaluators then go on to another branch, and they also give log F = m + log(mantissa) and
+F'/F (``log_f``, ``dlog_f_domega``), which never form F and so stay finite where |F| itself
+is beyond double range.
 """
 from __future__ import annotations
 
