@@ -157,7 +157,8 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     p = b / (2.0 * a)
     g = c / a
     k = _cube_root(g) * _ROTATIONS[branch]
-    x1 = p * p / (k * k)
+    pk = p / k
+    x1 = pk * pk       # so that √x1 = ±pk to rounding of the square root (see _bracket_series)
     x0 = x1 - k
     # A signed zero −0.0 in Im x puts cmath's z^{3/2} and AMOS's scaling on opposite sides of
     # the cut of z^{3/2}; adding +0.0 turns −0.0 into +0.0 (both then agree).
@@ -190,7 +191,6 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
         rel, common_rel = 2 * AIRY_EPS, 0.0
     else:
         m, t1, t2, rel, common_rel = _exponents_double(x0, x1, k + d0, zeta0, zeta1)
-    pk = p / k
     # Ψ, Ψ' (= ∂Ψ/∂x1) with the common scale e^m removed
     u1 = ai0 * bi1 * t1
     u2 = bi0 * ai1 * t2
@@ -198,7 +198,18 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     v2 = bi0 * aip1 * t2
     psi = u1 - u2
     dpsi = v1 - v2
-    G = pk * psi + dpsi
+    # G = pk Ψ + Ψ' = Ai(x0)·[pk Bi(x1) + Bi'(x1)] − Bi(x0)·[pk Ai(x1) + Ai'(x1)]: at large
+    # x1 one bracket cancels to O(1/ζ1) (pk = ±√x1); from the series it does not
+    brackets = _bracket_series(x1, zeta1, pk)
+    if brackets is None:
+        G = pk * psi + dpsi
+    else:
+        bracket_bi, bracket_ai = brackets
+        if bracket_bi is None:
+            bracket_bi = pk * bi1 + bip1
+        if bracket_ai is None:
+            bracket_ai = pk * ai1 + aip1
+        G = ai0 * t1 * bracket_bi - bi0 * t2 * bracket_ai
     F = PI * a * G
     err = (rel * PI * abs(a) * (abs(pk) * (abs(u1) + abs(u2)) + abs(v1) + abs(v2))
            + common_rel * abs(F))
@@ -218,6 +229,52 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     F_c = PI * G_g
     F_a = PI * (G - p * G_p - g * G_g)
     return m, F, F_a, F_b, F_c, err
+
+
+#: |ζ1| from which the cancelling boundary bracket is summed from its asymptotic series
+BRACKET_SERIES_ZETA = 40.0
+_SQRT_PI = math.sqrt(math.pi)
+
+
+def _bracket_series(x1: complex, zeta1: complex, pk: complex):
+    """The boundary bracket at s = 1 that cancels at large x1, from the asymptotic series.
+
+    With x1 = pk² the boundary operator pk·f + f' applied to Bi(x1) (when pk = −√x1) or to
+    Ai(x1) (when pk = +√x1) cancels at leading order: Bi' ≈ √x Bi, Ai' ≈ −√x Ai.  Formed
+    from the airye values it loses the digits of |ζ1|; from the series of DLMF 9.7.5-9.7.6
+    (u_k, v_k), in the scaling of airye (Ai e^{ζ}, Bi e^{−|Re ζ|}),
+
+        pk·eBi + eBi' = e^{i Im ζ} x^{1/4}/√π · Σ_{k≥1} (v_k − u_k) ζ^{−k}         (pk = −√x),
+        pk·eAi + eAi' = x^{1/4}/(2√π) · Σ_{k≥1} (−1)^k (u_k − v_k) ζ^{−k}          (pk = +√x),
+
+    the k = 0 terms cancelling exactly.  Used where the series is accurate in double: |ζ1| ≥
+    BRACKET_SERIES_ZETA, |ph x1| < π/3 − 0.1 and Re ζ1 ≥ 20 (Bi's recessive part, e^{−2 Re ζ}
+    relative, below rounding), the terms falling below 1e-17 by k = 30.  Returns
+    (bracket of Bi or None, bracket of Ai or None), or None where it does not apply."""
+    if abs(zeta1) < BRACKET_SERIES_ZETA or zeta1.real < 20.0:
+        return None
+    if abs(cmath.phase(x1)) >= math.pi / 3 - 0.1:
+        return None
+    root = cmath.sqrt(x1)
+    sign = -1.0 if abs(root + pk) < abs(root - pk) else 1.0
+    inv = 1.0 / zeta1
+    u = 1.0
+    power = 1.0 + 0j
+    total = 0j
+    for k in range(1, 31):
+        u *= (6 * k - 5) * (6 * k - 3) * (6 * k - 1) / ((2 * k - 1) * 216.0 * k)
+        v = -u * (6 * k + 1) / (6 * k - 1)
+        power *= inv
+        term = ((v - u) if sign < 0 else (-1) ** k * (u - v)) * power
+        total += term
+        if abs(term) < 1e-17 * abs(total):
+            break
+    else:
+        return None
+    quarter = x1 ** 0.25
+    if sign < 0:   # pk = −√x1: the Bi bracket cancels
+        return cmath.exp(1j * zeta1.imag) * quarter / _SQRT_PI * total, None
+    return None, quarter / (2.0 * _SQRT_PI) * total
 
 
 def _exponents_double(x0: complex, x1: complex, x1_minus_x0: complex, zeta0: complex,
@@ -388,6 +445,29 @@ def _airy_determinant_mp(a, b, c, derivatives, branch=0):
             mpmath.pi * G_g), magnitude
 
 
+def _branch_exponent(a: complex, b: complex, c: complex, branch: int) -> float:
+    """max(Re(−ζ0 + |Re ζ1|), Re(|Re ζ0| − ζ1)): the size of the branch's Airy products,
+    without Airy functions (the smaller, the less they cancel)."""
+    p = b / (2.0 * a)
+    k = _cube_root(c / a) * _ROTATIONS[branch]
+    x1 = (p / k) ** 2
+    x0 = x1 - k
+    zeta0 = (2.0 / 3.0) * x0 * cmath.sqrt(x0)
+    zeta1 = (2.0 / 3.0) * x1 * cmath.sqrt(x1)
+    return max(-zeta0.real + abs(zeta1.real), abs(zeta0.real) - zeta1.real)
+
+
+def _attempts(a: complex, b: complex, c: complex):
+    """(exact exponents, branch) in the order of :data:`_ATTEMPTS`, except that when the
+    principal branch's products are large (e^{50} or more) the other two branches come
+    first, the one with the smaller products leading (at small ℓ/ℓc and τg the principal
+    branch cancels from e^{4000} and its evaluation is wasted)."""
+    if a == 0 or c == 0 or _branch_exponent(a, b, c, 0) <= 50.0:
+        return _ATTEMPTS
+    order = sorted((1, 2), key=lambda branch: _branch_exponent(a, b, c, branch)) + [0]
+    return tuple((exact, branch) for exact in (False, True) for branch in order)
+
+
 def robust_partials(a: complex, b: complex, c: complex):
     """(F, F_a, F_b, F_c) from the cube-root branch with the smallest rounding estimate
     relative to the size of the partials (the branch choice of :func:`make_evaluators`), for
@@ -470,7 +550,7 @@ class AiryEvaluators:
         only with products in double range (m ≤ 700): where the products are e^{10^6} and
         cancel, F' is as much rounding noise as F and says nothing."""
         a, b, c, da, db, dc = self.coeff(omega, *params)
-        for exact, branch in _ATTEMPTS:
+        for exact, branch in _attempts(a, b, c):
             m, F, Fa, Fb, Fc, err = airy_determinant_scaled(a, b, c, branch=branch,
                                                             exact_exponents=exact)
             dF = Fa * da + Fb * db + Fc * dc

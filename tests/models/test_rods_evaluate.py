@@ -240,3 +240,23 @@ def test_one_airy_evaluation_per_newton_step(monkeypatch):
     assert result.converged
     assert len(calls) == result.iterations + 1
     assert fn.f_and_df(result.omega) == (fn.f(result.omega), fn.df(result.omega))
+
+
+def test_boundary_bracket_from_the_series_at_large_airy_arguments():
+    """Regression: at τg = 1 h, ℓ/ℓc = 0.3183, near the root ω ≈ 0.0486 + 0.370i, x1 ≈ 214 and
+    pk Bi(x1) + Bi'(x1) cancels to O(1/ζ1); formed from the airye values it left F wrong by
+    5e-9 of |F| (1e-13 in ω), double Newton stalled above the tracker's tolerance and every
+    step went to 30-digit mpmath.  From the series F is good to the rounding of its inputs."""
+    from continuation.roots.newton import newton
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.3183, tau_r=720.0,
+                                          tau_m=720.0)
+    result = newton(fn.f, fn.df, 0.0486038 + 0.369992j, tol=1e-13)
+    assert result.status == "converged"
+    for z in (result.omega, result.omega + 1e-9, 0.0486 + 0.37j):
+        with mpmath.workdps(40):
+            ref = complex(fn.f_mp(z))
+        scale = abs(fn.df(z)) * (1 + abs(z))
+        assert abs(fn.f(z) - ref) < 1e-14 * scale
+    with mpmath.workdps(40):
+        ref = complex(fn.f_mp(0.0486 + 0.37j))
+    assert abs(fn.f(0.0486 + 0.37j) - ref) < 1e-10 * abs(ref)
