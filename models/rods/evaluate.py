@@ -457,14 +457,19 @@ def _branch_exponent(a: complex, b: complex, c: complex, branch: int) -> float:
     return max(-zeta0.real + abs(zeta1.real), abs(zeta0.real) - zeta1.real)
 
 
+#: principal-branch products up to e^{this} are taken first without comparing branches
+SMALL_PRODUCTS = 5.0
+
+
 def _attempts(a: complex, b: complex, c: complex):
     """(exact exponents, branch) in the order of :data:`_ATTEMPTS`, except that when the
-    principal branch's products are large (e^{50} or more) the other two branches come
-    first, the one with the smaller products leading (at small ℓ/ℓc and τg the principal
-    branch cancels from e^{4000} and its evaluation is wasted)."""
-    if a == 0 or c == 0 or _branch_exponent(a, b, c, 0) <= 50.0:
+    principal branch's products exceed e^{SMALL_PRODUCTS} the branches are tried in the order
+    of their products' size, smallest first: the least cancellation, hence the most accurate
+    value (at small ℓ/ℓc and τg the principal branch cancels from e^{4000}; in rod-pg's left
+    half plane from e^{11} to an error of 1e-10 where another branch gives 1e-15)."""
+    if a == 0 or c == 0 or _branch_exponent(a, b, c, 0) <= SMALL_PRODUCTS:
         return _ATTEMPTS
-    order = sorted((1, 2), key=lambda branch: _branch_exponent(a, b, c, branch)) + [0]
+    order = sorted((0, 1, 2), key=lambda branch: _branch_exponent(a, b, c, branch))
     return tuple((exact, branch) for exact in (False, True) for branch in order)
 
 
