@@ -7,8 +7,6 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from continuation.cli._common import (UsageError, emit_json, equation_parameter,
                                       make_model, parse_range, parse_settings)
 from continuation.cli._checks import check_output_file
@@ -133,6 +131,7 @@ def _parse_grid(model, equation, text):
         # reversed or empty (y=0.5:0.5:3 would be three copies of one point), as hopf refuses
         raise UsageError(f"--grid: need A < B for {name} with N = {n} points, got {text!r}")
     eq_name, _ = equation_parameter(model, equation, name, (parts[0],))
+    import numpy as np   # here, not at import: `motility --help` does not load numpy
     return name, eq_name, [float(v) for v in np.linspace(lo, hi, n)]
 
 
@@ -253,6 +252,7 @@ def _plot_sweep(model, equation, axes, result, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
     from continuation.boundaries.scan import stability_boundary
     (xn, xe, xs), (yn, ye, ys) = axes
     counts = np.full((len(ys), len(xs)), np.nan)
