@@ -55,7 +55,7 @@ def build_figures(folder: Path, quick: bool, only) -> list[dict]:
             fig.savefig(folder / f"{fid}.svg", bbox_inches="tight")
             plt.close(fig)
             (folder / f"{fid}.json").write_text(json.dumps(data, default=_jsonable))
-            rows.append({"id": fid, "status": "built", "title": spec.title, "caption": spec.caption,
+            rows.append({"id": fid, "status": "built", "title": spec.title, "caption": spec.caption_for(data),
                          "method": spec.method, "cached": hit,
                          "seconds": round(time.perf_counter() - start, 3)})
         except Exception as exc:  # a failed builder is reported, never hidden
@@ -80,7 +80,8 @@ def build_values(quick: bool, only) -> list[dict]:
             tolerance = spec.implied_tolerance()
             agrees = bool(math.isfinite(computed) and abs(computed - published) <= tolerance)
             second = data.get("second_value")
-            rows.append({"id": vid, "description": spec.description, "published": spec.published,
+            rows.append({"id": vid, "status": "computed", "description": spec.description,
+                         "published": spec.published, **_reference_columns(spec),
                          "computed": computed, "unit": spec.unit, "tolerance": tolerance,
                          "agrees": agrees, "reference": spec.reference, "method": data["method"],
                          "second_value": None if second is None else second / spec.scale,
@@ -88,13 +89,21 @@ def build_values(quick: bool, only) -> list[dict]:
                          "reason": spec.reason if not agrees else "", "cached": hit,
                          "seconds": round(time.perf_counter() - start, 3)})
         except Exception as exc:
-            rows.append({"id": vid, "description": spec.description, "published": spec.published,
+            rows.append({"id": vid, "status": "failed", "description": spec.description,
+                         "published": spec.published, **_reference_columns(spec),
                          "computed": None, "unit": spec.unit, "tolerance": spec.implied_tolerance(),
-                         "agrees": False, "reference": spec.reference, "method": "",
-                         "reason": f"computation failed: {type(exc).__name__}: {exc}",
+                         "agrees": False, "reference": spec.reference, "method": "", "reason": "",
+                         "error": f"{type(exc).__name__}: {exc}",
                          "seconds": round(time.perf_counter() - start, 3)})
             _progress(f"value {vid}: FAILED {exc}")
     return rows
+
+
+def _reference_columns(spec) -> dict:
+    """Where the reference number comes from, in separate fields: printed in the thesis, or the
+    thesis' closed form evaluated (None in the field that does not apply)."""
+    return {"source": spec.source, "printed_in_thesis": spec.printed, "closed_form_evaluated": spec.closed_form,
+            "headline": spec.headline, "figure": spec.figure}
 
 
 def _computed_json(c) -> dict:
@@ -154,7 +163,11 @@ def environment() -> dict:
 
 
 def build_report(out: str, quick: bool = False, only=()) -> int:
-    """Build into ``out`` atomically; returns 0 when complete and consistent, else 1."""
+    """Build into ``out`` atomically.
+
+    Returns 0 when complete and consistent; 3 when a figure or value could not be computed
+    (its error is in the report, and the build does not pass); 1 when a value disagrees
+    without a stated reason, a figure is missing or a derivation check fails."""
     load_all()
     out_path = Path(out).resolve()
     out_path.parent.mkdir(parents=True, exist_ok=True)
@@ -177,16 +190,20 @@ def build_report(out: str, quick: bool = False, only=()) -> int:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     missing = [f["id"] for f in figures if f["status"] != "built"]
-    disagree = [v["id"] for v in values if not v["agrees"] and not v.get("reason")]
+    failed = [f["id"] for f in figures if f["status"] == "failed"] + [v["id"] for v in values if v["status"] == "failed"]
+    disagree = [v["id"] for v in values if v["status"] != "failed" and not v["agrees"] and not v.get("reason")]
     failed_checks = [f"{c['model']}: {c['name']}" for c in checks if not c["passed"]]
     _progress(f"wrote {out_path}/index.html in {summary['seconds']} s: "
               f"{len(figures) - len(missing)}/{len(figures)} figures, "
               f"{sum(v['agrees'] for v in values)}/{len(values)} values agree, "
               f"{len(checks) - len(failed_checks)}/{len(checks)} derivation checks pass")
-    for label, items in (("figures not built", missing), ("values disagreeing without a stated reason", disagree),
+    for label, items in (("computations failed", failed), ("figures not built", missing),
+                         ("values disagreeing without a stated reason", disagree),
                          ("derivation checks failing", failed_checks)):
         if items:
             _progress(f"{label}: {', '.join(items)}")
+    if failed:
+        return 3
     return 0 if not (missing or disagree or failed_checks) else 1
 
 

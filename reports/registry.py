@@ -1,8 +1,13 @@
 """Registries of figure builders and published values.
 
 A figure is two functions: ``compute(quick) -> data`` (JSON-ready, cached) and
-``plot(data) -> matplotlib Figure``.  A published value is ``compute(quick) -> Computed``,
-compared with the thesis' number at the tolerance its printed digits imply.
+``plot(data) -> matplotlib Figure``; its caption is text or a function of the data, so the
+numbers a caption quotes are the computed ones.  A published value is ``compute(quick) -> Computed``,
+compared with its reference number at the tolerance the reference's digits imply.
+
+A reference is either a number *printed in the thesis* (``source="printed"``) or a closed form
+the thesis states, *evaluated* here by hand (``source="closed_form"``): the report shows the two
+in separate columns, so a number the thesis does not print is never presented as the thesis'.
 """
 from __future__ import annotations
 
@@ -11,14 +16,22 @@ from decimal import Decimal
 from typing import Callable
 
 
+#: where a value's reference number comes from (report column headings)
+SOURCES = {"printed": "printed in the thesis", "closed_form": "closed form stated in the thesis, evaluated"}
+
+
 @dataclass(frozen=True)
 class FigureSpec:
     id: str
     title: str
-    caption: str
+    caption: str | Callable[[dict], str]
     compute: Callable[[bool], dict]
     plot: Callable[[dict], object]
     method: str = ""
+
+    def caption_for(self, data: dict) -> str:
+        """The caption, with the numbers it quotes taken from ``data``."""
+        return self.caption(data) if callable(self.caption) else self.caption
 
 
 @dataclass(frozen=True)
@@ -36,13 +49,30 @@ class Computed:
 class ValueSpec:
     id: str
     description: str
-    published: str          # as printed in the thesis, e.g. "0.993"
+    published: str          # the reference number, e.g. "0.993" (printed) or "5.94" (closed form evaluated)
     unit: str
     reference: str          # where the thesis states it
     compute: Callable[[bool], Computed]
     scale: float = 1.0      # computed value (SI) / scale is compared with the published number
     tolerance: float | None = None  # overrides the digits rule
     reason: str = ""        # stated reason when the thesis' digits are not reproduced
+    source: str = "printed"  # a key of SOURCES
+    headline: bool = False   # one of the thesis' key results, shown first in the report
+    figure: str = ""         # id of the figure that shows the value
+
+    def __post_init__(self):
+        if self.source not in SOURCES:
+            raise ValueError(f"source: must be one of {sorted(SOURCES)}; got {self.source!r}")
+
+    @property
+    def printed(self) -> str | None:
+        """The number as printed in the thesis, or None when the thesis prints none."""
+        return self.published if self.source == "printed" else None
+
+    @property
+    def closed_form(self) -> str | None:
+        """The thesis' closed form evaluated, or None when the reference is a printed number."""
+        return self.published if self.source == "closed_form" else None
 
     def implied_tolerance(self) -> float:
         """Half a unit in the last printed digit (``0.993`` → 5e-4)."""
@@ -56,7 +86,7 @@ FIGURES: dict[str, FigureSpec] = {}
 VALUES: dict[str, ValueSpec] = {}
 
 
-def figure(id: str, title: str, caption: str, plot: Callable[[dict], object], method: str = ""):
+def figure(id: str, title: str, caption: str | Callable[[dict], str], plot: Callable[[dict], object], method: str = ""):
     def wrap(compute):
         FIGURES[id] = FigureSpec(id, title, caption, compute, plot, method)
         return compute
@@ -64,9 +94,11 @@ def figure(id: str, title: str, caption: str, plot: Callable[[dict], object], me
 
 
 def value(id: str, description: str, published: str, unit: str, reference: str, *, scale: float = 1.0,
-          tolerance: float | None = None, reason: str = ""):
+          tolerance: float | None = None, reason: str = "", source: str = "printed", headline: bool = False,
+          figure: str = ""):
     def wrap(compute):
-        VALUES[id] = ValueSpec(id, description, published, unit, reference, compute, scale, tolerance, reason)
+        VALUES[id] = ValueSpec(id, description, published, unit, reference, compute, scale, tolerance, reason,
+                               source, headline, figure)
         return compute
     return wrap
 

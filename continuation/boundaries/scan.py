@@ -7,7 +7,6 @@
 """
 from __future__ import annotations
 
-import math
 from typing import Mapping
 
 import numpy as np
@@ -65,19 +64,32 @@ def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
     start whose point is not already on a traced curve is traced both ways.
 
     ``points`` sets the step so that a curve crossing the box has about that many points.
-    Returns a list of :class:`continuation.boundaries.tracer.BoundaryCurve` (empty when the box holds
-    no boundary).
+
+    Returns
+    -------
+    BoundaryScan
+        A list of :class:`continuation.boundaries.tracer.BoundaryCurve`; empty only when every
+        scan line was searched and none holds a Hopf point.  Scan lines whose search failed are
+        listed in its ``failures`` (the curves found are then possibly not all of them).
+
+    Raises
+    ------
+    NumericalFailure
+        When no curve was found and some scan line failed: an empty list would read as "no
+        boundary", which was not established.
     """
     problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
     options = BoundaryOptions() if points is None else _options_for(points)
-    curves = []
+    curves = BoundaryScan()
     base = dict(values or {})
     for fixed, free in ((x, y), (y, x)):
         for v in np.linspace(fixed[1], fixed[2], scan):
             try:
                 found = hopf_points(equation, free[0], (free[1], free[2]), values={**base, fixed[0]: float(v)},
                                     box=box)
-            except NumericalFailure:
+            except NumericalFailure as exc:
+                curves.failures.append(f"Hopf search in {free[0]} ∈ [{free[1]:g}, {free[2]:g}] at "
+                                       f"{fixed[0]} = {float(v):g}: {exc}")
                 continue
             for hp in found:
                 px, py = (float(v), hp.value) if fixed is x else (hp.value, float(v))
@@ -87,7 +99,23 @@ def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
                 curves.append(trace_boundary(problem, start, options))
         if curves:
             break
+    if not curves and curves.failures:
+        raise NumericalFailure(f"{equation.name}: no boundary found, and {len(curves.failures)} scan line(s) "
+                               f"failed, so none is not established; first: {curves.failures[0]}")
     return curves
+
+
+class BoundaryScan(list):
+    """The curves of :func:`stability_boundary`, with the scan lines whose search failed."""
+
+    def __init__(self, curves=()):
+        super().__init__(curves)
+        self.failures: list[str] = []
+
+    @property
+    def complete(self) -> bool:
+        """True when every scan line was searched (no failure)."""
+        return not self.failures
 
 
 def start_from_hopf_at(problem: BoundaryProblem, hp, px: float, py: float):
@@ -130,19 +158,23 @@ def regions(equation, x, y, values=None, *, n: int = 24, box=DEFAULT_BOX):
 def point_analysis(equation, point: Mapping[str, float], *, box=DEFAULT_BOX) -> dict:
     """Certified unstable-root count, spectral abscissa and rightmost root at ``point``.
 
-    The spectral abscissa is that of the roots in ``box`` (None when the box holds none)."""
+    The spectral abscissa is that of the roots in ``box`` (and on its real segment when the box
+    keeps off the real axis, see :func:`rightmost_root`).
+
+    Raises
+    ------
+    NumericalFailure
+        When the box holds no root there, or a computation fails: the sweep records it as a
+        failed point, never as a point without roots."""
     from continuation.certificates.certify import certify
     fn = equation.bind(dict(point))
     cert = certify(fn, method="argument-principle")
-    try:
-        root = rightmost_root(fn, box)
-    except NumericalFailure:   # no root in the box (e.g. the rods' box excludes the real axis)
-        root = None
+    root = rightmost_root(fn, box)
     return {**{k: float(v) for k, v in point.items()}, "unstable_roots": cert.unstable_roots,
-            "spectral_abscissa": None if root is None else root.real,
-            "rightmost_re": None if root is None else root.real,
-            "rightmost_im": None if root is None else abs(root.imag),
+            "spectral_abscissa": root.real,
+            "rightmost_re": root.real,
+            "rightmost_im": abs(root.imag),
             "certified": bool(cert.proof), "method": cert.method, "box": list(box)}
 
 
-__all__ = ["stability_boundary", "regions", "point_analysis", "rightmost_root", "math"]
+__all__ = ["stability_boundary", "BoundaryScan", "regions", "point_analysis", "rightmost_root"]

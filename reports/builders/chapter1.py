@@ -319,7 +319,7 @@ def fig1_10(quick: bool) -> dict:
 
 
 # -- published values of chapter 1 --------------------------------------------------------
-_CLOSED = "the thesis prints the closed form, not a number; the published column is the closed form evaluated"
+_CLOSED = "the thesis prints the closed form, not a number: the reference is the closed form evaluated"
 
 
 def _matrix_entry(kind, N, par, i, j):
@@ -358,24 +358,26 @@ def _register_matrix_values():
         def compute(quick, kind=kind, N=N, par=par, i=i, j=j):
             return _matrix_entry(kind, N, par, i, j)
         value(vid, description, published, "", f"{'(1.49)' if kind == 'V' else '(1.70)' if kind == 'G' else '(1.87)'}",
-              tolerance=1e-10)(compute)
+              tolerance=1e-10, source="closed_form")(compute)
 
 
 _register_matrix_values()
 
 
 @value("ch1_wavenumber_w0", "optimal wavenumber of the periodic crawler at w = 0 for N = 30 (p = 100): N/3",
-       "10", "", "(1.88) and text below it: 'For w = 0, it is close to N/3'", tolerance=0.0)
+       "10", "", "(1.88) and text below it: 'For w = 0, it is close to N/3'", tolerance=0.0,
+       source="closed_form", figure="fig1_9")
 def ch1_wavenumber_w0(quick: bool) -> Computed:
     from models.crawler.periodic import wavenumber_law
     return Computed(_wavenumber_from_eigenvector(30, 100.0, 0.0),
                     "phase step arg(e2/e1) = 2πk/N of the optimum of the problem restricted to Σεn = 0 (1.79)",
                     float(wavenumber_law(30, 0.0)), "the real number (1.88) at w = 0 (= N/3 exactly)",
-                    note="the thesis states 'close to N/3'; the published column is N/3 at N = 30")
+                    note="the thesis states 'close to N/3'; the reference is N/3 evaluated at N = 30")
 
 
 @value("ch1_wavenumber_w_large", "optimal wavenumber of the periodic crawler as w → ∞ (N = 30, w = 10⁴, p = 100)",
-       "1", "", "text below (1.88): 'For w → ∞, it tends to 1'", tolerance=0.0)
+       "1", "", "text below (1.88): 'For w → ∞, it tends to 1'", tolerance=0.0,
+       figure="fig1_9")
 def ch1_wavenumber_w_large(quick: bool) -> Computed:
     from models.crawler.periodic import wavenumber_law
     return Computed(_wavenumber_from_eigenvector(30, 100.0, 1e4),
@@ -386,7 +388,8 @@ def ch1_wavenumber_w_large(quick: bool) -> Computed:
 
 
 @value("ch1_wavenumber_N20_w1", "optimal wavenumber k for N = 20, w = 1 (p = 100): the integer nearest (1.88)",
-       "2.851", "", "(1.88)", tolerance=0.5)
+       "2.851", "", "(1.88)", tolerance=0.5,
+       source="closed_form", figure="fig1_9")
 def ch1_wavenumber_N20_w1(quick: bool) -> Computed:
     from models.crawler.periodic import wavenumber_law
     return Computed(_wavenumber_from_eigenvector(20, 100.0, 1.0),
@@ -397,7 +400,8 @@ def ch1_wavenumber_N20_w1(quick: bool) -> Computed:
 
 
 @value("ch1_smooth_drift_p0", "mean velocity of the smooth wave at p = 0, ε0 = 0.6, c = 1.5, L = 1: ε0²c/2",
-       "0.27", "", "(1.21), Fig. 1.3a", tolerance=1e-9)
+       "0.27", "", "(1.21), Fig. 1.3a", tolerance=1e-9,
+       source="closed_form", figure="fig1_3")
 def ch1_smooth_drift_p0(quick: bool) -> Computed:
     from models.crawler.continuous import ContinuousCrawler, smooth_wave, smooth_wave_mean_velocity
     crawler = ContinuousCrawler(smooth_wave(0.6, 1.5, 1.0), p=0.0)
@@ -408,7 +412,8 @@ def ch1_smooth_drift_p0(quick: bool) -> Computed:
 
 
 @value("ch1_square_drift_p0", "mean velocity of the square wave at p = 0, δ = 0.6, ξ = 0.5, c = 1.5, L = 1",
-       "0.54", "", "(1.27)-(1.29), Fig. 1.3b", tolerance=1e-9)
+       "0.54", "", "(1.27)-(1.29), Fig. 1.3b", tolerance=1e-9,
+       source="closed_form", figure="fig1_3")
 def ch1_square_drift_p0(quick: bool) -> Computed:
     from models.crawler.continuous import ContinuousCrawler, square_wave, square_wave_mean_velocity
     crawler = ContinuousCrawler(square_wave(0.6, 0.5, 1.5, 1.0), p=0.0)
@@ -419,7 +424,8 @@ def ch1_square_drift_p0(quick: bool) -> Computed:
 
 
 @value("ch1_square_drift_p1", "mean velocity of the square wave at p = 1 (transition prograde/retrograde)",
-       "0", "", "text after (1.29): 'a transition at p = 1'", tolerance=1e-10)
+       "0", "", "text after (1.29): 'a transition at p = 1'", tolerance=1e-10,
+       source="closed_form", figure="fig1_3")
 def ch1_square_drift_p1(quick: bool) -> Computed:
     from models.crawler.continuous import ContinuousCrawler, square_wave, square_wave_mean_velocity
     crawler = ContinuousCrawler(square_wave(0.6, 0.5, 1.5, 1.0), p=1.0)
@@ -429,7 +435,8 @@ def ch1_square_drift_p1(quick: bool) -> Computed:
 
 
 @value("ch1_fang_cost", "cost ∫ε̇·ε̇ dt of Fang's gait (1.89), N = 25, a = 2^-10, T = 2π: 2N(aπ)²/T",
-       "7.4901406e-05", "", "(1.96)", tolerance=1e-12)
+       "7.4901406e-05", "", "(1.96)", tolerance=1e-12,
+       source="closed_form", figure="fig1_10")
 def ch1_fang_cost(quick: bool) -> Computed:
     from models.crawler.fang import optimise_phases
     from models.crawler.matrices import V_closed

@@ -97,7 +97,8 @@ def _late_slope(example: int, t0: float, t1: float, quick: bool):
 
 
 @value("ch2_ex5_growth_rate", "Example 5: growth rate dℓv/dt after t*(0) (ℓ0 = 0.9 cm, ℓg = 3 cm, k = 0.05 h⁻¹)",
-       "0.15", "cm/h", "(2.49): ℓv = ℓ0 + ℓg k t")
+       "0.15", "cm/h", "(2.49): ℓv = ℓ0 + ℓg k t", source="closed_form",
+       figure="fig2_3")
 def ch2_ex5_growth_rate(quick: bool) -> Computed:
     scheme, ode = _late_slope(5, 60.0, 80.0, quick)
     return Computed(scheme, "slope of ℓv(t) computed by the scheme (2.31) on t ∈ [60, 80] h", ode,
@@ -106,7 +107,8 @@ def ch2_ex5_growth_rate(quick: bool) -> Computed:
 
 
 @value("ch2_ex2_growth_rate", "Example 2: growth rate dℓv/dt after t*(0) (Fig. 2.2b parameters)",
-       "0.1833", "cm/h", "(2.45): (ℓg − ℓ1)k + ℓ1 k1")
+       "0.1833", "cm/h", "(2.45): (ℓg − ℓ1)k + ℓ1 k1", source="closed_form",
+       figure="fig2_2")
 def ch2_ex2_growth_rate(quick: bool) -> Computed:
     scheme, ode = _late_slope(2, 40.0, 60.0, quick)
     return Computed(scheme, "slope of ℓv(t) by the scheme (2.31) on t ∈ [40, 60] h", ode,
@@ -115,7 +117,8 @@ def ch2_ex2_growth_rate(quick: bool) -> Computed:
 
 
 @value("ch2_ex1_t_star_0", "Example 1: time t*(0) at which the base S = 0 leaves the growth zone (Fig. 2.2a)",
-       "13.18", "h", "(2.33): t*(S) = (1/k) ln(ℓg/(ℓ0 − S))")
+       "13.18", "h", "(2.33): t*(S) = (1/k) ln(ℓg/(ℓ0 − S))",
+       source="closed_form", figure="fig2_2")
 def ch2_ex1_t_star_0(quick: bool) -> Computed:
     from scipy.optimize import brentq
 

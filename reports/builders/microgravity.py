@@ -14,8 +14,9 @@ def fig3_4_plot(data):
 
 
 @figure("fig3_4", "Roots of (3.47) against τg (η = 20, τ̄r = τ̄m = 12 min)",
-        "Real (solid) and imaginary (dashed) parts of the two rightmost roots; exponential decay for "
-        "τg > τ̃g, damped oscillation between, growing oscillation for τg < τg*.", fig3_4_plot,
+        lambda d: "Real (solid) and imaginary (dashed) parts of the two rightmost roots; exponential decay "
+        f"for τg > τ̃g = {d['merger'][0]:.2f} h, damped oscillation between, growing oscillation for "
+        f"τg < τg* = {d['hopf'][0]:.2f} h (the thesis prints 24.83 h and 3.52 h).", fig3_4_plot,
         method="argument-principle roots at each τg; events by the tracker; closed forms (3.48)-(3.49) as second route")
 def fig3_4(quick: bool) -> dict:
     from continuation.branches.hopf import hopf_points, merger_points
@@ -29,7 +30,8 @@ def fig3_4(quick: bool) -> dict:
             "regions": regions_from_events(0.5, 50.0, merger, hopf, reverse=True)}
 
 
-@value("tau_g_star", "microgravity critical growth time τg*", "3.52", "h", "(3.48), Fig. 3.4", scale=HOUR)
+@value("tau_g_star", "microgravity critical growth time τg*", "3.52", "h", "(3.48), Fig. 3.4", scale=HOUR,
+       headline=True, figure="fig3_4")
 def tau_g_star_value(quick: bool) -> Computed:
     from continuation.branches.hopf import hopf_points
     from models.rods.micro import RodMicro, tau_g_star
@@ -38,7 +40,8 @@ def tau_g_star_value(quick: bool) -> Computed:
     return Computed(tracked[0].value, "root tracker on (3.47) in τg", tau_g_star(20, 720, 720), "closed form (3.48)")
 
 
-@value("tau_g_tilde", "microgravity real-root merger τ̃g", "24.83", "h", "(3.49), Fig. 3.4", scale=HOUR)
+@value("tau_g_tilde", "microgravity real-root merger τ̃g", "24.83", "h", "(3.49), Fig. 3.4", scale=HOUR,
+       headline=True, figure="fig3_4")
 def tau_g_tilde_value(quick: bool) -> Computed:
     from continuation.branches.hopf import merger_points
     from models.rods.micro import RodMicro, tau_g_tilde

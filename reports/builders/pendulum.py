@@ -12,9 +12,10 @@ def fig3_1b_plot(data):
 
 
 @figure("fig3_1b", "Roots of (3.11) against y (τ1 = 1, τ2 = 0.01, β = 0.8)",
-        "Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.11); regions: "
-        "stable node, stable spiral, unstable spiral, bounded by the real-root merger (B.40) and the "
-        "Hopf point (3.10).", fig3_1b_plot,
+        lambda d: "Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.11); regions: "
+        "stable node, stable spiral, unstable spiral, bounded by the real-root merger (B.40) at "
+        f"y = {d['merger'][0]:.4f} and the Hopf point (3.10) at y* = {d['hopf'][0]:.4f} "
+        "(the thesis prints y* ≃ 0.993).", fig3_1b_plot,
         method="all roots in a box by the argument principle at each y; merger and Hopf points by the tracker "
                "(refined as 2×2 real systems); closed forms (3.10), (B.40) as the second route")
 def fig3_1b(quick: bool) -> dict:
@@ -30,7 +31,8 @@ def fig3_1b(quick: bool) -> dict:
             "regions": regions_from_events(0.0, 0.999, merger, hopf)}
 
 
-@value("y_star", "pendulum Hopf point y* (τ1 = 1, τ2 = 0.01, β = 0.8)", "0.993", "", "(3.10), Fig. 3.1b")
+@value("y_star", "pendulum Hopf point y* (τ1 = 1, τ2 = 0.01, β = 0.8)", "0.993", "", "(3.10), Fig. 3.1b",
+       headline=True, figure="fig3_1b")
 def y_star(quick: bool) -> Computed:
     from continuation.branches.hopf import hopf_points
     from models.pendulum.model import Pendulum, hopf_closed_form
@@ -41,7 +43,8 @@ def y_star(quick: bool) -> Computed:
 
 
 @value("y_star_discrete", "discrete-delay pendulum Hopf point y0* (3.13), τ1 = 1, τ2 = 0.01, β = 0.8",
-       "0.99491", "", "(3.13)", tolerance=5e-6)
+       "0.99491", "", "(3.13)", tolerance=5e-6,
+       source="closed_form", headline=True, figure="fig3_1b")
 def y_star_discrete(quick: bool) -> Computed:
     from continuation.branches.hopf import hopf_points
     from models.pendulum.model import PendulumDiscrete, discrete_hopf_closed_form
@@ -49,4 +52,4 @@ def y_star_discrete(quick: bool) -> Computed:
     tracked = hopf_points(eq, "y", (0.5, 0.9999))
     return Computed(tracked[0].value, "root tracker on (1−y)ω e^ω + βτ2/τ1",
                     discrete_hopf_closed_form(1.0, 0.01, 0.8), "closed form (3.13)",
-                    note="the thesis prints no number for (3.13); the published column is (3.13) evaluated")
+                    note="the thesis prints no number for y0*: the reference is (3.13) evaluated")

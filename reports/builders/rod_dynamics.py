@@ -39,8 +39,11 @@ def fig3_1c_plot(data):
 
 
 @figure("fig3_1c", "Spring-pendulum (3.6): θ̂(t̂) for y = 0.9, 0.99, 0.995",
-        "Numerical solutions of (3.6) with θ̂ = 0.01 for t̂ ≤ 0 (τ1 = 1, τ2 = 0.01, β = 0.8): "
-        "decay, slow decay, and growth to a limit cycle past y* ≈ 0.993.", fig3_1c_plot,
+        lambda d: "Numerical solutions of (3.6) with θ̂ = 0.01 for t̂ ≤ 0 (τ1 = 1, τ2 = 0.01, β = 0.8); "
+        "verdicts of the computed runs: " + "; ".join(
+            f"y = {r['y']}: {r['verdict']}" + (f" (period {r['period']:.3g} τr, amplitude {r['amplitude']:.3g} rad)"
+                                               if r['verdict'] == "limit_cycle" else "")
+            for r in d["runs"]) + " (the thesis' y* ≃ 0.993 lies between the last two).", fig3_1c_plot,
         method="DP5 DDE stepper on (3.6) as (θ, θ̇) with history (0.01, 0); second route: the "
                "memory form (3.5) of models.pendulum.model (memory 0 ⇔ θ̇(0) = 0)")
 def fig3_1c(quick: bool) -> dict:
@@ -65,7 +68,8 @@ def fig3_1c(quick: bool) -> dict:
 
 # -- Fig. 3.3c-d ----------------------------------------------------------------------------
 @lru_cache(maxsize=2)
-def _planar_run(quick: bool):
+def planar_run(quick: bool):
+    """The planar rod at ℓ = 0.91 ℓc (Figs. 3.3c-d and the flutter period), run once per mode."""
     from models.rods.simulate_planar import simulate_planar_rod
     return simulate_planar_rod(0.91, (24 if quick else 40) * HOUR, n_nodes=8 if quick else 16,
                                perturbation=0.3 if quick else 0.01)
@@ -84,12 +88,13 @@ def fig3_3c_plot(data):
 
 
 @figure("fig3_3c", "Planar rod at ℓ = 0.91 ℓc: shapes over half a period",
-        "Superposed quasi-static shapes of the nonlinear planar rod (3.22)-(3.24) over half a "
-        "period of the limit cycle (≈ 88 min).", fig3_3c_plot,
+        lambda d: "Superposed quasi-static shapes of the nonlinear planar rod (3.22)-(3.24) over half a "
+        f"period of the limit cycle (computed period {d['period_min']:.1f} min, verdict {d['verdict']}; "
+        "the thesis prints ≈ 88 min).", fig3_3c_plot,
         method="Chebyshev collocation of the static balance + DP5 DDE stepper "
                "(models.rods.simulate_planar)")
 def fig3_3c(quick: bool) -> dict:
-    run = _planar_run(quick)
+    run = planar_run(quick)
     a = run.analysis
     shapes = run.last_period_shapes(9, 0.5)
     return {"x": [s[:, 0].tolist() for s in shapes], "z": [s[:, 1].tolist() for s in shapes],
@@ -118,7 +123,7 @@ def fig3_3d_plot(data):
         "position: growth from the rest state onto the limit cycle.", fig3_3d_plot,
         method="as fig3_3c; rates by centred differences of the sampled tip series")
 def fig3_3d(quick: bool) -> dict:
-    run = _planar_run(quick)
+    run = planar_run(quick)
     t_min = run.t / MINUTE
     return {"t_h": (run.t / HOUR).tolist(), "tip_x": run.tip_x.tolist(),
             "tip_angle": run.tip_angle.tolist(),
@@ -152,6 +157,14 @@ def fig3_5_plot(data):
     return _plot_3d_runs(data, ("pendular", "circular"), ("(a) planar start", "(b) circular start"))
 
 
+@lru_cache(maxsize=1)
+def swirl_period() -> float:
+    """The initial swirl period of the 3D runs (s): the computed flutter period 2π/ξ of rod-pg
+    (τ̄r = τ̄m = 12 min) at its critical length, not a typed number."""
+    from reports.builders.rods_linear import _pg, flutter_period
+    return flutter_period(_pg("a"))
+
+
 def _run_summary(run, last_hours):
     sel = run.t >= run.t[-1] - last_hours * HOUR
     step = max(1, int(sel.sum() // 600))
@@ -171,12 +184,13 @@ def _run_summary(run, last_hours):
 def fig3_5(quick: bool) -> dict:
     from models.rods.simulate3d import simulate_rod3d
     n, hours = (8, 40) if quick else (12, 200)
+    swirl = swirl_period()
     pendular = simulate_rod3d(0.0659, hours * HOUR, n_nodes=n, eta=20.0,
-                              perturbation=(0.5, 0.0), swirl_period=88 * MINUTE)
+                              perturbation=(0.5, 0.0), swirl_period=swirl)
     circular = simulate_rod3d(0.0659, hours * HOUR, n_nodes=n, eta=20.0,
-                              perturbation=(0.5, 0.5), swirl_period=88 * MINUTE)
+                              perturbation=(0.5, 0.5), swirl_period=swirl)
     return {"pendular": _run_summary(pendular, 10), "circular": _run_summary(circular, 10),
-            "ell_m": 0.0659, "hours": hours}
+            "ell_m": 0.0659, "hours": hours, "swirl_period_min": swirl / MINUTE}
 
 
 # -- Fig. 3.8 -------------------------------------------------------------------------------
@@ -205,9 +219,10 @@ def fig3_8_plot(data):
 def fig3_8(quick: bool) -> dict:
     from models.rods.simulate3d import simulate_rod3d, trochoid_signature
     n, base_h, run_h = (10, 30, 6) if quick else (12, 30, 12)
+    swirl = swirl_period()
     base = simulate_rod3d(0.06565, base_h * HOUR, n_nodes=n, eta=20.0,
-                          perturbation=(0.5, 0.5), swirl_period=88 * MINUTE)
-    out = {"ell_m": 0.06565, "alpha": 0.3}
+                          perturbation=(0.5, 0.5), swirl_period=swirl)
+    out = {"ell_m": 0.06565, "alpha": 0.3, "swirl_period_min": swirl / MINUTE}
     for key, sense in (("concordant", 1), ("discordant", -1)):
         run = simulate_rod3d(0.06565, run_h * HOUR, n_nodes=n, eta=20.0, alpha=0.3,
                              endogenous_sense=sense, previous=base, samples_per_unit=40)

@@ -1,6 +1,6 @@
 """Linear analysis of the rod models: Figs. 3.3b, 3.6a-d, 3.7a-c and the critical lengths.
 
-Seed Sections 3.3.1-3.3.3 and Appendix B.2.7: roots of (3.35) (rod-gravi) and (3.60) (rod-pg)
+Thesis sections 3.3.1-3.3.3 and Appendix B.2.7: roots of (3.35) (rod-gravi) and (3.60) (rod-pg)
 against ℓ/ℓc, and the stability boundaries in (τg, ℓ/ℓc).
 
 The Airy determinants have essential singularities at ω̂ = 0 and ω̂ = −τr/τm (−τr/τ̄m for
@@ -70,6 +70,16 @@ def hopf_of(model):
         from continuation.errors import NumericalFailure
         raise NumericalFailure(f"{model.name}: no Hopf point for ell_over_ell_c in {HOPF_RANGE}")
     return found[0]
+
+
+def flutter_period(model) -> float:
+    """Period 2π/ξ (seconds) of the flutter pair ±iξ at the model's critical length ℓ*.
+
+    The linear period at onset: it sets the initial swirl of the 3D simulations (Figs. 3.5, 3.8)
+    and is the second route to the limit cycle's period at ℓ = 0.91 ℓc (about 88 min in the thesis)."""
+    hp = hopf_of(model)
+    bound = model.characteristic().bind({"ell_over_ell_c": hp.value})
+    return 2 * math.pi / abs(hp.omega) * bound.time_unit()
 
 
 def real_roots(bound, n: int = 193) -> list[float]:
@@ -223,8 +233,9 @@ def fig3_3b_plot(data):
 
 
 @figure("fig3_3b", "Roots of (3.35) against ℓ/ℓc (rod-gravi, Table 3.1, τg = 20 h)",
-        "Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.35); regions: "
-        "exponential decay (two real roots), damped oscillation, growing oscillation for ℓ > ℓ* ≈ 0.895 ℓc.",
+        lambda d: "Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.35); regions: "
+        "exponential decay (two real roots), damped oscillation, growing oscillation for "
+        f"ℓ > ℓ* = {d['hopf'][0]:.4f} ℓc (the thesis prints ℓ* ≈ 0.895 ℓc).",
         fig3_3b_plot,
         method="Hopf point by the engine's tracker in model.hopf_box; the complex root followed from it by "
                "Newton continuation; real roots by sign changes of F on (−1, 0) kept 0.02 from the essential "
@@ -248,8 +259,8 @@ def _register_pg(case: str):
         return root_locus(_pg(case), quick)
 
     figure(f"fig3_6{case}", f"Roots of (3.60) against ℓ/ℓc (rod-pg, τ̄r = {tau_rp} min, τ̄m = {tau_mp} min)",
-           f"Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.60); "
-           f"ℓ* ≈ {PG_PUBLISHED[case]} ℓc (thesis Fig. 3.6{case}).", plot,
+           lambda d: "Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.60); "
+           f"ℓ* = {d['hopf'][0]:.4f} ℓc (the thesis prints ≈ {PG_PUBLISHED[case]} ℓc in Fig. 3.6{case}).", plot,
            method="as Fig. 3.3b, on (3.60)")(compute)
     return compute
 
@@ -261,11 +272,13 @@ fig3_6a, fig3_6b, fig3_6c, fig3_6d = (_register_pg(c) for c in "abcd")
 # Fig. 3.7a-c
 
 
-def _boundary(model, points: int) -> list[dict]:
+def _boundary(model, points: int, failures: list) -> list[dict]:
+    """The traced curves (τg in hours); scan lines that failed are appended to ``failures``."""
     from continuation.boundaries.scan import stability_boundary
-    curves = stability_boundary(model.characteristic(), ("tau_g", 1 * HOUR, 50 * HOUR),
-                                ("ell_over_ell_c", 0.3, 0.97), box=model.hopf_box, points=points)
-    curves = _distinct_curves(curves, (49 * HOUR, 0.67))
+    scan = stability_boundary(model.characteristic(), ("tau_g", 1 * HOUR, 50 * HOUR),
+                              ("ell_over_ell_c", 0.3, 0.97), box=model.hopf_box, points=points)
+    failures.extend(f"{model.name}: {message}" for message in scan.failures)
+    curves = _distinct_curves(scan, (49 * HOUR, 0.67))
     return [{"tau_g_h": (c.x / HOUR).tolist(), "ell_over_ell_c": c.y.tolist(), "xi": c.xi.tolist(),
              "status": list(c.status), "max_residual": float(np.max(c.residual)) if len(c) else None}
             for c in curves]
@@ -299,9 +312,10 @@ def boundaries(quick: bool) -> dict:
     from models.rods.micro import RodMicro, tau_g_star
     from models.rods.separated import tau_g_critical_separated
     points = 30 if quick else 100
-    gravi = _boundary(_gravi(), points)
+    failures = []
+    gravi = _boundary(_gravi(), points, failures)
     pg_model = _pg(tau_rp=720.0, tau_mp=720.0, tau_r=720.0, tau_m=720.0)
-    pg = _boundary(pg_model, points)
+    pg = _boundary(pg_model, points, failures)
     micro = hopf_points(RodMicro().characteristic(), "tau_g", (1 * HOUR, 50 * HOUR))
     micro_h = micro[0].value / HOUR
     # second route for rod-pg: (B.54) at a few ℓ on the traced curve
@@ -321,6 +335,7 @@ def boundaries(quick: bool) -> dict:
     return json_ready({"gravi": gravi, "pg": pg, "micro_tau_g_star_h": micro_h,
                        "micro_closed_form_h": tau_g_star(20.0, 720.0, 720.0) / HOUR,
                        "b54_checks": checks, "b54_max_difference_h": diff, "red_dot": red_dot,
+                       "scan_failures": failures,
                        "tau_g_range_h": [1.0, 50.0], "ell_range": [0.3, 0.97]})
 
 
@@ -354,9 +369,16 @@ def _fig3_7_plot(data, solid: str):
     return fig
 
 
-_CAPTION_37 = ("Stability boundaries in (τg, ℓ/ℓc): graviceptive (blue), microgravity (orange), "
-               "proprio-graviceptive (green, τ̄m = τ̄r = τm = τr = 12 min); the {} case solid, the others "
-               "dashed; unstable above/left of each curve.")
+def _caption_37(solid: str):
+    def caption(d):
+        return ("Stability boundaries in (τg, ℓ/ℓc): graviceptive, microgravity (the vertical line "
+                f"τg* = {d['micro_tau_g_star_h']:.2f} h), proprio-graviceptive (τ̄m = τ̄r = τm = τr = 12 min); "
+                f"the {LABELS[solid]} case solid, the others dashed; the shaded side of the solid curve is "
+                f"unstable. The dot: ℓ = {d['red_dot']['ell_cm']} cm, τg = {d['red_dot']['tau_g_h']:.0f} h "
+                f"(ℓ/ℓc = {d['red_dot']['ell_over_ell_c']:.3f}), the run of Fig. 3.5."
+                + (f" {len(d['scan_failures'])} scan line(s) failed, so a curve may be missing: "
+                   + "; ".join(d["scan_failures"]) if d.get("scan_failures") else ""))
+    return caption
 _METHOD_37 = ("continuation.boundaries.scan.stability_boundary in (τg, ℓ/ℓc) with box = model.hopf_box; microgravity "
               "τg* by the tracker on (3.47) with (3.48) as second route; rod-pg checked against (B.54). "
               "Caveat (ours, not the thesis'): at small τg (graviceptive: below about 4.5-5 h) a second "
@@ -371,7 +393,7 @@ def _register_37(panel: str, solid: str):
         return boundaries(quick)
 
     figure(f"fig3_7{panel}", f"Stability boundaries in (τg, ℓ/ℓc), {LABELS[solid]} case solid",
-           _CAPTION_37.format(LABELS[solid]), lambda data: _fig3_7_plot(data, solid),
+           _caption_37(solid), lambda data: _fig3_7_plot(data, solid),
            method=_METHOD_37)(compute)
     return compute
 
@@ -404,7 +426,8 @@ _ENGINE = "continuation.branches.hopf.hopf_points in ℓ/ℓc (box = model.hopf_
 
 
 @value("ell_star_gravi", "rod-gravi critical length ℓ*/ℓc (Table 3.1, τg = 20 h)", "0.895", "",
-       "Fig. 3.3b, Section 3.3.1")
+       "Fig. 3.3b, Section 3.3.1",
+       headline=True, figure="fig3_3b")
 def ell_star_gravi(quick: bool) -> Computed:
     from models.rods import gravi
     model = _gravi()
@@ -412,7 +435,8 @@ def ell_star_gravi(quick: bool) -> Computed:
     return Computed(hopf_of(model).value, _ENGINE, second, method)
 
 
-@value("ell_star_gravi_cm", "rod-gravi critical length ℓ*", "7.1", "cm", "Section 3.3.1", scale=0.01)
+@value("ell_star_gravi_cm", "rod-gravi critical length ℓ*", "7.1", "cm", "Section 3.3.1", scale=0.01,
+       headline=True, figure="fig3_3b")
 def ell_star_gravi_cm(quick: bool) -> Computed:
     from models.rods import gravi
     model = _gravi()
@@ -436,7 +460,7 @@ def _register_pg_value(case: str):
         return Computed(hopf_of(model).value, _ENGINE, second, method)
 
     value(f"ell_star_pg_{case}", f"rod-pg critical length ℓ*/ℓc, τ̄r = {tau_rp} min, τ̄m = {tau_mp} min",
-          PG_PUBLISHED[case], "", f"Fig. 3.6{case}")(compute)
+          PG_PUBLISHED[case], "", f"Fig. 3.6{case}", headline=True, figure=f"fig3_6{case}")(compute)
     return compute
 
 
@@ -444,7 +468,7 @@ ell_star_pg_a, ell_star_pg_b, ell_star_pg_c, ell_star_pg_d = (_register_pg_value
 
 
 @value("ell_star_pg_cm", "rod-pg critical length ℓ* (τ̄r = τ̄m = 12 min, τg = 20 h)", "6.56", "cm",
-       "Fig. 3.5 caption", scale=0.01)
+       "Fig. 3.5 caption", scale=0.01, headline=True, figure="fig3_7c")
 def ell_star_pg_cm(quick: bool) -> Computed:
     from models.rods.separated import critical_length_separated
     model = _pg("a")
@@ -452,7 +476,21 @@ def ell_star_pg_cm(quick: bool) -> Computed:
                     critical_length_separated(20 * HOUR) * model.ell_c, "(B.54) solved for ℓ, × ℓc")
 
 
-@value("alpha0", "Greenhill's self-buckling constant α0", "7.837", "", "(3.36)")
+@value("flutter_period", "rod-gravi flutter period: limit cycle of the planar rod at ℓ = 0.91 ℓc", "88", "min",
+       "Section 3.3.1: '≈ 88 min, for a full cycle', Fig. 3.3c", scale=MINUTE, headline=True, figure="fig3_3c")
+def flutter_period_value(quick: bool) -> Computed:
+    from reports.builders.rod_dynamics import planar_run
+    run = planar_run(quick)
+    if run.analysis.verdict != "limit_cycle":
+        from continuation.errors import NumericalFailure
+        raise NumericalFailure(f"planar rod at ℓ = 0.91 ℓc: no settled limit cycle ({run.analysis.verdict}: "
+                               f"{run.analysis.message})")
+    return Computed(run.analysis.period, "period of the settled limit cycle of the nonlinear planar rod "
+                    "(3.22)-(3.24) (Chebyshev collocation + DP5 DDE stepper, as Fig. 3.3c)",
+                    flutter_period(_gravi()), "2π/ξ of the flutter pair ±iξ at ℓ* (linear onset, (3.35))")
+
+
+@value("alpha0", "Greenhill's self-buckling constant α0", "7.837", "", "(3.36)", headline=True, figure="fig3_3b")
 def alpha0_value(quick: bool) -> Computed:
     from models.rods.greenhill import alpha0, alpha0_shooting
     return Computed(alpha0(), "(9/4) j²_{−1/3,1} (first zero of J_{−1/3}, mpmath-polished)",
