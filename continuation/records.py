@@ -1,13 +1,33 @@
 """Typed records that solvers return and reports read.
 
 Nothing here computes; these are the results of computations, with what is needed to judge
-them (residuals, brackets, precision used, certificates).
+them (residuals, brackets, precision used, certificates).  In a notebook each shows as a small
+table (``_repr_html_``, built by :func:`html_table`, which any result type may use).
 """
 from __future__ import annotations
 
+import html
 import math
 from dataclasses import dataclass, field, asdict
 from typing import Any, Optional
+
+
+def html_table(title: str, rows, *, note: str | None = None) -> str:
+    """A small two-column HTML table (field, value) with a caption: the notebook display of a
+    result record.  ``rows`` are (name, value) pairs; values are shown with ``str`` and escaped;
+    a value ``None`` shows as "—"."""
+    def cell(value) -> str:
+        return "—" if value is None else html.escape(str(value))
+    body = "".join(f"<tr><th style='text-align:left'>{html.escape(str(k))}</th><td style='text-align:left'>"
+                   f"{cell(v)}</td></tr>" for k, v in rows)
+    foot = f"<tr><td colspan='2'><small>{html.escape(note)}</small></td></tr>" if note else ""
+    return f"<table><caption style='text-align:left'><b>{html.escape(title)}</b></caption>{body}{foot}</table>"
+
+
+def format_complex(z: complex, digits: int = 10) -> str:
+    """``-0.5+1.25j`` as ``−0.5 + 1.25i`` with ``digits`` significant digits."""
+    sign = "+" if z.imag >= 0 else "−"
+    return f"{z.real:.{digits}g} {sign} {abs(z.imag):.{digits}g}i"
 
 
 @dataclass(frozen=True)
@@ -58,6 +78,13 @@ class Certificate:
         return (f"Certificate({self.unstable_roots} unstable root(s), {self.method}, "
                 f"{'proof' if self.proof else 'not a proof'})")
 
+    def _repr_html_(self) -> str:
+        evidence = [(f"evidence: {k}", _short(v)) for k, v in self.evidence.items()]
+        return html_table("Certificate", [("unstable roots (Re ω > 0)", self.unstable_roots),
+                                          ("verdict", "stable" if self.stable else "unstable"),
+                                          ("method", self.method), ("proof", "yes" if self.proof else "no")]
+                          + evidence)
+
 
 @dataclass(frozen=True)
 class HopfPoint:
@@ -87,6 +114,16 @@ class HopfPoint:
     def __repr__(self) -> str:
         return (f"HopfPoint({self.parameter}={self.value:.12g}, ξ={self.omega:.12g}, {self.crossing}, "
                 f"dRe ω/dp={self.transversality:.4g}, criticality={self.criticality}, certified={self.certified})")
+
+    def _repr_html_(self) -> str:
+        return html_table("Hopf point", [
+            ("parameter", self.parameter), ("value", f"{self.value:.12g}"),
+            ("frequency ξ (roots ±iξ)", f"{self.omega:.12g}"), ("crossing", self.crossing),
+            ("dRe ω/dp", f"{self.transversality:.4g}"),
+            ("bracket", f"[{self.bracket[0]:.12g}, {self.bracket[1]:.12g}]"),
+            ("criticality", self.criticality), ("first Lyapunov coefficient", self.lyapunov),
+            ("non-resonant", self.nonresonant), ("|Δ(iξ)|", f"{self.residual:.2e}"),
+            ("precision", self.precision), ("certified", "yes" if self.certified else "no")])
 
     @classmethod
     def from_crossing(cls, parameter, value, omega, transversality, bracket, **extra) -> "HopfPoint":
@@ -120,6 +157,11 @@ class DerivationCheck:
     def line(self) -> str:
         return f"{'PASS' if self.passed else 'FAIL'}  {self.name}: {self.identity}" + (
             f"  [{self.detail}]" if self.detail else "")
+
+
+def _short(value, limit: int = 120) -> str:
+    text = str(value)
+    return text if len(text) <= limit else text[:limit - 1] + "…"
 
 
 def to_jsonable(obj: Any) -> Any:

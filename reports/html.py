@@ -1,7 +1,68 @@
-"""The report page (static HTML, no scripts)."""
+"""The report page: static HTML and CSS, no scripts, no external resources.
+
+Order (what a reader comes for first):
+
+1. the headline: the thesis' key results (printed number, ours, agreement, link to the
+   figure) beside Fig. 3.7;
+2. one section per chapter: each figure with its caption, method and the values it shows
+   right below it; the chapter's matrix entries and symbolic (closed-form) checks in a
+   collapsed ``<details>`` block;
+3. the build's environment and timings.
+
+A reference number appears in the column "printed in the thesis" only when the thesis prints
+it; a closed form the thesis states and that is evaluated here has its own column
+(:data:`reports.registry.SOURCES`).
+"""
 from __future__ import annotations
 
 import html
+import re
+
+from reports.registry import SOURCES
+
+#: the figure shown beside the headline table
+HEADLINE_FIGURE = "fig3_7a"
+
+CHAPTERS = {1: "Chapter 1 — crawling: optimal gaits of a discrete crawler",
+            2: "Chapter 2 — growth: kinematics of tip growth",
+            3: "Chapter 3 — gravitropism: delay models of pendulum, rods and shoots"}
+
+#: the chapter of each model's derivation checks
+MODEL_CHAPTER = {"crawler": 1, "growth": 2}
+
+STYLE = """
+*{box-sizing:border-box}
+body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;line-height:1.45;color:#1d1d1d;
+ margin:0 auto;max-width:1240px;padding:0 16px 3em}
+header{padding:.6em 0 .2em}
+h1{font-size:1.45em;margin:.3em 0}
+h2{font-size:1.25em;margin:1.6em 0 .5em;border-bottom:2px solid #ddd;padding-bottom:.2em}
+h3{font-size:1.02em;margin:.2em 0 .4em}
+nav.toc{font-size:.9em;margin:.2em 0 .6em}
+nav.toc a{margin-right:1em;white-space:nowrap}
+a{color:#0a5aa8}
+.meta{font-size:.85em;color:#555;margin:.2em 0}
+.scroll{overflow-x:auto;max-width:100%}
+table{border-collapse:collapse;font-size:.86em;width:100%}
+td,th{border:1px solid #d4d4d4;padding:.22em .45em;vertical-align:top;text-align:left}
+th{background:#f2f2f2;font-weight:600}
+td.num{font-variant-numeric:tabular-nums;white-space:nowrap}
+.ok{color:#116b2e;font-weight:600}.bad{color:#b00020;font-weight:600}.none{color:#888}
+#headline .grid{display:grid;grid-template-columns:minmax(0,1.2fr) minmax(0,1fr);gap:18px;align-items:start}
+#headline figure{margin:0}
+#headline table{font-size:.8em}
+#headline td,#headline th{padding:.15em .35em}
+img{max-width:100%;height:auto;display:block}
+figure.fig{margin:1.4em 0;padding-top:.8em;border-top:1px solid #e2e2e2}
+figcaption{font-size:.88em;color:#333;margin-top:.4em}
+.method{font-size:.84em;color:#444;margin:.3em 0}
+details{margin:1em 0;border:1px solid #ddd;border-radius:4px;padding:.4em .7em;background:#fafafa}
+summary{cursor:pointer;font-weight:600}
+code{font-size:.85em}
+.error{white-space:pre-wrap;font-size:.8em;color:#b00020}
+@media (max-width:820px){#headline .grid{grid-template-columns:minmax(0,1fr)}body{padding:0 10px 2em}
+ h1{font-size:1.2em}}
+"""
 
 
 def _e(text) -> str:
@@ -10,57 +71,197 @@ def _e(text) -> str:
 
 def _num(x) -> str:
     if x is None:
-        return "—"
+        return "<span class='none'>—</span>"
     return f"{x:.6g}" if isinstance(x, float) else _e(x)
 
 
+def figure_label(fid: str) -> str:
+    """``fig3_6a`` → ``Fig. 3.6a``."""
+    m = re.fullmatch(r"fig(\d+)_(\w+)", fid)
+    return f"Fig. {m.group(1)}.{m.group(2)}" if m else fid
+
+
+def chapter_of_figure(fid: str) -> int:
+    m = re.match(r"fig(\d+)_", fid)
+    return int(m.group(1)) if m else 0
+
+
+def chapter_of_value(row: dict) -> int:
+    """The chapter of a value: that of its figure, else the first equation number it cites."""
+    if row.get("figure"):
+        return chapter_of_figure(row["figure"])
+    m = re.search(r"\(([1-9AB])\.", row.get("reference", "") + " " + row.get("description", ""))
+    if not m:
+        return 3
+    return {"A": 1, "B": 3}.get(m.group(1), int(m.group(1)) if m.group(1).isdigit() else 3)
+
+
+def _unit(row) -> str:
+    return f" {_e(row['unit'])}" if row.get("unit") else ""
+
+
+def _agreement(row) -> str:
+    if row.get("status") == "failed":
+        return f"<span class='bad'>FAILED</span> {_e(row.get('error'))}"
+    if row["agrees"]:
+        return f"<span class='ok'>yes</span> (±{_num(row['tolerance'])})"
+    return f"<span class='bad'>no</span> {_e(row.get('reason'))}"
+
+
+def _reference_cells(row) -> str:
+    return (f"<td class='num'>{_num(row.get('printed_in_thesis'))}{_unit(row) if row.get('printed_in_thesis') else ''}</td>"
+            f"<td class='num'>{_num(row.get('closed_form_evaluated'))}"
+            f"{_unit(row) if row.get('closed_form_evaluated') else ''}</td>")
+
+
+def _ours(row) -> str:
+    return f"<td class='num'>{_num(row.get('computed'))}{_unit(row) if row.get('computed') is not None else ''}</td>"
+
+
+def _value_header(with_figure: bool, with_method: bool) -> str:
+    cells = ["quantity", SOURCES["printed"], SOURCES["closed_form"], "ours", "agrees"]
+    if with_method:
+        cells += ["method", "second route"]
+    if with_figure:
+        cells.append("figure")
+    return "<tr>" + "".join(f"<th>{c}</th>" for c in cells) + "</tr>"
+
+
+def _value_row(row, *, with_figure: bool, with_method: bool) -> str:
+    cells = f"<td>{_e(row['description'])} <span class='meta'>{_e(row['reference'])}</span></td>"
+    cells += _reference_cells(row) + _ours(row) + f"<td>{_agreement(row)}</td>"
+    if with_method:
+        second = (f"{_num(row.get('second_value'))} ({_e(row.get('second_method'))})"
+                  if row.get("second_value") is not None else _num(None))
+        note = f"<br><span class='meta'>{_e(row['note'])}</span>" if row.get("note") else ""
+        cells += f"<td>{_e(row.get('method'))}{note}</td><td>{second}</td>"
+    if with_figure:
+        fid = row.get("figure")
+        cells += f"<td><a href='#{_e(fid)}'>{figure_label(fid)}</a></td>" if fid else f"<td>{_num(None)}</td>"
+    return f"<tr id='value-{_e(row['id'])}'>{cells}</tr>"
+
+
+def value_table(rows, *, with_figure: bool = False, with_method: bool = True) -> str:
+    body = "".join(_value_row(r, with_figure=with_figure, with_method=with_method) for r in rows)
+    return (f"<div class='scroll'><table>{_value_header(with_figure, with_method)}{body}</table></div>")
+
+
+def _image(fid: str, alt: str) -> str:
+    return f"<img src='{_e(fid)}.png' alt='{_e(alt)}'>"
+
+
+def _figure(f: dict, values: list[dict]) -> str:
+    fid = f["id"]
+    head = f"<h3>{figure_label(fid)}: {_e(f.get('title'))}</h3>"
+    if f["status"] != "built":
+        return (f"<figure class='fig' id='{_e(fid)}'>{head}<p class='bad'>{_e(f['status'])}</p>"
+                f"<p class='error'>{_e(f.get('error', 'no builder'))}</p></figure>")
+    own = value_table(values, with_method=True) if values else ""
+    return (f"<figure class='fig' id='{_e(fid)}'>{head}{_image(fid, f.get('title'))}"
+            f"<figcaption>{_e(f['caption'])}</figcaption>"
+            f"<p class='method'><b>Method.</b> {_e(f.get('method'))} <span class='meta'>Data: "
+            f"<a href='{_e(fid)}.json'>{_e(fid)}.json</a>, <a href='{_e(fid)}.svg'>SVG</a>; "
+            f"{_e(f['seconds'])} s{' (cached)' if f.get('cached') else ''}.</span></p>{own}</figure>")
+
+
+def _checks_table(checks) -> str:
+    rows = "".join(
+        f"<tr><td>{_e(c['model'])}</td><td>{_e(c['name'])} <span class='meta'>{_e(c['reference'])}</span></td>"
+        f"<td>{_e(c['identity'])}</td><td>{'<span class=ok>pass</span>' if c['passed'] else '<span class=bad>FAIL</span>'}"
+        f"</td><td>{_e(str(c.get('detail', ''))[:300])}</td></tr>" for c in checks)
+    return ("<div class='scroll'><table><tr><th>model</th><th>check</th><th>identity</th><th>result</th>"
+            f"<th>detail</th></tr>{rows}</table></div>")
+
+
+def _headline(values, figures) -> str:
+    rows = [v for v in values if v.get("headline")]
+    fig = next((f for f in figures if f["id"] == HEADLINE_FIGURE), None)
+    if fig is not None and fig["status"] == "built":
+        picture = (f"<figure id='headline-figure'>{_image(fig['id'], fig.get('title'))}"
+                   f"<figcaption><a href='#{_e(fig['id'])}'>{figure_label(fig['id'])}</a>: "
+                   f"{_e(fig['caption'])}</figcaption></figure>")
+    else:
+        picture = (f"<figure id='headline-figure'><p class='bad'>{figure_label(HEADLINE_FIGURE)} not built: "
+                   f"{_e((fig or {}).get('error', 'missing'))}</p></figure>")
+    agree = sum(1 for v in rows if v["agrees"])
+    return ("<section id='headline'><h2>Key results of the thesis, recomputed</h2>"
+            f"<p class='meta'>{agree} of {len(rows)} agree with the thesis at the tolerance its printed digits "
+            "imply. Each links to its figure; methods and second routes are given there.</p>"
+            f"<div class='grid'><div>{value_table(rows, with_figure=True, with_method=False)}</div>"
+            f"{picture}</div></section>")
+
+
+def _chapter(number, figures, values, checks) -> str:
+    by_figure: dict[str, list] = {}
+    loose = []
+    for v in values:
+        (by_figure.setdefault(v["figure"], []) if v.get("figure") else loose).append(v)
+    parts = [f"<section id='chapter{number}'><h2>{_e(CHAPTERS.get(number, f'Chapter {number}'))}</h2>"]
+    for f in figures:
+        parts.append(_figure(f, by_figure.pop(f["id"], [])))
+    for orphans in by_figure.values():   # a value naming a figure that was not built here
+        loose.extend(orphans)
+    if loose or checks:
+        passed = sum(c["passed"] for c in checks)
+        summary = []
+        if loose:
+            summary.append(f"{len(loose)} value(s) without a figure ({sum(v['agrees'] for v in loose)} agree)")
+        if checks:
+            summary.append(f"{len(checks)} symbolic derivation check(s) ({passed} pass)")
+        parts.append(f"<details id='chapter{number}-details'><summary>Matrix entries and closed-form checks: "
+                     f"{'; '.join(summary)}</summary>")
+        if loose:
+            parts.append(value_table(loose, with_method=True))
+        if checks:
+            parts.append("<h3>Derivation checks (sympy)</h3>" + _checks_table(checks))
+        parts.append("</details>")
+    parts.append("</section>")
+    return "".join(parts)
+
+
+def _environment(summary) -> str:
+    env = "".join(f"<tr><td>{_e(k)}</td><td>{_e(v)}</td></tr>" for k, v in summary["environment"].items())
+    timing_rows = [("figure", f["id"], f.get("seconds"), f.get("cached")) for f in summary["figures"]]
+    timing_rows += [("value", v["id"], v.get("seconds"), v.get("cached")) for v in summary["values"]]
+    slowest = sorted(timing_rows, key=lambda r: -(r[2] or 0.0))
+    timings = "".join(f"<tr><td>{k}</td><td>{_e(i)}</td><td class='num'>{_num(s)}</td>"
+                      f"<td>{'cached' if c else ''}</td></tr>" for k, i, s, c in slowest)
+    return ("<section id='environment'><h2>Environment and timings</h2>"
+            f"<p class='meta'>Whole build {_e(summary['seconds'])} s"
+            f"{' (quick mode: coarse grids, short runs)' if summary['quick'] else ''}.</p>"
+            f"<div class='scroll'><table>{env}</table></div>"
+            "<details><summary>Time per figure and value (slowest first)</summary><div class='scroll'><table>"
+            f"<tr><th>kind</th><th>id</th><th>seconds</th><th></th></tr>{timings}</table></div></details></section>")
+
+
 def render_index(summary: dict) -> str:
+    """The whole page from the build summary (``report.json``)."""
     figures = summary["figures"]
     values = summary["values"]
     checks = summary["derivation_checks"]
+    chapters = sorted({chapter_of_figure(f["id"]) for f in figures} | {chapter_of_value(v) for v in values}
+                      | {MODEL_CHAPTER.get(c["model"], 3) for c in checks})
+    toc = "".join(f"<a href='#chapter{n}'>{_e(CHAPTERS.get(n, f'Chapter {n}').split(' — ')[0])}</a>"
+                  for n in chapters)
+    failed = [f["id"] for f in figures if f["status"] == "failed"] + [v["id"] for v in values
+                                                                      if v.get("status") == "failed"]
+    warning = (f"<p class='bad'>Not computed (the build fails): {_e(', '.join(failed))}</p>" if failed else "")
     parts = [
         "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
-        "<title>motility report</title><style>",
-        "body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}",
-        "table{border-collapse:collapse;width:100%;font-size:.9em}td,th{border:1px solid #ccc;padding:.3em .5em;"
-        "vertical-align:top}th{background:#f3f3f3}.ok{color:#060}.bad{color:#b00}"
-        "figure{margin:1.5em 0;border-top:1px solid #ddd;padding-top:1em}img{max-width:100%}"
-        "figcaption{font-size:.9em;color:#444}code{font-size:.85em}",
-        "</style></head><body>",
-        "<h1>motility: the thesis' computed figures and numbers, recomputed</h1>",
-        f"<p>Built in {_e(summary['seconds'])} s{' (quick mode: coarse grids, short runs)' if summary['quick'] else ''}."
-        f" Code version <code>{_e(summary['environment']['code_version'])}</code>.</p>",
-        "<h2 id='values'>Published values</h2>",
-        "<table><tr><th>quantity</th><th>thesis</th><th>computed</th><th>tolerance</th><th>agrees</th>"
-        "<th>method</th><th>second route</th><th>where</th></tr>",
+        "<meta name='viewport' content='width=device-width, initial-scale=1'>",
+        f"<title>motility report</title><style>{STYLE}</style></head><body>",
+        "<header><h1>motility: the thesis' computed figures and numbers, recomputed</h1>",
+        f"<nav class='toc'><a href='#headline'>Key results</a>{toc}<a href='#environment'>Environment and "
+        "timings</a></nav>",
+        f"<p class='meta'>Built in {_e(summary['seconds'])} s"
+        f"{' (quick mode: coarse grids, short runs)' if summary['quick'] else ''}; code version "
+        f"<code>{_e(summary['environment']['code_version'])}</code>.</p>{warning}</header>",
+        _headline(values, figures),
     ]
-    for v in values:
-        mark = "<span class='ok'>yes</span>" if v["agrees"] else f"<span class='bad'>no</span> {_e(v.get('reason'))}"
-        second = f"{_num(v.get('second_value'))} ({_e(v.get('second_method'))})" if v.get("second_value") is not None else "—"
-        parts.append(f"<tr><td>{_e(v['description'])}</td><td>{_e(v['published'])} {_e(v['unit'])}</td>"
-                     f"<td>{_num(v['computed'])}</td><td>±{_num(v['tolerance'])}</td><td>{mark}</td>"
-                     f"<td>{_e(v['method'])}</td><td>{second}</td><td>{_e(v['reference'])}</td></tr>")
-    parts.append("</table>")
-    parts.append("<h2 id='figures'>Figures</h2>")
-    for f in figures:
-        if f["status"] == "built":
-            parts.append(f"<figure id='{_e(f['id'])}'><h3>{_e(f['id'])}: {_e(f['title'])}</h3>"
-                         f"<img src='{_e(f['id'])}.png' alt='{_e(f['title'])}'>"
-                         f"<figcaption>{_e(f['caption'])}<br><b>How:</b> {_e(f.get('method'))} "
-                         f"<br>Data: <a href='{_e(f['id'])}.json'>{_e(f['id'])}.json</a>, "
-                         f"<a href='{_e(f['id'])}.svg'>SVG</a>. {_e(f['seconds'])} s"
-                         f"{' (cached)' if f.get('cached') else ''}.</figcaption></figure>")
-        else:
-            parts.append(f"<figure id='{_e(f['id'])}'><h3>{_e(f['id'])}: <span class='bad'>{_e(f['status'])}</span>"
-                         f"</h3><figcaption>{_e(f.get('error', 'no builder yet'))}</figcaption></figure>")
-    parts.append("<h2 id='checks'>Derivation checks (sympy)</h2><table><tr><th>model</th><th>check</th>"
-                 "<th>identity</th><th>result</th><th>detail</th></tr>")
-    for c in checks:
-        mark = "<span class='ok'>PASS</span>" if c["passed"] else "<span class='bad'>FAIL</span>"
-        parts.append(f"<tr><td>{_e(c['model'])}</td><td>{_e(c['name'])} ({_e(c['reference'])})</td>"
-                     f"<td>{_e(c['identity'])}</td><td>{mark}</td><td>{_e(c['detail'])[:400]}</td></tr>")
-    parts.append("</table><h2 id='environment'>Environment</h2><table>")
-    for k, v in summary["environment"].items():
-        parts.append(f"<tr><td>{_e(k)}</td><td>{_e(v)}</td></tr>")
-    parts.append("</table></body></html>")
+    for n in chapters:
+        parts.append(_chapter(n, [f for f in figures if chapter_of_figure(f["id"]) == n],
+                              [v for v in values if chapter_of_value(v) == n],
+                              [c for c in checks if MODEL_CHAPTER.get(c["model"], 3) == n]))
+    parts.append(_environment(summary))
+    parts.append("</body></html>")
     return "\n".join(parts)

@@ -125,6 +125,16 @@ class SweepResult:
     def complete(self) -> bool:
         return len(self.rows) == self.total and self.errors == 0
 
+    def _repr_html_(self) -> str:
+        from continuation.records import html_table
+        columns = ", ".join(self.rows[0]) if self.rows else None
+        return html_table("Sweep", [("parameters", ", ".join(self.parameters)),
+                                    ("points", f"{len(self.rows)} of {self.total}"),
+                                    ("complete", "yes" if self.complete else "no"), ("errors", self.errors),
+                                    ("computed / reused", f"{self.computed} / {self.reused}"),
+                                    ("elapsed", f"{self.elapsed:.3g} s"), ("executor", self.executor),
+                                    ("columns", columns), ("file", self.path)])
+
     @property
     def rate(self) -> float:
         """Points computed per second in this call."""

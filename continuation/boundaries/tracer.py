@@ -653,6 +653,22 @@ class BoundaryCurve:
     def evaluations_per_point(self) -> float:
         return self.evaluations / max(len(self), 1)
 
+    def _repr_html_(self) -> str:
+        from continuation.records import html_table
+        rows = [("axes", f"{self.x_name} × {self.y_name}"), ("points", len(self)), ("stop reasons", self.status)]
+        if len(self):
+            rows += [(f"{self.x_name} range", f"[{np.min(self.x):.6g}, {np.max(self.x):.6g}]"),
+                     (f"{self.y_name} range", f"[{np.min(self.y):.6g}, {np.max(self.y):.6g}]"),
+                     ("ξ range", f"[{np.min(self.xi):.6g}, {np.max(self.xi):.6g}]"),
+                     ("largest |Δ(iξ)|", f"{np.max(self.residual):.2e}")]
+        return html_table("Stability boundary curve", rows)
+
+    def _repr_png_(self) -> bytes | None:
+        if not len(self):
+            return None
+        from continuation.plotting import boundary_figure, png_bytes
+        return png_bytes(boundary_figure(self))
+
     def to_csv(self, path) -> None:
         """Columns: x name, y name, xi, residual."""
         with open(path, "w", newline="") as fh:
@@ -754,43 +770,10 @@ def classify_regions(problem: BoundaryProblem, rightmost: Callable[[BoundCharact
     return RegionMap(problem.x.name, problem.y.name, xs, ys, labels, roots)
 
 
-REGION_COLOURS = ("#a6d8f0", "#f7b36b", "#9bd79b")  # light blue, orange, green (Fig. 3.1b)
-
-
 def plot_boundary(curves: Sequence[BoundaryCurve] | BoundaryCurve, regions: RegionMap | None = None,
                   *, path, labels: Sequence[str] | None = None, title: str | None = None,
                   xlabel: str | None = None, ylabel: str | None = None, dpi: int = 120) -> None:
-    """Draw boundary curves (and optionally the regions of :func:`classify_regions`) to a PNG."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
-
-    if isinstance(curves, BoundaryCurve):
-        curves = [curves]
-    fig, ax = plt.subplots(figsize=(5.5, 4.2))
-    handles = []
-    if regions is not None:
-        ax.pcolormesh(regions.x, regions.y, np.ma.masked_less(regions.labels, 0), cmap=ListedColormap(REGION_COLOURS),
-                      vmin=-0.5, vmax=2.5, shading="nearest")
-        handles += [Patch(color=c, label=n) for c, n in zip(REGION_COLOURS, regions.names)]
-    for k, curve in enumerate(curves):
-        label = labels[k] if labels and k < len(labels) else None
-        (line,) = ax.plot(curve.x, curve.y, lw=1.6, label=label,
-                          color="k" if len(curves) == 1 else None)
-        if label:
-            handles.append(line)
-    if curves:
-        ax.set_xlabel(xlabel or curves[0].x_name)
-        ax.set_ylabel(ylabel or curves[0].y_name)
-    elif regions is not None:
-        ax.set_xlabel(xlabel or regions.x_name)
-        ax.set_ylabel(ylabel or regions.y_name)
-    if title:
-        ax.set_title(title)
-    if handles:
-        ax.legend(handles=handles, fontsize=8, loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
+    """Draw boundary curves (and optionally the regions of :func:`classify_regions`) to a PNG
+    (:func:`continuation.plotting.plot_boundary`, in the project's palette)."""
+    from continuation.plotting import plot_boundary as draw
+    draw(curves, regions, path=path, labels=labels, title=title, xlabel=xlabel, ylabel=ylabel, dpi=dpi)

@@ -176,17 +176,28 @@ class Branch:
                 f"{len(self)} points, {self.roots.shape[1]} root(s), {self.status})")
 
     def plot(self, ax=None):
-        """Re ω (solid) and Im ω (dashed) of each tracked root against the parameter."""
-        import matplotlib.pyplot as plt
-        if ax is None:
-            _, ax = plt.subplots(figsize=(6, 3.6))
-        for k in range(self.roots.shape[1]):
-            ax.plot(self.values, self.roots[:, k].real, "-", color=f"C{k}", label=f"Re ω (root {k + 1})")
-            ax.plot(self.values, self.roots[:, k].imag, "--", color=f"C{k}", label=f"Im ω (root {k + 1})")
-        ax.axhline(0, color="k", lw=0.5)
-        ax.set_xlabel(self.parameter)
-        ax.legend(fontsize=7)
-        return ax
+        """Re ω (solid) and Im ω (dashed) of each tracked root against the parameter
+        (:func:`continuation.plotting.branch_figure`); returns the axes."""
+        from continuation.plotting import branch_figure
+        fig = branch_figure(self, ax)
+        return fig.axes[0] if ax is None else ax
+
+    def _repr_html_(self) -> str:
+        from continuation.records import format_complex, html_table
+        rows = [("parameter", self.parameter), ("points", len(self)), ("status", self.status)]
+        if len(self):
+            rows += [("from", f"{self.values[0]:.6g}"), ("to", f"{self.values[-1]:.6g}")]
+            rows += [(f"root {k + 1} at the end", format_complex(complex(self.roots[-1, k])))
+                     for k in range(self.roots.shape[1])]
+        if self.message:
+            rows.append(("message", self.message))
+        return html_table("Tracked branch", rows)
+
+    def _repr_png_(self) -> bytes | None:
+        if not len(self):
+            return None
+        from continuation.plotting import branch_figure, png_bytes
+        return png_bytes(branch_figure(self))
 
 
 class Tracker:

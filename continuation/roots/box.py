@@ -136,6 +136,18 @@ class RootSet:
         """max Re ω over the roots in the box (−inf if there are none)."""
         return max((r.omega.real for r in self.roots), default=-math.inf)
 
+    def _repr_html_(self) -> str:
+        from continuation.records import format_complex, html_table
+        rows = [("box (Re0, Re1, Im0, Im1)", self.box), ("winding count", self.count),
+                ("evaluations", self.evaluations)]
+        rows += [(f"root {k + 1}", f"{format_complex(r.omega)}  (multiplicity {r.multiplicity}, "
+                                   f"|Δ| = {r.residual:.1e})") for k, r in enumerate(self.roots)]
+        return html_table(f"{len(self.roots)} root(s) in the box", rows)
+
+    def _repr_png_(self) -> bytes:
+        from continuation.plotting import png_bytes, roots_figure
+        return png_bytes(roots_figure(self))
+
 
 class _EdgeHit(Exception):
     def __init__(self, z):

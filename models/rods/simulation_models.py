@@ -19,6 +19,16 @@ from models.rods.common import RodModel
 
 MINUTE, HOUR, DAY = 60.0, 3600.0, 86400.0
 
+#: how the engine's plots (continuation.plotting.simulation_figure) draw a rod: centimetres,
+#: the thesis' directors e1, e2 (up), e3
+ROD_DRAWING = {"length_unit": ("cm", 100.0), "axis_names": ("e1", "e2", "e3")}
+
+
+def _tip_orbit(tip) -> dict:
+    """The tip's projection on the (e1, e3) plane, in cm, for the orbit panel."""
+    return {"x": 100.0 * tip[:, 0], "y": 100.0 * tip[:, 2], "xlabel": "tip e1 (cm)", "ylabel": "tip e3 (cm)"}
+
+
 PHYSICAL = ("tau_g", "tau_r", "tau_m", "beta", "r", "E", "rho", "g")
 PHYSICAL_PG = PHYSICAL + ("tau_rp", "tau_mp", "eta")
 
@@ -31,7 +41,7 @@ def planar_simulation(model: RodModel, t_end: float | None) -> Simulation:
     run = simulate_planar_rod(ell_over, t_end, **{k: model.values[k] for k in PHYSICAL})
     return Simulation(model=model.name, t=run.t, observable=run.tip_angle, observable_name="tip angle θ(ℓ) (rad)",
                       analysis=run.analysis, time_unit=1.0, units="s", parameters=dict(model.values),
-                      extra={"tip_x": run.tip_x.tolist(), "shapes": run.last_period_shapes(9, 0.5),
+                      extra={**ROD_DRAWING, "tip_x": run.tip_x.tolist(), "shapes": run.last_period_shapes(9, 0.5),
                              "phase": {"x": run.tip_angle, "y": np.gradient(run.tip_angle, run.t / MINUTE),
                                        "xlabel": "tip angle θ(ℓ) (rad)", "ylabel": "dθ(ℓ)/dt (rad/min)"}},
                       stepper={"steps": run.result.n_accepted, "nfev": run.result.nfev})
@@ -49,7 +59,7 @@ def rod3d_simulation(model: Model, t_end: float | None, names, **extra) -> Simul
                          **{k: model.values[k] for k in names}, **extra)
     return Simulation(model=model.name, t=run.t, observable=run.tip[:, 0], observable_name="tip · e1 (m)",
                       analysis=run.analysis, time_unit=1.0, units="s", parameters={**model.values, **extra},
-                      extra={"tip_e1": run.tip[:, 0], "tip_e3": run.tip[:, 2], "max_twist": run.max_twist,
+                      extra={**ROD_DRAWING, "orbit": _tip_orbit(run.tip), "max_twist": run.max_twist,
                              "tip": run.tip, "shapes": run.last_period_shapes()},
                       stepper={"steps": run.result.n_accepted, "nfev": run.result.nfev})
 
@@ -103,7 +113,7 @@ class Shoot(Model):
         analysis = analyse_time_series(run.t, run.tip[:, 0] - np.mean(run.tip[:, 0]))
         return Simulation(model=self.name, t=run.t, observable=run.tip[:, 0], observable_name="tip · e1 (m)",
                           analysis=analysis, time_unit=1.0, units="s", parameters=dict(self.values),
-                          extra={"tip_e1": run.tip[:, 0], "tip_e3": run.tip[:, 2], "tip": run.tip,
+                          extra={**ROD_DRAWING, "orbit": _tip_orbit(run.tip), "tip": run.tip,
                                  "shapes": run.shapes_over_run(12)},
                           measurements={"window_centres_s": run.window_centres.tolist(),
                                         "window_periods_s": run.window_periods.tolist(),

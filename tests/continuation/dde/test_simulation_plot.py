@@ -38,7 +38,8 @@ def test_panels_follow_the_extra_series(tmp_path):
     plt.close(fig)
     spatial = [s + np.array([0.0, 0.0, 0.1]) * s[:, [1]] for s in planar]
     tip = np.column_stack([np.cos(t), np.ones_like(t), np.sin(t)])
-    fig = _run(shapes=spatial, tip=tip, tip_e1=tip[:, 0], tip_e3=tip[:, 2]).figure()
+    fig = _run(shapes=spatial, tip=tip, orbit={"x": tip[:, 0], "y": tip[:, 2], "xlabel": "x1 (m)",
+                                               "ylabel": "x3 (m)"}).figure()
     titles = _titles(fig)
     assert titles[1] == "shapes and tip trajectory" and titles[2].startswith("orbit:")
     assert fig.axes[1].name == "3d"
@@ -51,7 +52,7 @@ def test_panels_follow_the_extra_series(tmp_path):
 def test_flat_data_are_not_drawn_to_an_equal_scale():
     import matplotlib.pyplot as plt
     t = np.linspace(0.0, 60.0, 1201)
-    fig = _run(tip_e1=np.cos(t), tip_e3=1e-6 * np.sin(t)).figure()
+    fig = _run(orbit={"x": np.cos(t), "y": 1e-6 * np.sin(t), "xlabel": "x1 (m)", "ylabel": "x3 (m)"}).figure()
     assert fig.axes[1].get_title().endswith("(axes not to scale)")
     plt.close(fig)
 
