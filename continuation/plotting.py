@@ -30,8 +30,8 @@ SERIES = tuple(OKABE_ITO[k] for k in ("blue", "vermillion", "green", "purple", "
 REGIME_COLOURS = {"stable node": OKABE_ITO["sky_blue"], "stable spiral": OKABE_ITO["orange"],
                   "unstable": OKABE_ITO["green"]}
 
-#: stable / unstable roots and sides of a boundary
-STABLE, UNSTABLE = OKABE_ITO["blue"], OKABE_ITO["vermillion"]
+#: stable (type not told) and unstable roots, sides of a boundary: the hues of the regimes
+STABLE, UNSTABLE = OKABE_ITO["blue"], REGIME_COLOURS["unstable"]
 
 #: how a shaded region is drawn (light enough for curves on top to read)
 REGION_ALPHA = 0.35

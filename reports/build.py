@@ -50,7 +50,7 @@ def build_figures(folder: Path, quick: bool, only) -> list[dict]:
         _progress(f"{fid}: {spec.title}")
         try:
             data, hit = _cached("figure", fid, quick, lambda: spec.compute(quick))
-            fig = spec.plot(data)
+            fig = draw(spec, data)
             fig.savefig(folder / f"{fid}.png", dpi=110, bbox_inches="tight")
             fig.savefig(folder / f"{fid}.svg", bbox_inches="tight")
             plt.close(fig)
@@ -64,6 +64,13 @@ def build_figures(folder: Path, quick: bool, only) -> list[dict]:
                          "seconds": round(time.perf_counter() - start, 3)})
             _progress(f"{fid}: FAILED {type(exc).__name__}: {exc}")
     return rows
+
+
+def draw(spec, data):
+    """The figure of ``spec`` for ``data``, in the project's palette (continuation.plotting)."""
+    from continuation.plotting import style
+    with style():
+        return spec.plot(data)
 
 
 def build_values(quick: bool, only) -> list[dict]:

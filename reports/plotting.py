@@ -1,4 +1,6 @@
-"""Shared plotting for root-locus figures of the thesis' kind (Figs. 3.1b, 3.3b, 3.4, 3.6)."""
+"""Shared plotting for root-locus figures of the thesis' kind (Figs. 3.1b, 3.3b, 3.4, 3.6).
+
+Colours come from :mod:`continuation.plotting`, the project's one palette."""
 from __future__ import annotations
 
 def two_rightmost_branches(fns, box) -> list[dict]:
@@ -18,30 +20,34 @@ def two_rightmost_branches(fns, box) -> list[dict]:
     return branches
 
 
-REGION_COLOURS = {"stable node": "#bfe3f5", "stable spiral": "#fbd5a8", "unstable": "#c8ecc0"}
-
-
-def root_locus_figure(data: dict, xlabel: str, ylabel: str = "roots"):
+def root_locus_figure(data: dict, xlabel: str, ylabel: str = "ω̂ (dimensionless)", *,
+                      thesis: dict | None = None):
     """Re (solid) and Im (dashed) of the rightmost roots against a parameter, with the three
-    regions between the merger and Hopf points shaded."""
+    regions between the merger and Hopf points shaded in the project's palette
+    (:data:`continuation.plotting.REGIME_COLOURS`) and the values the thesis prints marked.
+
+    ``thesis`` maps a label to the parameter value the thesis prints (a hollow diamond on the
+    Re ω̂ = 0 axis)."""
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    x = data["x"]
-    for region in data.get("regions", []):
-        ax.axvspan(region["from"], region["to"], color=REGION_COLOURS[region["kind"]], alpha=0.8,
-                   label=region["kind"], lw=0)
-    for k, branch in enumerate(data["branches"]):
-        ax.plot(x, branch["re"], "-", color=f"C{k}", lw=1.6, label=f"Re ω̂ (root {k + 1})")
-        ax.plot(x, branch["im"], "--", color=f"C{k}", lw=1.2, label=f"Im ω̂ (root {k + 1})")
-    ax.axhline(0, color="k", lw=0.6)
-    for key, style in (("hopf", ":"), ("merger", "-.")):
-        for v in data.get(key, []):
-            ax.axvline(v, color="k", ls=style, lw=0.8)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_xlim(min(x), max(x))
-    ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
+    from continuation.plotting import SERIES, mark_thesis_value, shade_regions, style
+    with style():
+        fig, ax = plt.subplots(figsize=(6.4, 4.0))
+        x = data["x"]
+        shade_regions(ax, data.get("regions", []))
+        for k, branch in enumerate(data["branches"]):
+            ax.plot(x, branch["re"], "-", color=SERIES[k], lw=1.6, label=f"Re ω̂ (root {k + 1})")
+            ax.plot(x, branch["im"], "--", color=SERIES[k], lw=1.2, label=f"Im ω̂ (root {k + 1})")
+        ax.axhline(0, color="k", lw=0.6)
+        for key, style_ in (("hopf", ":"), ("merger", "-.")):
+            for v in data.get(key, []):
+                ax.axvline(v, color="k", ls=style_, lw=0.8)
+        for label, value in (thesis or {}).items():
+            mark_thesis_value(ax, value, 0.0, label=f"thesis: {label}")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.set_xlim(min(x), max(x))
+        ax.legend(fontsize=7, loc="best")
+        fig.tight_layout()
     return fig
 
 

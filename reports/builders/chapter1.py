@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from continuation.plotting import OKABE_ITO, SERIES
 from reports.registry import Computed, figure, value
 
 FIGSIZE = (6.4, 4.0)
@@ -52,8 +53,8 @@ def fig1_3_plot(data):
             ax.plot(data["t_numerical"], curves["numerical"], "o", color=f"C{k}", ms=3.5, mfc="none")
         ax.axhline(0, color="k", lw=0.5)
         ax.set_title(label, fontsize=9)
-        ax.set_xlabel("t")
-        ax.set_ylabel("s0(t)")
+        ax.set_xlabel("t (dimensionless, L/c = 2/3)")
+        ax.set_ylabel("s0(t) (dimensionless, L = 1)")
     axes[0].legend(fontsize=7, title="lines: closed form, o: (1.11)", title_fontsize=6)
     return _finish(fig)
 
@@ -90,7 +91,7 @@ def fig1_5_plot(data):
     fig, axes = plt.subplots(1, 3, figsize=(9.0, 3.4))
     axes[0].plot(n, data["moduli"], "o-", ms=4, label="ρn = |en|")
     axes[0].axhline(data["rho_bar"], color="C1", ls="--", label="ρ̄ (1.73)")
-    axes[0].set_ylabel("modulus")
+    axes[0].set_ylabel("modulus |en| (dimensionless)")
     axes[0].set_title("(a) amplitudes", fontsize=9)
     axes[1].plot(n, data["phases"], "o", ms=4, label="ϑn = arg en")
     axes[1].plot(n, data["ipd_phases"], "-", color="C1", label=f"IPD nϑ*+ϑ0, ϑ* = {data['theta_star']:.4f}")
@@ -101,8 +102,9 @@ def fig1_5_plot(data):
     axes[2].semilogy(n, data["component_relative_error"], "^-", ms=4, label="|en − IPD|/|en|")
     axes[2].set_ylim(bottom=1e-6)   # the central phase error is 0 by symmetry (1.72)
     axes[2].set_title("(c) relative errors", fontsize=9)
+    axes[2].set_ylabel("error (dimensionless)")
     for ax in axes:
-        ax.set_xlabel("n")
+        ax.set_xlabel("n (segment index)")
         ax.legend(fontsize=6.5)
     return _finish(fig)
 
@@ -139,7 +141,7 @@ def fig1_6_plot(data):
     t_edges = np.concatenate([[t[0]], 0.5 * (t[1:] + t[:-1]), [t[-1]]])
     fig, ax = plt.subplots(figsize=FIGSIZE)
     mesh = ax.pcolormesh(S, t_edges, strain, cmap="RdBu_r", shading="flat")
-    fig.colorbar(mesh, ax=ax, label="ε*n(t) / ρa")
+    fig.colorbar(mesh, ax=ax, label="ε*n(t) / ρa (dimensionless)")
     # crests of the travelling-wave approximation (1.75): S − v t = const, v in ℓ per period
     v = data["wave_speed"]
     for s0 in np.arange(-abs(v), S[-1] + abs(v), abs(v)):
@@ -147,7 +149,7 @@ def fig1_6_plot(data):
     ax.set_xlim(S[0], S[-1])
     ax.set_ylim(t[0], t[-1])
     ax.set_xlabel("S (segments of length ℓ)")
-    ax.set_ylabel("t / T")
+    ax.set_ylabel("t / T (periods)")
     ax.set_title(f"wave speed v = −2π/(Tϑ*) = {v:.2f} ℓ per period (dashed: S − vt = const)", fontsize=8)
     return _finish(fig)
 
@@ -185,8 +187,8 @@ def _complex_panel(ax, e, title):
     lim = 1.25 * r
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
-    ax.set_xlabel("Re en")
-    ax.set_ylabel("Im en")
+    ax.set_xlabel("Re en (dimensionless)")
+    ax.set_ylabel("Im en (dimensionless)")
     ax.set_title(title, fontsize=9)
 
 
@@ -230,20 +232,20 @@ def fig1_9_plot(data):
     levels = np.arange(0.5, k.max() + 1.5)
     mesh = axes[0].pcolormesh(w, N, k, shading="nearest", cmap="viridis",
                               norm=BoundaryNorm(levels, 256))
-    fig.colorbar(mesh, ax=axes[0], label="optimal wavenumber k",
+    fig.colorbar(mesh, ax=axes[0], label="optimal wavenumber k (waves per crawler)",
                  ticks=np.arange(1, k.max() + 1, max(1, int(k.max()) // 10)))
     axes[0].contour(w, N, law, levels=np.arange(1, k.max() + 1), colors="w", linewidths=0.6)
     axes[0].set_xscale("log")
-    axes[0].set_xlabel("w")
-    axes[0].set_ylabel("N")
+    axes[0].set_xlabel("w (dimensionless)")
+    axes[0].set_ylabel("N (segments)")
     axes[0].set_title("(a) k(w, N); white: level lines of (1.88)", fontsize=9)
     for j, n in enumerate([v for v in (10, 20, 30, 60) if v in N.tolist()]):
         row = N.tolist().index(n)
         axes[1].step(w, k[row], where="mid", color=f"C{j}", label=f"N = {n}: k (A.111)")
         axes[1].plot(w, law[row], "--", color=f"C{j}", lw=0.9, label=f"N = {n}: (1.88)")
     axes[1].set_xscale("log")
-    axes[1].set_xlabel("w")
-    axes[1].set_ylabel("wavenumber")
+    axes[1].set_xlabel("w (dimensionless)")
+    axes[1].set_ylabel("wavenumber (waves per crawler)")
     axes[1].set_title("(b) w → ∞: k = 1;  w = 0: N/3", fontsize=9)
     axes[1].legend(fontsize=6.5)
     return _finish(fig)
@@ -287,13 +289,14 @@ def fig1_10_plot(data):
     fig, axes = plt.subplots(1, 2, figsize=WIDE)
     x = np.arange(N.size)
     for ax, (p, row) in zip(axes, data["by_p"].items()):
-        ax.bar(x - 0.2, row["fang_nonlinear"], 0.4, color="tab:blue", label="ε̃, phases optimised (1.92)")
-        ax.bar(x + 0.2, row["eigen_nonlinear"], 0.4, color="gold", label="ε*, eigen-optimum (1.97)-(1.98)")
+        ax.bar(x - 0.2, row["fang_nonlinear"], 0.4, color=SERIES[0], label="ε̃, phases optimised (1.92)")
+        ax.bar(x + 0.2, row["eigen_nonlinear"], 0.4, color=OKABE_ITO["orange"],
+               label="ε*, eigen-optimum (1.97)-(1.98)")
         ax.plot(x - 0.2, row["fang_small"], "k_", ms=10, label="small-deformation V[ε]/T (1.92)")
         ax.plot(x + 0.2, row["eigen_small"], "k_", ms=10)
         ax.set_xticks(x, [str(n) for n in N])
-        ax.set_xlabel("N")
-        ax.set_ylabel("u_s (1.90)")
+        ax.set_xlabel("N (segments)")
+        ax.set_ylabel("u_s of (1.90) (ℓ per unit time)")
         ax.set_title(f"({'ab'[list(data['by_p']).index(p)]}) p = {float(p):g}", fontsize=9)
         ax.ticklabel_format(axis="y", style="sci", scilimits=(0, 0))
     axes[0].legend(fontsize=6.5)
@@ -301,7 +304,7 @@ def fig1_10_plot(data):
 
 
 @figure("fig1_10", "Average velocity u_s of Fang's phase optimum and of the eigen-optimum",
-        "u_s (1.90) of the solution ε̃ of (1.92) (blue) and of the solution ε* of (1.97) (yellow) for N = 25, "
+        "u_s (1.90) of the solution ε̃ of (1.92) (blue) and of the solution ε* of (1.97) (orange; yellow in the thesis) for N = 25, "
         "50, 100, 150, 200 (quick: 25, 50); (a) p = 0, (b) p = 100; T = 2π, a = 2^-10, ℓ = 1. The eigen-"
         "optimum is slightly faster (ratio in the data).", fig1_10_plot,
         method="ε̃: L-BFGS on the closed form 𝒱(η) = πa² Im(z*Vz) from IPD and random starts; ε*: eigenvector "

@@ -10,7 +10,8 @@ HOUR = 3600.0
 
 
 def fig3_4_plot(data):
-    return root_locus_figure(data, "τg (h)")
+    return root_locus_figure(data, "τg (h)", "ω̂ = ωτ̄r (dimensionless)",
+                             thesis={"τg* ≈ 3.52 h": 3.52, "τ̃g ≈ 24.83 h": 24.83})
 
 
 @figure("fig3_4", "Roots of (3.47) against τg (η = 20, τ̄r = τ̄m = 12 min)",

@@ -8,7 +8,8 @@ from reports.registry import Computed, figure, value
 
 
 def fig3_1b_plot(data):
-    return root_locus_figure(data, "y")
+    return root_locus_figure(data, "y (dimensionless load parameter)", "ω̂ = ωτr (dimensionless)",
+                             thesis={"y* ≃ 0.993": 0.993})
 
 
 @figure("fig3_1b", "Roots of (3.11) against y (τ1 = 1, τ2 = 0.01, β = 0.8)",

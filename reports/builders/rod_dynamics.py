@@ -31,7 +31,7 @@ def fig3_1c_plot(data):
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     for k, run in enumerate(data["runs"]):
         ax.plot(data["t"], run["theta"], color=f"C{k}", lw=1.0, label=f"y = {run['y']}")
-    ax.set_xlabel("t̂ = t/τr")
+    ax.set_xlabel("t̂ = t/τr (dimensionless)")
     ax.set_ylabel("θ̂ (rad)")
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -79,7 +79,7 @@ def fig3_3c_plot(data):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(4.0, 5.0))
     for k, (x, z) in enumerate(zip(data["x"], data["z"])):
-        ax.plot(np.array(x) * 100, np.array(z) * 100, color=plt.cm.viridis(k / max(1, len(data["x"]) - 1)))
+        ax.plot(np.array(x) * 100, np.array(z) * 100, color=plt.get_cmap("viridis")(k / max(1, len(data["x"]) - 1)))
     ax.set_aspect("equal")
     ax.set_xlabel("e1 (cm)")
     ax.set_ylabel("e2 (cm)")
@@ -135,7 +135,8 @@ def fig3_3d(quick: bool) -> dict:
 # -- Fig. 3.5 -------------------------------------------------------------------------------
 def _plot_3d_runs(data, keys, titles):
     import matplotlib.pyplot as plt
-    fig = plt.figure(figsize=(5.0 * len(keys), 4.6))
+    from continuation.plotting import tidy_3d
+    fig = plt.figure(figsize=(5.2 * len(keys), 4.8))
     for k, (key, title) in enumerate(zip(keys, titles)):
         ax = fig.add_subplot(1, len(keys), k + 1, projection="3d")
         entry = data[key]
@@ -148,8 +149,9 @@ def _plot_3d_runs(data, keys, titles):
         ax.set_xlabel("e1 (cm)")
         ax.set_ylabel("e3 (cm)")
         ax.set_zlabel("e2 (cm)")
-        ax.set_title(f"{title}: {entry.get('orbit')} ({entry.get('axis_ratio', 0):.2f})", fontsize=9)
-    fig.tight_layout()
+        ax.set_title(f"{title}: {entry.get('orbit')} (axis ratio {entry.get('axis_ratio', 0):.2f})", fontsize=9)
+        tidy_3d(ax)
+    fig.subplots_adjust(left=0.02, right=0.96, bottom=0.06, top=0.92, wspace=0.12)
     return fig
 
 
@@ -200,7 +202,7 @@ def fig3_8_plot(data):
     for ax, key, title in zip(axes, ("concordant", "discordant"), ("(a)", "(b)")):
         tip = np.array(data[key]["tip"]) * 100
         ax.plot(tip[:, 0], tip[:, 2], lw=0.6)
-        ax.set_aspect("equal")
+        ax.set_aspect("equal", adjustable="datalim")
         sig = data[key]["signature"]
         ax.set_title(f"{title} {key}: {sig['kind']}-like, beat {sig['beat_period'] / 60:.1f} min",
                      fontsize=9)
@@ -235,28 +237,39 @@ def fig3_8(quick: bool) -> dict:
 
 # -- Fig. 3.9 -------------------------------------------------------------------------------
 def fig3_9_plot(data):
+    """Three panels: 3D shapes and tip path; the tip's (e1, e3) projection; windowed periods.
+
+    The 3D panel gets its own wider slot and padded labels, and the projection keeps its box
+    (equal scales through the data limits), so no label lands on a neighbour's."""
     import matplotlib.pyplot as plt
-    fig = plt.figure(figsize=(11.0, 4.4))
-    ax = fig.add_subplot(1, 3, 1, projection="3d")
+    from continuation.plotting import tidy_3d
+    fig = plt.figure(figsize=(12.0, 4.4))
+    grid = fig.add_gridspec(1, 3, width_ratios=(1.25, 1.0, 1.0), left=0.02, right=0.98, bottom=0.13, top=0.9,
+                            wspace=0.38)
+    ax = fig.add_subplot(grid[0], projection="3d")
     for shape in data["shapes"]:
         s = np.array(shape) * 100
         ax.plot(s[:, 0], s[:, 2], s[:, 1], color="C2", lw=0.7)
     tip = np.array(data["tip"]) * 100
-    ax.plot(tip[:, 0], tip[:, 2], tip[:, 1], color="C3", lw=0.5)
+    ax.plot(tip[:, 0], tip[:, 2], tip[:, 1], color="C1", lw=0.5)
     ax.set_xlabel("e1 (cm)")
     ax.set_ylabel("e3 (cm)")
     ax.set_zlabel("e2 (cm)")
-    ax2 = fig.add_subplot(1, 3, 2)
+    ax.set_title("(a) shapes and tip path", fontsize=9)
+    tidy_3d(ax)
+    ax2 = fig.add_subplot(grid[1])
     ax2.plot(tip[:, 0], tip[:, 2], lw=0.5)
-    ax2.set_aspect("equal")
-    ax2.set_xlabel("e1 (cm)")
-    ax2.set_ylabel("e3 (cm)")
-    ax3 = fig.add_subplot(1, 3, 3)
-    ax3.plot(np.array(data["window_centres_h"]), data["window_periods_min"], "o-")
-    ax3.axhline(data["tau_e_min"], color="k", ls=":", lw=0.8)
+    ax2.set_aspect("equal", adjustable="datalim")
+    ax2.set_xlabel("tip e1 (cm)")
+    ax2.set_ylabel("tip e3 (cm)")
+    ax2.set_title("(b) tip projection on (e1, e3)", fontsize=9)
+    ax3 = fig.add_subplot(grid[2])
+    ax3.plot(np.array(data["window_centres_h"]), data["window_periods_min"], "o-", label="computed")
+    ax3.axhline(data["tau_e_min"], color="k", ls=":", lw=0.8, label=f"τe = {data['tau_e_min']:g} min")
     ax3.set_xlabel("t (h)")
     ax3.set_ylabel("dominant period (min)")
-    fig.tight_layout()
+    ax3.set_title("(c) period in sliding windows", fontsize=9)
+    ax3.legend(fontsize=7)
     return fig
 
 

@@ -214,12 +214,13 @@ def root_locus(model, quick: bool) -> dict:
     })
 
 
-def _locus_plot(data, title):
+def _locus_plot(data, title, thesis_star: float):
     from reports.plotting import root_locus_figure
     clean = dict(data)
     clean["branches"] = [{k: [math.nan if v is None else v for v in b[k]] for k in ("re", "im")}
                          for b in data["branches"]]
-    fig = root_locus_figure(clean, "ℓ/ℓc", "Re ω̂ (solid), Im ω̂ (dashed)")
+    fig = root_locus_figure(clean, "ℓ/ℓc (dimensionless)", "ω̂ = ωτr (dimensionless)",
+                            thesis={f"ℓ* ≈ {thesis_star:g} ℓc": thesis_star})
     fig.axes[0].set_title(title, fontsize=9)
     return fig
 
@@ -229,7 +230,7 @@ def _locus_plot(data, title):
 
 
 def fig3_3b_plot(data):
-    return _locus_plot(data, f"rod-gravi (3.35): ℓ* ≈ {data['hopf'][0]:.3f} ℓc")
+    return _locus_plot(data, f"rod-gravi (3.35): ℓ* = {data['hopf'][0]:.4f} ℓc", 0.895)
 
 
 @figure("fig3_3b", "Roots of (3.35) against ℓ/ℓc (rod-gravi, Table 3.1, τg = 20 h)",
@@ -253,7 +254,7 @@ def _register_pg(case: str):
 
     def plot(data):
         return _locus_plot(data, f"rod-pg (3.60), τ̄r = {tau_rp} min, τ̄m = {tau_mp} min: "
-                                 f"ℓ* ≈ {data['hopf'][0]:.3f} ℓc")
+                                 f"ℓ* = {data['hopf'][0]:.4f} ℓc", float(PG_PUBLISHED[case]))
 
     def compute(quick: bool) -> dict:
         return root_locus(_pg(case), quick)
@@ -339,33 +340,68 @@ def boundaries(quick: bool) -> dict:
                        "tau_g_range_h": [1.0, 50.0], "ell_range": [0.3, 0.97]})
 
 
-COLOURS = {"gravi": "C0", "micro": "C1", "pg": "C2"}
+#: keys of continuation.plotting.OKABE_ITO (blue and green mean stable and unstable there)
+COLOURS = {"gravi": "black", "micro": "vermillion", "pg": "purple"}
 LABELS = {"gravi": "graviceptive", "micro": "microgravity", "pg": "proprio-graviceptive"}
+#: what the thesis prints on these boundaries: ℓ*/ℓc at τg = 20 h (Figs. 3.3b, 3.6a), τg* (3.48)
+THESIS_37 = {"gravi": (20.0, 0.895), "pg": (20.0, 0.827), "micro": 3.52}
+
+
+def _shade_37(ax, data, solid: str) -> None:
+    """Unstable (growing oscillation) and stable sides of the solid case's boundary: longer
+    rods are unstable (above the curve); in microgravity, faster growth (τg < τg*)."""
+    from continuation.plotting import REGION_ALPHA, STABLE, UNSTABLE
+    lo, hi = data["ell_range"]
+    unstable, stable = UNSTABLE, STABLE
+    if solid == "micro":
+        t0, t1 = data["tau_g_range_h"]
+        ax.axvspan(t0, data["micro_tau_g_star_h"], color=unstable, alpha=REGION_ALPHA, lw=0, label="unstable")
+        ax.axvspan(data["micro_tau_g_star_h"], t1, color=stable, alpha=0.5 * REGION_ALPHA, lw=0, label="stable")
+        return
+    for k, curve in enumerate(data[solid]):
+        x = np.asarray(curve["tau_g_h"], dtype=float)
+        y = np.asarray(curve["ell_over_ell_c"], dtype=float)
+        order = np.argsort(x)
+        if len(x) < 2 or np.any(np.diff(x[order]) <= 0):
+            continue   # not a graph over τg: no side to shade
+        x, y = x[order], y[order]
+        ax.fill_between(x, y, hi, color=unstable, alpha=REGION_ALPHA, lw=0, label="unstable" if k == 0 else None)
+        ax.fill_between(x, lo, y, color=stable, alpha=0.5 * REGION_ALPHA, lw=0, label="stable" if k == 0 else None)
 
 
 def _fig3_7_plot(data, solid: str):
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(5.6, 4.2))
-    for case in ("gravi", "micro", "pg"):
-        style = "-" if case == solid else "--"
-        lw = 2.0 if case == solid else 1.2
-        if case == "micro":
-            ax.axvline(data["micro_tau_g_star_h"], color=COLOURS[case], ls=style, lw=lw,
-                       label=f"{LABELS[case]} (τg* = {data['micro_tau_g_star_h']:.2f} h)")
-            continue
-        for k, curve in enumerate(data[case]):
-            ax.plot(curve["tau_g_h"], curve["ell_over_ell_c"], style, color=COLOURS[case], lw=lw,
-                    label=LABELS[case] if k == 0 else None)
-    if solid == "pg":
-        dot = data["red_dot"]
-        ax.plot([dot["tau_g_h"]], [dot["ell_over_ell_c"]], "o", color="red", ms=6,
-                label=f"ℓ = {dot['ell_cm']} cm, τg = {dot['tau_g_h']:.0f} h (Fig. 3.5)")
-    ax.set_xlim(*data["tau_g_range_h"])
-    ax.set_ylim(*data["ell_range"])
-    ax.set_xlabel("τg (h)")
-    ax.set_ylabel("ℓ/ℓc")
-    ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
+    from continuation.plotting import OKABE_ITO, THESIS_MARK, style
+    with style():
+        fig, ax = plt.subplots(figsize=(5.8, 4.4))
+        _shade_37(ax, data, solid)
+        for case in ("gravi", "micro", "pg"):
+            style_ = "-" if case == solid else "--"
+            lw = 2.0 if case == solid else 1.2
+            colour = OKABE_ITO[COLOURS[case]]
+            if case == "micro":
+                ax.axvline(data["micro_tau_g_star_h"], color=colour, ls=style_, lw=lw,
+                           label=f"{LABELS[case]} (τg* = {data['micro_tau_g_star_h']:.2f} h)")
+                continue
+            for k, curve in enumerate(data[case]):
+                ax.plot(curve["tau_g_h"], curve["ell_over_ell_c"], style_, color=colour, lw=lw,
+                        label=LABELS[case] if k == 0 else None)
+        thesis = THESIS_37[solid]
+        if solid == "micro":
+            ax.plot([thesis], [data["ell_range"][0] + 0.02], label=f"thesis: τg* ≈ {thesis} h", **THESIS_MARK)
+        else:
+            ax.plot([thesis[0]], [thesis[1]], label=f"thesis: ℓ* ≈ {thesis[1]} ℓc at {thesis[0]:.0f} h",
+                    **THESIS_MARK)
+        if solid == "pg":
+            dot = data["red_dot"]
+            ax.plot([dot["tau_g_h"]], [dot["ell_over_ell_c"]], "o", color=OKABE_ITO["vermillion"], ms=6,
+                    label=f"ℓ = {dot['ell_cm']} cm, τg = {dot['tau_g_h']:.0f} h (Fig. 3.5)")
+        ax.set_xlim(*data["tau_g_range_h"])
+        ax.set_ylim(*data["ell_range"])
+        ax.set_xlabel("τg (h)")
+        ax.set_ylabel("ℓ/ℓc (dimensionless)")
+        ax.legend(fontsize=7, loc="lower right")
+        fig.tight_layout()
     return fig
 
 
@@ -373,8 +409,8 @@ def _caption_37(solid: str):
     def caption(d):
         return ("Stability boundaries in (τg, ℓ/ℓc): graviceptive, microgravity (the vertical line "
                 f"τg* = {d['micro_tau_g_star_h']:.2f} h), proprio-graviceptive (τ̄m = τ̄r = τm = τr = 12 min); "
-                f"the {LABELS[solid]} case solid, the others dashed; the shaded side of the solid curve is "
-                f"unstable. The dot: ℓ = {d['red_dot']['ell_cm']} cm, τg = {d['red_dot']['tau_g_h']:.0f} h "
+                f"the {LABELS[solid]} case solid, the others dashed; shaded: the unstable (green) and stable "
+                f"(blue) sides of the solid case; diamond: the value the thesis prints. The dot: ℓ = {d['red_dot']['ell_cm']} cm, τg = {d['red_dot']['tau_g_h']:.0f} h "
                 f"(ℓ/ℓc = {d['red_dot']['ell_over_ell_c']:.3f}), the run of Fig. 3.5."
                 + (f" {len(d['scan_failures'])} scan line(s) failed, so a curve may be missing: "
                    + "; ".join(d["scan_failures"]) if d.get("scan_failures") else ""))
