@@ -202,6 +202,27 @@ def hopf_figure(branch, points, *, unit: str = "dimensionless"):
     return fig
 
 
+def curves_figure(x, curves, *, xlabel: str, ylabel: str, title: str | None = None, marks=None):
+    """Named curves against one parameter (``curves``: label → values), with vertical lines at
+    ``marks`` (label → parameter value): for result types with one picture of their own, such
+    as branches of periodic orbits (period or amplitude against the parameter).  ``xlabel``
+    and ``ylabel`` carry their units."""
+    plt = _pyplot()
+    with style():
+        fig, ax = plt.subplots(figsize=(6.0, 3.8))
+        for k, (label, values) in enumerate(curves.items()):
+            ax.plot(x, values, color=SERIES[k % len(SERIES)], lw=1.4, label=label)
+        for k, (label, value) in enumerate((marks or {}).items()):
+            ax.axvline(value, color=SERIES[(k + 1) % len(SERIES)], ls=":", lw=1.2, label=label)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        if title:
+            ax.set_title(title)
+        ax.legend(loc="best")
+        fig.tight_layout()
+    return fig
+
+
 # ---------------------------------------------------------------------------------------------
 # boundaries
 
