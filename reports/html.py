@@ -127,7 +127,7 @@ def _value_header(with_figure: bool, with_method: bool) -> str:
     return "<tr>" + "".join(f"<th>{c}</th>" for c in cells) + "</tr>"
 
 
-def _value_row(row, *, with_figure: bool, with_method: bool) -> str:
+def _value_row(row, *, with_figure: bool, with_method: bool, present=frozenset()) -> str:
     cells = f"<td>{_e(row['description'])} <span class='meta'>{_e(row['reference'])}</span></td>"
     cells += _reference_cells(row) + _ours(row) + f"<td>{_agreement(row)}</td>"
     if with_method:
@@ -137,12 +137,16 @@ def _value_row(row, *, with_figure: bool, with_method: bool) -> str:
         cells += f"<td>{_e(row.get('method'))}{note}</td><td>{second}</td>"
     if with_figure:
         fid = row.get("figure")
-        cells += f"<td><a href='#{_e(fid)}'>{figure_label(fid)}</a></td>" if fid else f"<td>{_num(None)}</td>"
+        if fid in present:
+            cells += f"<td><a href='#{_e(fid)}'>{figure_label(fid)}</a></td>"
+        else:   # not in this build (``--only``): named, not linked
+            cells += f"<td>{figure_label(fid) if fid else _num(None)}</td>"
     return f"<tr id='value-{_e(row['id'])}'>{cells}</tr>"
 
 
-def value_table(rows, *, with_figure: bool = False, with_method: bool = True) -> str:
-    body = "".join(_value_row(r, with_figure=with_figure, with_method=with_method) for r in rows)
+def value_table(rows, *, with_figure: bool = False, with_method: bool = True, present=frozenset()) -> str:
+    """Values with the two reference columns; ``present``: figure ids on the page (linked)."""
+    body = "".join(_value_row(r, with_figure=with_figure, with_method=with_method, present=present) for r in rows)
     return (f"<div class='scroll'><table>{_value_header(with_figure, with_method)}{body}</table></div>")
 
 
@@ -175,6 +179,7 @@ def _checks_table(checks) -> str:
 
 def _headline(values, figures) -> str:
     rows = [v for v in values if v.get("headline")]
+    present = {f["id"] for f in figures}
     fig = next((f for f in figures if f["id"] == HEADLINE_FIGURE), None)
     if fig is not None and fig["status"] == "built":
         picture = (f"<figure id='headline-figure'>{_image(fig['id'], fig.get('title'))}"
@@ -187,7 +192,7 @@ def _headline(values, figures) -> str:
     return ("<section id='headline'><h2>Key results of the thesis, recomputed</h2>"
             f"<p class='meta'>{agree} of {len(rows)} agree with the thesis at the tolerance its printed digits "
             "imply. Each links to its figure; methods and second routes are given there.</p>"
-            f"<div class='grid'><div>{value_table(rows, with_figure=True, with_method=False)}</div>"
+            f"<div class='grid'><div>{value_table(rows, with_figure=True, with_method=False, present=present)}</div>"
             f"{picture}</div></section>")
 
 
