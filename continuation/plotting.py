@@ -2,7 +2,8 @@
 
 Everything here draws a record the engine returned (:class:`~continuation.roots.box.RootSet`,
 :class:`~continuation.branches.tracking.Branch`, boundary curves and region maps,
-:class:`~continuation.dde.simulation.Simulation`) and never computes a result itself.  Units
+:class:`~continuation.dde.simulation.Simulation`); the one computation, in
+:func:`hopf_scan_figure`, tracks roots for the picture only and says when tracking stopped.  Units
 come from the records or the caller; the engine knows no rod or plant, so a model that wants
 centimetres or named directions passes them in (``Simulation.extra``).
 
@@ -145,6 +146,8 @@ def roots_figure(roots, *, title: str | None = None, unit: str = "dimensionless"
         pad_re, pad_im = 0.05 * (re1 - re0), 0.05 * (im1 - im0)
         ax.set_xlim(re0 - pad_re, re1 + pad_re)
         ax.set_ylim(im0 - pad_im, im1 + pad_im)
+        if im0 >= 0:   # the box holds the upper half plane only: conjugates are not drawn
+            ax.plot([], [], " ", label="Im ω ≥ 0 shown; conjugates not drawn")
         ax.set_xlabel(f"Re ω ({unit})")
         ax.set_ylabel(f"Im ω ({unit})")
         if title:
@@ -184,43 +187,81 @@ def branch_figure(branch, ax=None, *, unit: str = "dimensionless", crossings: Se
     return fig
 
 
-def hopf_figure(branch, points, *, unit: str = "dimensionless"):
-    """``motility hopf --plot``: the tracked roots' real parts against the parameter, with the
-    Hopf points (Re ω = 0) marked and the unstable side (Re ω > 0) shaded."""
-    fig = branch_figure(branch, unit=unit, real_parts_only=True)
-    ax = fig.axes[0]
+def hopf_figure(groups, points, *, unit: str = "dimensionless", notes: Sequence[str] = ()):
+    """Real parts of tracked roots against the parameter, the Hopf points (Re ω = 0) marked and
+    the unstable side (Re ω > 0) shaded.
+
+    ``groups``: a Branch, or a list of lists of Branches — the branches of one group are pieces
+    of the same roots (e.g. tracked from a crossing to either end) and share their colours.
+    ``notes`` (e.g. where tracking stopped) go in the axes' title."""
+    plt = _pyplot()
+    if hasattr(groups, "roots"):
+        groups = [[groups]]
+    branches = [b for group in groups for b in group]
     with style():
-        top = max(float(np.nanmax(branch.roots.real)) if branch.roots.size else 0.0, 0.0)
+        fig, ax = plt.subplots(figsize=(6.4, 4.0))
+        k = 0
+        for group in groups:
+            width = max(b.roots.shape[1] for b in group)
+            for branch in group:
+                for j in range(branch.roots.shape[1]):
+                    first = branch is group[0]
+                    ax.plot(branch.values, branch.roots[:, j].real, "-", color=SERIES[(k + j) % len(SERIES)],
+                            lw=1.4, label=f"Re ω (root {k + j + 1})" if first else None)
+            k += width
+        tops = [float(np.nanmax(b.roots.real)) for b in branches if b.roots.size]
+        top = max(tops + [0.0])
         if top > 0:
             ax.axhspan(0, top * 1.05, color=REGIME_COLOURS["unstable"], alpha=REGION_ALPHA, lw=0,
                        label="Re ω > 0: unstable")
+        ax.axhline(0, color="k", lw=0.6)
         for j, p in enumerate(points):
-            ax.plot([p.value], [0.0], "o", color=UNSTABLE, ms=7, mfc="none", mew=1.5,
+            ax.plot([p.value], [0.0], "o", color=OKABE_ITO["black"], ms=7, mfc="none", mew=1.5,
                     label="Hopf point" if j == 0 else None)
             ax.annotate(f"{p.value:.6g}", (p.value, 0.0), textcoords="offset points", xytext=(4, 6), fontsize=7)
-        ax.legend(loc="best")
-    return fig
-
-
-def curves_figure(x, curves, *, xlabel: str, ylabel: str, title: str | None = None, marks=None):
-    """Named curves against one parameter (``curves``: label → values), with vertical lines at
-    ``marks`` (label → parameter value): for result types with one picture of their own, such
-    as branches of periodic orbits (period or amplitude against the parameter).  ``xlabel``
-    and ``ylabel`` carry their units."""
-    plt = _pyplot()
-    with style():
-        fig, ax = plt.subplots(figsize=(6.0, 3.8))
-        for k, (label, values) in enumerate(curves.items()):
-            ax.plot(x, values, color=SERIES[k % len(SERIES)], lw=1.4, label=label)
-        for k, (label, value) in enumerate((marks or {}).items()):
-            ax.axvline(value, color=SERIES[(k + 1) % len(SERIES)], ls=":", lw=1.2, label=label)
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel(ylabel)
-        if title:
-            ax.set_title(title)
+        parameter = branches[0].parameter if branches else (points[0].parameter if points else "parameter")
+        ax.set_xlabel(f"{parameter} (model units)")
+        ax.set_ylabel(f"Re ω ({unit})")
+        if notes:
+            ax.set_title("\n".join(notes), fontsize=7)
         ax.legend(loc="best")
         fig.tight_layout()
     return fig
+
+
+def hopf_scan_figure(equation, parameter: str, interval, points, box, *, roots: int = 2):
+    """``motility hopf --plot``: each Hopf point's critical root ±iξ tracked from the crossing
+    to both ends of the range (or, without Hopf points, the ``roots`` rightmost roots in
+    ``box`` from the range's start), with the crossings marked.
+
+    The tracked roots are for the picture; the Hopf points are those the scan found.  Where a
+    tracker stopped early (e.g. the pair meets the real axis) the picture ends there and the
+    title says so."""
+    from continuation.branches.tracking import TrackingProblem, track
+    from continuation.roots.box import rightmost_roots
+    lo, hi = interval
+    starts = [(p.value, (1j * p.omega,)) for p in points]
+    if not starts:
+        found = rightmost_roots(equation.bind({parameter: lo}), box, roots)
+        if not found:
+            from continuation.errors import NumericalFailure
+            raise NumericalFailure(f"{equation.name}: no root in box {tuple(box)} at {parameter} = {lo:g} to draw")
+        starts = [(lo, tuple(r.omega for r in found))]
+    groups, notes = [], [f"{equation.name}: {len(points)} Hopf point(s) in {parameter} ∈ [{lo:g}, {hi:g}]"]
+    for value, omegas in starts:
+        fn = equation.bind({parameter: value})
+        group = []
+        for end in (lo, hi):
+            if end == value:
+                continue
+            branch = track(TrackingProblem(fn, parameter, value, end, omegas))
+            if len(branch):
+                group.append(branch)
+            if branch.status != "completed" and len(branch):
+                notes.append(f"tracking from {value:.6g} stopped at {parameter} = {branch.values[-1]:.6g}")
+        if group:
+            groups.append(group)
+    return hopf_figure(groups, points, notes=notes)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -15,6 +15,7 @@ def register(sub) -> None:
     p.add_argument("--var", default="s", help="the variable of --expr (default s)")
     p.add_argument("--box", help="RE0,RE1,IM0,IM1 in the model's time unit")
     p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", metavar="FILE", help="picture of the roots, the box and its contour (PNG, SVG, PDF)")
     p.set_defaults(handler=run_roots)
 
     p = sub.add_parser("check", help="certified number of unstable roots (Pontryagin checks)")
@@ -23,6 +24,7 @@ def register(sub) -> None:
     p.add_argument("--exact", action="store_true", help="ball arithmetic (python-flint): a proof")
     p.add_argument("--method", default="auto", choices=["auto", "argument-principle", "pontryagin"])
     p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", metavar="FILE", help="the roots in the model's box, unstable ones marked")
     p.set_defaults(handler=run_check)
 
     p = sub.add_parser("hopf", help="Hopf points along a parameter range")
@@ -32,6 +34,7 @@ def register(sub) -> None:
     p.add_argument("--set", action="append", metavar="K=V", default=[])
     p.add_argument("--box", help="RE0,RE1,IM0,IM1: where to collect the starting roots")
     p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", metavar="FILE", help="tracked roots' real parts against the parameter, crossings marked")
     p.set_defaults(handler=run_hopf)
 
 
@@ -74,6 +77,10 @@ def run_roots(args) -> int:
             re = "0" if root.on_imaginary_axis else f"{root.omega.real:+.15g}"
             print(f"  {re:>22} {root.omega.imag:+.15g}i  multiplicity {root.multiplicity}"
                   f"  |Δ| = {root.residual:.1e}{axis}")
+    if args.plot:
+        from continuation.plotting import roots_figure, save
+        save(roots_figure(result, title=f"{equation.name}: {result.count} root(s)",
+                          unit=f"units of {args.var}" if unit is None else "dimensionless"), args.plot)
     return 0
 
 
@@ -90,6 +97,12 @@ def run_check(args) -> int:
     else:
         verdict = "stable" if cert.unstable_roots == 0 else f"{cert.unstable_roots} unstable root(s)"
         print(f"{model.name}: {verdict} — {cert.method} ({'proof' if cert.proof else 'not a proof'})")
+    if args.plot:
+        from continuation.plotting import roots_figure, save
+        from continuation.roots.box import roots_in_box
+        shown = roots_in_box(fn, getattr(model, "default_box", (-6.0, 1.0, 0.0, 40.0)))
+        save(roots_figure(shown, unstable_marked=True, title=f"{model.name}: certified {cert.unstable_roots} "
+                          f"unstable root(s) ({cert.method}); roots in the box shown"), args.plot)
     return 0
 
 
@@ -114,6 +127,9 @@ def run_hopf(args) -> int:
             print(f"  {name} = {row['value']:.12g}  ω̂ = {row['omega_hat']:.12g}  period = {row['period']:.6g} s"
                   f"  {row['crossing']}  dRe ω/dp = {row['transversality']:.4g}"
                   f"  criticality: {row['criticality']}  certified: {row['certified']}")
+    if args.plot:
+        from continuation.plotting import hopf_scan_figure, save
+        save(hopf_scan_figure(equation, name, (lo, hi), points, box), args.plot)
     return 0
 
 
