@@ -55,6 +55,8 @@ td.num{font-variant-numeric:tabular-nums;white-space:nowrap}
 img{max-width:100%;height:auto;display:block}
 figure.fig{margin:1.4em 0;padding-top:.8em;border-top:1px solid #e2e2e2}
 figcaption{font-size:.88em;color:#333;margin-top:.4em}
+p,figcaption,td,th,summary,h3{overflow-wrap:anywhere}
+#headline h2{margin-top:.6em}
 .method{font-size:.84em;color:#444;margin:.3em 0}
 details{margin:1em 0;border:1px solid #ddd;border-radius:4px;padding:.4em .7em;background:#fafafa}
 summary{cursor:pointer;font-weight:600}
@@ -69,10 +71,10 @@ def _e(text) -> str:
     return html.escape("" if text is None else str(text))
 
 
-def _num(x) -> str:
+def _num(x, digits: int = 6) -> str:
     if x is None:
         return "<span class='none'>—</span>"
-    return f"{x:.6g}" if isinstance(x, float) else _e(x)
+    return f"{x:.{digits}g}" if isinstance(x, float) else _e(x)
 
 
 def figure_label(fid: str) -> str:
@@ -100,11 +102,13 @@ def _unit(row) -> str:
     return f" {_e(row['unit'])}" if row.get("unit") else ""
 
 
-def _agreement(row) -> str:
+def _agreement(row, short: bool = False) -> str:
     if row.get("status") == "failed":
         return f"<span class='bad'>FAILED</span> {_e(row.get('error'))}"
     if row["agrees"]:
-        return f"<span class='ok'>yes</span> (±{_num(row['tolerance'])})"
+        tolerance = f"±{_num(row['tolerance'])}"
+        return (f"<span class='ok' title='{tolerance}'>yes</span>" if short
+                else f"<span class='ok'>yes</span> ({tolerance})")
     return f"<span class='bad'>no</span> {_e(row.get('reason'))}"
 
 
@@ -127,9 +131,12 @@ def _value_header(with_figure: bool, with_method: bool) -> str:
     return "<tr>" + "".join(f"<th>{c}</th>" for c in cells) + "</tr>"
 
 
-def _value_row(row, *, with_figure: bool, with_method: bool, present=frozenset()) -> str:
-    cells = f"<td>{_e(row['description'])} <span class='meta'>{_e(row['reference'])}</span></td>"
-    cells += _reference_cells(row) + _ours(row) + f"<td>{_agreement(row)}</td>"
+def _value_row(row, *, with_figure: bool, with_method: bool, present=frozenset(), short: bool = False) -> str:
+    if short:   # the headline: its short label, the description as a tooltip
+        cells = f"<td title='{_e(row['description'])}'>{_e(row.get('headline') or row['description'])}</td>"
+    else:
+        cells = f"<td>{_e(row['description'])} <span class='meta'>{_e(row['reference'])}</span></td>"
+    cells += _reference_cells(row) + _ours(row) + f"<td>{_agreement(row, short)}</td>"
     if with_method:
         second = (f"{_num(row.get('second_value'))} ({_e(row.get('second_method'))})"
                   if row.get("second_value") is not None else _num(None))
@@ -144,9 +151,12 @@ def _value_row(row, *, with_figure: bool, with_method: bool, present=frozenset()
     return f"<tr id='value-{_e(row['id'])}'>{cells}</tr>"
 
 
-def value_table(rows, *, with_figure: bool = False, with_method: bool = True, present=frozenset()) -> str:
-    """Values with the two reference columns; ``present``: figure ids on the page (linked)."""
-    body = "".join(_value_row(r, with_figure=with_figure, with_method=with_method, present=present) for r in rows)
+def value_table(rows, *, with_figure: bool = False, with_method: bool = True, present=frozenset(),
+                short: bool = False) -> str:
+    """Values with the two reference columns; ``present``: figure ids on the page (linked);
+    ``short``: the headline's short labels."""
+    body = "".join(_value_row(r, with_figure=with_figure, with_method=with_method, present=present, short=short)
+                   for r in rows)
     return (f"<div class='scroll'><table>{_value_header(with_figure, with_method)}{body}</table></div>")
 
 
@@ -192,7 +202,7 @@ def _headline(values, figures) -> str:
     return ("<section id='headline'><h2>Key results of the thesis, recomputed</h2>"
             f"<p class='meta'>{agree} of {len(rows)} agree with the thesis at the tolerance its printed digits "
             "imply. Each links to its figure; methods and second routes are given there.</p>"
-            f"<div class='grid'><div>{value_table(rows, with_figure=True, with_method=False, present=present)}</div>"
+            f"<div class='grid'><div>{value_table(rows, with_figure=True, with_method=False, present=present, short=True)}</div>"
             f"{picture}</div></section>")
 
 
@@ -246,7 +256,7 @@ def render_index(summary: dict) -> str:
     checks = summary["derivation_checks"]
     chapters = sorted({chapter_of_figure(f["id"]) for f in figures} | {chapter_of_value(v) for v in values}
                       | {MODEL_CHAPTER.get(c["model"], 3) for c in checks})
-    toc = "".join(f"<a href='#chapter{n}'>{_e(CHAPTERS.get(n, f'Chapter {n}').split(' — ')[0])}</a>"
+    toc = " ".join(f"<a href='#chapter{n}'>{_e(CHAPTERS.get(n, f'Chapter {n}').split(' — ')[0])}</a>"
                   for n in chapters)
     failed = [f["id"] for f in figures if f["status"] == "failed"] + [v["id"] for v in values
                                                                       if v.get("status") == "failed"]
@@ -256,7 +266,7 @@ def render_index(summary: dict) -> str:
         "<meta name='viewport' content='width=device-width, initial-scale=1'>",
         f"<title>motility report</title><style>{STYLE}</style></head><body>",
         "<header><h1>motility: the thesis' computed figures and numbers, recomputed</h1>",
-        f"<nav class='toc'><a href='#headline'>Key results</a>{toc}<a href='#environment'>Environment and "
+        f"<nav class='toc'><a href='#headline'>Key results</a> {toc} <a href='#environment'>Environment and "
         "timings</a></nav>",
         f"<p class='meta'>Built in {_e(summary['seconds'])} s"
         f"{' (quick mode: coarse grids, short runs)' if summary['quick'] else ''}; code version "

@@ -57,7 +57,7 @@ class ValueSpec:
     tolerance: float | None = None  # overrides the digits rule
     reason: str = ""        # stated reason when the thesis' digits are not reproduced
     source: str = "printed"  # a key of SOURCES
-    headline: bool = False   # one of the thesis' key results, shown first in the report
+    headline: str = ""       # short label: one of the thesis' key results, shown first in the report
     figure: str = ""         # id of the figure that shows the value
 
     def __post_init__(self):
@@ -94,7 +94,7 @@ def figure(id: str, title: str, caption: str | Callable[[dict], str], plot: Call
 
 
 def value(id: str, description: str, published: str, unit: str, reference: str, *, scale: float = 1.0,
-          tolerance: float | None = None, reason: str = "", source: str = "printed", headline: bool = False,
+          tolerance: float | None = None, reason: str = "", source: str = "printed", headline: str = "",
           figure: str = ""):
     def wrap(compute):
         VALUES[id] = ValueSpec(id, description, published, unit, reference, compute, scale, tolerance, reason,

@@ -32,7 +32,7 @@ def fig3_4(quick: bool) -> dict:
 
 
 @value("tau_g_star", "microgravity critical growth time τg*", "3.52", "h", "(3.48), Fig. 3.4", scale=HOUR,
-       headline=True, figure="fig3_4")
+       headline="τg*, microgravity critical growth time", figure="fig3_4")
 def tau_g_star_value(quick: bool) -> Computed:
     from continuation.branches.hopf import hopf_points
     from models.rods.micro import RodMicro, tau_g_star
@@ -42,7 +42,7 @@ def tau_g_star_value(quick: bool) -> Computed:
 
 
 @value("tau_g_tilde", "microgravity real-root merger τ̃g", "24.83", "h", "(3.49), Fig. 3.4", scale=HOUR,
-       headline=True, figure="fig3_4")
+       headline="τ̃g, microgravity real-root merger", figure="fig3_4")
 def tau_g_tilde_value(quick: bool) -> Computed:
     from continuation.branches.hopf import merger_points
     from models.rods.micro import RodMicro, tau_g_tilde

@@ -33,7 +33,7 @@ def fig3_1b(quick: bool) -> dict:
 
 
 @value("y_star", "pendulum Hopf point y* (τ1 = 1, τ2 = 0.01, β = 0.8)", "0.993", "", "(3.10), Fig. 3.1b",
-       headline=True, figure="fig3_1b")
+       headline="y*, pendulum Hopf point", figure="fig3_1b")
 def y_star(quick: bool) -> Computed:
     from continuation.branches.hopf import hopf_points
     from models.pendulum.model import Pendulum, hopf_closed_form
@@ -45,7 +45,7 @@ def y_star(quick: bool) -> Computed:
 
 @value("y_star_discrete", "discrete-delay pendulum Hopf point y0* (3.13), τ1 = 1, τ2 = 0.01, β = 0.8",
        "0.99491", "", "(3.13)", tolerance=5e-6,
-       source="closed_form", headline=True, figure="fig3_1b")
+       source="closed_form", headline="y0*, discrete-delay pendulum", figure="fig3_1b")
 def y_star_discrete(quick: bool) -> Computed:
     from continuation.branches.hopf import hopf_points
     from models.pendulum.model import PendulumDiscrete, discrete_hopf_closed_form

@@ -463,7 +463,7 @@ _ENGINE = "continuation.branches.hopf.hopf_points in ℓ/ℓc (box = model.hopf_
 
 @value("ell_star_gravi", "rod-gravi critical length ℓ*/ℓc (Table 3.1, τg = 20 h)", "0.895", "",
        "Fig. 3.3b, Section 3.3.1",
-       headline=True, figure="fig3_3b")
+       headline="ℓ*/ℓc, rod-gravi", figure="fig3_3b")
 def ell_star_gravi(quick: bool) -> Computed:
     from models.rods import gravi
     model = _gravi()
@@ -472,7 +472,7 @@ def ell_star_gravi(quick: bool) -> Computed:
 
 
 @value("ell_star_gravi_cm", "rod-gravi critical length ℓ*", "7.1", "cm", "Section 3.3.1", scale=0.01,
-       headline=True, figure="fig3_3b")
+       headline="ℓ*, rod-gravi", figure="fig3_3b")
 def ell_star_gravi_cm(quick: bool) -> Computed:
     from models.rods import gravi
     model = _gravi()
@@ -496,7 +496,8 @@ def _register_pg_value(case: str):
         return Computed(hopf_of(model).value, _ENGINE, second, method)
 
     value(f"ell_star_pg_{case}", f"rod-pg critical length ℓ*/ℓc, τ̄r = {tau_rp} min, τ̄m = {tau_mp} min",
-          PG_PUBLISHED[case], "", f"Fig. 3.6{case}", headline=True, figure=f"fig3_6{case}")(compute)
+          PG_PUBLISHED[case], "", f"Fig. 3.6{case}",
+          headline=f"ℓ*/ℓc, rod-pg, (τ̄r, τ̄m) = ({tau_rp}, {tau_mp}) min", figure=f"fig3_6{case}")(compute)
     return compute
 
 
@@ -504,7 +505,7 @@ ell_star_pg_a, ell_star_pg_b, ell_star_pg_c, ell_star_pg_d = (_register_pg_value
 
 
 @value("ell_star_pg_cm", "rod-pg critical length ℓ* (τ̄r = τ̄m = 12 min, τg = 20 h)", "6.56", "cm",
-       "Fig. 3.5 caption", scale=0.01, headline=True, figure="fig3_7c")
+       "Fig. 3.5 caption", scale=0.01, headline="ℓ*, rod-pg (12, 12) min", figure="fig3_7c")
 def ell_star_pg_cm(quick: bool) -> Computed:
     from models.rods.separated import critical_length_separated
     model = _pg("a")
@@ -513,7 +514,8 @@ def ell_star_pg_cm(quick: bool) -> Computed:
 
 
 @value("flutter_period", "rod-gravi flutter period: limit cycle of the planar rod at ℓ = 0.91 ℓc", "88", "min",
-       "Section 3.3.1: '≈ 88 min, for a full cycle', Fig. 3.3c", scale=MINUTE, headline=True, figure="fig3_3c")
+       "Section 3.3.1: '≈ 88 min, for a full cycle', Fig. 3.3c", scale=MINUTE,
+       headline="flutter period, rod-gravi at 0.91 ℓc", figure="fig3_3c")
 def flutter_period_value(quick: bool) -> Computed:
     from reports.builders.rod_dynamics import planar_run
     run = planar_run(quick)
@@ -526,7 +528,8 @@ def flutter_period_value(quick: bool) -> Computed:
                     flutter_period(_gravi()), "2π/ξ of the flutter pair ±iξ at ℓ* (linear onset, (3.35))")
 
 
-@value("alpha0", "Greenhill's self-buckling constant α0", "7.837", "", "(3.36)", headline=True, figure="fig3_3b")
+@value("alpha0", "Greenhill's self-buckling constant α0", "7.837", "", "(3.36)", headline="α0, Greenhill's constant",
+       figure="fig3_3b")
 def alpha0_value(quick: bool) -> Computed:
     from models.rods.greenhill import alpha0, alpha0_shooting
     return Computed(alpha0(), "(9/4) j²_{−1/3,1} (first zero of J_{−1/3}, mpmath-polished)",
