@@ -55,7 +55,9 @@ td.num{font-variant-numeric:tabular-nums;white-space:nowrap}
 img{max-width:100%;height:auto;display:block}
 figure.fig{margin:1.4em 0;padding-top:.8em;border-top:1px solid #e2e2e2}
 figcaption{font-size:.88em;color:#333;margin-top:.4em}
-p,figcaption,td,th,summary,h3{overflow-wrap:anywhere}
+p,figcaption,summary,h3{overflow-wrap:anywhere}
+td{overflow-wrap:break-word}
+td.fig{white-space:nowrap}
 #headline h2{margin-top:.6em}
 .method{font-size:.84em;color:#444;margin:.3em 0}
 details{margin:1em 0;border:1px solid #ddd;border-radius:4px;padding:.4em .7em;background:#fafafa}
@@ -145,9 +147,9 @@ def _value_row(row, *, with_figure: bool, with_method: bool, present=frozenset()
     if with_figure:
         fid = row.get("figure")
         if fid in present:
-            cells += f"<td><a href='#{_e(fid)}'>{figure_label(fid)}</a></td>"
+            cells += f"<td class='fig'><a href='#{_e(fid)}'>{figure_label(fid)}</a></td>"
         else:   # not in this build (``--only``): named, not linked
-            cells += f"<td>{figure_label(fid) if fid else _num(None)}</td>"
+            cells += f"<td class='fig'>{figure_label(fid) if fid else _num(None)}</td>"
     return f"<tr id='value-{_e(row['id'])}'>{cells}</tr>"
 
 

@@ -412,8 +412,10 @@ def _caption_37(solid: str):
                 f"the {LABELS[solid]} case solid, the others dashed; shaded: the unstable (green) and stable "
                 f"(blue) sides of the solid case; diamond: the value the thesis prints. The dot: ℓ = {d['red_dot']['ell_cm']} cm, τg = {d['red_dot']['tau_g_h']:.0f} h "
                 f"(ℓ/ℓc = {d['red_dot']['ell_over_ell_c']:.3f}), the run of Fig. 3.5."
-                + (f" {len(d['scan_failures'])} scan line(s) failed, so a curve may be missing: "
-                   + "; ".join(d["scan_failures"]) if d.get("scan_failures") else ""))
+                + (f" {len(d['scan_failures'])} scan line(s) failed, so a curve may be missing (full "
+                   "messages in the data): " + "; ".join(m if len(m) <= 140 else m[:139] + "…"
+                                                         for m in d["scan_failures"])
+                   if d.get("scan_failures") else ""))
     return caption
 _METHOD_37 = ("continuation.boundaries.scan.stability_boundary in (τg, ℓ/ℓc) with box = model.hopf_box; microgravity "
               "τg* by the tracker on (3.47) with (3.48) as second route; rod-pg checked against (B.54). "
