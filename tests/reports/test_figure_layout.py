@@ -80,3 +80,41 @@ def test_the_palette_is_used_for_report_figures():
     colours = {line.get_color() for line in fig.axes[0].lines if line.get_label().startswith("Re")}
     assert colours == {SERIES[0], SERIES[1]}
     _check(fig)
+
+
+def test_the_engines_pictures_read_too():
+    """The pictures behind --plot and the notebook display: no overlapping text, units on axes."""
+    import cmath
+
+    import continuation.plotting as plotting
+    from continuation.boundaries.tracer import BoundaryCurve
+    from continuation.branches.tracking import Branch
+    from continuation.dde.limit_cycle import analyse_time_series
+    from continuation.dde.simulation import Simulation
+    from continuation.equation.characteristic import from_callables
+    from continuation.records import HopfPoint
+    from continuation.roots.box import roots_in_box
+    eq = from_callables(lambda w: w + 1 + 2 * cmath.exp(-w), lambda w: 1 - 2 * cmath.exp(-w), name="toy")
+    roots = roots_in_box(eq.bind(), (-6.0, 1.0, -10.0, 10.0))
+    _check(plotting.roots_figure(roots, unstable_marked=True, title="toy"))
+    values = np.linspace(0.0, 1.0, 30)
+    branch = Branch("a", values, np.column_stack([values - 0.5 + 1j, -1 + 0.5j * values]))
+    _check(plotting.branch_figure(branch))
+    _check(plotting.hopf_figure(branch, [HopfPoint.from_crossing("a", 0.5, 1.0, 1.0, (0.4, 0.6))],
+                                notes=["toy: 1 Hopf point"]))
+    theta = np.linspace(0, 2 * np.pi, 50)
+    curve = BoundaryCurve("b", "a", np.cos(theta), np.sin(theta), 0 * theta + 1, 0 * theta)
+    _check(plotting.boundary_figure(curve))
+    t = np.linspace(0, 60, 1201)
+    shapes = [np.column_stack([np.linspace(0, 0.01 * k, 9), np.linspace(0, 0.07, 9), np.linspace(0, 0.005, 9)])
+              for k in (-1, 0, 1)]
+    tip = np.column_stack([0.01 * np.cos(t), 0.07 + 0 * t, 0.01 * np.sin(t)])
+    run = Simulation("toy", t, np.sin(t), "x (m)", analyse_time_series(t, np.sin(t)),
+                     extra={"length_unit": ("cm", 100.0), "axis_names": ("e1", "e2", "e3"), "shapes": shapes,
+                            "tip": tip, "phase": {"x": np.sin(t), "y": np.cos(t), "xlabel": "x (m)",
+                                                  "ylabel": "dx/dt (m/s)"},
+                            "orbit": {"x": 100 * tip[:, 0], "y": 100 * tip[:, 2], "xlabel": "tip e1 (cm)",
+                                      "ylabel": "tip e3 (cm)"}})
+    fig = run.figure()
+    assert [ax.get_xlabel() for ax in fig.axes][2:] == ["e1 (cm)", "tip e1 (cm)"]
+    _check(fig)
