@@ -159,21 +159,22 @@ def point_analysis(equation, point: Mapping[str, float], *, box=DEFAULT_BOX) -> 
     """Certified unstable-root count, spectral abscissa and rightmost root at ``point``.
 
     The spectral abscissa is that of the roots in ``box`` (and on its real segment when the box
-    keeps off the real axis, see :func:`rightmost_root`).
-
-    Raises
-    ------
-    NumericalFailure
-        When the box holds no root there, or a computation fails: the sweep records it as a
-        failed point, never as a point without roots."""
+    keeps off the real axis, see :func:`rightmost_root`).  When that search fails (e.g. the
+    box holds no root there) the row says so in ``rightmost_failure`` (the message; None when
+    the search succeeded) and the three root fields are None: a failed search, not "no root".
+    The certified count does not depend on the box; its failure raises."""
     from continuation.certificates.certify import certify
     fn = equation.bind(dict(point))
     cert = certify(fn, method="argument-principle")
-    root = rightmost_root(fn, box)
+    try:
+        root, failure = rightmost_root(fn, box), None
+    except NumericalFailure as exc:
+        root, failure = None, f"rightmost root not found: {exc}"
     return {**{k: float(v) for k, v in point.items()}, "unstable_roots": cert.unstable_roots,
-            "spectral_abscissa": root.real,
-            "rightmost_re": root.real,
-            "rightmost_im": abs(root.imag),
+            "spectral_abscissa": None if root is None else root.real,
+            "rightmost_re": None if root is None else root.real,
+            "rightmost_im": None if root is None else abs(root.imag),
+            "rightmost_failure": failure,
             "certified": bool(cert.proof), "method": cert.method, "box": list(box)}
 
 

@@ -60,17 +60,20 @@ def test_a_clean_scan_is_complete():
     assert curves and curves.complete and curves.failures == []
 
 
-def test_point_analysis_with_no_root_in_the_box_is_a_failure_not_none():
-    """Before: the caught NumericalFailure became spectral_abscissa None ("no root")."""
+def test_point_analysis_with_no_root_in_the_box_says_the_search_failed():
+    """Before: the caught NumericalFailure became spectral_abscissa None with nothing to tell
+    it from a point without roots."""
     import dataclasses
     # Δ = ω + 1 + 0.5 e^{−ω}: on Re ω ≥ 0, |ω + 1| > 0.5 ≥ |0.5 e^{−ω}| once |ω| > 1.5, so 2 bounds
     # the unstable roots (there are none)
     equation = dataclasses.replace(
         from_callables(lambda w: w + 1 + 0.5 * cmath.exp(-w), lambda w: 1 - 0.5 * cmath.exp(-w), name="stable"),
         unstable_radius=lambda *args: 2.0)
-    with pytest.raises(NumericalFailure, match="no root in box"):
-        point_analysis(equation, {}, box=(1.0, 2.0, 1.0, 2.0))
+    failed = point_analysis(equation, {}, box=(1.0, 2.0, 1.0, 2.0))
+    assert failed["rightmost_failure"].startswith("rightmost root not found: stable: no root in box")
+    assert failed["spectral_abscissa"] is None and failed["unstable_roots"] == 0
     row = point_analysis(equation, {}, box=(-6.0, 1.0, -10.0, 10.0))
+    assert row["rightmost_failure"] is None
     # (ω + 1) e^{ω + 1} = −e/2: the rightmost roots are W0(−e/2) − 1 and its conjugate (Lambert W)
     from scipy.special import lambertw
     expected = complex(lambertw(-math.e / 2, 0)) - 1
