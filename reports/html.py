@@ -200,9 +200,14 @@ def _headline(values, figures) -> str:
     else:
         picture = (f"<figure id='headline-figure'><p class='bad'>{figure_label(HEADLINE_FIGURE)} not built: "
                    f"{_e((fig or {}).get('error', 'missing'))}</p></figure>")
-    agree = sum(1 for v in rows if v["agrees"])
+    counts = []
+    for source, what in (("printed", "numbers printed in the thesis"),
+                         ("closed_form", "closed forms of the thesis, evaluated")):
+        group = [v for v in rows if v.get("source", "printed") == source]
+        if group:
+            counts.append(f"{sum(1 for v in group if v['agrees'])} of {len(group)} {what}")
     return ("<section id='headline'><h2>Key results of the thesis, recomputed</h2>"
-            f"<p class='meta'>{agree} of {len(rows)} agree with the thesis at the tolerance its printed digits "
+            f"<p class='meta'>Ours agree with {' and '.join(counts)}, at the tolerance the reference's digits "
             "imply. Each links to its figure; methods and second routes are given there.</p>"
             f"<div class='grid'><div>{value_table(rows, with_figure=True, with_method=False, present=present, short=True)}</div>"
             f"{picture}</div></section>")

@@ -90,7 +90,7 @@ def test_headline_comes_first_with_fig_3_7_beside_it():
     headline = html[html.index("id='headline'"):html.index("id='chapter1'")]
     assert f"src='{HEADLINE_FIGURE}.png'" in headline
     for vid, spec in VALUES.items():
-        assert (f"id='value-{vid}'" in headline) == spec.headline, vid
+        assert (f"id='value-{vid}'" in headline) == bool(spec.headline), vid
 
 
 def test_headline_holds_the_key_results_of_the_thesis():
@@ -163,3 +163,13 @@ def test_layout_rules_for_wide_and_phone_screens(width):
     html = render_index(_summary())
     assert "name='viewport'" in html and "max-width:100%" in html
     assert "@media (max-width:820px)" in html   # the headline grid becomes one column on phones
+
+
+def test_headline_counts_agreement_per_kind_of_reference():
+    values = [_value(v) for v in VALUES]
+    values[[v["id"] for v in values].index("y_star")]["agrees"] = False
+    html = render_index(_summary(values))
+    printed = sum(1 for s in VALUES.values() if s.headline and s.source == "printed")
+    closed = sum(1 for s in VALUES.values() if s.headline and s.source == "closed_form")
+    assert f"Ours agree with {printed - 1} of {printed} numbers printed in the thesis and {closed} of {closed} " \
+           "closed forms of the thesis, evaluated" in html
