@@ -40,7 +40,7 @@ REGION_ALPHA = 0.35
 #: the thesis' printed value, where a figure marks it
 THESIS_MARK = {"color": OKABE_ITO["black"], "marker": "D", "mfc": "none", "ms": 7, "mew": 1.3, "ls": "none"}
 
-RC = {"axes.prop_cycle": None, "image.cmap": "viridis", "legend.fontsize": 7, "legend.framealpha": 0.85,
+RC = {"image.cmap": "viridis", "legend.fontsize": 7, "legend.framealpha": 0.85,
       "axes.titlesize": 9, "axes.labelsize": 9, "xtick.labelsize": 8, "ytick.labelsize": 8,
       "savefig.dpi": 110}
 
@@ -76,14 +76,16 @@ def _interactive() -> bool:
 def png_bytes(fig, dpi: int = 90) -> bytes:
     """The figure as PNG bytes (closed afterwards): what ``_repr_png_`` returns."""
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
+    with style():
+        fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
     _pyplot().close(fig)
     return buffer.getvalue()
 
 
 def save(fig, path, dpi: int = 120) -> None:
     """Write the figure to ``path`` (format from the suffix) and close it."""
-    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    with style():
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
     _pyplot().close(fig)
 
 
@@ -262,6 +264,27 @@ def hopf_scan_figure(equation, parameter: str, interval, points, box, *, roots: 
         if group:
             groups.append(group)
     return hopf_figure(groups, points, notes=notes)
+
+
+def curves_figure(x, curves, *, xlabel: str, ylabel: str, title: str | None = None, marks=None):
+    """Named curves against one parameter (``curves``: label → values), with vertical lines at
+    ``marks`` (label → parameter value): for result types with one picture of their own, such
+    as branches of periodic orbits (period or amplitude against the parameter).  ``xlabel``
+    and ``ylabel`` carry their units."""
+    plt = _pyplot()
+    with style():
+        fig, ax = plt.subplots(figsize=(6.0, 3.8))
+        for k, (label, values) in enumerate(curves.items()):
+            ax.plot(x, values, color=SERIES[k % len(SERIES)], lw=1.4, label=label)
+        for k, (label, value) in enumerate((marks or {}).items()):
+            ax.axvline(value, color=SERIES[(k + 1) % len(SERIES)], ls=":", lw=1.2, label=label)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        if title:
+            ax.set_title(title)
+        ax.legend(loc="best")
+        fig.tight_layout()
+    return fig
 
 
 # ---------------------------------------------------------------------------------------------

@@ -50,9 +50,11 @@ def build_figures(folder: Path, quick: bool, only) -> list[dict]:
         _progress(f"{fid}: {spec.title}")
         try:
             data, hit = _cached("figure", fid, quick, lambda: spec.compute(quick))
-            fig = draw(spec, data)
-            fig.savefig(folder / f"{fid}.png", dpi=110, bbox_inches="tight")
-            fig.savefig(folder / f"{fid}.svg", bbox_inches="tight")
+            from continuation.plotting import style
+            with style():   # colours named "C0", "C1", ... resolve when the figure is written
+                fig = spec.plot(data)
+                fig.savefig(folder / f"{fid}.png", dpi=110, bbox_inches="tight")
+                fig.savefig(folder / f"{fid}.svg", bbox_inches="tight")
             plt.close(fig)
             (folder / f"{fid}.json").write_text(json.dumps(data, default=_jsonable))
             rows.append({"id": fid, "status": "built", "title": spec.title, "caption": spec.caption_for(data),
@@ -67,7 +69,8 @@ def build_figures(folder: Path, quick: bool, only) -> list[dict]:
 
 
 def draw(spec, data):
-    """The figure of ``spec`` for ``data``, in the project's palette (continuation.plotting)."""
+    """The figure of ``spec`` for ``data``, drawn in the project's palette (continuation.plotting);
+    write it inside ``continuation.plotting.style()`` too, where "C0", "C1", ... are resolved."""
     from continuation.plotting import style
     with style():
         return spec.plot(data)

@@ -118,3 +118,28 @@ def test_the_engines_pictures_read_too():
     fig = run.figure()
     assert [ax.get_xlabel() for ax in fig.axes][2:] == ["e1 (cm)", "tip e1 (cm)"]
     _check(fig)
+
+
+def test_colours_named_by_cycle_index_are_written_in_the_palette(tmp_path, monkeypatch):
+    """Matplotlib resolves "C3" when a figure is written: the build writes inside the palette's
+    context (before, Fig. 3.5's tip path came out in matplotlib's default red)."""
+    import matplotlib.image as mpimg
+    from matplotlib.colors import to_rgb
+
+    from continuation.plotting import SERIES
+    from reports import build
+    from reports.registry import FigureSpec
+
+    def plot(data):
+        fig, ax = plt.subplots(figsize=(2, 2))
+        ax.axvspan(0, 1, color="C3")
+        ax.set_xlim(0, 1)
+        ax.set_axis_off()
+        return fig
+    monkeypatch.setitem(FIGURES, "palette_probe", FigureSpec("palette_probe", "t", "c", lambda q: {}, plot))
+    monkeypatch.setenv("MOTILITY_CACHE", str(tmp_path / "cache"))
+    rows = build.build_figures(tmp_path, True, {"palette_probe"})
+    assert rows[0]["status"] == "built"
+    image = mpimg.imread(tmp_path / "palette_probe.png")
+    centre = image[image.shape[0] // 2, image.shape[1] // 2, :3]
+    assert np.allclose(centre, to_rgb(SERIES[3]), atol=0.02)
