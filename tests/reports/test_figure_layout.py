@@ -132,8 +132,9 @@ def test_colours_named_by_cycle_index_are_written_in_the_palette(tmp_path, monke
 
     def plot(data):
         fig, ax = plt.subplots(figsize=(2, 2))
-        ax.axvspan(0, 1, color="C3")
+        ax.plot([0, 1], [0.5, 0.5], color="C3", lw=60)   # a line keeps "C3" until it is drawn
         ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1)
         ax.set_axis_off()
         return fig
     monkeypatch.setitem(FIGURES, "palette_probe", FigureSpec("palette_probe", "t", "c", lambda q: {}, plot))
