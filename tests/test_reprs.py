@@ -128,7 +128,7 @@ def test_html_table_escapes_and_shows_missing_values():
     assert "a <b>" in text and "—" in text and "<script>" in text and "n & m" in text
 
 
-def test_shared_helpers_for_other_result_types():
+def test_display_functions_for_other_result_types():
     """A result type without its own display code (e.g. a branch of periodic orbits) gets one
     from html_table and curves_figure + png_bytes."""
     from continuation.plotting import curves_figure, png_bytes
