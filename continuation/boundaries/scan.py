@@ -45,20 +45,33 @@ def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
     that an earlier one covers (by geometry in (x, y, ξ)) is dropped.
 
     ``points`` sets the step so that a curve crossing the box has about that many points.
-    Returns a list of :class:`continuation.boundaries.tracer.BoundaryCurve` (empty when the box holds
-    no boundary).
+
+    Returns
+    -------
+    BoundaryScan
+        A list of :class:`continuation.boundaries.tracer.BoundaryCurve`; empty only when every
+        scan line was searched and none holds a Hopf point.  Scan lines whose search failed are
+        listed in its ``failures`` (the curves found are then possibly not all of them).
+
+    Raises
+    ------
+    NumericalFailure
+        When no curve was found and some scan line failed: an empty list would read as "no
+        boundary", which was not established.
     """
     box = equation.box if box is None else tuple(box)
     problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
     options = BoundaryOptions() if points is None else _options_for(points)
-    curves = []
+    curves = BoundaryScan()
     base = dict(values or {})
     for fixed, free in ((x, y), (y, x)):
         for v in np.linspace(fixed[1], fixed[2], scan):
             try:
                 found = hopf_points(equation, free[0], (free[1], free[2]), values={**base, fixed[0]: float(v)},
                                     box=box)
-            except NumericalFailure:
+            except NumericalFailure as exc:
+                curves.failures.append(f"Hopf search in {free[0]} ∈ [{free[1]:g}, {free[2]:g}] at "
+                                       f"{fixed[0]} = {float(v):g}: {exc}")
                 continue
             for hp in found:
                 px, py = (float(v), hp.value) if fixed is x else (hp.value, float(v))
@@ -74,7 +87,23 @@ def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
             if any(c.kind == "real" and _near(c, px, py, problem, 0.0) for c in curves):
                 continue
             _add_distinct(curves, trace_real_boundary(problem, (px, py), options), problem)
+    if not curves and curves.failures:
+        raise NumericalFailure(f"{equation.name}: no boundary found, and {len(curves.failures)} scan line(s) "
+                               f"failed, so 'no boundary' is not established; first: {curves.failures[0]}")
     return curves
+
+
+class BoundaryScan(list):
+    """The curves of :func:`stability_boundary`, with the scan lines whose search failed."""
+
+    def __init__(self, curves=()):
+        super().__init__(curves)
+        self.failures: list[str] = []
+
+    @property
+    def complete(self) -> bool:
+        """True when every scan line was searched (no failure)."""
+        return not self.failures
 
 
 def start_from_hopf_at(problem: BoundaryProblem, hp, px: float, py: float):
@@ -141,19 +170,24 @@ def point_analysis(equation, point: Mapping[str, float], *, box=None) -> dict:
     """Certified unstable-root count, spectral abscissa and rightmost root at ``point``.
 
     The spectral abscissa is that of the roots in ``box`` (default: the equation's search
-    box; None when the box holds none)."""
+    box; and on its real segment when the box keeps off the real axis, see
+    :func:`rightmost_root`).  When that search fails (e.g. the box holds no root there) the row
+    says so in ``rightmost_failure`` (the message; None when the search succeeded) and the
+    three root fields are None: a failed search, not "no root".  The certified count does not
+    depend on the box; its failure raises."""
     box = equation.box if box is None else tuple(box)
     from continuation.certificates.certify import certify
     fn = equation.bind(dict(point))
     cert = certify(fn, method="argument-principle")
     try:
-        root = rightmost_root(fn, box)
-    except NumericalFailure:   # no root in the box (e.g. the rods' box excludes the real axis)
-        root = None
+        root, failure = rightmost_root(fn, box), None
+    except NumericalFailure as exc:
+        root, failure = None, f"rightmost root not found: {exc}"
     return {**{k: float(v) for k, v in point.items()}, "unstable_roots": cert.unstable_roots,
             "spectral_abscissa": None if root is None else root.real,
             "rightmost_im": None if root is None else abs(root.imag),
+            "rightmost_failure": failure,
             "certified": bool(cert.proof), "method": cert.method, "box": list(box)}
 
 
-__all__ = ["stability_boundary", "regions", "point_analysis", "rightmost_root"]
+__all__ = ["stability_boundary", "BoundaryScan", "regions", "point_analysis", "rightmost_root"]

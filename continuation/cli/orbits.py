@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 import sys
 
+from continuation.cli._checks import check_output_file
+from continuation.cli.protocol import equation_of
 from continuation.cli._common import (UsageError, emit_json, equation_parameter, make_model,
                                       parse_box, parse_range)
 
@@ -53,7 +55,9 @@ def run_orbits(args) -> int:
     from continuation.branches.periodic.branch import BranchOptions, hopf_normal_form, orbits_from_hopf
     from continuation.branches.periodic.collocation import CollocationOptions, SystemFamily
     model = make_model(args.model, args.set)
-    equation = model.characteristic()
+    if args.plot is not None:
+        check_output_file(args.plot, "--plot")
+    equation = equation_of(model, "orbits")
     lo_raw, hi_raw = parse_range(args.range)
     name, (lo, hi) = equation_parameter(model, equation, args.param, (lo_raw, hi_raw))
     if not lo < hi:
@@ -73,7 +77,9 @@ def run_orbits(args) -> int:
     except ValueError as exc:
         raise UsageError(f"--{str(exc).split()[0].replace('_', '-')}: {exc}") from None
     normal_form_at, fast = _family(model, name)
-    box = parse_box(args.box, getattr(model, "hopf_box", getattr(model, "default_box", (-6.0, 1.0, 0.0, 40.0))))
+    # without a box of the model's or the user's, hopf_points chooses one from the proven bound
+    box = (parse_box(args.box, equation.box)
+           if args.box is not None or equation.search_box is not None else None)
     points = hopf_points(equation, name, (lo, hi), box=box)
     branches = []
     for point in points:

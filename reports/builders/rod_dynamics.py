@@ -31,7 +31,7 @@ def fig3_1c_plot(data):
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     for k, run in enumerate(data["runs"]):
         ax.plot(data["t"], run["theta"], color=f"C{k}", lw=1.0, label=f"y = {run['y']}")
-    ax.set_xlabel("t̂ = t/τr")
+    ax.set_xlabel("t̂ = t/τr (dimensionless)")
     ax.set_ylabel("θ̂ (rad)")
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -39,8 +39,11 @@ def fig3_1c_plot(data):
 
 
 @figure("fig3_1c", "Spring-pendulum (3.6): θ̂(t̂) for y = 0.9, 0.99, 0.995",
-        "Numerical solutions of (3.6) with θ̂ = 0.01 for t̂ ≤ 0 (τ1 = 1, τ2 = 0.01, β = 0.8): "
-        "decay, slow decay, and growth to a limit cycle past y* ≈ 0.993.", fig3_1c_plot,
+        lambda d: "Numerical solutions of (3.6) with θ̂ = 0.01 for t̂ ≤ 0 (τ1 = 1, τ2 = 0.01, β = 0.8); "
+        "verdicts of the computed runs: " + "; ".join(
+            f"y = {r['y']}: {r['verdict']}" + (f" (period {r['period']:.3g} τr, amplitude {r['amplitude']:.3g} rad)"
+                                               if r['verdict'] == "limit_cycle" else "")
+            for r in d["runs"]) + " (the thesis' y* ≃ 0.993 lies between the last two).", fig3_1c_plot,
         method="DP5 DDE stepper on (3.6) as (θ, θ̇) with history (0.01, 0); second route: the "
                "memory form (3.5) of models.pendulum.model (memory 0 ⇔ θ̇(0) = 0)")
 def fig3_1c(quick: bool) -> dict:
@@ -65,7 +68,8 @@ def fig3_1c(quick: bool) -> dict:
 
 # -- Fig. 3.3c-d ----------------------------------------------------------------------------
 @lru_cache(maxsize=2)
-def _planar_run(quick: bool):
+def planar_run(quick: bool):
+    """The planar rod at ℓ = 0.91 ℓc (Figs. 3.3c-d and the flutter period), run once per mode."""
     from models.rods.simulate_planar import simulate_planar_rod
     return simulate_planar_rod(0.91, (24 if quick else 40) * HOUR, n_nodes=8 if quick else 16,
                                perturbation=0.3 if quick else 0.01)
@@ -75,7 +79,7 @@ def fig3_3c_plot(data):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(4.0, 5.0))
     for k, (x, z) in enumerate(zip(data["x"], data["z"])):
-        ax.plot(np.array(x) * 100, np.array(z) * 100, color=plt.cm.viridis(k / max(1, len(data["x"]) - 1)))
+        ax.plot(np.array(x) * 100, np.array(z) * 100, color=plt.get_cmap("viridis")(k / max(1, len(data["x"]) - 1)))
     ax.set_aspect("equal")
     ax.set_xlabel("e1 (cm)")
     ax.set_ylabel("e2 (cm)")
@@ -84,12 +88,13 @@ def fig3_3c_plot(data):
 
 
 @figure("fig3_3c", "Planar rod at ℓ = 0.91 ℓc: shapes over half a period",
-        "Superposed quasi-static shapes of the nonlinear planar rod (3.22)-(3.24) over half a "
-        "period of the limit cycle (≈ 88 min).", fig3_3c_plot,
+        lambda d: "Superposed quasi-static shapes of the nonlinear planar rod (3.22)-(3.24) over half a "
+        f"period of the limit cycle (computed period {d['period_min']:.1f} min, verdict {d['verdict']}; "
+        "the thesis prints ≈ 88 min).", fig3_3c_plot,
         method="Chebyshev collocation of the static balance + DP5 DDE stepper "
                "(models.rods.simulate_planar)")
 def fig3_3c(quick: bool) -> dict:
-    run = _planar_run(quick)
+    run = planar_run(quick)
     a = run.analysis
     shapes = run.last_period_shapes(9, 0.5)
     return {"x": [s[:, 0].tolist() for s in shapes], "z": [s[:, 1].tolist() for s in shapes],
@@ -118,7 +123,7 @@ def fig3_3d_plot(data):
         "position: growth from the rest state onto the limit cycle.", fig3_3d_plot,
         method="as fig3_3c; rates by centred differences of the sampled tip series")
 def fig3_3d(quick: bool) -> dict:
-    run = _planar_run(quick)
+    run = planar_run(quick)
     t_min = run.t / MINUTE
     return {"t_h": (run.t / HOUR).tolist(), "tip_x": run.tip_x.tolist(),
             "tip_angle": run.tip_angle.tolist(),
@@ -130,7 +135,8 @@ def fig3_3d(quick: bool) -> dict:
 # -- Fig. 3.5 -------------------------------------------------------------------------------
 def _plot_3d_runs(data, keys, titles):
     import matplotlib.pyplot as plt
-    fig = plt.figure(figsize=(5.0 * len(keys), 4.6))
+    from continuation.plotting import tidy_3d
+    fig = plt.figure(figsize=(5.2 * len(keys), 4.8))
     for k, (key, title) in enumerate(zip(keys, titles)):
         ax = fig.add_subplot(1, len(keys), k + 1, projection="3d")
         entry = data[key]
@@ -143,13 +149,22 @@ def _plot_3d_runs(data, keys, titles):
         ax.set_xlabel("e1 (cm)")
         ax.set_ylabel("e3 (cm)")
         ax.set_zlabel("e2 (cm)")
-        ax.set_title(f"{title}: {entry.get('orbit')} ({entry.get('axis_ratio', 0):.2f})", fontsize=9)
-    fig.tight_layout()
+        ax.set_title(f"{title}: {entry.get('orbit')} (axis ratio {entry.get('axis_ratio', 0):.2f})", fontsize=9)
+        tidy_3d(ax)
+    fig.subplots_adjust(left=0.02, right=0.96, bottom=0.06, top=0.92, wspace=0.12)
     return fig
 
 
 def fig3_5_plot(data):
     return _plot_3d_runs(data, ("pendular", "circular"), ("(a) planar start", "(b) circular start"))
+
+
+@lru_cache(maxsize=1)
+def swirl_period() -> float:
+    """The initial swirl period of the 3D runs (s): the computed flutter period 2π/ξ of rod-pg
+    (τ̄r = τ̄m = 12 min) at its critical length, not a typed number."""
+    from reports.builders.rods_linear import _pg, flutter_period
+    return flutter_period(_pg("a"))
 
 
 def _run_summary(run, last_hours):
@@ -171,12 +186,13 @@ def _run_summary(run, last_hours):
 def fig3_5(quick: bool) -> dict:
     from models.rods.simulate3d import simulate_rod3d
     n, hours = (8, 40) if quick else (12, 200)
+    swirl = swirl_period()
     pendular = simulate_rod3d(0.0659, hours * HOUR, n_nodes=n, eta=20.0,
-                              perturbation=(0.5, 0.0), swirl_period=88 * MINUTE)
+                              perturbation=(0.5, 0.0), swirl_period=swirl)
     circular = simulate_rod3d(0.0659, hours * HOUR, n_nodes=n, eta=20.0,
-                              perturbation=(0.5, 0.5), swirl_period=88 * MINUTE)
+                              perturbation=(0.5, 0.5), swirl_period=swirl)
     return {"pendular": _run_summary(pendular, 10), "circular": _run_summary(circular, 10),
-            "ell_m": 0.0659, "hours": hours}
+            "ell_m": 0.0659, "hours": hours, "swirl_period_min": swirl / MINUTE}
 
 
 # -- Fig. 3.8 -------------------------------------------------------------------------------
@@ -186,7 +202,7 @@ def fig3_8_plot(data):
     for ax, key, title in zip(axes, ("concordant", "discordant"), ("(a)", "(b)")):
         tip = np.array(data[key]["tip"]) * 100
         ax.plot(tip[:, 0], tip[:, 2], lw=0.6)
-        ax.set_aspect("equal")
+        ax.set_aspect("equal", adjustable="datalim")
         sig = data[key]["signature"]
         ax.set_title(f"{title} {key}: {sig['kind']}-like, beat {sig['beat_period'] / 60:.1f} min",
                      fontsize=9)
@@ -205,9 +221,10 @@ def fig3_8_plot(data):
 def fig3_8(quick: bool) -> dict:
     from models.rods.simulate3d import simulate_rod3d, trochoid_signature
     n, base_h, run_h = (10, 30, 6) if quick else (12, 30, 12)
+    swirl = swirl_period()
     base = simulate_rod3d(0.06565, base_h * HOUR, n_nodes=n, eta=20.0,
-                          perturbation=(0.5, 0.5), swirl_period=88 * MINUTE)
-    out = {"ell_m": 0.06565, "alpha": 0.3}
+                          perturbation=(0.5, 0.5), swirl_period=swirl)
+    out = {"ell_m": 0.06565, "alpha": 0.3, "swirl_period_min": swirl / MINUTE}
     for key, sense in (("concordant", 1), ("discordant", -1)):
         run = simulate_rod3d(0.06565, run_h * HOUR, n_nodes=n, eta=20.0, alpha=0.3,
                              endogenous_sense=sense, previous=base, samples_per_unit=40)
@@ -220,28 +237,39 @@ def fig3_8(quick: bool) -> dict:
 
 # -- Fig. 3.9 -------------------------------------------------------------------------------
 def fig3_9_plot(data):
+    """Three panels: 3D shapes and tip path; the tip's (e1, e3) projection; windowed periods.
+
+    The 3D panel gets its own wider slot and padded labels, and the projection keeps its box
+    (equal scales through the data limits), so no label lands on a neighbour's."""
     import matplotlib.pyplot as plt
-    fig = plt.figure(figsize=(11.0, 4.4))
-    ax = fig.add_subplot(1, 3, 1, projection="3d")
+    from continuation.plotting import tidy_3d
+    fig = plt.figure(figsize=(12.0, 4.4))
+    grid = fig.add_gridspec(1, 3, width_ratios=(1.25, 1.0, 1.0), left=0.02, right=0.98, bottom=0.13, top=0.9,
+                            wspace=0.38)
+    ax = fig.add_subplot(grid[0], projection="3d")
     for shape in data["shapes"]:
         s = np.array(shape) * 100
         ax.plot(s[:, 0], s[:, 2], s[:, 1], color="C2", lw=0.7)
     tip = np.array(data["tip"]) * 100
-    ax.plot(tip[:, 0], tip[:, 2], tip[:, 1], color="C3", lw=0.5)
+    ax.plot(tip[:, 0], tip[:, 2], tip[:, 1], color="C1", lw=0.5)
     ax.set_xlabel("e1 (cm)")
     ax.set_ylabel("e3 (cm)")
     ax.set_zlabel("e2 (cm)")
-    ax2 = fig.add_subplot(1, 3, 2)
+    ax.set_title("(a) shapes and tip path", fontsize=9)
+    tidy_3d(ax)
+    ax2 = fig.add_subplot(grid[1])
     ax2.plot(tip[:, 0], tip[:, 2], lw=0.5)
-    ax2.set_aspect("equal")
-    ax2.set_xlabel("e1 (cm)")
-    ax2.set_ylabel("e3 (cm)")
-    ax3 = fig.add_subplot(1, 3, 3)
-    ax3.plot(np.array(data["window_centres_h"]), data["window_periods_min"], "o-")
-    ax3.axhline(data["tau_e_min"], color="k", ls=":", lw=0.8)
+    ax2.set_aspect("equal", adjustable="datalim")
+    ax2.set_xlabel("tip e1 (cm)")
+    ax2.set_ylabel("tip e3 (cm)")
+    ax2.set_title("(b) tip projection on (e1, e3)", fontsize=9)
+    ax3 = fig.add_subplot(grid[2])
+    ax3.plot(np.array(data["window_centres_h"]), data["window_periods_min"], "o-", label="computed")
+    ax3.axhline(data["tau_e_min"], color="k", ls=":", lw=0.8, label=f"τe = {data['tau_e_min']:g} min")
     ax3.set_xlabel("t (h)")
     ax3.set_ylabel("dominant period (min)")
-    fig.tight_layout()
+    ax3.set_title("(c) period in sliding windows", fontsize=9)
+    ax3.legend(fontsize=7)
     return fig
 
 

@@ -1,6 +1,6 @@
 """Linear analysis of the rod models: Figs. 3.3b, 3.6a-d, 3.7a-c and the critical lengths.
 
-Seed Sections 3.3.1-3.3.3 and Appendix B.2.7: roots of (3.35) (rod-gravi) and (3.60) (rod-pg)
+Thesis sections 3.3.1-3.3.3 and Appendix B.2.7: roots of (3.35) (rod-gravi) and (3.60) (rod-pg)
 against ℓ/ℓc, and the stability boundaries in (τg, ℓ/ℓc).
 
 The Airy determinants have essential singularities at ω̂ = 0 and ω̂ = −τr/τm (−τr/τ̄m for
@@ -70,6 +70,16 @@ def hopf_of(model):
         from continuation.errors import NumericalFailure
         raise NumericalFailure(f"{model.name}: no Hopf point for ell_over_ell_c in {HOPF_RANGE}")
     return found[0]
+
+
+def flutter_period(model) -> float:
+    """Period 2π/ξ (seconds) of the flutter pair ±iξ at the model's critical length ℓ*.
+
+    The linear period at onset: it sets the initial swirl of the 3D simulations (Figs. 3.5, 3.8)
+    and is the second route to the limit cycle's period at ℓ = 0.91 ℓc (about 88 min in the thesis)."""
+    hp = hopf_of(model)
+    bound = model.characteristic().bind({"ell_over_ell_c": hp.value})
+    return 2 * math.pi / abs(hp.omega) * bound.time_unit()
 
 
 def real_roots(bound, n: int = 193) -> list[float]:
@@ -187,12 +197,13 @@ def root_locus(model, quick: bool) -> dict:
     })
 
 
-def _locus_plot(data, title):
+def _locus_plot(data, title, thesis_star: float):
     from reports.plotting import root_locus_figure
     clean = dict(data)
     clean["branches"] = [{k: [math.nan if v is None else v for v in b[k]] for k in ("re", "im")}
                          for b in data["branches"]]
-    fig = root_locus_figure(clean, "ℓ/ℓc", "Re ω̂ (solid), Im ω̂ (dashed)")
+    fig = root_locus_figure(clean, "ℓ/ℓc (dimensionless)", "ω̂ = ωτr (dimensionless)",
+                            thesis={f"ℓ* ≈ {thesis_star:g} ℓc": thesis_star})
     fig.axes[0].set_title(title, fontsize=9)
     return fig
 
@@ -202,12 +213,13 @@ def _locus_plot(data, title):
 
 
 def fig3_3b_plot(data):
-    return _locus_plot(data, f"rod-gravi (3.35): ℓ* ≈ {data['hopf'][0]:.3f} ℓc")
+    return _locus_plot(data, f"rod-gravi (3.35): ℓ* = {data['hopf'][0]:.4f} ℓc", 0.895)
 
 
 @figure("fig3_3b", "Roots of (3.35) against ℓ/ℓc (rod-gravi, Table 3.1, τg = 20 h)",
-        "Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.35); regions: "
-        "exponential decay (two real roots), damped oscillation, growing oscillation for ℓ > ℓ* ≈ 0.895 ℓc.",
+        lambda d: "Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.35); regions: "
+        "exponential decay (two real roots), damped oscillation, growing oscillation for "
+        f"ℓ > ℓ* = {d['hopf'][0]:.4f} ℓc (the thesis prints ℓ* ≈ 0.895 ℓc).",
         fig3_3b_plot,
         method="Hopf point by the engine's tracker in model.hopf_box; the complex root followed from it by "
                "Newton continuation; real roots by sign changes of F on (−1, 0) kept 0.02 from the essential "
@@ -225,14 +237,14 @@ def _register_pg(case: str):
 
     def plot(data):
         return _locus_plot(data, f"rod-pg (3.60), τ̄r = {tau_rp} min, τ̄m = {tau_mp} min: "
-                                 f"ℓ* ≈ {data['hopf'][0]:.3f} ℓc")
+                                 f"ℓ* = {data['hopf'][0]:.4f} ℓc", float(PG_PUBLISHED[case]))
 
     def compute(quick: bool) -> dict:
         return root_locus(_pg(case), quick)
 
     figure(f"fig3_6{case}", f"Roots of (3.60) against ℓ/ℓc (rod-pg, τ̄r = {tau_rp} min, τ̄m = {tau_mp} min)",
-           f"Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.60); "
-           f"ℓ* ≈ {PG_PUBLISHED[case]} ℓc (thesis Fig. 3.6{case}).", plot,
+           lambda d: "Real (solid) and imaginary (dashed) parts of the two rightmost roots of (3.60); "
+           f"ℓ* = {d['hopf'][0]:.4f} ℓc (the thesis prints ≈ {PG_PUBLISHED[case]} ℓc in Fig. 3.6{case}).", plot,
            method="as Fig. 3.3b, on (3.60)")(compute)
     return compute
 
@@ -244,11 +256,13 @@ fig3_6a, fig3_6b, fig3_6c, fig3_6d = (_register_pg(c) for c in "abcd")
 # Fig. 3.7a-c
 
 
-def _boundary(model, points: int) -> list[dict]:
+def _boundary(model, points: int, failures: list) -> list[dict]:
+    """The traced curves (τg in hours); scan lines that failed are appended to ``failures``."""
     from continuation.boundaries.scan import stability_boundary
-    curves = stability_boundary(model.characteristic(), ("tau_g", 1 * HOUR, 50 * HOUR),
-                                ("ell_over_ell_c", 0.3, 0.97), box=model.hopf_box, points=points)
-    curves = _distinct_curves(curves, (49 * HOUR, 0.67))
+    scan = stability_boundary(model.characteristic(), ("tau_g", 1 * HOUR, 50 * HOUR),
+                              ("ell_over_ell_c", 0.3, 0.97), box=model.hopf_box, points=points)
+    failures.extend(f"{model.name}: {message}" for message in scan.failures)
+    curves = _distinct_curves(scan, (49 * HOUR, 0.67))
     return [{"tau_g_h": (c.x / HOUR).tolist(), "ell_over_ell_c": c.y.tolist(), "xi": c.xi.tolist(),
              "status": list(c.status), "max_residual": float(np.max(c.residual)) if len(c) else None}
             for c in curves]
@@ -282,9 +296,10 @@ def boundaries(quick: bool) -> dict:
     from models.rods.micro import RodMicro, tau_g_star
     from models.rods.separated import tau_g_critical_separated
     points = 30 if quick else 100
-    gravi = _boundary(_gravi(), points)
+    failures = []
+    gravi = _boundary(_gravi(), points, failures)
     pg_model = _pg(tau_rp=720.0, tau_mp=720.0, tau_r=720.0, tau_m=720.0)
-    pg = _boundary(pg_model, points)
+    pg = _boundary(pg_model, points, failures)
     micro = hopf_points(RodMicro().characteristic(), "tau_g", (1 * HOUR, 50 * HOUR))
     micro_h = micro[0].value / HOUR
     # second route for rod-pg: (B.54) at a few ℓ on the traced curve
@@ -304,42 +319,87 @@ def boundaries(quick: bool) -> dict:
     return json_ready({"gravi": gravi, "pg": pg, "micro_tau_g_star_h": micro_h,
                        "micro_closed_form_h": tau_g_star(20.0, 720.0, 720.0) / HOUR,
                        "b54_checks": checks, "b54_max_difference_h": diff, "red_dot": red_dot,
+                       "scan_failures": failures,
                        "tau_g_range_h": [1.0, 50.0], "ell_range": [0.3, 0.97]})
 
 
-COLOURS = {"gravi": "C0", "micro": "C1", "pg": "C2"}
+#: keys of continuation.plotting.OKABE_ITO (blue and green mean stable and unstable there)
+COLOURS = {"gravi": "black", "micro": "vermillion", "pg": "purple"}
 LABELS = {"gravi": "graviceptive", "micro": "microgravity", "pg": "proprio-graviceptive"}
+#: what the thesis prints on these boundaries: ℓ*/ℓc at τg = 20 h (Figs. 3.3b, 3.6a), τg* (3.48)
+THESIS_37 = {"gravi": (20.0, 0.895), "pg": (20.0, 0.827), "micro": 3.52}
+
+
+def _shade_37(ax, data, solid: str) -> None:
+    """Unstable (growing oscillation) and stable sides of the solid case's boundary: longer
+    rods are unstable (above the curve); in microgravity, faster growth (τg < τg*)."""
+    from continuation.plotting import REGION_ALPHA, STABLE, UNSTABLE
+    lo, hi = data["ell_range"]
+    unstable, stable = UNSTABLE, STABLE
+    if solid == "micro":
+        t0, t1 = data["tau_g_range_h"]
+        ax.axvspan(t0, data["micro_tau_g_star_h"], color=unstable, alpha=REGION_ALPHA, lw=0, label="unstable")
+        ax.axvspan(data["micro_tau_g_star_h"], t1, color=stable, alpha=0.5 * REGION_ALPHA, lw=0, label="stable")
+        return
+    for k, curve in enumerate(data[solid]):
+        x = np.asarray(curve["tau_g_h"], dtype=float)
+        y = np.asarray(curve["ell_over_ell_c"], dtype=float)
+        order = np.argsort(x)
+        if len(x) < 2 or np.any(np.diff(x[order]) <= 0):
+            continue   # not a graph over τg: no side to shade
+        x, y = x[order], y[order]
+        ax.fill_between(x, y, hi, color=unstable, alpha=REGION_ALPHA, lw=0, label="unstable" if k == 0 else None)
+        ax.fill_between(x, lo, y, color=stable, alpha=0.5 * REGION_ALPHA, lw=0, label="stable" if k == 0 else None)
 
 
 def _fig3_7_plot(data, solid: str):
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(5.6, 4.2))
-    for case in ("gravi", "micro", "pg"):
-        style = "-" if case == solid else "--"
-        lw = 2.0 if case == solid else 1.2
-        if case == "micro":
-            ax.axvline(data["micro_tau_g_star_h"], color=COLOURS[case], ls=style, lw=lw,
-                       label=f"{LABELS[case]} (τg* = {data['micro_tau_g_star_h']:.2f} h)")
-            continue
-        for k, curve in enumerate(data[case]):
-            ax.plot(curve["tau_g_h"], curve["ell_over_ell_c"], style, color=COLOURS[case], lw=lw,
-                    label=LABELS[case] if k == 0 else None)
-    if solid == "pg":
-        dot = data["red_dot"]
-        ax.plot([dot["tau_g_h"]], [dot["ell_over_ell_c"]], "o", color="red", ms=6,
-                label=f"ℓ = {dot['ell_cm']} cm, τg = {dot['tau_g_h']:.0f} h (Fig. 3.5)")
-    ax.set_xlim(*data["tau_g_range_h"])
-    ax.set_ylim(*data["ell_range"])
-    ax.set_xlabel("τg (h)")
-    ax.set_ylabel("ℓ/ℓc")
-    ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
+    from continuation.plotting import OKABE_ITO, THESIS_MARK, style
+    with style():
+        fig, ax = plt.subplots(figsize=(5.8, 4.4))
+        _shade_37(ax, data, solid)
+        for case in ("gravi", "micro", "pg"):
+            style_ = "-" if case == solid else "--"
+            lw = 2.0 if case == solid else 1.2
+            colour = OKABE_ITO[COLOURS[case]]
+            if case == "micro":
+                ax.axvline(data["micro_tau_g_star_h"], color=colour, ls=style_, lw=lw,
+                           label=f"{LABELS[case]} (τg* = {data['micro_tau_g_star_h']:.2f} h)")
+                continue
+            for k, curve in enumerate(data[case]):
+                ax.plot(curve["tau_g_h"], curve["ell_over_ell_c"], style_, color=colour, lw=lw,
+                        label=LABELS[case] if k == 0 else None)
+        thesis = THESIS_37[solid]
+        if solid == "micro":
+            ax.plot([thesis], [data["ell_range"][0] + 0.02], label=f"thesis: τg* ≈ {thesis} h", **THESIS_MARK)
+        else:
+            ax.plot([thesis[0]], [thesis[1]], label=f"thesis: ℓ* ≈ {thesis[1]} ℓc at {thesis[0]:.0f} h",
+                    **THESIS_MARK)
+        if solid == "pg":
+            dot = data["red_dot"]
+            ax.plot([dot["tau_g_h"]], [dot["ell_over_ell_c"]], "o", color=OKABE_ITO["vermillion"], ms=6,
+                    label=f"ℓ = {dot['ell_cm']} cm, τg = {dot['tau_g_h']:.0f} h (Fig. 3.5)")
+        ax.set_xlim(*data["tau_g_range_h"])
+        ax.set_ylim(*data["ell_range"])
+        ax.set_xlabel("τg (h)")
+        ax.set_ylabel("ℓ/ℓc (dimensionless)")
+        ax.legend(fontsize=7, loc="lower right")
+        fig.tight_layout()
     return fig
 
 
-_CAPTION_37 = ("Stability boundaries in (τg, ℓ/ℓc): graviceptive (blue), microgravity (orange), "
-               "proprio-graviceptive (green, τ̄m = τ̄r = τm = τr = 12 min); the {} case solid, the others "
-               "dashed; unstable above/left of each curve.")
+def _caption_37(solid: str):
+    def caption(d):
+        return ("Stability boundaries in (τg, ℓ/ℓc): graviceptive, microgravity (the vertical line "
+                f"τg* = {d['micro_tau_g_star_h']:.2f} h), proprio-graviceptive (τ̄m = τ̄r = τm = τr = 12 min); "
+                f"the {LABELS[solid]} case solid, the others dashed; shaded: the unstable (green) and stable "
+                f"(blue) sides of the solid case; diamond: the value the thesis prints. The dot: ℓ = {d['red_dot']['ell_cm']} cm, τg = {d['red_dot']['tau_g_h']:.0f} h "
+                f"(ℓ/ℓc = {d['red_dot']['ell_over_ell_c']:.3f}), the run of Fig. 3.5."
+                + (f" {len(d['scan_failures'])} scan line(s) failed, so a curve may be missing (full "
+                   "messages in the data): " + "; ".join(m if len(m) <= 140 else m[:139] + "…"
+                                                         for m in d["scan_failures"])
+                   if d.get("scan_failures") else ""))
+    return caption
 _METHOD_37 = ("continuation.boundaries.scan.stability_boundary in (τg, ℓ/ℓc) with box = model.hopf_box; microgravity "
               "τg* by the tracker on (3.47) with (3.48) as second route; rod-pg checked against (B.54). "
               "Caveat (ours, not the thesis'): at small τg (graviceptive: below about 4.5-5 h) a second "
@@ -354,7 +414,7 @@ def _register_37(panel: str, solid: str):
         return boundaries(quick)
 
     figure(f"fig3_7{panel}", f"Stability boundaries in (τg, ℓ/ℓc), {LABELS[solid]} case solid",
-           _CAPTION_37.format(LABELS[solid]), lambda data: _fig3_7_plot(data, solid),
+           _caption_37(solid), lambda data: _fig3_7_plot(data, solid),
            method=_METHOD_37)(compute)
     return compute
 
@@ -387,7 +447,8 @@ _ENGINE = "continuation.branches.hopf.hopf_points in ℓ/ℓc (box = model.hopf_
 
 
 @value("ell_star_gravi", "rod-gravi critical length ℓ*/ℓc (Table 3.1, τg = 20 h)", "0.895", "",
-       "Fig. 3.3b, Section 3.3.1")
+       "Fig. 3.3b, Section 3.3.1",
+       headline="ℓ*/ℓc, rod-gravi", figure="fig3_3b")
 def ell_star_gravi(quick: bool) -> Computed:
     from models.rods import gravi
     model = _gravi()
@@ -395,7 +456,8 @@ def ell_star_gravi(quick: bool) -> Computed:
     return Computed(hopf_of(model).value, _ENGINE, second, method)
 
 
-@value("ell_star_gravi_cm", "rod-gravi critical length ℓ*", "7.1", "cm", "Section 3.3.1", scale=0.01)
+@value("ell_star_gravi_cm", "rod-gravi critical length ℓ*", "7.1", "cm", "Section 3.3.1", scale=0.01,
+       headline="ℓ*, rod-gravi", figure="fig3_3b")
 def ell_star_gravi_cm(quick: bool) -> Computed:
     from models.rods import gravi
     model = _gravi()
@@ -419,7 +481,8 @@ def _register_pg_value(case: str):
         return Computed(hopf_of(model).value, _ENGINE, second, method)
 
     value(f"ell_star_pg_{case}", f"rod-pg critical length ℓ*/ℓc, τ̄r = {tau_rp} min, τ̄m = {tau_mp} min",
-          PG_PUBLISHED[case], "", f"Fig. 3.6{case}")(compute)
+          PG_PUBLISHED[case], "", f"Fig. 3.6{case}",
+          headline=f"ℓ*/ℓc, rod-pg, (τ̄r, τ̄m) = ({tau_rp}, {tau_mp}) min", figure=f"fig3_6{case}")(compute)
     return compute
 
 
@@ -427,7 +490,7 @@ ell_star_pg_a, ell_star_pg_b, ell_star_pg_c, ell_star_pg_d = (_register_pg_value
 
 
 @value("ell_star_pg_cm", "rod-pg critical length ℓ* (τ̄r = τ̄m = 12 min, τg = 20 h)", "6.56", "cm",
-       "Fig. 3.5 caption", scale=0.01)
+       "Fig. 3.5 caption", scale=0.01, headline="ℓ*, rod-pg (12, 12) min", figure="fig3_7c")
 def ell_star_pg_cm(quick: bool) -> Computed:
     from models.rods.separated import critical_length_separated
     model = _pg("a")
@@ -435,7 +498,23 @@ def ell_star_pg_cm(quick: bool) -> Computed:
                     critical_length_separated(20 * HOUR) * model.ell_c, "(B.54) solved for ℓ, × ℓc")
 
 
-@value("alpha0", "Greenhill's self-buckling constant α0", "7.837", "", "(3.36)")
+@value("flutter_period", "rod-gravi flutter period: limit cycle of the planar rod at ℓ = 0.91 ℓc", "88", "min",
+       "Section 3.3.1: '≈ 88 min, for a full cycle', Fig. 3.3c", scale=MINUTE,
+       headline="flutter period, rod-gravi at 0.91 ℓc", figure="fig3_3c")
+def flutter_period_value(quick: bool) -> Computed:
+    from reports.builders.rod_dynamics import planar_run
+    run = planar_run(quick)
+    if run.analysis.verdict != "limit_cycle":
+        from continuation.errors import NumericalFailure
+        raise NumericalFailure(f"planar rod at ℓ = 0.91 ℓc: no settled limit cycle ({run.analysis.verdict}: "
+                               f"{run.analysis.message})")
+    return Computed(run.analysis.period, "period of the settled limit cycle of the nonlinear planar rod "
+                    "(3.22)-(3.24) (Chebyshev collocation + DP5 DDE stepper, as Fig. 3.3c)",
+                    flutter_period(_gravi()), "2π/ξ of the flutter pair ±iξ at ℓ* (linear onset, (3.35))")
+
+
+@value("alpha0", "Greenhill's self-buckling constant α0", "7.837", "", "(3.36)", headline="α0, Greenhill's constant",
+       figure="fig3_3b")
 def alpha0_value(quick: bool) -> Computed:
     from models.rods.greenhill import alpha0, alpha0_shooting
     return Computed(alpha0(), "(9/4) j²_{−1/3,1} (first zero of J_{−1/3}, mpmath-polished)",
