@@ -2,7 +2,7 @@
 checked against certificates and classified by their first Lyapunov coefficient."""
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Callable, Sequence
 
 from continuation.certificates import count_unstable, pontryagin, verify_hopf
@@ -55,13 +55,26 @@ def notched_contour(radius: float, notch: float):
     return np.array([-1j * r, r - 1j * r, r + 1j * r, 1j * r, 1j * d, d + 1j * d, d - 1j * d, -1j * d, -1j * r])
 
 
+#: how much of the notch [0, δ] × [−δ, δ] the box search covers: Im ω ≥ NOTCH_FLOOR·δ above
+#: (and its mirror image), and the strip Re ω ≥ NOTCH_FLOOR·δ, |Im ω| ≤ NOTCH_FLOOR·δ around
+#: the real axis; the corner next to the singularity stays unsearched (there |Δ| leaves the
+#: double range and roots accumulate without end: the rods' near-zero family)
+NOTCH_FLOOR = 0.2
+
+
 def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False) -> Certificate:
     """Roots with Re ω > 0 for Δ with an essential singularity at ω = 0 (the rod models' Airy
-    determinants): winding number on :func:`notched_contour`, repeated at twice the radius.
+    determinants): winding number on :func:`notched_contour`, repeated at twice the radius,
+    plus the roots that a box search finds inside the notch.
 
-    The square of half-width ``notch`` around ω = 0 is not searched, and the radius is the
-    model's estimate, so the certificate is not a proof (``proof=False``) even in ball
-    arithmetic; the evidence records both.
+    The square of half-width ``notch`` around ω = 0 is not enclosed by the contour: roots can
+    accumulate at an essential singularity (thesis (3.35) has a family of them, unstable at
+    small τg).  Its parts away from the singularity are searched by
+    :func:`continuation.roots.box.roots_in_box` (:func:`notch_roots`) and every root found
+    there with Re ω > 0 is counted; the corner next to ω = 0 is not searched.  So the count
+    is a lower bound, never a proof (``proof=False``, ``evidence["count_is_lower_bound"]``),
+    even in ball arithmetic, and the radius is the model's estimate; the evidence records
+    what was excluded and what was searched.
 
     When the model supplies log Δ (``log_f``, e.g. the rods' normalised Airy determinants of
     (3.35), (3.60), formed from Airy products of size up to e^{20000} at τg ≈ 1 h) the winding
@@ -96,7 +109,71 @@ def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False
                                           f"roots, double precision {counts[0]}")
         evidence["ball"] = {k: str(v) for k, v in ball_evidence.items()}
         method = "argument-principle-ball (notched contour)"
-    return Certificate(counts[0], method, False, evidence)
+    inside = notch_roots(fn, notch)
+    unstable = [z for z in inside.roots if z.real > 0]
+    evidence["contour_count"] = counts[0]
+    evidence["notch_search"] = inside.evidence()
+    evidence["notch_unstable_roots"] = [{"re": z.real, "im": z.imag} for z in unstable]
+    evidence["notch_proven_empty"] = False
+    evidence["count_is_lower_bound"] = True
+    return Certificate(counts[0] + len(unstable), method, False, evidence)
+
+
+@dataclass(frozen=True)
+class NotchSearch:
+    """Roots found in the notch [0, δ] × [−δ, δ] by :func:`notch_roots`, and where it looked.
+
+    ``searched`` and ``failed`` are boxes (re0, re1, im0, im1); ``roots`` holds every root
+    found, conjugates included (searched or mirrored), with multiplicity repeated."""
+
+    roots: tuple
+    searched: tuple
+    failed: tuple
+    mirrored: bool
+
+    def evidence(self) -> dict:
+        return {"searched": [list(b) for b in self.searched],
+                "failed": [{"box": list(b), "reason": why} for b, why in self.failed],
+                "mirrored": self.mirrored, "roots_found": len(self.roots),
+                "not_searched": "the rest of the notch, next to the singularity"}
+
+
+def _real_symmetric(fn) -> bool:
+    """Δ(conj ω) = conj Δ(ω) (real coefficients), checked at two points of the notch."""
+    try:
+        return all(abs(fn.f(z.conjugate()) - fn.f(z).conjugate()) <= 1e-9 * abs(fn.f(z))
+                   for z in (0.137 + 0.291j, 0.311 + 0.173j))
+    except (NumericalFailure, ArithmeticError):
+        return False
+
+
+def notch_roots(fn, notch: float, floor: float = NOTCH_FLOOR) -> NotchSearch:
+    """Roots of ``fn`` in the notch [0, δ] × [−δ, δ] away from the singularity at ω = 0.
+
+    Boxes searched by :func:`continuation.roots.box.roots_in_box`: [0, δ] × [fδ, δ] (and
+    [0, δ] × [−δ, −fδ], or its roots mirrored when Δ is real on the real axis) and the strip
+    [fδ, δ] × [−fδ, fδ] around the real axis (where a real root such as the buckled rod's of
+    (3.35) at ℓ > ℓc lies).  A box whose search fails numerically is listed in ``failed``
+    with the reason; its roots are then missing from the count (which says it is a lower
+    bound in any case).
+    """
+    from continuation.roots.box import roots_in_box
+    d, h = float(notch), float(floor) * float(notch)
+    mirrored = _real_symmetric(fn)
+    boxes = [(0.0, d, h, d)] + ([] if mirrored else [(0.0, d, -d, -h)]) + [(h, d, -h, h)]
+    roots, searched, failed = [], [], []
+    for box in boxes:
+        try:
+            found = roots_in_box(fn, box)
+        except NumericalFailure as exc:
+            failed.append((box, str(exc)[:200]))
+            continue
+        searched.append(box)
+        for root in found.roots:
+            z = root.omega
+            copies = [z, z.conjugate()] if mirrored and box[2] > 0 else [z]
+            roots.extend(copies * root.multiplicity)
+    return NotchSearch(tuple(roots), tuple(searched), tuple(failed), mirrored)
 
 
 def certify_hopf_points(equation, points: Sequence[HopfPoint], *, values=None,

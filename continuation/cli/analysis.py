@@ -82,13 +82,21 @@ def run_check(args) -> int:
     model = make_model(args.model, args.set)
     fn = model.characteristic().bind()
     cert = certify(fn, exact=args.exact, method=args.method)
+    # a count that excludes part of the half-plane (a notch around an essential singularity)
+    # is a lower bound: zero found there does not make the system stable
+    lower_bound = bool(cert.evidence.get("count_is_lower_bound"))
+    stable = False if cert.unstable_roots else (None if lower_bound else True)
     payload = {"model": model.name, "unstable_roots": cert.unstable_roots, "method": cert.method,
-               "certified": bool(cert.proof), "stable": cert.unstable_roots == 0,
+               "certified": bool(cert.proof), "stable": stable,
+               "unstable_roots_lower_bound": lower_bound,
                "parameters": model.values, "evidence": cert.evidence}
     if args.json:
         emit_json(payload)
     else:
-        verdict = "stable" if cert.unstable_roots == 0 else f"{cert.unstable_roots} unstable root(s)"
+        at_least = "at least " if lower_bound else ""
+        verdict = (f"{at_least}{cert.unstable_roots} unstable root(s)" if cert.unstable_roots else
+                   "no unstable root found outside the unsearched notch (stability not established)"
+                   if lower_bound else "stable")
         print(f"{model.name}: {verdict} — {cert.method} ({'proof' if cert.proof else 'not a proof'})")
     return 0
 

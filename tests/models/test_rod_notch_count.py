@@ -1,0 +1,74 @@
+"""Counts that exclude the notch around the essential singularity ω̂ = 0 of (3.35) say so,
+and count every root the box search finds inside it.
+
+Regression: ``check rod-gravi --set ell_over_ell_c=1.5`` said ``"stable": true`` although the
+buckled rod's real root ω̂ ≈ +0.2463 lies in the notch [0, 0.25]²; at τg = 1 h the count left
+out the unstable members of the near-zero family inside the notch.
+"""
+import json
+import math
+
+import pytest
+from scipy.optimize import brentq
+
+from continuation.certificates.certify import certify
+from continuation.cli import main
+from models.rods.gravi import RodGravi
+
+HOUR = 3600.0
+
+
+def _real_root_by_bisection(fn, lo, hi):
+    """A real root of F by Brent's method on Re F (F is real on the real axis): a second
+    route, independent of the box search and of Newton."""
+    return brentq(lambda x: fn.f(complex(x)).real, lo, hi, xtol=1e-14)
+
+
+@pytest.mark.parametrize("ell_over_ell_c", [1.5, 1.7])
+def test_buckled_rod_root_in_the_notch_is_counted(ell_over_ell_c):
+    fn = RodGravi(ell_over_ell_c=ell_over_ell_c).characteristic().bind()
+    cert = certify(fn)
+    assert cert.unstable_roots >= 1 and not cert.proof
+    assert cert.evidence["count_is_lower_bound"] and not cert.evidence["notch_proven_empty"]
+    found = [complex(r["re"], r["im"]) for r in cert.evidence["notch_unstable_roots"]]
+    real = [z.real for z in found if abs(z.imag) < 1e-12]
+    assert real
+    # the sign change of F on the real axis brackets the same root
+    reference = _real_root_by_bisection(fn, 0.5 * real[0], min(0.25, 1.5 * real[0]))
+    assert real[0] == pytest.approx(reference, abs=1e-10)
+    if ell_over_ell_c == 1.5:
+        assert reference == pytest.approx(0.246292909, abs=1e-9)
+
+
+def test_check_cli_never_says_stable_with_an_unsearched_notch(capsys):
+    assert main(["check", "rod-gravi", "--set", "ell_over_ell_c=1.5", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["stable"] is False and out["certified"] is False and out["unstable_roots"] >= 1
+    assert out["unstable_roots_lower_bound"] is True
+    # at the thesis' default length nothing is found, and stability is not claimed either
+    assert main(["check", "rod-gravi", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["unstable_roots"] == 0 and out["stable"] is None and out["certified"] is False
+
+
+@pytest.mark.slow
+def test_one_hour_counts_the_family_members_inside_the_notch():
+    """τg = 1 h (ℓ = 6 cm): the contour sees 18 unstable roots; the box search of the notch
+    finds the family's members there (the brief's box [0.02, 0.6] × [0, 3] alone holds 21 in
+    the upper half); every one found is in the count, with its conjugate."""
+    fn = RodGravi(tau_g=HOUR).characteristic().bind()
+    cert = certify(fn)
+    notch = [complex(r["re"], r["im"]) for r in cert.evidence["notch_unstable_roots"]]
+    assert cert.evidence["contour_count"] == 18
+    assert cert.unstable_roots == 18 + len(notch)
+    upper = [z for z in notch if z.imag > 0]
+    assert len(upper) == len(notch) // 2 >= 21
+    # the members follow the asymptotic law Re ω̂ ≈ (Im ω̂)² (2 − L/κ) of the family
+    p = fn.values
+    ell = p["ell_over_ell_c"] * RodGravi().ell_c
+    kappa = p["beta"] * (ell / p["r"]) * p["tau_r"] / p["tau_g"]
+    from models.rods.greenhill import alpha0
+    y = alpha0() * p["ell_over_ell_c"] ** 3
+    deep = min(upper, key=lambda z: z.imag)
+    law = deep.imag ** 2 * (2 - (3 * math.log(kappa / deep.imag) - math.log(y)) / kappa)
+    assert deep.real == pytest.approx(law, rel=0.05)
