@@ -13,7 +13,7 @@ from typing import Mapping
 import numpy as np
 
 from continuation.boundaries.tracer import BoundaryOptions, BoundaryProblem, classify_regions, trace_boundary
-from continuation.errors import NumericalFailure
+from continuation.errors import CertificateDisagreement, NumericalFailure
 from continuation.branches.hopf import hopf_points
 from continuation.roots.box import rightmost_roots
 
@@ -138,7 +138,17 @@ def point_analysis(equation, point: Mapping[str, float], *, box=DEFAULT_BOX) -> 
         root = rightmost_root(fn, box)
     except NumericalFailure:   # no root in the box (e.g. the rods' box excludes the real axis)
         root = None
+    # roots the certificate found outside the box (in the notch around an essential
+    # singularity) belong to the spectrum too
+    extra = [complex(z["re"], z["im"]) for z in cert.evidence.get("notch_unstable_roots", ())]
+    candidates = ([] if root is None else [root]) + extra
+    if candidates:
+        root = max(candidates, key=lambda w: w.real)
+    if root is not None and root.real > 0 and cert.unstable_roots == 0:
+        raise CertificateDisagreement(f"{fn.equation.name}: a root {root:.6g} with Re ω > 0 beside "
+                                      f"an unstable-root count 0 at {dict(point)}")
     return {**{k: float(v) for k, v in point.items()}, "unstable_roots": cert.unstable_roots,
+            "unstable_roots_lower_bound": bool(cert.evidence.get("count_is_lower_bound")),
             "spectral_abscissa": None if root is None else root.real,
             "rightmost_re": None if root is None else root.real,
             "rightmost_im": None if root is None else abs(root.imag),

@@ -122,7 +122,8 @@ def sweep_point(model_name: str, settings: tuple, names: tuple, point: dict) -> 
     for cli_name, eq_name in names:
         eq_point[eq_name] = equation_parameter(model, equation, cli_name, (repr(point[cli_name]),))[1][0]
     row = point_analysis(equation, eq_point, box=getattr(model, "hopf_box", None) or _default_box())
-    return {k: row[k] for k in ("unstable_roots", "spectral_abscissa", "certified", "rightmost_im", "method")}
+    return {k: row[k] for k in ("unstable_roots", "unstable_roots_lower_bound", "spectral_abscissa",
+                                "certified", "rightmost_im", "method")}
 
 
 def run_sweep(args) -> int:

@@ -99,8 +99,8 @@ def _check_against_mp(tau_g, ell):
     log_f, dlog_f = _mp_route(fn)
     wind = winding_number(None, notched_contour(fn.unstable_radius(), 0.25), log_f=log_f,
                           dlog_f=dlog_f)
-    assert wind.count == cert.unstable_roots
-    return cert.unstable_roots
+    assert wind.count == cert.evidence["contour_count"]
+    return cert.evidence["contour_count"]
 
 
 def test_count_at_one_hour_agrees_with_mpmath_route():
@@ -148,4 +148,5 @@ def test_sweep_over_grid_with_one_hour_has_no_failures(tmp_path):
                    out=tmp_path / "atlas.jsonl", on_error="record")
     assert not [r for r in result.rows if r.get("error")]
     counts = {(r["tau_g"], r["ell_over_ell_c"]): r["unstable_roots"] for r in result.rows}
-    assert counts[(HOUR, 0.3)] == 6 and counts[(2 * HOUR, 0.3)] == 0
+    # at 1 h, 6 on the notched contour and 20 members of the near-zero family inside the notch
+    assert counts[(HOUR, 0.3)] == 26 and counts[(2 * HOUR, 0.3)] == 0

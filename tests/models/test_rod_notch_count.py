@@ -72,3 +72,18 @@ def test_one_hour_counts_the_family_members_inside_the_notch():
     deep = min(upper, key=lambda z: z.imag)
     law = deep.imag ** 2 * (2 - (3 * math.log(kappa / deep.imag) - math.log(y)) / kappa)
     assert deep.real == pytest.approx(law, rel=0.05)
+
+
+def test_sweep_counts_agree_with_the_spectral_abscissa(tmp_path):
+    """Regression: a sweep over ℓ/ℓc 1.4-1.8 wrote unstable_roots 0 beside a spectral
+    abscissa +0.246.  Now a positive abscissa always comes with a positive count."""
+    import functools
+    from continuation.atlas.sweep import grid, sweep
+    from continuation.cli.atlas import sweep_point
+    analysis = functools.partial(sweep_point, "rod-gravi", (), (("ell_over_ell_c", "ell_over_ell_c"),))
+    result = sweep(grid(ell_over_ell_c=[1.4, 1.6, 1.8]), analysis, out=tmp_path / "a.jsonl",
+                   on_error="raise")
+    for row in result.rows:
+        assert row["spectral_abscissa"] > 0.1
+        assert row["unstable_roots"] >= 1 and row["unstable_roots_lower_bound"]
+        assert row["certified"] is False
