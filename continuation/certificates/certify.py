@@ -41,40 +41,63 @@ def certify(fn, *, exact: bool = False, method: str = "auto") -> Certificate:
     if radius is None:
         raise ValueError(f"{fn.equation.name}: no proven bound on unstable roots (the model supplies "
                          "quasi-polynomial coefficients or unstable_radius)")
-    if any(abs(z) < 1e-12 for z in fn.singular_points()):
-        return notched_count(fn, radius, exact=exact)
+    # essential singularities on or near the imaginary axis, or right of it, are notched out
+    centres = tuple(z for z in fn.singular_points() if z.real > -0.25)
+    if centres:
+        return notched_count(fn, radius, exact=exact, centres=centres)
     if exact:
         return count_unstable(fn, radius=radius, exact=True, f_acb=fn.f_acb)
     return count_unstable(fn, radius=radius)
 
 
-def notched_contour(radius: float, notch: float):
-    """The rectangle [0, R] × [−R, R] with the square [0, δ] × [−δ, δ] cut out (counter-clockwise)."""
+def notched_contour(radius: float, notch: float, centres=(0j,)):
+    """The rectangle [0, R] × [−R, R] with a notch cut out at each singular point (counter-clockwise).
+
+    The notch about s is [0, max(Re s, 0) + δ] × [Im s − δ, Im s + δ] (:func:`notches`: the
+    square [0, δ] × [−δ, δ] for s = 0); overlapping notches are merged."""
     import numpy as np
-    r, d = float(radius), float(notch)
-    return np.array([-1j * r, r - 1j * r, r + 1j * r, 1j * r, 1j * d, d + 1j * d, d - 1j * d, -1j * d, -1j * r])
+    r = float(radius)
+    path = [-1j * r, r - 1j * r, r + 1j * r, 1j * r]
+    for re1, lo, hi in sorted(notches(centres, notch), key=lambda n: -n[2]):
+        path += [1j * hi, re1 + 1j * hi, re1 + 1j * lo, 1j * lo]
+    return np.array(path + [-1j * r])
 
 
-#: how much of the notch [0, δ] × [−δ, δ] the box search covers: Im ω ≥ NOTCH_FLOOR·δ above
-#: (and its mirror image), and the strip Re ω ≥ NOTCH_FLOOR·δ, |Im ω| ≤ NOTCH_FLOOR·δ around
-#: the real axis; the corner next to the singularity stays unsearched (there |Δ| leaves the
-#: double range and roots accumulate without end: the rods' near-zero family)
+def notches(centres, notch: float) -> list[tuple[float, float, float]]:
+    """(Re extent, Im low, Im high) of the notches about ``centres``, merged where they overlap."""
+    spans = sorted((max(z.real, 0.0) + notch, z.imag - notch, z.imag + notch) for z in centres)
+    spans.sort(key=lambda n: n[1])
+    merged = []
+    for re1, lo, hi in spans:
+        if merged and lo <= merged[-1][2]:
+            m = merged[-1]
+            merged[-1] = (max(m[0], re1), m[1], max(m[2], hi))
+        else:
+            merged.append((re1, lo, hi))
+    return merged
+
+
+#: how much of a notch the box search covers: all of it but the square of half-width
+#: NOTCH_FLOOR·δ about the singular point (there |Δ| leaves the double range and roots
+#: accumulate without end: the rods' near-zero family)
 NOTCH_FLOOR = 0.2
 
 
-def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False) -> Certificate:
-    """Roots with Re ω > 0 for Δ with an essential singularity at ω = 0 (the rod models' Airy
-    determinants): winding number on :func:`notched_contour`, repeated at twice the radius,
-    plus the roots that a box search finds inside the notch.
+def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False,
+                  centres=(0j,)) -> Certificate:
+    """Roots with Re ω > 0 for Δ with essential singularities in Re ω ≥ −δ (the rod models'
+    Airy determinants): winding number on :func:`notched_contour`, repeated at twice the
+    radius, plus the roots that a box search finds inside the notches.
 
-    The square of half-width ``notch`` around ω = 0 is not enclosed by the contour: roots can
-    accumulate at an essential singularity (thesis (3.35) has a family of them, unstable at
-    small τg).  Its parts away from the singularity are searched by
-    :func:`continuation.roots.box.roots_in_box` (:func:`notch_roots`) and every root found
-    there with Re ω > 0 is counted; the corner next to ω = 0 is not searched.  So the count
-    is a lower bound, never a proof (``proof=False``, ``evidence["count_is_lower_bound"]``),
-    even in ball arithmetic, and the radius is the model's estimate; the evidence records
-    what was excluded and what was searched.
+    The notches about the singular points ``centres`` (ω = 0 for (3.35); for (3.60) also the
+    zeros of its proprioceptive factor a(ω̂), in Re ω̂ > 0 below the microgravity τg*) are not
+    enclosed by the contour: roots can accumulate at an essential singularity (thesis (3.35)
+    has such a family, unstable at small τg).  Their parts away from the singular point are
+    searched by :func:`continuation.roots.box.roots_in_box` (:func:`notch_roots`) and every
+    root found there with Re ω > 0 is counted; the square next to each singular point is not
+    searched.  So the count is a lower bound, never a proof (``proof=False``,
+    ``evidence["count_is_lower_bound"]``), even in ball arithmetic, and the radius is the
+    model's estimate; the evidence records what was excluded and what was searched.
 
     When the model supplies log Δ (``log_f``, e.g. the rods' normalised Airy determinants of
     (3.35), (3.60), formed from Airy products of size up to e^{20000} at τg ≈ 1 h) the winding
@@ -83,13 +106,20 @@ def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False
     records ``log_min_abs_at_R`` (min log|Δ| on the contour).
     """
     from continuation.certificates.argument import log_route, winding_number
-    counts, evidence = [], {"notch": notch, "radius": radius, "excluded": f"[0, {notch}] x [-{notch}, {notch}]"}
+    cuts = notches(centres, notch)
+    counts, evidence = [], {"notch": notch, "radius": radius,
+                            "excluded": "; ".join(f"[0, {re1:.6g}] x [{lo:.6g}, {hi:.6g}]"
+                                                  for re1, lo, hi in cuts),
+                            "singular_points": [{"re": z.real, "im": z.imag} for z in centres]}
     partitions = []
     logs = log_route(fn)
     if logs:
         evidence["evaluation"] = "log Δ (model's log_f)"
     for r in (radius, 2 * radius):
-        w = winding_number(fn.f, notched_contour(r, notch), df=fn.df, **logs)
+        if any(hi >= r or -lo >= r or re1 >= r for re1, lo, hi in cuts):
+            raise NumericalFailure(f"{fn.equation.name}: a singular point lies outside the model's "
+                                   f"radius {r:g}; the radius is too small")
+        w = winding_number(fn.f, notched_contour(r, notch, centres), df=fn.df, **logs)
         counts.append(w.count)
         partitions.append(w.points)
         evidence[f"count_at_{r:g}"] = w.count
@@ -102,14 +132,14 @@ def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False
     method = "argument-principle (notched contour)"
     if exact:
         from continuation.certificates.ball import ball_winding
-        ball_count, ball_evidence = ball_winding(notched_contour(radius, notch), f_acb=fn.f_acb,
-                                                 start=partitions[0])
+        ball_count, ball_evidence = ball_winding(notched_contour(radius, notch, centres),
+                                                 f_acb=fn.f_acb, start=partitions[0])
         if ball_count != counts[0]:
             raise CertificateDisagreement(f"{fn.equation.name}: ball arithmetic counts {ball_count} unstable "
                                           f"roots, double precision {counts[0]}")
         evidence["ball"] = {k: str(v) for k, v in ball_evidence.items()}
         method = "argument-principle-ball (notched contour)"
-    inside = notch_roots(fn, notch)
+    inside = notch_roots(fn, notch, centres)
     unstable = [z for z in inside.roots if z.real > 0]
     evidence["contour_count"] = counts[0]
     evidence["notch_search"] = inside.evidence()
@@ -121,7 +151,7 @@ def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False
 
 @dataclass(frozen=True)
 class NotchSearch:
-    """Roots found in the notch [0, δ] × [−δ, δ] by :func:`notch_roots`, and where it looked.
+    """Roots found in the notches by :func:`notch_roots`, and where it looked.
 
     ``searched`` and ``failed`` are boxes (re0, re1, im0, im1); ``roots`` holds every root
     found, conjugates included (searched or mirrored), with multiplicity repeated."""
@@ -135,11 +165,11 @@ class NotchSearch:
         return {"searched": [list(b) for b in self.searched],
                 "failed": [{"box": list(b), "reason": why} for b, why in self.failed],
                 "mirrored": self.mirrored, "roots_found": len(self.roots),
-                "not_searched": "the rest of the notch, next to the singularity"}
+                "not_searched": "the square next to each singular point"}
 
 
 def _real_symmetric(fn) -> bool:
-    """Δ(conj ω) = conj Δ(ω) (real coefficients), checked at two points of the notch."""
+    """Δ(conj ω) = conj Δ(ω) (real coefficients), checked at two points."""
     try:
         return all(abs(fn.f(z.conjugate()) - fn.f(z).conjugate()) <= 1e-9 * abs(fn.f(z))
                    for z in (0.137 + 0.291j, 0.311 + 0.173j))
@@ -147,20 +177,39 @@ def _real_symmetric(fn) -> bool:
         return False
 
 
-def notch_roots(fn, notch: float, floor: float = NOTCH_FLOOR) -> NotchSearch:
-    """Roots of ``fn`` in the notch [0, δ] × [−δ, δ] away from the singularity at ω = 0.
+def _notch_boxes(re1: float, lo: float, hi: float, hole) -> list[tuple]:
+    """The notch [0, re1] × [lo, hi] minus the square ``hole`` = (x0, x1, y0, y1), as boxes."""
+    x0, x1, y0, y1 = hole
+    x0, x1 = max(x0, 0.0), min(x1, re1)
+    y0, y1 = max(y0, lo), min(y1, hi)
+    boxes = [(0.0, re1, y1, hi), (0.0, re1, lo, y0), (0.0, x0, y0, y1), (x1, re1, y0, y1)]
+    return [b for b in boxes if b[1] - b[0] > 1e-12 and b[3] - b[2] > 1e-12]
 
-    Boxes searched by :func:`continuation.roots.box.roots_in_box`: [0, δ] × [fδ, δ] (and
-    [0, δ] × [−δ, −fδ], or its roots mirrored when Δ is real on the real axis) and the strip
-    [fδ, δ] × [−fδ, fδ] around the real axis (where a real root such as the buckled rod's of
-    (3.35) at ℓ > ℓc lies).  A box whose search fails numerically is listed in ``failed``
-    with the reason; its roots are then missing from the count (which says it is a lower
-    bound in any case).
+
+def notch_roots(fn, notch: float, centres=(0j,), floor: float = NOTCH_FLOOR) -> NotchSearch:
+    """Roots of ``fn`` in the notches of :func:`notched_contour`, away from the singular points.
+
+    Each notch minus the square of half-width ``floor``·δ about its singular point is tiled by
+    boxes searched with :func:`continuation.roots.box.roots_in_box`; for ω = 0 this is
+    [0, δ] × [fδ, δ], its mirror image and the strip [fδ, δ] × [−fδ, fδ] about the real axis
+    (where a real root such as the buckled rod's of (3.35) at ℓ > ℓc lies).  When Δ is real on
+    the real axis, boxes in the lower half-plane are not searched: the roots found above are
+    mirrored.  A box whose search fails numerically is listed in ``failed`` with the reason;
+    its roots are then missing from the count (which says it is a lower bound in any case).
     """
     from continuation.roots.box import roots_in_box
-    d, h = float(notch), float(floor) * float(notch)
+    g = float(floor) * float(notch)
     mirrored = _real_symmetric(fn)
-    boxes = [(0.0, d, h, d)] + ([] if mirrored else [(0.0, d, -d, -h)]) + [(h, d, -h, h)]
+    boxes = []
+    for re1, lo, hi in notches(centres, notch):
+        holes = [z for z in centres if lo <= z.imag <= hi]
+        z = min(holes, key=abs)
+        for box in _notch_boxes(re1, lo, hi, (z.real - g, z.real + g, z.imag - g, z.imag + g)):
+            if mirrored and box[3] <= 0:
+                continue
+            if mirrored and box[2] < 0 < box[3] and box[2] != -box[3]:
+                box = (box[0], box[1], min(box[2], -box[3]), max(box[3], -box[2]))
+            boxes.append(box)
     roots, searched, failed = [], [], []
     for box in boxes:
         try:
@@ -171,8 +220,8 @@ def notch_roots(fn, notch: float, floor: float = NOTCH_FLOOR) -> NotchSearch:
         searched.append(box)
         for root in found.roots:
             z = root.omega
-            copies = [z, z.conjugate()] if mirrored and box[2] > 0 else [z]
-            roots.extend(copies * root.multiplicity)
+            mirror = mirrored and box[2] >= 0 and abs(z.imag) > 1e-12
+            roots.extend(([z, z.conjugate()] if mirror else [z]) * root.multiplicity)
     return NotchSearch(tuple(roots), tuple(searched), tuple(failed), mirrored)
 
 

@@ -24,6 +24,7 @@ from models.rods.common import RodModel
 from models.rods.evaluate import make_evaluators, robust_partials
 from models.rods import ball
 from models.rods.greenhill import alpha0, alpha0_bessel
+from models.rods.near_zero import pg_singular_points
 
 EQUATION_PARAMETERS = ("ell_over_ell_c", "tau_g", "tau_r", "tau_m", "tau_rp", "tau_mp", "beta",
                        "eta", "r", "E", "rho", "g")
@@ -96,7 +97,7 @@ class RodPG(RodModel):
             name="rod-pg (3.60)", f=f, df_domega=df_domega, f_mp=f_mp,
             df_domega_mp=df_domega_mp, log_f=log_f, dlog_f_domega=dlog_f_domega,
             df_dparams={"ell_over_ell_c": _df_dell_over_ell_c, "tau_g": _df_dtau_g},
-            f_acb=ball.pg_acb, unstable_radius=ball.pg_unstable_radius, singular_points=ball.pg_singular_points,
+            f_acb=ball.pg_acb, unstable_radius=ball.pg_unstable_radius, singular_points=pg_singular_points,
             expression=("pi/(2k) [Ai(x0)(b Bi(x1) + 2 a k Bi'(x1)) - "
                         "Bi(x0)(b Ai(x1) + 2 a k Ai'(x1))], k^3 = c/a, "
                         "x1 = b^2/(4 a^2 k^2), x0 = x1 - k, (a, b, c) of (3.59), tau_s = tau_r"))
