@@ -70,3 +70,114 @@ def pg_singular_points(ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, beta
     poles = (0.0, -tau_r / tau_m) + ((-tau_r / tau_mp,) if tau_mp > 0 else ())
     return poles + proprioceptive_zeros(float(tau_g), float(tau_r), float(tau_rp),
                                         float(tau_mp), float(eta))
+
+
+# ---------------------------------------------------------------------------------------------
+# the family's stability boundary
+
+
+def family_window(equation, fn) -> tuple[float, float, float, float]:
+    """The box (re0, re1, im0, im1) of ω̂ where the top members of the family lie.
+
+    rod-gravi: below the flutter pair (Im ω̂ ≈ 0.8) and above the dense tail,
+    0.15 ≤ Im ω̂ ≤ 0.7 (measured: the rightmost member has Im ω̂ 0.16-0.57 for
+    ℓ/ℓc 0.3-0.97, τg 2-6 h).  rod-pg: right of and below the zero s of a(ω̂) in the upper
+    half-plane, Re s + 0.012 ≤ Re ω̂ ≤ Re s + 0.05, Im s − 0.05 ≤ Im ω̂ ≤ Im s (measured: the
+    rightmost members at τg 3.6-4 h lie there, 0.02-0.04 from s; closer to s they are too
+    dense to separate).
+    """
+    if equation.name.startswith("rod-pg"):
+        s = max((z for z in fn.singular_points() if z.imag > 0.05), key=lambda z: z.real)
+        return (s.real + 0.0123, s.real + 0.05, s.imag - 0.05, s.imag - 0.0011)
+    return (-0.15, 0.5, 0.15, 0.7)
+
+
+def _family_roots(equation, fn) -> list[complex]:
+    return list(roots_in_box(fn, family_window(equation, fn)).omegas)
+
+
+def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
+                       values=None, *, x0: float | None = None, scan: int = 7,
+                       members: int = 4, options=None):
+    """Hopf curves of the family's top members in the plane x × y (e.g. ℓ/ℓc × τg).
+
+    At ``x0`` (default: the middle of the x range) the free parameter y is scanned at
+    ``scan`` values; where the rightmost root in :func:`family_window` changes the sign of
+    its real part, the crossing is refined (:func:`continuation.boundaries.tracer.find_start`)
+    and, from the roots of the window there, the crossings of up to ``members`` − 1 further
+    members.  Each is traced by the engine's pseudo-arclength tracer
+    (:func:`continuation.boundaries.tracer.trace_boundary`).  The family is stable above the
+    upper envelope of the curves in y (for y = τg: larger growth times) — see
+    :func:`envelope`.
+
+    Returns
+    -------
+    list of BoundaryCurve
+        Distinct curves, first the one of the rightmost member at ``x0``.
+
+    Raises
+    ------
+    NumericalFailure
+        When no member of the family crosses Re ω̂ = 0 in the y range at ``x0``.
+    """
+    import numpy as np
+    from continuation.boundaries.tracer import (BoundaryOptions, BoundaryProblem, find_start,
+                                                trace_boundary)
+    from continuation.errors import NumericalFailure
+    problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
+    x0 = 0.5 * (problem.x.lo + problem.x.hi) if x0 is None else float(x0)
+    options = options or BoundaryOptions(step=0.05, max_step=0.1, on_failure="stop")
+    ys = np.geomspace(problem.y.lo, problem.y.hi, scan) if problem.y.lo > 0 else \
+        np.linspace(problem.y.lo, problem.y.hi, scan)
+    rightmost = []
+    for v in ys:
+        try:
+            found = _family_roots(equation, problem.bind(x0, float(v)))
+        except NumericalFailure:
+            found = []
+        rightmost.append(max(found, key=lambda w: w.real) if found else None)
+    starts = []
+    for k in range(scan - 1):
+        a, b = rightmost[k], rightmost[k + 1]
+        if a is None or b is None or (a.real > 0) == (b.real > 0):
+            continue
+        t = a.real / (a.real - b.real)
+        guess = (abs(a.imag + t * (b.imag - a.imag)), ys[k] + t * (ys[k + 1] - ys[k]))
+        try:
+            starts.append(find_start(problem, x=x0, guess=guess))
+        except NumericalFailure:
+            continue
+        break
+    if not starts:
+        raise NumericalFailure(f"{equation.name}: no member of the root family crosses Re ω̂ = 0 "
+                               f"for {problem.y.name} in [{problem.y.lo:g}, {problem.y.hi:g}] at "
+                               f"{problem.x.name} = {x0:g}")
+    first = starts[0]
+    others = sorted(_family_roots(equation, problem.bind(first.x, first.y)),
+                    key=lambda w: -w.real)
+    for w in others:
+        if len(starts) >= members:
+            break
+        if abs(w.imag - first.xi) < 1e-3 or w.real < -0.1:
+            continue
+        try:
+            start = find_start(problem, x=x0, guess=(w.imag, first.y))
+        except NumericalFailure:
+            continue
+        if all(abs(start.xi - s.xi) > 1e-4 for s in starts):
+            starts.append(start)
+    return [trace_boundary(problem, s, options) for s in starts]
+
+
+def envelope(curves, x_values):
+    """The upper envelope max over ``curves`` of y at each x (NaN where no curve reaches x):
+    for y = τg the growth time below which the family has an unstable member."""
+    import numpy as np
+    out = np.full(len(x_values), np.nan)
+    for c in curves:
+        order = np.argsort(c.x)
+        cx, cy = c.x[order], c.y[order]
+        inside = (x_values >= cx[0]) & (x_values <= cx[-1])
+        y = np.interp(x_values, cx, cy)
+        out = np.where(inside, np.fmax(out, y), out)
+    return out
