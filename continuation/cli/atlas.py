@@ -56,6 +56,23 @@ def run_boundary(args) -> int:
         raise UsageError("--x/--y: need two different parameters")
     box = getattr(model, "hopf_box", None) or _default_box()
     curves = stability_boundary(equation, x, y, box=box, points=args.points)
+    # a model may label its Hopf curves and know of further boundaries (the rods' flutter
+    # pair and near-zero root family); a curve found twice is kept once
+    unique = []
+    for c in curves:
+        if not any(_same_curve(c, d) or _same_curve(d, c) for d in unique):
+            unique.append(c)
+    curves = unique
+    label = getattr(model, "boundary_kind", None)
+    kinds = [label(equation, c) if label else "hopf" for c in curves]
+    extra = getattr(model, "extra_boundaries", None)
+    notes = {}
+    for kind, more, note in (extra(equation, x, y) if extra is not None else ()):
+        notes[kind] = note
+        for c in more:
+            if not any(_same_curve(c, d) or _same_curve(d, c) for d in curves):
+                curves = curves + [c]
+                kinds.append(kind)
     region_map = None
     if args.plot and args.regions:
         region_map = regions(equation, x, y, n=args.regions, box=box)
@@ -69,17 +86,46 @@ def run_boundary(args) -> int:
     if args.plot:
         from continuation.boundaries.tracer import plot_boundary
         plot_boundary(curves, region_map, path=args.plot, title=f"{model.name}: Hopf boundary",
-                      xlabel=x[0], ylabel=y[0], labels=[f"ξ ≈ {c.xi[0]:.3g}" for c in curves])
+                      xlabel=x[0], ylabel=y[0],
+                      labels=[f"{k}, ξ ≈ {c.xi[0]:.3g}" for k, c in zip(kinds, curves)])
     payload = {"model": model.name, "x": x[0], "y": y[0], "x_range": [x[1], x[2]], "y_range": [y[1], y[2]],
-               "curves": [c.as_json() for c in curves],
+               "curves": [{**c.as_json(), "kind": k} for k, c in zip(kinds, curves)],
                "evaluations_per_point": [c.evaluations_per_point for c in curves]}
+    if notes:
+        payload["notes"] = notes
+        payload["region"] = ("stable where every curve is crossed on its stable side: the flutter "
+                             "pair and each member of the root family stable (the family's "
+                             "curves bound it from below in growth time)")
     if args.json:
         emit_json(payload)
     else:
         print(f"{model.name}: {len(curves)} boundary curve(s) in {x[0]} × {y[0]}")
-        for c in curves:
-            print(f"  {len(c)} points, ξ from {c.xi.min():.6g} to {c.xi.max():.6g}, stop: {', '.join(c.status)}")
+        for k, c in zip(kinds, curves):
+            print(f"  {k}: {len(c)} points, ξ from {c.xi.min():.6g} to {c.xi.max():.6g}, stop: {', '.join(c.status)}")
+        for kind, note in notes.items():
+            print(f"  {kind}: {note}")
     return 0
+
+
+def _same_curve(a, b) -> bool:
+    """Is one traced curve a piece of the other?  Every point of ``a`` lies on the polyline
+    of ``b`` to 1e-3 of the box (x, y scaled by their spans) with the same frequency to 1e-3."""
+    sx = max(float(np.ptp(np.r_[a.x, b.x])), 1e-300)
+    sy = max(float(np.ptp(np.r_[a.y, b.y])), 1e-300)
+    q = np.column_stack([b.x / sx, b.y / sy])
+    if len(q) < 2:
+        q = np.vstack([q, q])
+    p0, seg = q[:-1], q[1:] - q[:-1]
+    length2 = np.maximum(np.einsum("ij,ij->i", seg, seg), 1e-300)
+    for px, py, pxi in zip(a.x, a.y, a.xi):
+        p = np.array([px / sx, py / sy])
+        t = np.clip(np.einsum("ij,ij->i", p - p0, seg) / length2, 0.0, 1.0)
+        d = np.hypot(*(p0 + t[:, None] * seg - p).T)
+        k = int(np.argmin(d))
+        xi = b.xi[k] + t[k] * (b.xi[min(k + 1, len(b.xi) - 1)] - b.xi[k])
+        if d[k] > 1e-3 or abs(xi - pxi) > 1e-3 * max(abs(pxi), 1e-3):
+            return False
+    return True
 
 
 def _default_box():

@@ -33,6 +33,16 @@ class RodModel(Model):
     hopf_box = (-0.6, 0.6, 0.3, 3.0)
     default_box = (-0.6, 0.6, 0.3, 3.0)
 
+    def boundary_kind(self, equation, curve) -> str:
+        """``"flutter"`` or ``"near_zero"`` (:func:`models.rods.near_zero.curve_kind`)."""
+        from models.rods.near_zero import curve_kind
+        return curve_kind(self, equation, curve)
+
+    def extra_boundaries(self, equation, x, y, values=None):
+        """The near-zero family's boundary (:func:`models.rods.near_zero.extra_boundaries`)."""
+        from models.rods.near_zero import extra_boundaries
+        return extra_boundaries(self, equation, x, y, values)
+
     def hopf_extra(self, name: str, point) -> dict:
         """``ell_over_ell_c`` and ``ell`` (m) of a Hopf point along ℓ (the `hopf --json` fields)."""
         if name != "ell_over_ell_c":

@@ -181,3 +181,37 @@ def envelope(curves, x_values):
         y = np.interp(x_values, cx, cy)
         out = np.where(inside, np.fmax(out, y), out)
     return out
+
+
+def extra_boundaries(model, equation, x, y, values=None) -> list[tuple[str, list, str]]:
+    """``[(kind, curves, note)]`` for ``motility boundary``: the family's curves, kind
+    ``"near_zero"`` (an empty list and the reason when no member crosses in the box)."""
+    from continuation.errors import NumericalFailure
+    where = ("accumulates at ω̂ = 0" if model.name == "rod-gravi" else
+             "accumulates at the zeros of a(ω̂), the microgravity equation (3.47)")
+    try:
+        curves = near_zero_boundary(equation, x, y, values)
+    except NumericalFailure as exc:
+        return [("near_zero", [], f"root family that {where}: {exc}")]
+    return [("near_zero", curves, f"Hopf curves of the top members of the root family that {where}")]
+
+
+#: rod-gravi: Hopf curves with every ξ below this are the family's (the flutter pair has
+#: ξ ≈ 0.86 at ℓ*; the family's top members ξ ≤ 0.57 where measured, τg 1-12 h)
+GRAVI_FAMILY_XI_MAX = 0.7
+
+
+def curve_kind(model, equation, curve, values=None) -> str:
+    """``"near_zero"`` for a Hopf curve of a member of the root family, else ``"flutter"``.
+
+    rod-gravi: ξ < GRAVI_FAMILY_XI_MAX all along.  rod-pg: ξ within 0.06 of Im s, s the zero
+    of a(ω̂) in the upper half-plane at the curve's first point (the members lie 0.02-0.04
+    from s)."""
+    import numpy as np
+    if model.name == "rod-pg":
+        point = {curve.x_name: float(curve.x[0]), curve.y_name: float(curve.y[0])}
+        fn = equation.bind(dict(values or {}), **point)
+        tops = [z.imag for z in fn.singular_points() if z.imag > 0.05]
+        near = tops and min(abs(curve.xi[0] - t) for t in tops) < 0.06
+        return "near_zero" if near else "flutter"
+    return "near_zero" if float(np.max(curve.xi)) < GRAVI_FAMILY_XI_MAX else "flutter"
