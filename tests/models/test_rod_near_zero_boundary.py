@@ -1,0 +1,128 @@
+"""The near-zero family's stability boundary τg_nz(ℓ/ℓc): Hopf curves of the family's top
+members, traced by the engine's pseudo-arclength tracer, confirmed by complex shooting of
+the boundary problem (3.33) / (3.58) (no Airy function involved) and by the planar time
+stepper of (3.22)."""
+import functools
+import math
+
+import numpy as np
+import pytest
+
+from continuation.dde.limit_cycle import growth_rate
+from continuation.roots.newton import newton
+from continuation.roots.shooting import confirm_root, shooting_characteristic
+from models.rods import gravi, pg
+from models.rods.gravi import RodGravi
+from models.rods.near_zero import envelope, near_zero_boundary
+from models.rods.pg import RodPG
+
+HOUR = 3600.0
+TAU_R = 720.0
+
+
+def _shooting(bound, coefficients):
+    def coeff(w):
+        return coefficients(w, *bound.args)[:3]
+    return shooting_characteristic(coeff, lambda w: (1.0, 0.0),
+                                   lambda w: (coeff(w)[1], coeff(w)[0]))
+
+
+@functools.lru_cache(maxsize=None)
+def _gravi_curves():
+    return tuple(near_zero_boundary(RodGravi().characteristic(), ("ell_over_ell_c", 0.3, 0.97),
+                                    ("tau_g", 1.0 * HOUR, 12.0 * HOUR), scan=5))
+
+
+def _point_at(curves, ell):
+    """(τg, ξ) of the envelope's curve at ℓ/ℓc = ell (linear interpolation, then re-solved)."""
+    best = None
+    for c in curves:
+        order = np.argsort(c.x)
+        if c.x[order][0] <= ell <= c.x[order][-1]:
+            tau = float(np.interp(ell, c.x[order], c.y[order]))
+            xi = float(np.interp(ell, c.x[order], c.xi[order]))
+            if best is None or tau > best[0]:
+                best = (tau, xi)
+    return best
+
+
+def _hopf_at(ell, tau0, xi0):
+    """Solve F(iξ; ℓ, τg) = 0 for (ξ, τg) at fixed ℓ by Newton on (Re F, Im F) (the point of
+    the curve at ℓ exactly)."""
+    eq = RodGravi().characteristic()
+    xi, tau = xi0, tau0
+    for _ in range(30):
+        fn = eq.bind(ell_over_ell_c=ell, tau_g=tau)
+        F = fn.f(1j * xi)
+        J = np.array([[(1j * fn.df(1j * xi)).real, fn.dp("tau_g", 1j * xi).real],
+                      [(1j * fn.df(1j * xi)).imag, fn.dp("tau_g", 1j * xi).imag]])
+        d = np.linalg.solve(J, [-F.real, -F.imag])
+        xi, tau = xi + d[0], tau + d[1]
+        if abs(d[0]) < 1e-14 and abs(d[1]) < 1e-9 * tau:
+            return tau, xi
+    raise AssertionError("Newton on the Hopf condition did not converge")
+
+
+def test_gravi_boundary_is_traced_across_the_lengths():
+    curves = _gravi_curves()
+    assert curves and all("box" in c.status for c in curves)
+    xs = np.linspace(0.3, 0.97, 8)
+    env = envelope(curves, xs) / HOUR
+    assert np.all(np.isfinite(env)) and np.all(np.diff(env) > 0)   # longer shoots: larger τg_nz
+    # measured: 1.33 h at ℓ = 0.3 ℓc, 8.27 h at 0.97 ℓc; ℓ = 0.5 within the bisection of the
+    # family test (2.5 h unstable, 3.5 h stable)
+    assert env[0] == pytest.approx(1.332, abs=0.01) and env[-1] == pytest.approx(8.268, abs=0.02)
+    tau_half = envelope(curves, np.array([0.5]))[0] / HOUR
+    assert 2.5 < tau_half < 3.5
+
+
+@pytest.mark.parametrize("ell", [0.4, 0.6, 0.9])
+def test_gravi_boundary_confirmed_by_shooting_on_both_sides(ell):
+    tau, xi = _hopf_at(ell, *_point_at(_gravi_curves(), ell))
+    eq = RodGravi().characteristic()
+    here = eq.bind(ell_over_ell_c=ell, tau_g=tau)
+    # the shooting function of (3.33) vanishes at iξ on the curve
+    confirm_root(_shooting(here, gravi.coefficients), 1j * xi, rtol=1e-8)
+    # 10 % below τg_nz the member is unstable, 10 % above stable; shooting finds the same root
+    for factor, sign in ((0.9, 1), (1.1, -1)):
+        side = eq.bind(ell_over_ell_c=ell, tau_g=factor * tau)
+        root = newton(side.f, side.df, 1j * xi).omega
+        assert sign * root.real > 1e-4 and abs(root.imag - xi) < 0.05
+        confirm_root(_shooting(side, gravi.coefficients), root, rtol=1e-8)
+
+
+def test_pg_boundary_lies_above_the_microgravity_growth_time():
+    """rod-pg: the family accumulates at the zero s of a(ω̂) (Re s = 0 at τg* ≈ 3.52 h); its
+    members right of s are unstable a little longer, up to τg_nz ≈ 3.8-4.4 h."""
+    curves = near_zero_boundary(RodPG().characteristic(), ("ell_over_ell_c", 0.3, 0.97),
+                                ("tau_g", 3.6 * HOUR, 6.0 * HOUR), scan=4)
+    assert curves
+    c = curves[0]
+    assert np.all(c.y > 3.52 * HOUR) and np.all(c.y < 5.0 * HOUR)
+    k = len(c) // 2
+    here = RodPG().characteristic().bind(ell_over_ell_c=float(c.x[k]), tau_g=float(c.y[k]))
+    confirm_root(_shooting(here, pg.coefficients), 1j * float(c.xi[k]), rtol=1e-8)
+    s = max((z for z in here.singular_points() if z.imag > 0.05), key=lambda z: z.real)
+    assert s.real < 0 and 0.01 < abs(1j * c.xi[k] - s) < 0.06
+
+
+@pytest.mark.slow
+def test_time_stepper_grows_below_and_not_above_the_boundary():
+    """Planar rod (3.22), ℓ = 0.4 ℓc, from a 1e-9 perturbation over 60 h: at 0.8 τg_nz the
+    envelope grows at Re ω̂ of the rightmost root (the family's top member; measured to
+    <2 %), at 1.25 τg_nz it does not grow.  (Above the curve no single root sets the decay:
+    the family's tail accumulates at Re ω̂ = 0⁻, so only the sign is compared there.)"""
+    from models.rods.simulate_planar import simulate_planar_rod
+    from continuation.roots.box import roots_in_box
+    tau, xi = _hopf_at(0.4, *_point_at(_gravi_curves(), 0.4))
+    rates = {}
+    for factor in (0.8, 1.25):
+        run = simulate_planar_rod(0.4, 60 * HOUR, n_nodes=16, perturbation=1e-9,
+                                  tau_g=factor * tau, rtol=1e-8, atol=1e-16)
+        assert np.max(np.abs(run.tip_angle)) < 0.1                 # linear regime
+        rates[factor] = growth_rate(run.t, run.tip_angle, (36 * HOUR, 60 * HOUR)) * HOUR
+    fn = RodGravi().characteristic().bind(ell_over_ell_c=0.4, tau_g=0.8 * tau)
+    rightmost = max(roots_in_box(fn, (-0.15, 0.6, 0.1, 1.0)).omegas, key=lambda w: w.real)
+    assert rightmost.imag < 0.7                                     # a family member, not flutter
+    assert rates[0.8] == pytest.approx(rightmost.real / TAU_R * HOUR, rel=0.02)
+    assert rates[1.25] < 0
