@@ -126,3 +126,23 @@ def test_time_stepper_grows_below_and_not_above_the_boundary():
     assert rightmost.imag < 0.7                                     # a family member, not flutter
     assert rates[0.8] == pytest.approx(rightmost.real / TAU_R * HOUR, rel=0.02)
     assert rates[1.25] < 0
+
+
+def test_boundary_cli_labels_flutter_and_near_zero(capsys):
+    """``motility boundary`` returns both kinds of curve, each once: the flutter curve passes
+    the thesis' ℓ* ≈ 0.895 ℓc at τg = 20 h; the family's curve lies below it in τg."""
+    import json
+    from continuation.cli import main
+    assert main(["boundary", "rod-gravi", "--x", "ell_over_ell_c", "--x-range", "0.3:0.97",
+                 "--y", "tau_g", "--y-range", "4h:40h", "--points", "20", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    kinds = [c["kind"] for c in out["curves"]]
+    assert kinds.count("flutter") == 1 and kinds.count("near_zero") == 1
+    assert "near_zero" in out["notes"] and "region" in out
+    flutter = next(c for c in out["curves"] if c["kind"] == "flutter")
+    ell = np.array([p["ell_over_ell_c"] for p in flutter["points"]])
+    tau = np.array([p["tau_g"] for p in flutter["points"]])
+    order = np.argsort(tau)
+    assert np.interp(20 * HOUR, tau[order], ell[order]) == pytest.approx(0.895, abs=5e-3)
+    family = next(c for c in out["curves"] if c["kind"] == "near_zero")
+    assert max(p["tau_g"] for p in family["points"]) < 9 * HOUR
