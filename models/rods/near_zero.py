@@ -98,11 +98,13 @@ def _family_roots(equation, fn) -> list[complex]:
 
 def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
                        values=None, *, x0: float | None = None, scan: int = 7,
-                       members: int = 4, options=None):
+                       scan_range: tuple[float, float] | None = None, members: int = 4,
+                       options=None):
     """Hopf curves of the family's top members in the plane x × y (e.g. ℓ/ℓc × τg).
 
     At ``x0`` (default: the middle of the x range) the free parameter y is scanned at
-    ``scan`` values; where the rightmost root in :func:`family_window` changes the sign of
+    ``scan`` values (over ``scan_range``, default the y range: small τg, where the window
+    holds many roots, is the costly end); where the rightmost root in :func:`family_window` changes the sign of
     its real part, the crossing is refined (:func:`continuation.boundaries.tracer.find_start`)
     and, from the roots of the window there, the crossings of up to ``members`` − 1 further
     members.  Each is traced by the engine's pseudo-arclength tracer
@@ -127,8 +129,8 @@ def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
     problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
     x0 = 0.5 * (problem.x.lo + problem.x.hi) if x0 is None else float(x0)
     options = options or BoundaryOptions(step=0.05, max_step=0.1, on_failure="stop")
-    ys = np.geomspace(problem.y.lo, problem.y.hi, scan) if problem.y.lo > 0 else \
-        np.linspace(problem.y.lo, problem.y.hi, scan)
+    lo, hi = (problem.y.lo, problem.y.hi) if scan_range is None else map(float, scan_range)
+    ys = np.geomspace(lo, hi, scan) if lo > 0 else np.linspace(lo, hi, scan)
     rightmost = []
     for v in ys:
         try:
