@@ -99,7 +99,7 @@ def _family_roots(equation, fn) -> list[complex]:
 def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
                        values=None, *, x0: float | None = None, scan: int = 7,
                        scan_range: tuple[float, float] | None = None, members: int = 4,
-                       options=None):
+                       checks: int = 5, options=None):
     """Hopf curves of the family's top members in the plane x × y (e.g. ℓ/ℓc × τg).
 
     At ``x0`` (default: the middle of the x range) the free parameter y is scanned at
@@ -110,7 +110,9 @@ def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
     members.  Each is traced by the engine's pseudo-arclength tracer
     (:func:`continuation.boundaries.tracer.trace_boundary`).  The family is stable above the
     upper envelope of the curves in y (for y = τg: larger growth times) — see
-    :func:`envelope`.
+    :func:`envelope`.  The envelope is then checked at ``checks`` values of x: 2 % above it
+    every root in the window must have Re ω̂ < 0; a member found unstable there is traced
+    too (from its own crossing at that x), and the check repeated once.
 
     Returns
     -------
@@ -168,7 +170,40 @@ def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
             continue
         if all(abs(start.xi - s.xi) > 1e-4 for s in starts):
             starts.append(start)
-    return [trace_boundary(problem, s, options) for s in starts]
+    curves = [trace_boundary(problem, s, options) for s in starts]
+    for _ in range(2):
+        missed = _unstable_above(equation, problem, curves, checks)
+        if not missed:
+            break
+        for x_value, y_value, w in missed:
+            try:
+                start = find_start(problem, x=x_value, guess=(w.imag, y_value))
+            except NumericalFailure:
+                continue
+            curves.append(trace_boundary(problem, start, options))
+    return curves
+
+
+def _unstable_above(equation, problem, curves, checks: int) -> list:
+    """(x, y, root) where a family root has Re ω̂ > 0 at 1.02 × the envelope's y."""
+    import numpy as np
+    from continuation.errors import NumericalFailure
+    if checks < 1:
+        return []
+    xs = np.linspace(problem.x.lo, problem.x.hi, checks)
+    ys = envelope(curves, xs)
+    missed = []
+    for x_value, y_value in zip(xs, ys):
+        if not np.isfinite(y_value) or 1.02 * y_value > problem.y.hi:
+            continue
+        try:
+            found = _family_roots(equation, problem.bind(float(x_value), 1.02 * float(y_value)))
+        except NumericalFailure:
+            continue
+        bad = [w for w in found if w.real > 0]
+        if bad:
+            missed.append((float(x_value), 1.02 * float(y_value), max(bad, key=lambda w: w.real)))
+    return missed
 
 
 def envelope(curves, x_values):

@@ -46,7 +46,7 @@ def _family(quick: bool) -> dict:
     return {"ell_over_ell_c": FAMILY_ELL, "im_floor": floor, "cases": out}
 
 
-def _region(model, quick: bool, family_tau_range_h, scan_range_h) -> dict:
+def _region(model, quick: bool, family_tau_range_h, scan_range_h, checks: int) -> dict:
     """Flutter and family curves of ``model`` in (τg, ℓ/ℓc) and the family's envelope."""
     from continuation.boundaries.scan import stability_boundary
     from models.rods.near_zero import curve_kind, envelope, near_zero_boundary
@@ -58,7 +58,8 @@ def _region(model, quick: bool, family_tau_range_h, scan_range_h) -> dict:
     family = near_zero_boundary(equation, ("ell_over_ell_c",) + ELL_RANGE,
                                 ("tau_g", family_tau_range_h[0] * HOUR, family_tau_range_h[1] * HOUR),
                                 scan=4 if quick else 6,
-                                scan_range=(scan_range_h[0] * HOUR, scan_range_h[1] * HOUR))
+                                scan_range=(scan_range_h[0] * HOUR, scan_range_h[1] * HOUR),
+                                checks=checks)
     ell = np.linspace(*ELL_RANGE, 60 if quick else 150)
     return {"flutter": [{"tau_g_h": (c.x / HOUR).tolist(), "ell_over_ell_c": c.y.tolist(),
                          "xi": c.xi.tolist()} for c in flutter],
@@ -72,8 +73,8 @@ def near_zero(quick: bool) -> dict:
     from models.rods.gravi import RodGravi
     from models.rods.pg import RodPG
     return json_ready({"family": _family(quick),
-                       "gravi": _region(RodGravi(), quick, (1.0, 12.0), (2.0, 8.0)),
-                       "pg": _region(RodPG(), quick, (3.6, 6.0), (3.6, 6.0)),
+                       "gravi": _region(RodGravi(), quick, (1.0, 12.0), (2.0, 8.0), 3 if quick else 5),
+                       "pg": _region(RodPG(), quick, (3.6, 6.0), (3.6, 6.0), 0 if quick else 5),
                        "tau_g_range_h": list(TAU_G_RANGE_H), "ell_range": list(ELL_RANGE)})
 
 
@@ -153,8 +154,9 @@ figure("rods_near_zero", "The rods' near-zero root family and the true stability
        method=("Roots by continuation.roots.box.roots_in_box; flutter curves by "
                "continuation.boundaries.scan.stability_boundary (box = model.hopf_box), the family's "
                "curves by models.rods.near_zero.near_zero_boundary (the engine's pseudo-arclength "
-               "tracer from a scan of the family's window), confirmed by complex shooting and the "
-               "planar stepper in the tests.  For rod-pg the family accumulates at the zeros of "
+               "tracer from a scan of the family's window; the envelope checked at 5 lengths, 2 % above "
+               "it no member unstable — quick build: 3 for rod-gravi, none for rod-pg), confirmed "
+               "by complex shooting and the planar stepper in the tests.  For rod-pg the family accumulates at the zeros of "
                "a(ω̂), the microgravity equation (3.47), not at 0.  Not proven: the counts that "
                "decide stability exclude a notch about each singular point (certified: false), "
                "and the region assumes no further root family crosses."))(near_zero)

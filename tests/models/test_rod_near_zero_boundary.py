@@ -63,6 +63,18 @@ def _hopf_at(ell, tau0, xi0):
     raise AssertionError("Newton on the Hopf condition did not converge")
 
 
+def test_gravi_boundary_near_ell_0_6_and_shooting():
+    """A short piece of the curve (ℓ/ℓc 0.55-0.65, fast): τg_nz(0.6) measured 3.87 h, ξ = 0.332;
+    the shooting function of (3.33) vanishes at iξ there."""
+    curves = near_zero_boundary(RodGravi().characteristic(), ("ell_over_ell_c", 0.55, 0.65),
+                                ("tau_g", 2.5 * HOUR, 5.0 * HOUR), scan=3, checks=1)
+    tau, xi = _hopf_at(0.6, *_point_at(curves, 0.6))
+    assert tau / HOUR == pytest.approx(3.8736, abs=1e-3) and xi == pytest.approx(0.3323, abs=1e-3)
+    here = RodGravi().characteristic().bind(ell_over_ell_c=0.6, tau_g=tau)
+    confirm_root(_shooting(here, gravi.coefficients), 1j * xi, rtol=1e-8)
+
+
+@pytest.mark.slow
 def test_gravi_boundary_is_traced_across_the_lengths():
     curves = _gravi_curves()
     assert curves and all("box" in c.status for c in curves)
@@ -76,6 +88,7 @@ def test_gravi_boundary_is_traced_across_the_lengths():
     assert 2.5 < tau_half < 3.5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("ell", [0.4, 0.6, 0.9])
 def test_gravi_boundary_confirmed_by_shooting_on_both_sides(ell):
     tau, xi = _hopf_at(ell, *_point_at(_gravi_curves(), ell))
@@ -91,6 +104,7 @@ def test_gravi_boundary_confirmed_by_shooting_on_both_sides(ell):
         confirm_root(_shooting(side, gravi.coefficients), root, rtol=1e-8)
 
 
+@pytest.mark.slow
 def test_pg_boundary_lies_above_the_microgravity_growth_time():
     """rod-pg: the family accumulates at the zero s of a(ω̂) (Re s = 0 at τg* ≈ 3.52 h); its
     members right of s are unstable a little longer, up to τg_nz ≈ 3.8-4.4 h."""
@@ -130,6 +144,7 @@ def test_time_stepper_grows_below_and_not_above_the_boundary():
     assert rates[0.8] > 0.05 and rates[1.25] < 0.1 * rates[0.8]
 
 
+@pytest.mark.slow
 def test_boundary_cli_labels_flutter_and_near_zero(capsys):
     """``motility boundary`` returns both kinds of curve, each once: the flutter curve passes
     the thesis' ℓ* ≈ 0.895 ℓc at τg = 20 h; the family's curve lies below it in τg."""
