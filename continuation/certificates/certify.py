@@ -146,6 +146,9 @@ def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False
     evidence["notch_unstable_roots"] = [{"re": z.real, "im": z.imag} for z in unstable]
     evidence["notch_proven_empty"] = False
     evidence["count_is_lower_bound"] = True
+    evidence["not_proven"] = ("the square next to each singular point is not searched (roots can "
+                              "accumulate there without end) and the radius is the model's "
+                              "estimate, not a proven bound")
     return Certificate(counts[0] + len(unstable), method, False, evidence)
 
 

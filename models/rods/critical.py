@@ -1,9 +1,13 @@
 """Critical lengths: Hopf points of the rod characteristic equations in ℓ/ℓc (or τg, ...).
 
-A small local solver (the engine's general Hopf search lives in ``continuation.branches.hopf``):
-follow a root ω(p) of Δ(ω; p) = 0 by Newton continuation across a parameter bracket, detect
-the sign change of Re ω, and solve the two real equations Re Δ(iξ; p) = Im Δ(iξ; p) = 0 for
-(ξ, p) by Newton's method.  The crossing direction comes from dω/dp = −Δ_p/Δ_ω.
+The independent second route to the engine's Hopf search (``continuation.branches.hopf``,
+which counts roots in a box by the argument principle and follows all of them): this module
+follows a single root ω(p) of Δ(ω; p) = 0 from a guess by plain Newton continuation across a
+parameter bracket, detects the sign change of Re ω, and solves the two real equations
+Re Δ(iξ; p) = Im Δ(iξ; p) = 0 for (ξ, p) by Newton's method; the crossing direction comes
+from dω/dp = −Δ_p/Δ_ω.  It shares no code with the engine's search beyond the model's
+evaluators, so the two agreeing on ℓ* (the report's values, the tests of Figs. 3.3b, 3.6) is
+a check of either; it is kept small on purpose and is not meant for general use.
 """
 from __future__ import annotations
 
