@@ -54,7 +54,7 @@ def test_check_cli_never_says_stable_with_an_unsearched_notch(capsys):
 @pytest.mark.slow
 def test_one_hour_counts_the_family_members_inside_the_notch():
     """τg = 1 h (ℓ = 6 cm): the contour sees 18 unstable roots; the box search of the notch
-    finds the family's members there (the brief's box [0.02, 0.6] × [0, 3] alone holds 21 in
+    finds the family's members there (the box [0.02, 0.6] × [0, 3] alone holds 21 of them in
     the upper half); every one found is in the count, with its conjugate."""
     fn = RodGravi(tau_g=HOUR).characteristic().bind()
     cert = certify(fn)
