@@ -252,3 +252,37 @@ def curve_kind(model, equation, curve, values=None) -> str:
         near = tops and min(abs(curve.xi[0] - t) for t in tops) < 0.06
         return "near_zero" if near else "flutter"
     return "near_zero" if float(np.max(curve.xi)) < GRAVI_FAMILY_XI_MAX else "flutter"
+
+
+# ---------------------------------------------------------------------------------------------
+# the tail of rod-gravi's family: an estimate (not a proof) of how many members are unstable
+
+
+def gravi_family_law(fn) -> dict:
+    """The asymptotic law of rod-gravi's family near ω̂ = 0 (an estimate, not a bound).
+
+    F depends on ω̂ only through b = K e^{−ω̂}/(ω̂(ω̂ + τ1)), K = β μ τ2 (3.29); for large b the
+    zeros b_n of F(1, b, y) have e^{−b_n} ≈ −b_n³/y, so Im b_n ≈ 2πn and the members lie at
+    Im ω̂_n ≈ K/(2π n τ1) with
+
+        Re ω̂_n ≈ (Im ω̂_n)² (2 − L_n/κ),   L_n = 3 ln(κ/Im ω̂_n) − ln y,   κ = β (ℓ/r) τr/τg.
+
+    Members are unstable from the top down to Im ω̂* = κ exp(−(2κ + ln y)/3), where the
+    bracket changes sign.  Returns ``kappa``, ``K``, ``y``, ``im_star`` and the function
+    ``members_between(im_lo, im_hi)`` ≈ K/(2π τ1) (1/im_lo − 1/im_hi) (per half-plane).
+    """
+    from models.rods.greenhill import alpha0
+    from models.rods.parameters import critical_length
+    p = fn.values
+    ell = p["ell_over_ell_c"] * critical_length(p["E"], p["r"], p["rho"], p["g"])
+    mu = ell / p["r"]
+    tau1 = p["tau_r"] / p["tau_m"]
+    K = p["beta"] * mu * p["tau_r"] ** 2 / (p["tau_g"] * p["tau_m"])
+    kappa = p["beta"] * mu * p["tau_r"] / p["tau_g"]
+    y = alpha0() * p["ell_over_ell_c"] ** 3
+    im_star = kappa * math.exp(-(2 * kappa + math.log(y)) / 3)
+
+    def members_between(im_lo: float, im_hi: float) -> float:
+        return K / (2 * math.pi * tau1) * (1.0 / im_lo - 1.0 / im_hi)
+
+    return {"kappa": kappa, "K": K, "y": y, "im_star": im_star, "members_between": members_between}

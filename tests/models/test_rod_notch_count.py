@@ -87,3 +87,21 @@ def test_sweep_counts_agree_with_the_spectral_abscissa(tmp_path):
         assert row["spectral_abscissa"] > 0.1
         assert row["unstable_roots"] >= 1 and row["unstable_roots_lower_bound"]
         assert row["certified"] is False
+
+
+def test_family_law_predicts_the_density_of_members_found():
+    """τg = 1 h, ℓ = 6 cm: the box search finds the family's members in 0.0201 ≤ Im ω̂ ≤ 0.025;
+    the law Im ω̂_n ≈ K/(2πn τ1) predicts their number (measured 33 found, 30.1 predicted),
+    and each has Re ω̂ > 0 as the law's Im ω̂* ≈ 3.5e-5 says.  The same law puts some 8.7e4
+    unstable members per half-plane below the notch's searched part: the certified count of
+    (3.35) at 1 h is a lower bound by far."""
+    from continuation.roots.box import roots_in_box
+    from models.rods.near_zero import gravi_family_law
+    fn = RodGravi(tau_g=HOUR).characteristic().bind()
+    found = roots_in_box(fn, (0.0, 0.01, 0.0201, 0.025)).omegas
+    law = gravi_family_law(fn)
+    predicted = law["members_between"](0.0201, 0.025)
+    assert abs(len(found) - predicted) <= 0.15 * predicted
+    assert all(w.real > 0 for w in found)
+    assert law["im_star"] == pytest.approx(3.5e-5, rel=0.05)
+    assert law["members_between"](law["im_star"], 0.05) > 8e4
