@@ -91,7 +91,7 @@ def test_sweep_counts_agree_with_the_spectral_abscissa(tmp_path):
 
 def test_family_law_predicts_the_density_of_members_found():
     """τg = 1 h, ℓ = 6 cm: the box search finds the family's members in 0.0201 ≤ Im ω̂ ≤ 0.025;
-    the law Im ω̂_n ≈ K/(2πn τ1) predicts their number (measured 33 found, 30.1 predicted),
+    the law Im ω̂_n ≈ K/(2πn τ1) predicts their number (measured: 30 found, 29.8 predicted),
     and each has Re ω̂ > 0 as the law's Im ω̂* ≈ 3.5e-5 says.  The same law puts some 8.7e4
     unstable members per half-plane below the notch's searched part: the certified count of
     (3.35) at 1 h is a lower bound by far."""
