@@ -191,6 +191,16 @@ class Model:
         """Model-specific fields of a Hopf point's ``hopf --json`` row (none by default)."""
         return {}
 
+    def boundary_kind(self, equation, curve) -> str:
+        """The label of a traced Hopf boundary curve in ``boundary`` output (``"hopf"``; the
+        rods tell their flutter pair from the near-zero root family)."""
+        return "hopf"
+
+    def extra_boundaries(self, equation, x, y) -> list:
+        """Boundaries the Hopf scan cannot find, as ``(kind, curves, note)`` (none by default;
+        the rods' near-zero root family)."""
+        return []
+
     def equation_parameter(self, name: str):
         """The map of command-line parameter ``name`` to the characteristic equation's
         parameter (an object with ``equation_name``, ``to_equation`` and ``from_equation``),

@@ -13,7 +13,7 @@ import numpy as np
 
 from continuation.boundaries.real import real_on_axis, real_starts, trace_real_boundary
 from continuation.boundaries.tracer import BoundaryOptions, BoundaryProblem, classify_regions, trace_boundary
-from continuation.errors import NumericalFailure
+from continuation.errors import CertificateDisagreement, NumericalFailure
 from continuation.branches.hopf import hopf_points
 from continuation.roots.box import rightmost_roots
 from continuation.roots.real_axis import real_roots
@@ -147,16 +147,16 @@ def _near(curve, px, py, problem, xi) -> bool:
     return bool(np.any(close & same_xi))
 
 
-def _covers(curve, other, problem) -> bool:
+def covers(curve, other, problem) -> bool:
     """Whether every point of ``other`` lies on ``curve`` (in the sense of :func:`_near`)."""
     return all(_near(curve, px, py, problem, xi) for px, py, xi in zip(other.x, other.y, other.xi))
 
 
 def _add_distinct(curves: list, new, problem) -> None:
     """Append ``new`` unless a curve already covers it; replace the curves it covers."""
-    if any(_covers(curve, new, problem) for curve in curves):
+    if any(covers(curve, new, problem) for curve in curves):
         return
-    curves[:] = [c for c in curves if not _covers(new, c, problem)]
+    curves[:] = [c for c in curves if not covers(new, c, problem)]
     curves.append(new)
 
 
@@ -183,7 +183,17 @@ def point_analysis(equation, point: Mapping[str, float], *, box=None) -> dict:
         root, failure = rightmost_root(fn, box), None
     except NumericalFailure as exc:
         root, failure = None, f"rightmost root not found: {exc}"
+    # roots the certificate found outside the box (in the notch around an essential
+    # singularity) belong to the spectrum too
+    extra = [complex(z["re"], z["im"]) for z in cert.evidence.get("notch_unstable_roots", ())]
+    if root is not None and extra:
+        root = max([root] + extra, key=lambda w: w.real)
+    if cert.unstable_roots == 0 and any(w.real > 0 for w in extra + ([] if root is None else [root])):
+        worst = max(extra + ([] if root is None else [root]), key=lambda w: w.real)
+        raise CertificateDisagreement(f"{fn.equation.name}: a root {worst:.6g} with Re ω > 0 beside "
+                                      f"an unstable-root count 0 at {dict(point)}")
     return {**{k: float(v) for k, v in point.items()}, "unstable_roots": cert.unstable_roots,
+            "unstable_roots_lower_bound": bool(cert.evidence.get("count_is_lower_bound")),
             "spectral_abscissa": None if root is None else root.real,
             "rightmost_im": None if root is None else abs(root.imag),
             "rightmost_failure": failure,

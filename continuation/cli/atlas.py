@@ -68,7 +68,8 @@ def _check_boundary_sizes(args) -> None:
 
 
 def run_boundary(args) -> int:
-    from continuation.boundaries.scan import regions, stability_boundary
+    from continuation.boundaries.scan import covers, regions, stability_boundary
+    from continuation.boundaries.tracer import BoundaryProblem
     _check_boundary_sizes(args)
     model = make_model(args.model, args.set)
     equation = equation_of(model, "boundary")
@@ -78,6 +79,17 @@ def run_boundary(args) -> int:
         raise UsageError("--x/--y: need two different parameters")
     box = equation.box
     curves = stability_boundary(equation, x, y, box=box, points=args.points)
+    # a model may label its Hopf curves and know of further boundaries (the rods' flutter
+    # pair and near-zero root family); stability_boundary keeps each curve once, by geometry
+    kinds = ["real" if c.kind == "real" else model.boundary_kind(equation, c) for c in curves]
+    notes = {}
+    problem = BoundaryProblem(equation, x=x, y=y, values={})
+    for kind, more, note in model.extra_boundaries(equation, x, y):
+        notes[kind] = note
+        for c in more:
+            if not any(covers(d, c, problem) or covers(c, d, problem) for d in curves):
+                curves = curves + [c]
+                kinds.append(kind)
     region_map = None
     if args.plot and args.regions:
         region_map = regions(equation, x, y, n=args.regions, box=box)
@@ -92,18 +104,26 @@ def run_boundary(args) -> int:
         from continuation.boundaries.tracer import plot_boundary
         plot_boundary(curves, region_map, path=args.plot, title=f"{model.name}: Hopf boundary",
                       xlabel=x[0], ylabel=y[0],
-                      labels=["real root at 0" if c.kind == "real" else f"ξ ≈ {c.xi[0]:.3g}" for c in curves])
+                      labels=["real root at 0" if k == "real" else f"{k}, ξ ≈ {c.xi[0]:.3g}"
+                              for k, c in zip(kinds, curves)])
     payload = {"model": model.name, "x": x[0], "y": y[0], "x_range": [x[1], x[2]], "y_range": [y[1], y[2]],
-               "curves": [c.as_json() for c in curves],
+               "curves": [{**c.as_json(), "kind": k} for k, c in zip(kinds, curves)],
                "evaluations_per_point": [c.evaluations_per_point for c in curves]}
+    if notes:
+        payload["notes"] = notes
+        payload["region"] = ("stable where every curve is crossed on its stable side: the flutter "
+                             "pair and each member of the root family stable (the family's "
+                             "curves bound it from below in growth time)")
     if args.json:
         emit_json(payload)
     else:
         print(f"{model.name}: {len(curves)} boundary curve(s) in {x[0]} × {y[0]}")
-        for c in curves:
-            what = ("real root through ω = 0" if c.kind == "real"
-                    else f"Hopf, ξ from {c.xi.min():.6g} to {c.xi.max():.6g}")
-            print(f"  {len(c)} points, {what}, stop: {', '.join(c.status)}")
+        for k, c in zip(kinds, curves):
+            what = ("real root through ω = 0" if k == "real"
+                    else f"ξ from {c.xi.min():.6g} to {c.xi.max():.6g}")
+            print(f"  {k}: {len(c)} points, {what}, stop: {', '.join(c.status)}")
+        for kind, note in notes.items():
+            print(f"  {kind}: {note}")
     return 0
 
 
@@ -151,8 +171,8 @@ def sweep_point(model_spec: str, settings: tuple, names: tuple, point: dict) -> 
     for cli_name, eq_name in names:
         eq_point[eq_name] = equation_parameter(model, equation, cli_name, (repr(point[cli_name]),))[1][0]
     row = point_analysis(equation, eq_point)
-    return {k: row[k] for k in ("unstable_roots", "spectral_abscissa", "certified", "rightmost_im", "method",
-                                "rightmost_failure")}
+    return {k: row[k] for k in ("unstable_roots", "unstable_roots_lower_bound", "spectral_abscissa",
+                                "certified", "rightmost_im", "method", "rightmost_failure")}
 
 
 def _swept_targets(model, axes) -> set[str]:
