@@ -20,10 +20,7 @@ import shutil
 import time
 from pathlib import Path
 
-try:
-    import fcntl
-except ImportError:  # pragma: no cover
-    fcntl = None
+from continuation.locking import Busy, acquire
 
 __all__ = ["ReportTarget", "MARKER"]
 
@@ -70,18 +67,11 @@ class ReportTarget:
     def __enter__(self) -> "ReportTarget":
         self.out.parent.mkdir(parents=True, exist_ok=True)
         self.builds.mkdir(exist_ok=True)
-        fd = os.open(self.builds / ".lock", os.O_RDWR | os.O_CREAT, 0o666)
-        if fcntl is not None:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                holder = os.read(fd, 64).decode(errors="replace").strip() or "unknown"
-                os.close(fd)
-                raise ValueError(f"--out: another report build (process {holder}) is writing "
-                                 f"{self.out}; wait for it or give another folder") from None
-        os.ftruncate(fd, 0)
-        os.write(fd, str(os.getpid()).encode())
-        self._lock_fd = fd
+        try:
+            self._lock_fd = acquire(self.builds / ".lock")
+        except Busy as busy:
+            raise ValueError(f"--out: another report build (process {busy.holder}) is writing "
+                             f"{self.out}; wait for it or give another folder") from None
         self.clean()
         return self
 

@@ -30,10 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-try:  # POSIX; elsewhere the file is not locked
-    import fcntl
-except ImportError:  # pragma: no cover
-    fcntl = None
+from continuation.locking import Busy, acquire
 
 __all__ = ["ResultsFile", "FORMAT", "row_check", "canonical"]
 
@@ -117,18 +114,11 @@ class ResultsFile:
         if self.path.is_dir():
             raise ValueError(f"out: {self.path} is a directory; give a file name")
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o666)
-        if fcntl is not None:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                holder = os.read(fd, 64).decode(errors="replace").strip() or "unknown"
-                os.close(fd)
-                raise ValueError(f"out: {self.path} is being written by another sweep (process "
-                                 f"{holder}); wait for it to finish or give another --out") from None
-        os.ftruncate(fd, 0)
-        os.write(fd, str(os.getpid()).encode())
-        self._lock_fd = fd
+        try:
+            self._lock_fd = acquire(self.lock_path)
+        except Busy as busy:
+            raise ValueError(f"out: {self.path} is being written by another sweep (process "
+                             f"{busy.holder}); wait for it to finish or give another --out") from None
         return self
 
     def __exit__(self, *exc) -> None:

@@ -27,6 +27,27 @@ from continuation.equation.characteristic import CharacteristicEquation
 from continuation.roots.bounds import retarded_radius
 
 
+def delay_sum(terms, omega):
+    """Σ p ω^m e^{−τω} over ``terms`` = [(m, τ, p)] in complex128; ``omega`` may be an array."""
+    w = np.asarray(omega, dtype=complex)
+    total = np.zeros_like(w)
+    for m, tau, p in terms:
+        total = total + p * w ** m * (np.exp(-tau * w) if tau else 1.0)
+    return total if total.ndim else complex(total)
+
+
+def delay_sum_derivative(terms, omega):
+    """d/dω of :func:`delay_sum`."""
+    w = np.asarray(omega, dtype=complex)
+    total = np.zeros_like(w)
+    for m, tau, p in terms:
+        term = -tau * w ** m if tau else 0.0
+        if m:
+            term = term + m * w ** (m - 1)
+        total = total + p * term * (np.exp(-tau * w) if tau else 1.0)
+    return total if total.ndim else complex(total)
+
+
 @dataclass(frozen=True)
 class QuasiPolynomial:
     """P(ω, e^ω) = Σ p_mn ω^m e^{nω} with real coefficients, n = 0..N after normalisation.
@@ -122,21 +143,10 @@ class QuasiPolynomial:
 
     def delay_form(self, omega):
         """D(ω) = e^{−Nω} P(ω, e^ω) in complex128 (bounded terms on Re ω ≥ 0)."""
-        w = np.asarray(omega, dtype=complex)
-        total = np.zeros_like(w)
-        for m, k, p in self.delay_terms():
-            total = total + p * w ** m * (np.exp(-k * w) if k else 1.0)
-        return total if total.ndim else complex(total)
+        return delay_sum(self.delay_terms(), omega)
 
     def delay_form_derivative(self, omega):
-        w = np.asarray(omega, dtype=complex)
-        total = np.zeros_like(w)
-        for m, k, p in self.delay_terms():
-            term = -k * w ** m if k else 0.0
-            if m:
-                term = term + m * w ** (m - 1)
-            total = total + p * term * (np.exp(-k * w) if k else 1.0)
-        return total if total.ndim else complex(total)
+        return delay_sum_derivative(self.delay_terms(), omega)
 
     def evaluate_mp(self, omega):
         """P(ω, e^ω) in mpmath at the working precision."""
@@ -290,21 +300,10 @@ class ExponentialPolynomial:
 
     def delay_form(self, omega):
         """D(ω) in complex128; ``omega`` may be an array."""
-        w = np.asarray(omega, dtype=complex)
-        total = np.zeros_like(w)
-        for m, tau, p in self.delay_terms():
-            total = total + p * w ** m * (np.exp(-tau * w) if tau else 1.0)
-        return total if total.ndim else complex(total)
+        return delay_sum(self.delay_terms(), omega)
 
     def delay_form_derivative(self, omega):
-        w = np.asarray(omega, dtype=complex)
-        total = np.zeros_like(w)
-        for m, tau, p in self.delay_terms():
-            term = -tau * w ** m if tau else 0.0
-            if m:
-                term = term + m * w ** (m - 1)
-            total = total + p * term * (np.exp(-tau * w) if tau else 1.0)
-        return total if total.ndim else complex(total)
+        return delay_sum_derivative(self.delay_terms(), omega)
 
     def unstable_radius(self) -> float:
         """Proven: no root with Re ω ≥ 0 has |ω| ≥ R (|P| > Σ|Q_k| there)."""
