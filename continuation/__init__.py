@@ -1,13 +1,46 @@
 """motility's model-agnostic engine: characteristic functions, roots, tracking, Hopf points,
-certificates, normal forms, DDE time stepping, boundaries, sweeps and the command line.
+certificates, normal forms, DDE time stepping, periodic orbits, boundaries, sweeps and the
+command line.
 
-Typical use (see docs/tutorial.md)::
+One way to do each thing (the names below are this package's; docs/tutorial.md walks through
+them, docs/architecture.md says where each lives):
 
-    import models, continuation
-    model = models.get("pendulum", tau2=0.01)
-    eq = model.characteristic()
-    points = continuation.hopf_points(eq, "y", (0.5, 0.999))
-    continuation.certify(eq.bind(y=0.995))          # Certificate(unstable_roots=2, ...)
+=====================================  ==================================================
+task                                   call → result
+=====================================  ==================================================
+a characteristic equation              a model's ``characteristic()``; ``from_callables``;
+                                       ``QuasiPolynomial`` / ``ExponentialPolynomial``;
+                                       ``parse_expression`` → ``CharacteristicEquation``
+fix its parameters                     ``equation.bind(values)`` → ``BoundCharacteristic``
+all roots in a box                     ``roots_in_box(fn, box, RootOptions())`` → ``RootSet``
+                                       (``.rightmost(n)``, ``.spectral_abscissa``)
+how many roots have Re ω > 0           ``certify(fn, method=..., exact=...)`` → ``Certificate``
+follow roots along a parameter         ``Tracker(TrackingProblem, TrackerOptions)`` (an
+                                       iterator); ``track(...)`` → ``Branch``
+Hopf points and real crossings         ``hopf_points(equation, p, range, options=HopfOptions())``
+                                       → [``HopfPoint``], certified and classified
+real-root mergers                      ``merger_points(...)`` → [``MergerPoint``]
+check Hopf points against counts       ``certify_hopf_points(equation, points)``
+criticality of a Hopf point            ``first_lyapunov(system, omega)``;
+                                       ``classify_hopf_points(points, system_at)``
+a two-parameter stability boundary     ``stability_boundary(equation, x, y)`` (scan + trace);
+                                       ``trace_boundary(BoundaryProblem, start, BoundaryOptions())``
+                                       → ``BoundaryCurve``
+one parameter point, summarised        ``point_analysis(equation, point)`` → dict (a sweep row)
+a sweep over a grid                    ``sweep(grid(...), analysis)``, or ``Sweep(points,
+                                       analysis, SweepOptions(), out=...)`` → ``SweepResult``
+a time-stepper run                     ``solve_dde(DelaySystem, history, t_span)``;
+                                       ``solve_ensemble`` for many runs at once
+its limit-cycle verdict                ``analyse_time_series(t, x, solution=...)``
+one periodic orbit                     ``solve_orbit(system_at, value, profile_at, period)`` → ``Orbit``
+a branch of periodic orbits            ``orbits_from_hopf(system_at, p, value, omega)`` →
+                                       ``OrbitBranch`` (Floquet multipliers, ``CycleBifurcation``)
+precision of an mpmath stage           ``Precision(digits)``; ``DOUBLE`` for double only
+=====================================  ==================================================
+
+Options classes share one vocabulary (``max_newton``, ``newton_tol``, ``precision``,
+``on_failure``); bad input raises ``ValueError`` naming the input and its range, a numerical
+failure raises ``NumericalFailure``.
 
 Names are loaded on first use (PEP 562 module ``__getattr__``), so that ``import continuation``
 and the ``motility`` command start without numpy, scipy or mpmath until a command needs them.
@@ -25,9 +58,6 @@ _WHERE = {
     "BoundaryOptions": "continuation.boundaries.tracer",
     "BoundaryProblem": "continuation.boundaries.tracer",
     "trace_boundary": "continuation.boundaries.tracer",
-    "count_unstable": "continuation.certificates",
-    "pontryagin": "continuation.certificates",
-    "verify_hopf": "continuation.certificates",
     "BoundCharacteristic": "continuation.equation.characteristic",
     "CharacteristicEquation": "continuation.equation.characteristic",
     "from_callables": "continuation.equation.characteristic",
@@ -51,7 +81,6 @@ _WHERE = {
     "RootOptions": "continuation.roots.box",
     "RootSet": "continuation.roots.box",
     "roots_in_box": "continuation.roots.box",
-    "rightmost_roots": "continuation.roots.box",
     "Simulation": "continuation.dde.simulation",
     "point_analysis": "continuation.boundaries.scan",
     "stability_boundary": "continuation.boundaries.scan",

@@ -240,11 +240,11 @@ def hopf_scan_figure(equation, parameter: str, interval, points, box, *, roots: 
     tracker stopped early (e.g. the pair meets the real axis) the picture ends there and the
     title says so."""
     from continuation.branches.tracking import TrackingProblem, track
-    from continuation.roots.box import rightmost_roots
+    from continuation.roots.box import roots_in_box
     lo, hi = interval
     starts = [(p.value, (1j * p.omega,)) for p in points]
     if not starts:
-        found = rightmost_roots(equation.bind({parameter: lo}), box, roots)
+        found = roots_in_box(equation.bind({parameter: lo}), box).rightmost(roots)
         if not found:
             from continuation.errors import NumericalFailure
             raise NumericalFailure(f"{equation.name}: no root in box {tuple(box)} at {parameter} = {lo:g} to draw")

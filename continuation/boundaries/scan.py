@@ -15,7 +15,7 @@ from continuation.boundaries.real import real_on_axis, real_starts, trace_real_b
 from continuation.boundaries.tracer import BoundaryOptions, BoundaryProblem, classify_regions, trace_boundary
 from continuation.errors import CertificateDisagreement, NumericalFailure
 from continuation.branches.hopf import hopf_points
-from continuation.roots.box import rightmost_roots
+from continuation.roots.box import roots_in_box
 from continuation.roots.real_axis import real_roots
 
 def rightmost_root(fn, box=None) -> complex:
@@ -24,7 +24,7 @@ def rightmost_root(fn, box=None) -> complex:
     Airy determinants: real roots are then found by sign changes, ≥ 0.02 from the singularities).
     Default box: the equation's search box."""
     box = fn.equation.box if box is None else tuple(box)
-    candidates = [r.omega for r in rightmost_roots(fn, box, 1)]
+    candidates = [r.omega for r in roots_in_box(fn, box).rightmost(1)]
     if box[2] > 0:
         candidates += [complex(x, 0.0) for x in real_roots(fn, box[0], box[1])]
     if not candidates:

@@ -134,6 +134,13 @@ class RootSet:
     def omegas(self) -> list[complex]:
         return [r.omega for r in self.roots]
 
+    def rightmost(self, n: int = 1, *, upper_half: bool = True) -> list[Root]:
+        """The ``n`` zeros with largest real part; with ``upper_half``, only Im ω ≥ 0 (for
+        real equations, whose zeros come in conjugate pairs)."""
+        check_int("n", n, 1, 10**6)
+        return [r for r in self.roots
+                if not upper_half or r.omega.imag >= -1e-12 * max(1.0, abs(r.omega))][:n]
+
     @property
     def spectral_abscissa(self) -> float:
         """max Re ω over the roots in the box (−inf if there are none)."""
@@ -539,27 +546,3 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
         raise NumericalFailure(f"roots: {len(roots)} zeros polished but {total} counted in box {box}")
     return RootSet(box=box, roots=tuple(roots), count=total,
                    evaluations=counter.evaluations + evaluations, boxes=tuple(leaves))
-
-
-def rightmost_roots(fn, box, n: int = 1, options: RootOptions = RootOptions(),
-                    upper_half: bool = True) -> list[Root]:
-    """The ``n`` zeros in ``box`` with largest real part.
-
-    Parameters
-    ----------
-    upper_half : bool
-        Keep only Im ω ≥ 0 (for real equations, where zeros come in conjugate pairs).
-    """
-    check_int("n", n, 1, 10**6)
-    roots = [r for r in roots_in_box(fn, box, options)
-             if not upper_half or r.omega.imag >= -1e-12 * max(1.0, abs(r.omega))]
-    return roots[:n]
-
-
-def spectral_abscissa(fn, box, options: RootOptions = RootOptions()) -> float:
-    """max Re ω over the zeros of Δ in ``box`` (−inf if the box holds none).
-
-    Only zeros inside the box are seen: the box must contain the rightmost part of the
-    spectrum (for retarded equations, Re ω ≥ −R holds finitely many zeros).
-    """
-    return roots_in_box(fn, box, options).spectral_abscissa

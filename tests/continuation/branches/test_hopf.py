@@ -13,7 +13,7 @@ from hypothesis import given, settings, strategies as st, HealthCheck
 
 from continuation.equation.characteristic import CharacteristicEquation
 from continuation.branches.hopf import HopfOptions, hopf_points, merger_points
-from continuation.roots.box import count_roots, rightmost_roots
+from continuation.roots.box import count_roots, roots_in_box
 
 
 def pendulum(tau1=1.0, tau2=0.01, beta=0.8):
@@ -93,7 +93,7 @@ def test_three_regions_of_fig_3_1b_in_order():
     regions = []
     ys = [0.5 + 0.499 * k / 40 for k in range(41)] + [0.9, 0.99, 0.995]
     for y in sorted(ys):
-        lead = rightmost_roots(equation.bind(y=y), (-3.0, 1.0, -0.5, 15.0), n=1)[0].omega
+        lead = roots_in_box(equation.bind(y=y), (-3.0, 1.0, -0.5, 15.0)).rightmost(1)[0].omega
         if abs(lead.imag) < 1e-9:
             region = "node"
         else:

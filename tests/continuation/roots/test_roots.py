@@ -8,8 +8,7 @@ import pytest
 from continuation.equation.characteristic import from_callables
 from continuation.errors import NumericalFailure
 from continuation.roots.precision import DOUBLE, Precision
-from continuation.roots.box import (RootOptions, count_roots, rightmost_roots, roots_in_box,
-                                spectral_abscissa)
+from continuation.roots.box import RootOptions, count_roots, roots_in_box
 
 
 def qpmr_equation():
@@ -120,8 +119,8 @@ def test_roots_of_unity_and_rightmost():
     assert len(roots) == 5
     for r in roots:
         assert min(abs(r.omega - z) for z in exact) < 1e-14
-    assert abs(spectral_abscissa(fn, (-2, 2, -2, 2)) - 1) < 1e-14
-    top = rightmost_roots(fn, (-2, 2, -2, 2), n=2)
+    assert abs(roots.spectral_abscissa - 1) < 1e-14
+    top = roots.rightmost(2)
     assert abs(top[0].omega - 1) < 1e-14 and abs(top[1].omega - exact[1]) < 1e-14
 
 
