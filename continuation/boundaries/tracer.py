@@ -666,12 +666,8 @@ class BoundaryCurve:
         return png_bytes(boundary_figure(self))
 
     def to_csv(self, path) -> None:
-        """Columns: x name, y name, xi, residual."""
-        with open(path, "w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow([self.x_name, self.y_name, "xi", "residual"])
-            for row in zip(self.x, self.y, self.xi, self.residual):
-                writer.writerow([repr(float(v)) for v in row])
+        """Columns: x name, y name, xi, residual (:func:`write_csv` for several curves)."""
+        write_csv([self], path)
 
     def as_json(self) -> dict:
         return {"kind": self.kind, "x": self.x_name, "y": self.y_name, "status": list(self.status),
@@ -679,6 +675,33 @@ class BoundaryCurve:
                 "points": [{self.x_name: float(a), self.y_name: float(b), "xi": float(c),
                             "residual": float(d)}
                            for a, b, c, d in zip(self.x, self.y, self.xi, self.residual)]}
+
+
+def write_csv(curves: Sequence["BoundaryCurve"], path, *, kinds: Sequence[str] | None = None,
+              time_unit: Callable[[float, float], float] | None = None) -> None:
+    """The points of ``curves``, one row each, values written to round-trip (repr).
+
+    Columns: ``curve`` (its index, when there are several curves or ``kinds`` are given), the
+    x and y names, ``xi`` (dimensionless frequency), ``omega_rad_per_s`` (when ``time_unit(x, y)``
+    gives the seconds per model time unit there), ``residual``, and last ``kind`` (with
+    ``curve``).
+    """
+    several = len(curves) != 1 or kinds is not None
+    first = curves[0] if curves else None
+    names = [first.x_name, first.y_name] if first is not None else ["x", "y"]
+    header = (["curve"] if several else []) + names + ["xi"] \
+        + (["omega_rad_per_s"] if time_unit is not None else []) + ["residual"] \
+        + (["kind"] if several else [])
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(header)
+        for k, curve in enumerate(curves):
+            kind = kinds[k] if kinds is not None else curve.kind
+            for xv, yv, xi, res in zip(curve.x, curve.y, curve.xi, curve.residual):
+                row = ([k] if several else []) + [repr(float(xv)), repr(float(yv)), repr(float(xi))]
+                if time_unit is not None:
+                    row.append(repr(float(xi) / time_unit(float(xv), float(yv))))
+                writer.writerow(row + [repr(float(res))] + ([kind] if several else []))
 
 
 def trace_boundary(problem: BoundaryProblem, start: BoundaryPoint | HopfPoint,

@@ -94,12 +94,9 @@ def run_boundary(args) -> int:
     if args.plot and args.regions:
         region_map = regions(equation, x, y, n=args.regions, box=box)
     if args.csv:
-        with open(args.csv, "w") as fh:
-            fh.write(f"curve,{x[0]},{y[0]},xi,omega_rad_per_s,residual\n")
-            for k, c in enumerate(curves):
-                for xv, yv, xi, res in zip(c.x, c.y, c.xi, c.residual):
-                    unit = equation.bind({x[0]: xv, y[0]: yv}).time_unit()
-                    fh.write(f"{k},{float(xv)!r},{float(yv)!r},{float(xi)!r},{float(xi) / unit!r},{float(res)!r}\n")
+        from continuation.boundaries.tracer import write_csv
+        write_csv(curves, args.csv, kinds=kinds,
+                  time_unit=lambda xv, yv: equation.bind({x[0]: xv, y[0]: yv}).time_unit())
     if args.plot:
         from continuation.boundaries.tracer import plot_boundary
         plot_boundary(curves, region_map, path=args.plot, title=f"{model.name}: Hopf boundary",
