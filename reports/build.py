@@ -147,17 +147,13 @@ def build_checks() -> list[dict]:
 
 
 def _jsonable(obj):
-    try:
-        import numpy as np
-        if isinstance(obj, np.ndarray):
-            return obj.tolist()
-        if isinstance(obj, np.generic):
-            return obj.item()
-    except ImportError:  # pragma: no cover
-        pass
-    if isinstance(obj, complex):
-        return [obj.real, obj.imag]
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+    """``json.dumps``' fallback: the project's one serialiser (numpy values, complex numbers
+    as ``{"re": …, "im": …}``)."""
+    from continuation.records import to_jsonable
+    value = to_jsonable(obj)
+    if value is obj:
+        raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+    return value
 
 
 def environment() -> dict:
