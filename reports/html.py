@@ -86,8 +86,12 @@ def figure_label(fid: str) -> str:
 
 
 def chapter_of_figure(fid: str) -> int:
+    """``figN_M`` is chapter N; other figures say their chapter in the registry."""
     m = re.match(r"fig(\d+)_", fid)
-    return int(m.group(1)) if m else 0
+    if m:
+        return int(m.group(1))
+    from reports.registry import FIGURES
+    return FIGURES[fid].chapter
 
 
 def chapter_of_value(row: dict) -> int:

@@ -11,6 +11,7 @@ in separate columns, so a number the thesis does not print is never presented as
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from decimal import Decimal
 from typing import Callable
@@ -28,6 +29,9 @@ class FigureSpec:
     compute: Callable[[bool], dict]
     plot: Callable[[dict], object]
     method: str = ""
+    #: the thesis chapter whose models the figure shows (figures beyond the thesis' own, whose
+    #: ids do not say it: ``figN_M`` is chapter N)
+    chapter: int | None = None
 
     def caption_for(self, data: dict) -> str:
         """The caption, with the numbers it quotes taken from ``data``."""
@@ -86,9 +90,12 @@ FIGURES: dict[str, FigureSpec] = {}
 VALUES: dict[str, ValueSpec] = {}
 
 
-def figure(id: str, title: str, caption: str | Callable[[dict], str], plot: Callable[[dict], object], method: str = ""):
+def figure(id: str, title: str, caption: str | Callable[[dict], str], plot: Callable[[dict], object], method: str = "",
+           chapter: int | None = None):
     def wrap(compute):
-        FIGURES[id] = FigureSpec(id, title, caption, compute, plot, method)
+        if chapter is None and not re.match(r"fig\d+_", id):
+            raise ValueError(f"figure {id!r}: an id that is not figN_M needs its chapter")
+        FIGURES[id] = FigureSpec(id, title, caption, compute, plot, method, chapter)
         return compute
     return wrap
 

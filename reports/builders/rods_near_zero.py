@@ -159,4 +159,4 @@ figure("rods_near_zero", "The rods' near-zero root family and the true stability
                "by complex shooting and the planar stepper in the tests.  For rod-pg the family accumulates at the zeros of "
                "a(ω̂), the microgravity equation (3.47), not at 0.  Not proven: the counts that "
                "decide stability exclude a notch about each singular point (certified: false), "
-               "and the region assumes no further root family crosses."))(near_zero)
+               "and the region assumes no further root family crosses."), chapter=3)(near_zero)
