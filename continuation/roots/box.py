@@ -393,14 +393,6 @@ def _at_higher_precision(fn, box, n, options) -> "RootSet | None":
     return result
 
 
-def _polish(fn, z, box, options, multiplicity=1):
-    result = newton(fn.f, fn.df, z, tol=options.newton_tol, max_iter=options.max_newton,
-                    multiplicity=multiplicity)
-    if result.status in ("converged", "stalled"):
-        return result
-    return None
-
-
 def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
     """All zeros of a characteristic function in a rectangle of the complex ω-plane.
 
@@ -437,62 +429,80 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
     """
     box = _validate_box(box)
     _check_analytic(fn, box)
-    re0, re1, im0, im1 = box
-    diameter0 = math.hypot(re1 - re0, im1 - im0)
-    counter = _Counter(fn.f, fn.df, options, diameter0)
-    box, edges, total = _count_box(counter, box, options)
-    if total < 0:
-        raise NumericalFailure(f"argument principle: negative winding number {total} on box {box}: "
-                               "Δ has a pole there (not an entire function?)")
-    found = []   # (omega, multiplicity, NewtonResult, leaf box)
-    ready = []   # Roots already confirmed at a raised precision (near-multiple zeros)
-    leaves = []
-    evaluations = 0
-    stack = [(box, edges, total, 0)]
-    while stack:
-        current, cur_edges, n, depth = stack.pop()
-        if n == 0:
-            continue
+    return _BoxSearch(fn, box, options).run()
+
+
+class _BoxSearch:
+    """One search of :func:`roots_in_box`: the count on the outer box, then bisection into
+    leaves of at most one zero (or an unsplittable cluster), Newton polishing in each leaf,
+    mpmath confirmation, and the checks that count and zeros agree.
+
+    Holds ``fn``, the options, the phase counter (with its evaluation budget) and what the
+    leaves have found so far.
+    """
+
+    def __init__(self, fn, box, options: RootOptions):
+        self.fn = fn
+        self.options = options
+        re0, re1, im0, im1 = box
+        self.diameter0 = math.hypot(re1 - re0, im1 - im0)
+        self.counter = _Counter(fn.f, fn.df, options, self.diameter0)
+        self.box, self.edges, self.total = _count_box(self.counter, box, options)
+        if self.total < 0:
+            raise NumericalFailure(f"argument principle: negative winding number {self.total} on box "
+                                   f"{self.box}: Δ has a pole there (not an entire function?)")
+        self.found = []   # (omega, multiplicity, NewtonResult, leaf box)
+        self.ready = []   # Roots already confirmed at a raised precision (near-multiple zeros)
+        self.leaves = []
+        self.escalated_evaluations = 0
+
+    def run(self) -> RootSet:
+        self.subdivide()
+        self.check_distinct()
+        roots = [self.confirm(z, multiplicity, result, leaf)
+                 for z, multiplicity, result, leaf in self.found]
+        roots.extend(self.ready)
+        roots.sort(key=lambda r: (-r.omega.real, r.omega.imag))
+        _refuse_common_zeros(self.fn, roots, self.options)
+        if sum(r.multiplicity for r in roots) != self.total:
+            raise NumericalFailure(f"roots: {len(roots)} zeros polished but {self.total} counted "
+                                   f"in box {self.box}")
+        return RootSet(box=self.box, roots=tuple(roots), count=self.total,
+                       evaluations=self.counter.evaluations + self.escalated_evaluations,
+                       boxes=tuple(self.leaves))
+
+    def subdivide(self) -> None:
+        """Bisect from the outer box until every leaf is polished or escalated."""
+        stack = [(self.box, self.edges, self.total, 0)]
+        while stack:
+            current, edges, n, depth = stack.pop()
+            if n == 0:
+                continue
+            stack.extend(self.visit(current, edges, n, depth))
+
+    def visit(self, current, edges, n: int, depth: int) -> list:
+        """Settle one box holding ``n`` zeros, or return its two halves to be visited."""
+        options = self.options
         b0, b1, c0, c1 = current
         width, height = b1 - b0, c1 - c0
         diameter = math.hypot(width, height)
         center = complex(0.5 * (b0 + b1), 0.5 * (c0 + c1))
         # a zero on the boundary belongs to the box, but in a tiny box the slack must not
         # reach the next zero
-        slack = min(1e-12 * diameter0, 1e-2 * diameter)
+        slack = min(1e-12 * self.diameter0, 1e-2 * diameter)
         if n == 1:
-            result = _polish(fn, center, current, options)
+            result = self.polish(center)
             if result is not None and _inside(result.omega, current, slack):
-                found.append((result.omega, 1, result, current))
-                leaves.append((current, 1))
-                continue
-        def unsplittable(why: str) -> None:
-            """The box cannot be split further here: search it at raised precision, else
-            report its zeros as one cluster of multiplicity n, else fail."""
-            nonlocal evaluations
-            escalated = _at_higher_precision(fn, current, n, options)
-            if escalated is not None:   # the zeros separated (or confirmed as one) in mpmath
-                ready.extend(escalated.roots)
-                leaves.extend(escalated.boxes)
-                evaluations += escalated.evaluations
-                return
-            if n == 1:
-                raise NumericalFailure(f"roots: Newton did not converge to the zero counted in box "
-                                       f"{current} ({why})")
-            result = _polish(fn, center, current, options, multiplicity=n)
-            if result is None or not _inside(result.omega, current, max(slack, diameter)):
-                raise NumericalFailure(f"roots: a cluster of {n} zeros in box {current} could not be "
-                                       f"separated ({why}) at the highest precision available")
-            found.append((result.omega, n, result, current))
-            leaves.append((current, n))
-
-        if depth >= options.max_depth or diameter < options.min_box * diameter0:
-            unsplittable(f"depth {depth}, diameter {diameter:.3g}")
-            continue
+                self.found.append((result.omega, 1, result, current))
+                self.leaves.append((current, 1))
+                return []
+        if depth >= options.max_depth or diameter < options.min_box * self.diameter0:
+            self.escalate(current, n, center, slack, diameter, f"depth {depth}, diameter {diameter:.3g}")
+            return []
         vertical = width >= height
         for fraction in _SPLIT_FRACTIONS:
             try:
-                first, second = _split(counter, current, cur_edges, vertical, fraction)
+                first, second = _split(self.counter, current, edges, vertical, fraction)
                 n1, n2 = _winding(first[1]), _winding(second[1])
             except _EdgeHit:
                 continue
@@ -500,49 +510,73 @@ def roots_in_box(fn, box, options: RootOptions = RootOptions()) -> RootSet:
                 raise NumericalFailure(f"argument principle: sub-box counts {n1} + {n2} differ from "
                                        f"{n} in box {current}; the phase of Δ varies too fast there "
                                        "to be followed")
-            stack.append((first[0], first[1], n1, depth + 1))
-            stack.append((second[0], second[1], n2, depth + 1))
-            break
-        else:
-            unsplittable("every split line passes next to a zero")
-    # deduplicate: a zero must not be found from two boxes
-    omegas = [z for z, *_ in found]
-    boxes_of = [leaf for *_, leaf in found]
-    for root in ready:
-        # zeros separated at raised precision may be closer than the double tolerance
-        if any(abs(root.omega - z) <= 1e-10 * max(1.0, abs(z)) for z in omegas):
-            raise NumericalFailure(f"roots: the zero {root.omega} was reached twice")
-    def size(leaf):
-        return math.hypot(leaf[1] - leaf[0], leaf[3] - leaf[2])
-    for i in range(len(omegas)):
-        for j in range(i):
-            # zeros in two tiny leaves may be closer than 1e-10 and still distinct
-            close = min(1e-10 * max(1.0, abs(omegas[i])), 1e-3 * min(size(boxes_of[i]), size(boxes_of[j])))
-            if abs(omegas[i] - omegas[j]) <= close:
-                raise NumericalFailure(f"roots: the zero {omegas[i]} was reached from boxes "
-                                       f"{boxes_of[j]} and {boxes_of[i]}")
-    precision = options.precision
-    roots = []
-    for z, multiplicity, result, leaf in found:
+            return [(first[0], first[1], n1, depth + 1), (second[0], second[1], n2, depth + 1)]
+        self.escalate(current, n, center, slack, diameter, "every split line passes next to a zero")
+        return []
+
+    def polish(self, z, multiplicity: int = 1):
+        """Newton in double precision from ``z``; None unless it converged (or stalled)."""
+        result = newton(self.fn.f, self.fn.df, z, tol=self.options.newton_tol,
+                        max_iter=self.options.max_newton, multiplicity=multiplicity)
+        if result.status in ("converged", "stalled"):
+            return result
+        return None
+
+    def escalate(self, current, n: int, center, slack: float, diameter: float, why: str) -> None:
+        """The box cannot be split further here: search it at raised precision, else
+        report its zeros as one cluster of multiplicity n, else fail."""
+        escalated = _at_higher_precision(self.fn, current, n, self.options)
+        if escalated is not None:   # the zeros separated (or confirmed as one) in mpmath
+            self.ready.extend(escalated.roots)
+            self.leaves.extend(escalated.boxes)
+            self.escalated_evaluations += escalated.evaluations
+            return
+        if n == 1:
+            raise NumericalFailure(f"roots: Newton did not converge to the zero counted in box "
+                                   f"{current} ({why})")
+        result = self.polish(center, multiplicity=n)
+        if result is None or not _inside(result.omega, current, max(slack, diameter)):
+            raise NumericalFailure(f"roots: a cluster of {n} zeros in box {current} could not be "
+                                   f"separated ({why}) at the highest precision available")
+        self.found.append((result.omega, n, result, current))
+        self.leaves.append((current, n))
+
+    def check_distinct(self) -> None:
+        """A zero must not be found from two boxes."""
+        omegas = [z for z, *_ in self.found]
+        boxes_of = [leaf for *_, leaf in self.found]
+        for root in self.ready:
+            # zeros separated at raised precision may be closer than the double tolerance
+            if any(abs(root.omega - z) <= 1e-10 * max(1.0, abs(z)) for z in omegas):
+                raise NumericalFailure(f"roots: the zero {root.omega} was reached twice")
+
+        def size(leaf):
+            return math.hypot(leaf[1] - leaf[0], leaf[3] - leaf[2])
+        for i in range(len(omegas)):
+            for j in range(i):
+                # zeros in two tiny leaves may be closer than 1e-10 and still distinct
+                close = min(1e-10 * max(1.0, abs(omegas[i])),
+                            1e-3 * min(size(boxes_of[i]), size(boxes_of[j])))
+                if abs(omegas[i] - omegas[j]) <= close:
+                    raise NumericalFailure(f"roots: the zero {omegas[i]} was reached from boxes "
+                                           f"{boxes_of[j]} and {boxes_of[i]}")
+
+    def confirm(self, z, multiplicity: int, result, leaf) -> Root:
+        """The Root of one polished zero: confirmed by Newton in mpmath when ``fn`` has an
+        mpmath evaluator and the options a precision, else as polished in double."""
+        options = self.options
         label = "double"
         residual = result.residual
         derivative = result.derivative
-        if options.precision.dps is not None and fn.has_mp:
+        if options.precision.dps is not None and self.fn.has_mp:
             leaf_diameter = math.hypot(leaf[1] - leaf[0], leaf[3] - leaf[2])
-            confirmed = _confirm(fn, z, leaf, multiplicity, precision,
-                                 min(1e-9 * diameter0, 1e-2 * leaf_diameter))
+            confirmed = _confirm(self.fn, z, leaf, multiplicity, options.precision,
+                                 min(1e-9 * self.diameter0, 1e-2 * leaf_diameter))
             z = confirmed.omega
             residual = confirmed.residual
             derivative = confirmed.derivative
             label = confirmed.precision
         condition = 1.0 / abs(derivative) if derivative != 0 else math.inf
         on_axis = abs(z.real) <= options.imaginary_axis_tol * max(1.0, abs(z))
-        roots.append(Root(omega=z, multiplicity=multiplicity, residual=residual,
-                          condition=condition, precision=label, on_imaginary_axis=on_axis))
-    roots.extend(ready)
-    roots.sort(key=lambda r: (-r.omega.real, r.omega.imag))
-    _refuse_common_zeros(fn, roots, options)
-    if sum(r.multiplicity for r in roots) != total:
-        raise NumericalFailure(f"roots: {len(roots)} zeros polished but {total} counted in box {box}")
-    return RootSet(box=box, roots=tuple(roots), count=total,
-                   evaluations=counter.evaluations + evaluations, boxes=tuple(leaves))
+        return Root(omega=z, multiplicity=multiplicity, residual=residual,
+                    condition=condition, precision=label, on_imaginary_axis=on_axis)
