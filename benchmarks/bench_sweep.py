@@ -37,7 +37,9 @@ try:
 except ImportError:  # pragma: no cover - imported as benchmarks.bench_sweep
     from benchmarks.harness import Case
 
-from continuation.boundaries.tracer import BoundaryOptions, BoundaryProblem, find_start, trace_boundary
+from continuation.boundaries.problem import BoundaryOptions, BoundaryProblem
+from continuation.boundaries.start import find_start
+from continuation.boundaries.tracer import trace_boundary
 from continuation.equation.characteristic import CharacteristicEquation
 from continuation.atlas.sweep import grid, sweep
 

@@ -14,7 +14,8 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from continuation.boundaries.tracer import BoundaryCurve, BoundaryOptions, BoundaryPoint, BoundaryProblem
+from continuation.boundaries.problem import BoundaryOptions, BoundaryPoint, BoundaryProblem
+from continuation.boundaries.tracer import BoundaryCurve
 from continuation.errors import NumericalFailure
 
 

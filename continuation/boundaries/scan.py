@@ -12,7 +12,9 @@ from typing import Mapping
 import numpy as np
 
 from continuation.boundaries.real import real_on_axis, real_starts, trace_real_boundary
-from continuation.boundaries.tracer import BoundaryOptions, BoundaryProblem, classify_regions, trace_boundary
+from continuation.boundaries.problem import BoundaryOptions, BoundaryProblem
+from continuation.boundaries.regions import classify_regions
+from continuation.boundaries.tracer import trace_boundary
 from continuation.errors import CertificateDisagreement, NumericalFailure
 from continuation.branches.hopf import hopf_points
 from continuation.roots.box import roots_in_box
@@ -108,7 +110,7 @@ class BoundaryScan(list):
 
 def start_from_hopf_at(problem: BoundaryProblem, hp, px: float, py: float):
     """A tracer start at the Hopf point ``hp`` found at (px, py)."""
-    from continuation.boundaries.tracer import BoundaryPoint
+    from continuation.boundaries.problem import BoundaryPoint
     return BoundaryPoint(px, py, abs(hp.omega), abs(problem.bind(px, py).f(1j * abs(hp.omega))))
 
 

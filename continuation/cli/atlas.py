@@ -69,7 +69,7 @@ def _check_boundary_sizes(args) -> None:
 
 def run_boundary(args) -> int:
     from continuation.boundaries.scan import covers, regions, stability_boundary
-    from continuation.boundaries.tracer import BoundaryProblem
+    from continuation.boundaries.problem import BoundaryProblem
     _check_boundary_sizes(args)
     model = make_model(args.model, args.set)
     equation = equation_of(model, "boundary")
@@ -98,7 +98,7 @@ def run_boundary(args) -> int:
         write_csv(curves, args.csv, kinds=kinds,
                   time_unit=lambda xv, yv: equation.bind({x[0]: xv, y[0]: yv}).time_unit())
     if args.plot:
-        from continuation.boundaries.tracer import plot_boundary
+        from continuation.boundaries.regions import plot_boundary
         plot_boundary(curves, region_map, path=args.plot, title=f"{model.name}: Hopf boundary",
                       xlabel=x[0], ylabel=y[0],
                       labels=["real root at 0" if k == "real" else f"{k}, ξ ≈ {c.xi[0]:.3g}"

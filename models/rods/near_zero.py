@@ -105,7 +105,7 @@ def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
     At ``x0`` (default: the middle of the x range) the free parameter y is scanned at
     ``scan`` values (over ``scan_range``, default the y range: small τg, where the window
     holds many roots, is the costly end); where the rightmost root in :func:`family_window` changes the sign of
-    its real part, the crossing is refined (:func:`continuation.boundaries.tracer.find_start`)
+    its real part, the crossing is refined (:func:`continuation.boundaries.start.find_start`)
     and, from the roots of the window there, the crossings of up to ``members`` − 1 further
     members.  Each is traced by the engine's pseudo-arclength tracer
     (:func:`continuation.boundaries.tracer.trace_boundary`).  The family is stable above the
@@ -125,8 +125,9 @@ def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
         When no member of the family crosses Re ω̂ = 0 in the y range at ``x0``.
     """
     import numpy as np
-    from continuation.boundaries.tracer import (BoundaryOptions, BoundaryProblem, find_start,
-                                                trace_boundary)
+    from continuation.boundaries.problem import BoundaryOptions, BoundaryProblem
+    from continuation.boundaries.start import find_start
+    from continuation.boundaries.tracer import trace_boundary
     from continuation.errors import NumericalFailure
     problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
     x0 = 0.5 * (problem.x.lo + problem.x.hi) if x0 is None else float(x0)

@@ -1,4 +1,4 @@
-"""Two-parameter Hopf continuation (continuation/boundaries/tracer.py) against closed forms.
+"""Two-parameter Hopf continuation (continuation/boundaries/) against closed forms.
 
 The spring-pendulum (3.11) has the closed-form boundary (3.10): y*(τ2) = 1 − β(τ2/τ1) sin ξ*/ξ*,
 ξ* the root of ξ = τ1 cot ξ in (0, π/2) (thesis (B.39)).  Characteristic functions are written
@@ -16,9 +16,10 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from continuation.boundaries.tracer import (BoundaryOptions, BoundaryProblem, BoundaryTracer,
-                                   BoundaryCurve, REGION_NAMES, classify_regions, find_start,
-                                   plot_boundary, start_from_hopf, trace_boundary)
+from continuation.boundaries.problem import BoundaryOptions, BoundaryProblem
+from continuation.boundaries.regions import REGION_NAMES, classify_regions, plot_boundary
+from continuation.boundaries.start import find_start, start_from_hopf
+from continuation.boundaries.tracer import BoundaryCurve, BoundaryTracer, trace_boundary
 from continuation.equation.characteristic import from_callables
 from continuation.errors import NumericalFailure
 from continuation.records import HopfPoint
