@@ -406,33 +406,57 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         If tracking fails away from the real axis, a recount disagrees with the tracked roots,
         or the refinement does not converge inside its bracket.
     """
-    a, b = _interval(parameter, interval)
-    chosen = box is None and equation.search_box is None
-    box = _validate_box(equation.box if box is None else box)
-    re0, re1, im0, im1 = box
-    if not (re0 < 0 < re1):
-        raise ValueError(f"box: must straddle the imaginary axis (re0 < 0 < re1); got {box}")
-    fn0 = equation.bind(values)
-    fn0.param(parameter)
-    height = _proven_height(fn0, parameter, a, b, options.checkpoints) if chosen else None
-    if height is not None and height >= im1:   # crossings above the box would be missed
-        box = (re0, re1, im0, 1.05 * height + 1.0)
+    return _HopfScan(equation, parameter, interval, values, box, options).run()
+
+
+class _HopfScan:
+    """One search of :func:`hopf_points`: the box and checkpoints set up once, roots followed
+    across each checkpoint interval with recounts (bisected until the count of roots with
+    Re ω > 0 is explained by the tracked crossings), then each crossing refined."""
+
+    def __init__(self, equation, parameter: str, interval, values, box, options: HopfOptions):
+        a, b = _interval(parameter, interval)
+        chosen = box is None and equation.search_box is None
+        box = _validate_box(equation.box if box is None else box)
         re0, re1, im0, im1 = box
-    margin = 1e-6 * math.hypot(re1 - re0, im1 - im0)
-    match_tol = 1e-6
-    grid = [a + (b - a) * k / options.checkpoints for k in range(options.checkpoints + 1)]
-    # births of complex pairs from real roots are looked for only when the box holds the real axis
-    real = im0 <= 0 and _real_on_axis(fn0.with_param(parameter, a), re0, re1)
-    # second route: the number of roots with Re > 0 and Im in (0, im1), by the argument
-    # principle, must change across each sub-interval by the crossings tracked in it
-    # (a box with im0 > 0 keeps the count away from the real axis, e.g. from the essential
-    # singularity at ω = 0 of the rod models' Airy determinants)
-    upper = (0.0, max(re1, options.unstable_extent), max(1e-6 * max(1.0, im1), im0), im1)
+        if not (re0 < 0 < re1):
+            raise ValueError(f"box: must straddle the imaginary axis (re0 < 0 < re1); got {box}")
+        fn0 = equation.bind(values)
+        fn0.param(parameter)
+        height = _proven_height(fn0, parameter, a, b, options.checkpoints) if chosen else None
+        if height is not None and height >= im1:   # crossings above the box would be missed
+            box = (re0, re1, im0, 1.05 * height + 1.0)
+            re0, re1, im0, im1 = box
+        self.parameter, self.options, self.fn0, self.box = parameter, options, fn0, box
+        self.a, self.b = a, b
+        self.margin = 1e-6 * math.hypot(re1 - re0, im1 - im0)
+        self.match_tol = 1e-6
+        self.grid = [a + (b - a) * k / options.checkpoints for k in range(options.checkpoints + 1)]
+        # births of complex pairs from real roots are looked for only when the box holds the real axis
+        self.real = im0 <= 0 and _real_on_axis(fn0.with_param(parameter, a), re0, re1)
+        # second route: the number of roots with Re > 0 and Im in (0, im1), by the argument
+        # principle, must change across each sub-interval by the crossings tracked in it
+        # (a box with im0 > 0 keeps the count away from the real axis, e.g. from the essential
+        # singularity at ω = 0 of the rod models' Airy determinants)
+        self.upper = (0.0, max(re1, options.unstable_extent), max(1e-6 * max(1.0, im1), im0), im1)
 
-    def unstable(p, known):
-        return _unstable_count(fn0.with_param(parameter, p), upper, known, options)
+    def run(self) -> list[HopfPoint]:
+        fn0, parameter, options = self.fn0, self.parameter, self.options
+        a, b, real = self.a, self.b, self.real
+        points = self.refine(self.crossings())
+        if real and options.real_grid and not any(abs(z) < 1e-12 for z in fn0.singular_points()):
+            points.extend(_zero_crossings(fn0, parameter, a, b, options.real_grid * options.checkpoints))
+        points.sort(key=lambda q: q.value)
+        return points
 
-    def interval(p0, p1, current):
+    def unstable(self, p, known):
+        return _unstable_count(self.fn0.with_param(self.parameter, p), self.upper, known, self.options)
+
+    def follow(self, p0, p1, current):
+        """Crossings in (p0, p1) of the roots ``current`` at p0, of pairs born inside, and of
+        roots entering the box; the recount of complex roots at p1."""
+        fn0, parameter, options, box = self.fn0, self.parameter, self.options, self.box
+        real, margin, match_tol = self.real, self.margin, self.match_tol
         starts = [(p0, z) for z in current]
         if real:   # complex pairs born from real roots inside (p0, p1), thesis Lemma B.2.13
             starts.extend(_births(fn0, parameter, p0, p1, box, options))
@@ -459,9 +483,12 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
                                        f"count in box {box}; lower max_phase_step")
         return _distinct(found), recount
 
-    def explained(p0, p1, current, n0, depth):
-        found, recount = interval(p0, p1, current)
-        n1 = unstable(p1, recount)
+    def explained(self, p0, p1, current, n0, depth):
+        """:meth:`follow` on (p0, p1), bisected until the change of the unstable count from
+        ``n0`` equals the net number of tracked crossings."""
+        parameter, options, box, upper = self.parameter, self.options, self.box, self.upper
+        found, recount = self.follow(p0, p1, current)
+        n1 = self.unstable(p1, recount)
         net = sum(1 if wb.real > wa.real else -1 for _, wa, _, wb in found)
         if n1 - n0 == net:
             return found, recount, n1
@@ -471,44 +498,49 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
                 f"{n0} to {n1}, but the tracked crossings explain {net:+d}; roots cross outside box "
                 f"{box} (enlarge it) or raise checkpoints")
         mid = 0.5 * (p0 + p1)
-        left, middle, n_mid = explained(p0, mid, current, n0, depth + 1)
-        right, end, n_end = explained(mid, p1, middle, n_mid, depth + 1)
+        left, middle, n_mid = self.explained(p0, mid, current, n0, depth + 1)
+        right, end, n_end = self.explained(mid, p1, middle, n_mid, depth + 1)
         return left + right, end, n_end
 
-    current = _complex_roots(fn0.with_param(parameter, a), box, options)
-    count = unstable(a, current)
-    candidates = []
-    for p0, p1 in zip(grid, grid[1:]):
-        found, current, count = explained(p0, p1, current, count, 0)
-        candidates.extend(found)
-    points = []
-    for pa, wa, pb, wb in candidates:
-        t = wa.real / (wa.real - wb.real)
-        p_guess = pa + t * (pb - pa)
-        xi_guess = wa.imag + t * (wb.imag - wa.imag)
-        xi, p, residual, label = _refine_hopf(fn0, parameter, xi_guess, p_guess, options)
-        width = pb - pa
-        if not (pa - width - 1e-12 * max(1.0, abs(pa)) <= p <= pb + width + 1e-12 * max(1.0, abs(pb))):
-            raise NumericalFailure(f"hopf: crossing detected in [{pa}, {pb}] refined to "
-                                   f"{parameter}={p} outside it; lower the tracker max_step")
-        if any(abs(q.value - p) <= 1e-9 * max(1.0, abs(p)) and abs(q.omega - xi) <= 1e-9 * max(1.0, xi)
-               for q in points):
-            continue
-        fn = fn0.with_param(parameter, p)
-        omega = 1j * xi
-        transversality = (-fn.dp(parameter, omega) / fn.df(omega)).real
-        tracked = "to_unstable" if wb.real > wa.real else "to_stable"
-        point = HopfPoint.from_crossing(parameter, p, xi, transversality, (pa, pb),
-                                        nonresonant=_nonresonant(fn, xi, options),
-                                        residual=residual, precision=label)
-        if point.crossing != tracked:
-            raise NumericalFailure(f"hopf: at {parameter}={p} the tracked roots cross {tracked} but "
-                                   f"dRe ω/d{parameter} = {transversality:.3g}; the crossing is not transversal")
-        points.append(point)
-    if real and options.real_grid and not any(abs(z) < 1e-12 for z in fn0.singular_points()):
-        points.extend(_zero_crossings(fn0, parameter, a, b, options.real_grid * options.checkpoints))
-    points.sort(key=lambda q: q.value)
-    return points
+    def crossings(self) -> list:
+        """(p_left, ω_left, p_right, ω_right) of every crossing over the checkpoint grid."""
+        fn0, parameter, options, box, grid = self.fn0, self.parameter, self.options, self.box, self.grid
+        current = _complex_roots(fn0.with_param(parameter, self.a), box, options)
+        count = self.unstable(self.a, current)
+        candidates = []
+        for p0, p1 in zip(grid, grid[1:]):
+            found, current, count = self.explained(p0, p1, current, count, 0)
+            candidates.extend(found)
+        return candidates
+
+    def refine(self, candidates) -> list[HopfPoint]:
+        """Each crossing refined to a HopfPoint inside (a width of) its bracket, once."""
+        fn0, parameter, options = self.fn0, self.parameter, self.options
+        points = []
+        for pa, wa, pb, wb in candidates:
+            t = wa.real / (wa.real - wb.real)
+            p_guess = pa + t * (pb - pa)
+            xi_guess = wa.imag + t * (wb.imag - wa.imag)
+            xi, p, residual, label = _refine_hopf(fn0, parameter, xi_guess, p_guess, options)
+            width = pb - pa
+            if not (pa - width - 1e-12 * max(1.0, abs(pa)) <= p <= pb + width + 1e-12 * max(1.0, abs(pb))):
+                raise NumericalFailure(f"hopf: crossing detected in [{pa}, {pb}] refined to "
+                                       f"{parameter}={p} outside it; lower the tracker max_step")
+            if any(abs(q.value - p) <= 1e-9 * max(1.0, abs(p)) and abs(q.omega - xi) <= 1e-9 * max(1.0, xi)
+                   for q in points):
+                continue
+            fn = fn0.with_param(parameter, p)
+            omega = 1j * xi
+            transversality = (-fn.dp(parameter, omega) / fn.df(omega)).real
+            tracked = "to_unstable" if wb.real > wa.real else "to_stable"
+            point = HopfPoint.from_crossing(parameter, p, xi, transversality, (pa, pb),
+                                            nonresonant=_nonresonant(fn, xi, options),
+                                            residual=residual, precision=label)
+            if point.crossing != tracked:
+                raise NumericalFailure(f"hopf: at {parameter}={p} the tracked roots cross {tracked} but "
+                                       f"dRe ω/d{parameter} = {transversality:.3g}; the crossing is not transversal")
+            points.append(point)
+        return points
 
 
 # ------------------------------------------------------------------------------ mergers
