@@ -4,6 +4,8 @@ from __future__ import annotations
 import json
 import math
 import sys
+from collections import ChainMap
+from collections.abc import Mapping
 from importlib.metadata import entry_points
 
 from continuation.cli.protocol import CommandLineModel
@@ -14,12 +16,14 @@ class UsageError(ValueError):
     """Bad input on the command line (exit status 2)."""
 
 
-def load_models() -> dict:
-    """Model classes registered under the ``motility.models`` entry point."""
-    found = {}
-    for ep in entry_points(group="motility.models"):
-        found.update(ep.load()())
-    return found
+def load_models() -> Mapping:
+    """Model classes registered under the ``motility.models`` entry point, by name.
+
+    The registries are chained, not copied: a registry may import a model's module only when
+    that model is looked up (``models.registry.ModelTable``), and copying would import them
+    all. A name in a later entry point wins, as with ``dict.update``.
+    """
+    return ChainMap(*reversed([ep.load()() for ep in entry_points(group="motility.models")]))
 
 
 def make_model(name: str, settings: list[str] | None):

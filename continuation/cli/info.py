@@ -17,11 +17,7 @@ def register(sub) -> None:
 
 def run_models(args) -> int:
     models = load_models()
-    rows = []
-    for name in sorted(models):
-        cls = models[name]
-        rows.append({"name": name, "description": cls.description, "reference": cls.reference,
-                     "parameters": [p.name for p in cls.parameters] + [a.name for a in cls.aliases]})
+    rows = [_listing(models, name) for name in sorted(models)]
     if args.json:
         emit_json({"models": rows})
     else:
@@ -29,6 +25,20 @@ def run_models(args) -> int:
             print(f"{row['name']:<20} {row['description']}  [{row['reference']}]")
             print(f"{'':<20} parameters: {', '.join(row['parameters'])}")
     return 0
+
+
+def _listing(models, name: str) -> dict:
+    """A model's row, from its registry's listing where it has one (no import of the model's
+    module, which may pull in sympy or scipy), else from the class itself."""
+    for table in getattr(models, "maps", [models]):
+        if name in table:
+            listing = getattr(table, "listing", None)
+            if listing is not None:
+                return listing(name)
+            cls = table[name]
+            return {"name": name, "description": cls.description, "reference": cls.reference,
+                    "parameters": [p.name for p in cls.parameters] + [a.name for a in cls.aliases]}
+    raise KeyError(name)
 
 
 def run_derive(args) -> int:
