@@ -254,6 +254,12 @@ class DelayEquations:
         which needs no clearing: a factor e^{ω max(…)} with a symbolic maximum would be
         non-smooth in the delays and would scale |Δ| by e^{Re ω · max} for nothing.
         """
+        cache = self.__dict__.setdefault("_expression_cache", {})
+        if omega not in cache:
+            cache[omega] = self._compute_expression(omega)
+        return cache[omega]
+
+    def _compute_expression(self, omega):
         terms = self._lag_terms(omega)
         total = [lag for lag, _ in terms]
         largest = next((lag for lag in total if all(_dominates(lag, other) for other in total)),
@@ -301,6 +307,13 @@ class DelayEquations:
         (the factor keeps the contour off a root on |ω| = R).  Valid for any non-negative
         delays, commensurate or not.
         """
+        cache = self.__dict__.setdefault("_radius_cache", {})
+        key = (tuple(parameters), omega)
+        if key not in cache:
+            cache[key] = self._compute_unstable_radius(parameters, omega)
+        return cache[key]
+
+    def _compute_unstable_radius(self, parameters, omega):
         terms = self._lag_terms(omega)
         principal = sympy.Integer(0)
         delayed = []
@@ -368,10 +381,31 @@ class DelayEquations:
         """The nonlinear system for the time stepper: memory kernels become auxiliary states.
 
         The state is (x_1..x_n, M_1..M_K); the delays are the discrete ones followed by each
-        kernel's τ_r (merged when equal).
+        kernel's τ_r (merged when equal).  The symbolic work (flattening, derivatives up to
+        third order) is done once per equations object, with the parameters symbolic; each
+        call only evaluates it at ``values``.
         """
         self.require_equilibrium(values)
-        subs = {p: float(values[p.name]) for p in self.parameters}
+        form = self._stepper_form
+        p = [float(values[q.name]) for q in self.parameters]
+        lag_values = [float(f(*p)) for f in form["lags"]]
+        rhs_numeric = form["rhs"]
+
+        def rhs(time, x, x_delayed):
+            return np.array(rhs_numeric(*x, *np.ravel(x_delayed), *p), dtype=float)
+
+        equilibrium = [float(v) for v in form["equilibrium"](*p)]
+        jac = second = third = None
+        if derivatives:
+            jac, second, third = _derivative_forms_at(self._stepper_derivatives, equilibrium, p)
+        return DelaySystem(name=name, state_names=form["names"], delays=tuple(lag_values), rhs=rhs,
+                           equilibrium=np.array(equilibrium), time_unit=time_unit,
+                           jacobians=jac, second=second, third=third)
+
+    @cached_property
+    def _stepper_form(self) -> dict:
+        """:meth:`delay_system`'s right-hand side, lags and equilibrium as functions of the
+        state (at every lag) and the parameters, derived once."""
         current, lagged, memory = self._placeholders()
         mem_parts = self._memory_parts(current)
         aux = [memory[m] for m in self._memories]
@@ -379,7 +413,6 @@ class DelayEquations:
         for _, _, tau_r in mem_parts:
             if not any(sympy.simplify(tau_r - d) == 0 for d in lags):
                 lags.append(tau_r)
-        lag_values = [float(sympy.sympify(d).xreplace(subs)) for d in lags]
         n, k = len(self.states), len(self._memories)
         # symbols for the full state at each lag (row 0 = now)
         full = [[sympy.Symbol(f"z_{j}_{i}") for i in range(n + k)] for j in range(len(lags) + 1)]
@@ -395,28 +428,25 @@ class DelayEquations:
             row = full[1 + _index(lags, tau_r)]
             g_lag = g.xreplace({current[s]: row[i] for i, s in enumerate(self.states)})
             exprs.append((g_lag - full[0][n + q]) / tau_m)
-        exprs = [sympy.sympify(e).xreplace(subs) for e in exprs]
+        exprs = [sympy.sympify(e) for e in exprs]
         flat_syms = [sym for row in full for sym in row]
-        rhs_numeric = sympy.lambdify(flat_syms, exprs, modules="math")
+        parameters = list(self.parameters)
+        equilibrium = [self.equilibrium_value(s) for s in self.states]
+        for g, _, _ in mem_parts:
+            equilibrium.append(sympy.sympify(g).xreplace(
+                {current[s]: equilibrium[i] for i, s in enumerate(self.states)}))
+        return {"full": full, "exprs": exprs, "parameters": parameters,
+                "rhs": sympy.lambdify(flat_syms + parameters, exprs, modules="math"),
+                "lags": [sympy.lambdify(parameters, sympy.sympify(d), modules="math") for d in lags],
+                "equilibrium": sympy.lambdify(parameters, equilibrium, modules="math"),
+                "names": tuple(self.state_names) + tuple(f"memory_{q}" for q in range(k))}
 
-        def rhs(time, x, x_delayed):
-            return np.array(rhs_numeric(*x, *np.ravel(x_delayed)), dtype=float)
-
-        equilibrium = [float(self.equilibrium_value(s).xreplace(subs)) for s in self.states]
-        eq_point = {}
-        for q, (g, _, _) in enumerate(mem_parts):
-            gv = sympy.sympify(g).xreplace({current[s]: sympy.Float(equilibrium[i]) for i, s in enumerate(self.states)}).xreplace(subs)
-            equilibrium.append(float(gv))
-        for row in full:
-            for i, sym in enumerate(row):
-                eq_point[sym] = equilibrium[i]
-        jac = second = third = None
-        if derivatives:
-            jac, second, third = _derivative_forms(exprs, full, eq_point)
-        names = tuple(self.state_names) + tuple(f"memory_{q}" for q in range(k))
-        return DelaySystem(name=name, state_names=names, delays=tuple(lag_values), rhs=rhs,
-                           equilibrium=np.array(equilibrium), time_unit=time_unit,
-                           jacobians=jac, second=second, third=third)
+    @cached_property
+    def _stepper_derivatives(self) -> dict:
+        """First, second and third derivatives of the stepper's right-hand side, symbolic in
+        the state and the parameters, compiled once (:func:`_derivative_forms_at`)."""
+        form = self._stepper_form
+        return _symbolic_derivatives(form["exprs"], form["full"], form["parameters"])
 
 
 def _dominates(lag: sympy.Expr, other: sympy.Expr) -> bool:
@@ -439,16 +469,15 @@ def _index(lags, d):
     raise KeyError(d)
 
 
-def _derivative_forms(exprs, full, point):
-    """Jacobians per lag and the bilinear/trilinear forms at the equilibrium, from sympy."""
-    rows, n = len(full), len(full[0])
+def _symbolic_derivatives(exprs, full, parameters) -> dict:
+    """The nonzero entries of the Jacobian, Hessian and third-derivative tensor of ``exprs``
+    in the lagged state ``full``, each compiled as a function of (state, parameters)."""
+    n = len(full[0])
     flat = [sym for row in full for sym in row]
     size = len(flat)
     grad = [[sympy.diff(e, v) for v in flat] for e in exprs]
-    first = np.array([[float(g.xreplace(point)) for g in row] for row in grad])
-    hess = np.zeros((n, size, size))
-    tens = np.zeros((n, size, size, size))
-    for i, e in enumerate(exprs):
+    second_entries, third_entries = [], []
+    for i in range(len(exprs)):
         used = [a for a in range(size) if grad[i][a] != 0]
         for a in used:
             for b in used:
@@ -457,13 +486,51 @@ def _derivative_forms(exprs, full, point):
                 h = sympy.diff(grad[i][a], flat[b])
                 if h == 0:
                     continue
-                hess[i, a, b] = hess[i, b, a] = float(h.xreplace(point))
+                second_entries.append(((i, a, b), h))
                 for c in used:
                     if c < b:
                         continue
-                    tv = float(sympy.diff(h, flat[c]).xreplace(point))
-                    for perm in {(a, b, c), (a, c, b), (b, a, c), (b, c, a), (c, a, b), (c, b, a)}:
-                        tens[(i,) + perm] = tv
+                    third_entries.append(((i, a, b, c), sympy.diff(h, flat[c])))
+    args = flat + list(parameters)
+    return {"rows": len(full), "n": n, "size": size, "args": args, "grad": grad,
+            "second_exprs": [h for _, h in second_entries],
+            "third_exprs": [h for _, h in third_entries],
+            "first": sympy.lambdify(args, grad, modules="math"),
+            "second_index": [index for index, _ in second_entries],
+            "second": sympy.lambdify(args, [h for _, h in second_entries], modules="math"),
+            "third_index": [index for index, _ in third_entries],
+            "third": sympy.lambdify(args, [h for _, h in third_entries], modules="math")}
+
+
+def _evaluate(derived: dict, compiled: str, symbolic: str, args):
+    """The compiled derivatives at ``args``; sympy's own evaluation where the compiled code
+    lacks a function the derivatives use (``sign`` from ``Abs``, say)."""
+    try:
+        return derived[compiled](*args)
+    except (NameError, TypeError):
+        point = dict(zip(derived["args"], (sympy.Float(v, 17) for v in args)))
+        return _substitute(derived[symbolic], point)
+
+
+def _substitute(nested, point):
+    if isinstance(nested, list):
+        return [_substitute(item, point) for item in nested]
+    return float(sympy.sympify(nested).xreplace(point))
+
+
+def _derivative_forms_at(derived: dict, equilibrium, parameter_values):
+    """Jacobians per lag and the bilinear/trilinear forms at the equilibrium (the state equal
+    to ``equilibrium`` at every lag), from :func:`_symbolic_derivatives`."""
+    rows, n, size = derived["rows"], derived["n"], derived["size"]
+    args = list(equilibrium) * rows + list(parameter_values)
+    first = np.array(_evaluate(derived, "first", "grad", args), dtype=float).reshape(n, size)
+    hess = np.zeros((n, size, size))
+    for (i, a, b), value in zip(derived["second_index"], _evaluate(derived, "second", "second_exprs", args)):
+        hess[i, a, b] = hess[i, b, a] = float(value)
+    tens = np.zeros((n, size, size, size))
+    for (i, a, b, c), value in zip(derived["third_index"], _evaluate(derived, "third", "third_exprs", args)):
+        for perm in {(a, b, c), (a, c, b), (b, a, c), (b, c, a), (c, a, b), (c, b, a)}:
+            tens[(i,) + perm] = float(value)
     jacobians = tuple(first[:, j * n:(j + 1) * n] for j in range(rows))
 
     def second(u, v):

@@ -18,7 +18,7 @@ The discrete-delay variant (3.12): θ'(1 − y cos θ) = −(β/τg) sin θ(t �
 from __future__ import annotations
 
 import math
-from functools import cached_property
+from functools import cache
 from typing import Mapping
 
 import sympy
@@ -127,11 +127,13 @@ class Pendulum(_PendulumBase):
     description = "gravitropic spring-pendulum with delay and exponential memory"
     reference = "thesis (3.1)-(3.11), Corollary B.2.15"
 
-    @cached_property
+    @property
     def equations(self) -> DelayEquations:
-        """(3.5) in dimensionless form (time unit τr): one state θ and one memory kernel."""
-        rhs = -(beta * tau2 / tau1) * Memory(sympy.sin(theta(t)), 1 / tau1, 1) / (1 - y * sympy.cos(theta(t)))
-        return DelayEquations(states=[theta], rhs=[rhs], parameters=[y, tau1, tau2, beta])
+        """(3.5) in dimensionless form (time unit τr): one state θ and one memory kernel.
+
+        Symbolic in the parameters, so one object serves every instance: its derivations
+        (characteristic function, stepper derivatives) are done once per process."""
+        return _memory_equations()
 
     def characteristic(self):
         return self.equations.characteristic(self.values, name="pendulum (3.11)",
@@ -156,11 +158,11 @@ class PendulumDiscrete(_PendulumBase):
     description = "first-order discrete-delay spring-pendulum (τm → 0 limit)"
     reference = "thesis (3.12)-(3.13)"
 
-    @cached_property
+    @property
     def equations(self) -> DelayEquations:
-        """(3.12) in dimensionless form: θ'(1 − y cos θ) = −(β τ2/τ1) sin θ(t − 1)."""
-        rhs = -(beta * tau2 / tau1) * sympy.sin(theta(t - 1)) / (1 - y * sympy.cos(theta(t)))
-        return DelayEquations(states=[theta], rhs=[rhs], parameters=[y, tau1, tau2, beta])
+        """(3.12) in dimensionless form: θ'(1 − y cos θ) = −(β τ2/τ1) sin θ(t − 1) (one
+        object for every instance, as for :class:`Pendulum`)."""
+        return _discrete_equations()
 
     def characteristic(self):
         return self.equations.characteristic(self.values, name="pendulum-discrete (3.12)",
@@ -176,6 +178,18 @@ class PendulumDiscrete(_PendulumBase):
     def derivation_checks(self):
         from models.pendulum.checks import discrete_checks
         return discrete_checks(self)
+
+
+@cache
+def _memory_equations() -> DelayEquations:
+    rhs = -(beta * tau2 / tau1) * Memory(sympy.sin(theta(t)), 1 / tau1, 1) / (1 - y * sympy.cos(theta(t)))
+    return DelayEquations(states=[theta], rhs=[rhs], parameters=[y, tau1, tau2, beta])
+
+
+@cache
+def _discrete_equations() -> DelayEquations:
+    rhs = -(beta * tau2 / tau1) * sympy.sin(theta(t - 1)) / (1 - y * sympy.cos(theta(t)))
+    return DelayEquations(states=[theta], rhs=[rhs], parameters=[y, tau1, tau2, beta])
 
 
 def hopf_closed_form(tau1_value: float, tau2_value: float, beta_value: float) -> tuple[float, float]:
