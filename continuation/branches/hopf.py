@@ -112,6 +112,10 @@ class _Follow:
         self.crossings = []   # (p_left, ω_left, p_right, ω_right)
         self.state = "completed"
         self.end = None
+        #: "bottom"/"top" when the root left through that edge of the box (state "left_box")
+        self.edge = None
+        self.last_inside = None   # the root's last position inside the box
+        self.box = box
         re0, re1, im0, im1 = box
         margin = 1e-9 * math.hypot(re1 - re0, im1 - im0)
         tracker = Tracker(TrackingProblem(fn, parameter, p0, p1, (z,)), options.tracker)
@@ -129,7 +133,10 @@ class _Follow:
             if (w.real < re0 - margin or w.real > re1 + margin or w.imag > im1 + margin
                     or (im0 > 0 and w.imag < im0 - margin)):
                 self.state = "left_box"
+                if re0 - margin <= w.real <= re1 + margin:
+                    self.edge = "top" if w.imag > im1 + margin else "bottom"
                 break
+            self.last_inside = w
             if w.imag <= options.real_tol * max(1.0, abs(w)):
                 self.state = "became_real"
                 break
@@ -148,6 +155,20 @@ class _Follow:
                 else:
                     raise NumericalFailure(f"hopf: {tracker.message} (root {w})")
         self.end = previous
+
+
+def _through_count_edge(follow: _Follow, upper) -> bool:
+    """Whether ``follow``'s root left the box through an edge it shares with the count strip
+    ``upper`` (Im ω = im0 or im1) on the right of the imaginary axis: that changes the number
+    of roots with Re ω > 0 in the strip without a crossing of the axis.  The root must be on
+    the right of the axis, by more than 1e-3, at its last step inside the box and at its first
+    outside (so the step's chord meets the edge there); otherwise the recounts judge it."""
+    if follow.edge is None or follow.last_inside is None:
+        return False
+    _, _, im0, im1 = follow.box
+    shared = upper[3] == im1 if follow.edge == "top" else upper[2] == im0
+    _, w = follow.end
+    return shared and all(u.real > 1e-3 * max(1.0, abs(u)) for u in (w, follow.last_inside))
 
 
 def _inside(w, box, margin):
@@ -436,12 +457,14 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
         starts = [(p0, z) for z in current]
         if real:   # complex pairs born from real roots inside (p0, p1), thesis Lemma B.2.13
             starts.extend(_births(fn0, parameter, p0, p1, box, options))
-        found, ends = [], []
+        found, ends, through_edges = [], [], []
         for p_start, z in starts:
             follow = _Follow(fn0, parameter, p_start, p1, z, box, options)
             found.extend(follow.crossings)
             if follow.state == "completed":
                 ends.append(follow.end[1])
+            elif _through_count_edge(follow, upper):
+                through_edges.append((-1, follow))    # left the counted strip
         recount = _complex_roots(fn0.with_param(parameter, p1), box, options)
         unmatched = list(recount)
         for w in ends:
@@ -457,14 +480,28 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
             if back.state == "completed" and _inside(back.end[1], box, margin):
                 raise NumericalFailure(f"hopf: root {back.end[1]} at {parameter}={p0} was missed by the "
                                        f"count in box {box}; lower max_phase_step")
-        return _distinct(found), recount
+            if _through_count_edge(back, upper):
+                through_edges.append((+1, back))      # entered the counted strip
+        return _distinct(found), recount, through_edges
 
     def explained(p0, p1, current, n0, depth):
-        found, recount = interval(p0, p1, current)
+        found, recount, through_edges = interval(p0, p1, current)
         n1 = unstable(p1, recount)
         net = sum(1 if wb.real > wa.real else -1 for _, wa, _, wb in found)
         if n1 - n0 == net:
             return found, recount, n1
+        edge_net = sum(sign for sign, _ in through_edges)
+        if edge_net != 0 and n1 - n0 - net == edge_net:
+            # the unexplained change is roots with Re > 0 crossing the strip's lower or upper
+            # edge, not the imaginary axis: bisecting only narrows the interval around them
+            # and ends in the failure below, so it is raised now
+            follow = through_edges[0][1]
+            p_edge, w_edge = follow.end
+            raise NumericalFailure(
+                f"hopf: between {parameter}={p0} and {p1} the roots with Re > 0 in {upper} went from "
+                f"{n0} to {n1}, but the tracked crossings explain {net:+d}; roots cross outside box "
+                f"{box}: the root {w_edge:.6g} leaves through its {follow.edge} edge with Re ω > 0 "
+                f"at {parameter}≈{p_edge:.6g} (move that edge)")
         if depth >= options.max_bisections:
             raise NumericalFailure(
                 f"hopf: between {parameter}={p0} and {p1} the roots with Re > 0 in {upper} went from "
