@@ -33,7 +33,8 @@ from continuation.branches.periodic.collocation import (CollocationOptions, Neut
                                                         correct_orbit,
                                                         linearise, orbit_from_solution, remesh,
                                                         scale_of, solve_sparse)
-from continuation.branches.periodic.floquet import floquet_mode, floquet_multipliers
+from continuation.branches.periodic.floquet import (floquet_mode, floquet_multipliers,
+                                                    safe_multiplier_errors)
 from continuation.branches.periodic.mesh import Mesh
 from continuation.equation.delay_system import DelaySystem
 from continuation.errors import NumericalFailure
@@ -63,6 +64,9 @@ class BranchOptions:
         Size 2|z|·max|q_k| of the first orbit predicted by the normal form (state units).
     detect : bool
         Detect and refine folds, period doublings and tori.
+    multiplier_errors : bool
+        Estimate the error of each reported multiplier (the orbit solved again on the halved
+        mesh, :func:`.floquet.multiplier_errors`; about doubles the cost of an orbit).
     """
 
     collocation: CollocationOptions = field(default_factory=CollocationOptions)
@@ -75,6 +79,7 @@ class BranchOptions:
     adapt_every: int = 5
     initial_amplitude: float = 1e-2
     detect: bool = True
+    multiplier_errors: bool = True
 
     def __post_init__(self):
         check_steps(self.min_step, self.step, self.max_step)
@@ -230,7 +235,7 @@ class OrbitContinuation:
             return None
         return None
 
-    def _make_point(self, mesh, z, lin, direction) -> _Point:
+    def _make_point(self, mesh, z, lin, direction, errors: bool = True) -> _Point:
         n = lin.residual.shape[1]
         U = z[:-2].reshape(mesh.n_nodes, n)
         phase = PhaseCondition(mesh, U)
@@ -240,8 +245,11 @@ class OrbitContinuation:
         tangent = _tangent(lin, phase, neutral, jp, direction, _weights(mesh, n))
         orbit = orbit_from_solution(self.family, z[-1], mesh, U, z[-2], lin, 0, floquet=False)
         floquet = floquet_multipliers(lin)
+        errors = (safe_multiplier_errors(self.family, z[-1], mesh, U, z[-2], floquet.multipliers,
+                                         self.options.collocation)
+                  if errors and self.options.multiplier_errors else None)
         orbit = replace(orbit, multipliers=floquet.multipliers, trivial_error=floquet.trivial_error,
-                        stable=floquet.stable, evidence={"monodromy_size": floquet.size,
+                        stable=floquet.stable, multiplier_errors=errors, evidence={"monodromy_size": floquet.size,
                                                          "structural_multipliers": floquet.structural})
         return _Point(mesh, z, lin, jp, phase, neutral, tangent, orbit, floquet)
 
@@ -370,7 +378,8 @@ class OrbitContinuation:
         try:
             U, T, lin, its = correct_orbit(self.family, v, a.mesh, z[:-2].reshape(a.mesh.n_nodes, a.n), z[-2],
                                            self.options.collocation, reference=a.profile())
-            orbit = orbit_from_solution(self.family, v, a.mesh, U, T, lin, its)
+            orbit = orbit_from_solution(self.family, v, a.mesh, U, T, lin, its,
+                                        errors=self.options.multiplier_errors, options=self.options.collocation)
         except NumericalFailure:
             return None
         return replace(orbit, evidence={**orbit.evidence, "landed": True})
@@ -415,7 +424,8 @@ class OrbitContinuation:
         if result is None:
             return None
         z, lin, _ = result
-        return self._make_point(a.mesh, z, lin, a.tangent)
+        # refinement iterates: the special point's orbit is not serialised, so no error estimates
+        return self._make_point(a.mesh, z, lin, a.tangent, errors=False)
 
 
 # ---------------------------------------------------------------------------------------
@@ -500,7 +510,8 @@ def orbit_json(orbit: Orbit) -> dict:
     """An orbit as the ``orbits --json`` row (periods in SI and model units)."""
     return {orbit.parameter: orbit.value, "period": orbit.period * orbit.time_unit,
             "period_model": orbit.period, "amplitude": orbit.amplitude,
-            "multipliers": [{"re": m.real, "im": m.imag} for m in (orbit.multipliers or ())],
+            "multipliers": [{"re": m.real, "im": m.imag, "error": e} for m, e in
+                            zip(orbit.multipliers or (), orbit.multiplier_errors or (None,) * len(orbit.multipliers or ()))],
             "stable": orbit.stable, "trivial_multiplier_error": orbit.trivial_error,
             "mesh": {"intervals": orbit.mesh.intervals, "degree": orbit.mesh.degree},
             "residual": orbit.residual, "landed": bool(orbit.evidence.get("landed", False))}

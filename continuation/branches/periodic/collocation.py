@@ -139,6 +139,10 @@ class Orbit:
         Floquet multipliers, largest modulus first (see :mod:`.floquet`), trivial one included.
     trivial_error : float or None
         |μ_trivial − 1|: the accuracy check of the monodromy discretisation.
+    multiplier_errors : tuple of float or None
+        Error estimate of each entry of ``multipliers`` (:func:`.floquet.multiplier_errors`:
+        twice its change when the mesh is halved, plus ``trivial_error``); None when not
+        computed, an entry None when the orbit did not converge on the refined mesh.
     stable : bool or None
         All non-trivial multipliers inside the unit circle; None when one lies within
         ``trivial_error`` of it (undecided at this resolution).
@@ -156,6 +160,7 @@ class Orbit:
     multipliers: tuple | None = None
     trivial_error: float | None = None
     stable: bool | None = None
+    multiplier_errors: tuple | None = None
     evidence: dict = field(default_factory=dict)
 
     def __call__(self, t) -> np.ndarray:
@@ -478,9 +483,11 @@ def correct_orbit(family: SystemFamily, value: float, mesh: Mesh, profile: np.nd
                            f"{np.abs(delta).max():.2e}); start closer or refine the mesh")
 
 
-def orbit_from_solution(family: SystemFamily, value, mesh, U, T, lin, iterations, *, floquet=True) -> Orbit:
-    """The :class:`Orbit` record of a corrected profile, with its Floquet multipliers."""
-    from continuation.branches.periodic.floquet import floquet_multipliers
+def orbit_from_solution(family: SystemFamily, value, mesh, U, T, lin, iterations, *, floquet=True,
+                        errors=True, options: CollocationOptions | None = None) -> Orbit:
+    """The :class:`Orbit` record of a corrected profile, with its Floquet multipliers (and their
+    error estimates unless ``errors`` is false; ``options``: Newton tolerances on the refined mesh)."""
+    from continuation.branches.periodic.floquet import floquet_multipliers, safe_multiplier_errors
     system = family(value)
     residual = float(np.abs(lin.residual).max() / scale_of(lin))
     orbit = Orbit(parameter=family.parameter, value=float(value), period=float(T), mesh=mesh,
@@ -491,6 +498,9 @@ def orbit_from_solution(family: SystemFamily, value, mesh, U, T, lin, iterations
         orbit = Orbit(**{**orbit.__dict__, "multipliers": result.multipliers,
                          "trivial_error": result.trivial_error, "stable": result.stable,
                          "evidence": {"monodromy_size": result.size, "structural_multipliers": result.structural}})
+        if errors:
+            orbit = Orbit(**{**orbit.__dict__, "multiplier_errors": safe_multiplier_errors(
+                family, value, mesh, U, T, result.multipliers, options)})
     return orbit
 
 
@@ -526,7 +536,7 @@ def solve_orbit(system_at: Callable[[float], DelaySystem] | SystemFamily, value:
     if options.adapt:
         mesh, U = remesh(mesh, U)
         U, T, lin, its = correct_orbit(family, value, mesh, U, T, options)
-    return orbit_from_solution(family, value, mesh, U, T, lin, its, floquet=floquet)
+    return orbit_from_solution(family, value, mesh, U, T, lin, its, floquet=floquet, options=options)
 
 
 def remesh(mesh: Mesh, profile: np.ndarray, intervals: int | None = None) -> tuple[Mesh, np.ndarray]:

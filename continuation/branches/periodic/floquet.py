@@ -13,6 +13,19 @@ period of collocation y_new = −J_new⁻¹ J_hist y_hist gives the new nodes, a
 period gives the matrix.  The derivative u' of the orbit solves the variational equation, so
 one multiplier is 1 up to discretisation error: its distance from 1 is reported as the
 accuracy check of the multipliers (``trivial_error``).
+
+Each reported multiplier also gets its own error estimate (:func:`multiplier_errors`), the sum
+of two parts:
+
+- discretisation: the orbit is solved again on the mesh with every interval halved, its
+  multipliers computed there, and the distance between each multiplier and its nearest
+  counterpart on the refined mesh, times ``ERROR_SAFETY``.  With convergence of order
+  p ≥ m + 1 (m ≥ 3) halving the mesh divides the error by 2^p ≥ 16, so
+  |μ_N − μ| ≤ |μ_N − μ_2N| / (1 − 2^−p) ≤ 1.07 |μ_N − μ_2N| in the asymptotic regime; the
+  factor 2 leaves room before it;
+- what the mesh does not control (Jacobians from finite differences, the Newton tolerance):
+  the same on both meshes, so invisible to the first part, but measured by the trivial
+  multiplier, whose exact value is 1: |μ_trivial − 1| is added to every estimate.
 """
 from __future__ import annotations
 
@@ -23,10 +36,13 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from continuation.branches.periodic.collocation import Linearisation
+from continuation.branches.periodic.mesh import Mesh
 from continuation.errors import NumericalFailure
 
 #: multipliers reported on an orbit (largest modulus first)
 REPORTED = 12
+#: the error estimate of a multiplier is this times its change under halving the mesh
+ERROR_SAFETY = 2.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,3 +149,53 @@ def floquet_mode(lin: Linearisation, target: complex) -> tuple[complex, np.ndarr
     mode = np.vstack([start[None, :], later])
     mode = mode / mode.ravel()[np.argmax(np.abs(mode.ravel()))]
     return complex(values[index]), mode
+
+
+def multiplier_errors(family, value: float, mesh: Mesh, profile: np.ndarray, period: float,
+                      multipliers, options=None) -> tuple:
+    """Error estimates of ``multipliers`` (those of the orbit (mesh, profile, period) at
+    ``value``, the trivial one included): ``ERROR_SAFETY`` · |μ_N − μ_2N| + |μ_trivial − 1|
+    with μ_2N the nearest multiplier of the same orbit solved again on ``mesh.refined(2)``
+    (see the module docstring).
+
+    Parameters
+    ----------
+    family : SystemFamily
+    value, mesh, profile, period
+        The corrected orbit.
+    multipliers : sequence of complex
+        Its multipliers on ``mesh`` (largest first).
+    options : CollocationOptions, optional
+        Newton tolerances for the refined correction (default: ``CollocationOptions()``).
+
+    Returns
+    -------
+    tuple of float, one per multiplier.  Raises :class:`NumericalFailure` when the orbit does
+    not converge on the refined mesh (the estimate is then unknown, not small).
+    """
+    from continuation.branches.periodic.collocation import CollocationOptions, correct_orbit
+    options = CollocationOptions() if options is None else options
+    fine = mesh.refined(2)
+    U, T, lin, _ = correct_orbit(family, value, fine, mesh.evaluate(profile, fine.nodes), period, options,
+                                 reference=mesh.evaluate(profile, fine.nodes))
+    refined = floquet_multipliers(lin).all_multipliers
+    coarse = np.asarray(multipliers, complex)
+    floor = float(np.min(np.abs(coarse - 1))) if len(coarse) else 0.0   # |μ_trivial − 1|
+    free = np.ones(len(refined), bool)
+    errors = []
+    for mu in multipliers:
+        # nearest unused refined multiplier: a double pair is matched one to one
+        distance = np.where(free, np.abs(refined - mu), np.inf)
+        j = int(np.argmin(distance))
+        free[j] = False
+        errors.append(float(ERROR_SAFETY * distance[j] + floor))
+    return tuple(errors)
+
+
+def safe_multiplier_errors(family, value, mesh, profile, period, multipliers, options=None) -> tuple:
+    """:func:`multiplier_errors`, with None per multiplier when the refined orbit fails (an
+    unknown error is reported as unknown)."""
+    try:
+        return multiplier_errors(family, value, mesh, profile, period, multipliers, options)
+    except (NumericalFailure, RuntimeError, ValueError, FloatingPointError):
+        return (None,) * len(multipliers)

@@ -149,3 +149,34 @@ def test_a_state_the_equations_ignore_is_a_neutral_direction_not_a_failure():
     assert orbit.trivial_error < 1e-8
     assert abs(orbit.multipliers[1] - plain.multipliers[1]) < 1e-8
     assert orbit.stable is True
+
+
+# ---------------------------------------------------------------------------- multiplier errors
+@pytest.mark.parametrize("intervals, degree", [(6, 3), (10, 3), (8, 4)])
+def test_multiplier_error_estimate_bounds_the_closed_form_error(intervals, degree):
+    """Hopf normal-form ODE on coarse meshes: the estimate of each multiplier bounds its
+    distance from the closed form (1 and e^{−4πμ}) and is not vacuous (within 20× of it)."""
+    mu = 0.3
+    orbit = solve_orbit(hopf_ode, mu, lambda t: np.c_[0.5 * np.cos(t), 0.5 * np.sin(t)], 6.0,
+                        CollocationOptions(intervals=intervals, degree=degree, adapt=False))
+    exact = [1.0, math.exp(-4 * math.pi * mu)]
+    for multiplier, error, truth in zip(orbit.multipliers[:2], orbit.multiplier_errors[:2], exact):
+        true_error = abs(multiplier - truth)
+        assert true_error <= error <= 20 * true_error + 1e-13, (multiplier, error, true_error)
+
+
+def test_multiplier_error_estimate_bounds_the_error_on_wright_at_two_resolutions():
+    """Wright's equation (α = 2): the estimates on two coarse meshes bound the distance of the
+    dominant multipliers from those of a much finer mesh (N = 60, m = 6), and shrink with
+    the mesh."""
+    guess = lambda t: np.c_[1.5 * np.sin(2 * math.pi * t / 4.4)]
+    reference = solve_orbit(wright, 2.0, guess, 4.4, CollocationOptions(intervals=60, degree=6))
+    ref = np.array(reference.multipliers)
+    largest = []
+    for intervals in (8, 16):
+        orbit = solve_orbit(wright, 2.0, guess, 4.4, CollocationOptions(intervals=intervals, degree=3, adapt=False))
+        for multiplier, error in zip(orbit.multipliers[:3], orbit.multiplier_errors[:3]):
+            true_error = float(np.min(np.abs(ref - multiplier)))
+            assert true_error <= error, (intervals, multiplier, error, true_error)
+        largest.append(max(orbit.multiplier_errors[:3]))
+    assert largest[1] < largest[0] / 4
