@@ -3,7 +3,11 @@
 Every Hopf point of the characteristic equation in the range starts a branch (collocation,
 pseudo-arclength, Floquet multipliers per orbit); ``--at`` lands orbits exactly at given
 values.  Periods are printed in SI (``period``) and in the model's time unit
-(``period_model``); amplitudes are max − min of each state; multipliers largest first.
+(``period_model``); amplitudes are max − min of each state; multipliers largest first, each
+with its error estimate.  ``--period-doubling`` continues, from every period doubling found on
+a branch born at a Hopf point, the branch of doubled period: it is listed as a branch of its
+own whose ``born_at`` names the branch and the point it leaves from (one level: doublings on
+the doubled branches are reported, not switched to).
 """
 from __future__ import annotations
 
@@ -27,6 +31,8 @@ def register(sub) -> None:
     p.add_argument("--intervals", type=int, default=40, help="mesh intervals per period (default 40)")
     p.add_argument("--degree", type=int, default=4, help="collocation degree 3-7 (default 4)")
     p.add_argument("--max-points", type=int, default=60, help="orbits per branch (default 60)")
+    p.add_argument("--period-doubling", action="store_true",
+                   help="continue the doubled branch at every period doubling found")
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", metavar="F", help="write the bifurcation diagram to this image file")
     p.set_defaults(handler=run_orbits)
@@ -94,6 +100,8 @@ def run_orbits(args) -> int:
         if branch.status == "failed":   # the orbits computed are right; say where it stopped
             sys.stderr.write(f"motility: orbits: the branch from {name} = {point.value:.10g} stopped early: "
                              f"{branch.message}\n")
+    if args.period_doubling:
+        branches += _doubled_branches(branches, SystemFamily(fast, name), options, (lo, hi), at)
     if args.plot:
         _plot(branches, args.plot, name)
     if args.json:
@@ -103,8 +111,12 @@ def run_orbits(args) -> int:
         print(f"{model.name}: {len(branches)} branch(es) of periodic orbits from Hopf points in "
               f"{args.param} ∈ [{lo:g}, {hi:g}]")
         for b in branches:
-            print(f"  from Hopf point {name} = {b.origin['value']:.12g} ({b.origin['criticality']}): "
-                  f"{len(b.orbits)} orbit(s), {b.status}: {b.message}")
+            if b.born_at is None:
+                origin = f"from Hopf point {name} = {b.origin['value']:.12g} ({b.origin['criticality']})"
+            else:
+                origin = (f"from the period doubling at {name} = {b.born_at['value']:.12g} "
+                          f"on branch {b.born_at['branch']}")
+            print(f"  {origin}: {len(b.orbits)} orbit(s), {b.status}: {b.message}")
             for o in b.orbits:
                 mu = o.multipliers[1] if o.multipliers and len(o.multipliers) > 1 else math.nan
                 amp = ", ".join(f"{k} {v:.6g}" for k, v in o.amplitude.items())
@@ -114,6 +126,43 @@ def run_orbits(args) -> int:
             for p in b.special_points:
                 print(f"    {p.kind} at {name} = {p.value:.10g} (multiplier {p.multiplier:.6g})")
     return 0
+
+
+#: first step along the period-doubling mode, and the step the doubled branch starts with
+DOUBLING_STEP = 0.01
+
+
+def _doubled_branches(branches, family, options, bounds, at) -> list:
+    """The doubled branch at every refined period doubling of ``branches`` (``born_at`` set).
+
+    An unrefined point is skipped with a line on stderr: its orbit is not at the doubling, and
+    the switch from it would start from the wrong place."""
+    from dataclasses import replace
+    from continuation.branches.periodic.branch import orbits_from_period_doubling
+    from continuation.errors import NumericalFailure
+    doubled = []
+    start = replace(options, step=min(options.step, DOUBLING_STEP))
+    for index, branch in enumerate(branches):
+        for point in branch.special_points:
+            if point.kind != "period_doubling":
+                continue
+            where = f"{point.parameter} = {point.value:.10g}"
+            if not point.refined:
+                sys.stderr.write(f"motility: orbits: the period doubling at {where} was not refined; "
+                                 "its doubled branch is not continued\n")
+                continue
+            try:
+                new = orbits_from_period_doubling(family, point, start, bounds=bounds, at=at,
+                                                  amplitude=DOUBLING_STEP)
+            except NumericalFailure as exc:
+                sys.stderr.write(f"motility: orbits: no doubled branch at {where}: {exc}\n")
+                continue
+            new.born_at = {"branch": index, "kind": "period_doubling", "value": point.value}
+            if new.status == "failed":
+                sys.stderr.write(f"motility: orbits: the doubled branch from {where} stopped early: "
+                                 f"{new.message}\n")
+            doubled.append(new)
+    return doubled
 
 
 def _plot(branches, path: str, name: str) -> None:

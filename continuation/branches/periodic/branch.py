@@ -445,6 +445,10 @@ class OrbitBranch:
         Where the branch starts (``{"kind": "hopf", "value", "omega", "lyapunov"}`` or
         ``{"kind": "period_doubling", "value"}``).
     normal_form : HopfNormalForm or None
+    born_at : dict or None
+        For a branch switched to at a point of another branch: ``{"branch": index of that
+        branch in the list it belongs to, "kind", "value"}``; None for a branch born at a
+        Hopf point.
     """
 
     parameter: str
@@ -454,6 +458,7 @@ class OrbitBranch:
     message: str
     origin: dict = field(default_factory=dict)
     normal_form: object = None
+    born_at: dict | None = None
 
     @property
     def values(self) -> np.ndarray:
@@ -481,7 +486,8 @@ class OrbitBranch:
             if orbit_row is not None:
                 row.update(orbit_row(orbit))
             rows.append(row)
-        return {"parameter": self.parameter, "origin": self.origin, "status": self.status,
+        return {"parameter": self.parameter, "origin": self.origin, "born_at": self.born_at,
+                "status": self.status,
                 "message": self.message, "orbits": rows,
                 "special_points": [p.as_json() for p in self.special_points]}
 
