@@ -102,6 +102,7 @@ class _Point:
     tangent: np.ndarray
     orbit: Orbit
     floquet: object
+    size: float | None = None   # max amplitude over the states, computed once (see _size)
 
     @property
     def n(self):
@@ -347,7 +348,10 @@ class OrbitContinuation:
 
     @staticmethod
     def _size(point: _Point) -> float:
-        return max(point.orbit.amplitude.values())
+        # the extrema are refined by Newton on the profile: worth computing once per point
+        if point.size is None:
+            point.size = max(point.orbit.amplitude.values())
+        return point.size
 
     def _at_hopf(self, a: _Point, b: _Point) -> bool:
         """The amplitude shrinks to a few per cent of its peak: the branch has reached a Hopf
