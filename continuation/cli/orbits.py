@@ -118,14 +118,27 @@ def run_orbits(args) -> int:
                           f"on branch {b.born_at['branch']}")
             print(f"  {origin}: {len(b.orbits)} orbit(s), {b.status}: {b.message}")
             for o in b.orbits:
-                mu = o.multipliers[1] if o.multipliers and len(o.multipliers) > 1 else math.nan
+                mu, err = _dominant_nontrivial(o)
                 amp = ", ".join(f"{k} {v:.6g}" for k, v in o.amplitude.items())
                 verdict = {True: "stable", False: "unstable", None: "undecided"}[o.stable]
                 print(f"    {name} = {o.value:.10g}  T = {o.period * o.time_unit:.6g} s ({o.period:.8g})  "
-                      f"amplitude {amp}  |μ2| = {abs(mu):.4g}  {verdict}")
+                      f"amplitude {amp}  |μ| = {abs(mu):.6g} ± {err:.1e}  {verdict}")
             for p in b.special_points:
                 print(f"    {p.kind} at {name} = {p.value:.10g} (multiplier {p.multiplier:.6g})")
     return 0
+
+
+def _dominant_nontrivial(orbit) -> tuple[float, float]:
+    """The largest multiplier other than the trivial one, and its error estimate (nan when
+    either is unknown)."""
+    mu = list(orbit.multipliers or ())
+    if len(mu) < 2:
+        return math.nan, math.nan
+    errors = list(orbit.multiplier_errors or (None,) * len(mu))
+    trivial = min(range(len(mu)), key=lambda i: abs(mu[i] - 1))
+    rest = [i for i in range(len(mu)) if i != trivial]
+    i = max(rest, key=lambda i: abs(mu[i]))
+    return mu[i], math.nan if errors[i] is None else errors[i]
 
 
 #: first step along the period-doubling mode, and the step the doubled branch starts with
