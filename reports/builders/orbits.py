@@ -26,7 +26,8 @@ def _branch(quick: bool):
     nf = hopf_normal_form(SystemFamily(model.system_at("y"), "y"), hopf.value, hopf.omega)
     top = 0.996 if quick else 0.998
     options = BranchOptions(collocation=CollocationOptions(intervals=20 if quick else 60, degree=4),
-                            step=0.02, max_step=0.02 if quick else 0.03, max_points=200)
+                            step=0.02, max_step=0.02 if quick else 0.03, max_points=200,
+                            multiplier_errors=False)   # the figure shows |μ2|, not its error
     branch = orbits_from_hopf(family, "y", hopf.value, hopf.omega, options, bounds=(0.99, top),
                               normal_form=nf)
     return model, hopf, nf, branch, top
@@ -126,7 +127,8 @@ def _rod_branch(quick: bool) -> dict:
                         options, parameter="ell_over_ell_c")
     branch = orbits_from_orbit(family, orbit, BranchOptions(collocation=options, step=0.1,
                                                             max_step=0.3 if quick else 0.6,
-                                                            max_points=1 if quick else 40),
+                                                            max_points=1 if quick else 40,
+                                                            multiplier_errors=False),
                                direction=-1, bounds=(0.85, start))
     rows = []
     for o in branch.orbits:
