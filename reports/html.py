@@ -86,12 +86,14 @@ def figure_label(fid: str) -> str:
 
 
 def chapter_of_figure(fid: str) -> int:
-    """``figN_M`` is chapter N; other figures say their chapter in the registry."""
+    """``figN_M`` is chapter N; other registered figures say their chapter in the registry
+    (0 for an id neither names nor registers)."""
     m = re.match(r"fig(\d+)_", fid)
     if m:
         return int(m.group(1))
     from reports.registry import FIGURES
-    return FIGURES[fid].chapter
+    spec = FIGURES.get(fid)
+    return spec.chapter if spec is not None and spec.chapter is not None else 0
 
 
 def chapter_of_value(row: dict) -> int:
