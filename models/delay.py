@@ -80,6 +80,15 @@ class DelayEquations:
                 raise ValueError(f"rhs[{i}]: derivative terms such as {sympy.sstr(derivatives[0])} "
                                  "(neutral equations) are not supported; write the system in "
                                  "retarded form x_i' = F_i(x(t), x(t - tau), Memory(...))")
+            nested = sorted((m for m in expr.atoms(Memory) if any(a.has(Memory) for a in m.args)),
+                            key=sympy.default_sort_key)
+            if nested:
+                # the linearisation and the time stepper give each kernel one auxiliary state
+                # fed by undelayed states; a kernel inside a kernel has no such state (sympy
+                # would be asked to differentiate with respect to the inner kernel's value)
+                raise ValueError(f"rhs[{i}]: nested memory kernels such as {sympy.sstr(nested[0])} "
+                                 "are not supported; make the inner kernel a state m of its own, "
+                                 "m' = (g(x(t - tau_r)) - m)/tau_m, and write Memory(m(t), ...)")
         self._memories = sorted({m for e in self.rhs for m in e.atoms(Memory)}, key=sympy.default_sort_key)
         self._delays = self._find_delays()
 

@@ -60,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
         sys.stderr.close()
         return 0
     except NumericalFailure as exc:
-        sys.stderr.write(f"motility: numerical failure: {exc}\n")
+        sys.stderr.write(f"motility: numerical failure: {str(exc).strip() or type(exc).__name__}\n")
         return 3
     except (ValueError, NotImplementedError) as exc:  # bad input; a model without the feature
         sys.stderr.write(f"motility: {_first_line(exc)}\n")
@@ -79,8 +79,9 @@ _DISK_FULL_OR_READ_ONLY = {errno.ENOSPC, errno.EROFS, errno.EDQUOT, errno.EFBIG}
 
 
 def _first_line(exc: BaseException) -> str:
-    text = str(exc)
-    return text.splitlines()[0] if text.strip() else type(exc).__name__
+    """The first non-empty line of the exception's message, or its type's name (some
+    libraries' messages open with a blank line, which alone would read as no message)."""
+    return next((line.strip() for line in str(exc).splitlines() if line.strip()), type(exc).__name__)
 
 
 if __name__ == "__main__":  # pragma: no cover
