@@ -40,6 +40,15 @@ DIMENSIONLESS = (
     Parameter("beta", "1", 0.8, 0.0, math.inf, "gravitropic sensitivity", "β"),
 )
 
+#: τ1 of the distributed-memory pendulum, whose certificates hold for τ1 ≤ 50 only: in (3.11)
+#: the factor ω² + τ1 ω vanishes at ω = −τ1, so Pontryagin's strip for Δ(iβ) must reach
+#: |Im β| > τ1, where e^{|Im β|} leaves double precision's range near 700 and the strip
+#: height search (up to 60) ends first.
+TAU1_CERTIFIED = Parameter("tau1", "1", 1.0, 0.0, 50.0,
+                           "τr/τm (3.8); at most 50: above, the stability certificate of (3.11) "
+                           "needs a Pontryagin strip higher than τ1 (ω + τ1 vanishes at ω = −τ1), "
+                           "beyond what it resolves", "τ1", low_open=True)
+
 #: physical parameters (3.1)-(3.3); give (q, ell, B) together to set y
 PHYSICAL = (
     Parameter("q", "1", 7.70e-3, 0.0, math.inf, "distributed load, N/m", "q", low_open=True),
@@ -73,7 +82,7 @@ class _PendulumBase(Model):
                 raise ValueError("tau1/tau2: give either tau1, tau2 or the times tau_g, tau_r, tau_m, not both")
             t_g = given_physical.get("tau_g", physical["tau_g"].default)
             t_m = given_physical.get("tau_m", physical["tau_m"].default)
-            values["tau1"] = self.tau_r / t_m
+            values["tau1"] = self.parameter_map["tau1"].validate(self.tau_r / t_m)
             values["tau2"] = self.tau_r ** 2 / (t_g * t_m)
         loads = {"q", "ell", "B"} & set(given_physical)
         if loads or "ell_over_ell_c" in given_physical:
@@ -126,6 +135,7 @@ class Pendulum(_PendulumBase):
     name = "pendulum"
     description = "gravitropic spring-pendulum with delay and exponential memory"
     reference = "thesis (3.1)-(3.11), Corollary B.2.15"
+    parameters = (DIMENSIONLESS[0], TAU1_CERTIFIED, *DIMENSIONLESS[2:])
 
     @cached_property
     def equations(self) -> DelayEquations:
