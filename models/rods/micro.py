@@ -23,6 +23,7 @@ from continuation.records import DerivationCheck
 from models.base import Model, Parameter
 from models.compile import OMEGA, characteristic_from_sympy
 from models.delay import DelayEquations, Memory, is_constant_multiple, t
+from models.rods.parameters import TAU_MP_RANGE_TEXT, check_memory_ratio
 
 MINUTE, HOUR = 60.0, 3600.0
 
@@ -39,13 +40,18 @@ class RodMicro(Model):
     parameters = (
         Parameter("eta", "1", 20.0, 0.0, math.inf, "proprioceptive sensitivity", "η", low_open=True),
         Parameter("tau_rp", "s", 12 * MINUTE, 0.0, math.inf, "proprioceptive delay τ̄r", "τ̄r", low_open=True),
-        Parameter("tau_mp", "s", 12 * MINUTE, 0.0, math.inf, "proprioceptive memory τ̄m", "τ̄m", low_open=True),
+        Parameter("tau_mp", "s", 12 * MINUTE, 0.0, math.inf,
+                  f"proprioceptive memory τ̄m; {TAU_MP_RANGE_TEXT} (outside, the stability "
+                  "certificate of (3.47) does not resolve the roots)", "τ̄m", low_open=True),
         Parameter("tau_g", "s", 20 * HOUR, 0.0, math.inf, "growth time", "τg", low_open=True),
         Parameter("r", "m", 0.5e-3, 0.0, math.inf, "cross-sectional radius (does not enter; see the "
                   "(3.51) check)", "r", low_open=True),
     )
     default_hopf_parameter = "tau_g"
     search_box = default_box = (-6.0, 1.0, 0.0, 40.0)
+
+    def check_consistency(self, values) -> None:
+        check_memory_ratio(values["tau_rp"], values["tau_mp"])
 
     @cached_property
     def equations(self) -> DelayEquations:

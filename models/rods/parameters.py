@@ -28,6 +28,23 @@ TAU_M = Parameter("tau_m", "s", 12 * MINUTE, 0.0, math.inf, "gravitropic memory"
                   low_open=True)
 TAU_RP = Parameter("tau_rp", "s", 12 * MINUTE, 0.0, math.inf, "proprioceptive delay", "τ̄r", low_open=True)
 TAU_MP = Parameter("tau_mp", "s", 12 * MINUTE, 0.0, math.inf, "proprioceptive memory", "τ̄m", low_open=True)
+#: τ̄r/τ̄m for which the proprioceptive characteristic (3.47), (ω̂² + (τ̄r/τ̄m) ω̂) e^{ω̂} +
+#: η τ̄r²/(τ̄m τg), is certified: above 50 Pontryagin's strip would have to be higher than
+#: τ̄r/τ̄m (the factor vanishes at ω̂ = −τ̄r/τ̄m), beyond what it resolves; below 1e-6 the two
+#: roots near ω̂ = 0 nearly merge and the certificate's cost grows without bound.
+MEMORY_RATIO_RANGE = (1e-6, 50.0)
+TAU_MP_RANGE_TEXT = "tau_rp/50 <= tau_mp <= 1e6 tau_rp"
+
+
+def check_memory_ratio(tau_rp: float, tau_mp: float) -> None:
+    """Raise ValueError naming ``tau_mp`` unless τ̄r/τ̄m is in :data:`MEMORY_RATIO_RANGE`."""
+    low, high = MEMORY_RATIO_RANGE
+    if not low <= tau_rp / tau_mp <= high:
+        raise ValueError(f"tau_mp must be in [{tau_rp / high:g}, {tau_rp / low:g}] s at tau_rp = "
+                         f"{tau_rp:g} s ({TAU_MP_RANGE_TEXT}: the stability certificate of (3.47) "
+                         f"holds there); got {tau_mp:g}")
+
+
 BETA = Parameter("beta", "1", 0.8, 0.0, math.inf, "gravitropic sensitivity", "β")
 ETA = Parameter("eta", "1", 20.0, 0.0, math.inf, "proprioceptive sensitivity", "η")
 RADIUS = Parameter("r", "m", 0.5e-3, 0.0, math.inf, "cross-sectional radius", "r",

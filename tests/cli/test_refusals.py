@@ -2,10 +2,8 @@
 answered now: exit 2 with one line naming the parameter, or exit 3 for a numerical failure."""
 from __future__ import annotations
 
-import builtins
 import cmath
 import math
-import re
 import time
 
 import pytest
@@ -86,15 +84,14 @@ def test_models_without_a_characteristic_equation_name_what_they_support(capsys,
     assert err.endswith(f"{model} supports: {supported}")
 
 
-@pytest.mark.parametrize("argv", [
-    ["check", "pendulum", "--set", "tau1=1e300"],
-    ["check", "rod-micro", "--set", "tau_mp=1e-300"],
+@pytest.mark.parametrize("argv, message", [
+    (["check", "pendulum", "--set", "tau1=1e300"], "motility: tau1 must be in (0, 50]; got 1e+300"),
+    (["check", "rod-micro", "--set", "tau_mp=1e-300"], "motility: tau_mp must be in [14.4, 7.2e+08] s"),
 ])
-def test_extreme_values_end_as_numerical_failures(capsys, argv):
-    """ArithmeticError tracebacks from the radius bound: now exit 3 in one line."""
-    err = refused(capsys, *argv, code=3)
-    match = re.match(r"motility: numerical failure: (\w+Error)", err)
-    assert match and issubclass(getattr(builtins, match.group(1)), ArithmeticError), err
+def test_extreme_values_are_outside_the_certified_ranges(capsys, argv, message):
+    """ArithmeticError tracebacks from the radius bound: these values are outside the ranges
+    the stability certificates handle, and refused as such (exit 2, one line)."""
+    assert refused(capsys, *argv).startswith(message)
 
 
 def test_crawler_overflow_and_eigen_failures_are_numerical_failures(capsys):
