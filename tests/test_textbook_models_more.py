@@ -5,7 +5,8 @@
   a_k = √(1 + ξ_k²) with tan ξ_k τ = −ξ_k, ξ_k τ in ((2k + ½)π, (2k + 1)π), one per branch k;
   in the delay at fixed a > 1, τ_n = (arccos(−1/a) + 2πn)/√(a² − 1).  Every point in the
   scanned range is listed, at its closed-form value, and certified by the counts on either
-  side (taken between its neighbours).
+  side (taken between its neighbours).  With the other sign, a real root crosses 0 at
+  a = 1 just before the first pair: both kinds are listed and certified.
 - A chain of memory kernels written by hand (the inner kernel a state of its own): the
   characteristic function is the one with the product of the kernels' Laplace factors,
   ω + 1 + a e^{−2ω}/(1 + ωτ_m)²; the nested form Memory(Memory(...)) is refused in words.
@@ -85,6 +86,34 @@ def test_ikeda_every_hopf_point_listed_and_certified(parameter, scan, fixed, ref
         for k, point in enumerate(certified):
             before, after = (c.unstable_roots for c in point.certificates)
             assert (before, after) == (2 * k, 2 * k + 2)
+
+
+def test_ikeda_with_the_other_sign_lists_the_real_crossing_and_the_hopf_points_after_it():
+    """x' = −x + a sin x(t − τ): Δ = ω + 1 − a e^{−ωτ}; a real root crosses 0 at a = 1, and
+    pairs at a_k = √(1 + ξ_k²), a cos ξτ = 1, a sin ξτ = −ξ (ξτ in ((2k + 3/2)π, (2k + 2)π)),
+    the first only 0.044 after the real crossing at τ = 20."""
+    model = define_model("ikeda_plus", states=[x], rhs=[-x(t) + a_ * sympy.sin(x(t - tau_))],
+                         values={"a": 0.5, "tau": TAU})
+    equation = model.characteristic()
+    reference = []
+    for k in range(20):
+        lo, hi = (2 * k + 1.5) * math.pi / TAU, (2 * k + 2) * math.pi / TAU
+        # sin ξτ + ξ cos ξτ: −1 at ξτ = (2k + 3/2)π, +ξ at (2k + 2)π
+        xi = brentq(lambda w: math.sin(w * TAU) + w * math.cos(w * TAU), lo, hi, xtol=1e-15, rtol=1e-15)
+        if math.sqrt(1 + xi * xi) < 2.5:
+            reference.append((math.sqrt(1 + xi * xi), xi))
+    points = hopf_points(equation, "a", (0.5, 2.5))
+    real = [p for p in points if p.kind == "real"]
+    hopf = [p for p in points if p.kind == "hopf"]
+    assert len(real) == 1 and real[0].value == pytest.approx(1.0, abs=1e-12)
+    assert len(hopf) == len(reference) >= 5
+    for point, (value, xi) in zip(hopf, reference):
+        assert point.value == pytest.approx(value, rel=1e-10)
+        assert point.omega == pytest.approx(xi, rel=1e-10)
+    certified = certify_hopf_points(equation, points)
+    assert all(p.certified for p in certified)
+    counts = [tuple(c.unstable_roots for c in p.certificates) for p in certified]
+    assert counts == [(0, 1)] + [(1 + 2 * k, 3 + 2 * k) for k in range(len(hopf))]
 
 
 def _ratio_is_constant(expr, closed_form, parameters, samples=(0.3 + 0.7j, -0.2 + 2.1j, 1.4 - 0.5j)):
