@@ -53,14 +53,13 @@ def characteristic_from_sympy(expr: sympy.Expr, omega: sympy.Symbol,
                               values: Mapping[str, float], *, name: str,
                               kind: str = "quasi-polynomial", delays: tuple = (),
                               time_unit: Callable[[Mapping[str, float]], float] = lambda v: 1.0,
-                              leading: sympy.Expr | None = None,
                               unstable_radius: Callable | None = None) -> CharacteristicEquation:
     """Build a :class:`CharacteristicEquation` from Δ(ω; p) with symbolic ∂/∂ω and ∂/∂p
     (the compiled callables come from the disk cache when it holds them)."""
-    key = _cache_key(expr, omega, parameters, kind, leading)
+    key = _cache_key(expr, omega, parameters, kind)
     compiled = _load(key)
     if compiled is None:
-        compiled = _compile(expr, omega, parameters, kind, leading)
+        compiled = _compile(expr, omega, parameters, kind)
         _store(key, compiled, len(parameters) + 1)
     return CharacteristicEquation(
         name=name,
@@ -75,13 +74,12 @@ def characteristic_from_sympy(expr: sympy.Expr, omega: sympy.Symbol,
         delays=delays,
         time_unit=time_unit,
         expression=compiled["expression"],
-        leading=compiled.get("leading"),
         quasi_coefficients=compiled.get("quasi"),
         unstable_radius=unstable_radius,
     )
 
 
-def _compile(expr, omega, parameters, kind, leading) -> dict:
+def _compile(expr, omega, parameters, kind) -> dict:
     """The callables of :func:`characteristic_from_sympy`, freshly generated."""
     args = [omega, *parameters]
     d_omega = sympy.diff(expr, omega)
@@ -90,8 +88,6 @@ def _compile(expr, omega, parameters, kind, leading) -> dict:
            "expression": sympy.sstr(expr)}
     for p in parameters:
         out[f"dp:{p.name}"] = lambdify_complex(args, sympy.diff(expr, p))
-    if leading is not None:
-        out["leading"] = lambdify_complex(args, leading)
     if kind == "quasi-polynomial":
         quasi = quasi_coefficients(expr, omega, parameters)
         if quasi is not None:
@@ -117,10 +113,9 @@ def cache_directory() -> Path | None:
     return Path(base) / "motility"
 
 
-def _cache_key(expr, omega, parameters, kind, leading) -> str:
+def _cache_key(expr, omega, parameters, kind) -> str:
     text = json.dumps([CACHE_FORMAT, sympy.__version__, sympy.srepr(expr), sympy.srepr(omega),
-                       [sympy.srepr(p) for p in parameters], kind,
-                       None if leading is None else sympy.srepr(leading)])
+                       [sympy.srepr(p) for p in parameters], kind])
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 

@@ -88,9 +88,6 @@ class CharacteristicEquation:
         ``time_unit(values) -> seconds``: the time unit that makes ω dimensionless.
     expression : str
         The equation as text (for display and reports).
-    leading : callable, optional
-        ``leading(omega, *p)``: the principal term of a retarded quasi-polynomial (the term
-        with the highest power of ω, without delay).
     quasi_coefficients : callable, optional
         ``quasi_coefficients(*p) -> {(m, n): p_mn}`` when Δ = Σ p_mn ω^m e^{nω} (commensurate
         delays); certificates then prove their own bounds (Pontryagin, proven radius).
@@ -132,7 +129,6 @@ class CharacteristicEquation:
     delays: tuple = ()
     time_unit: Callable[[Mapping[str, float]], float] = lambda values: 1.0
     expression: str = ""
-    leading: ComplexFunction | None = None
     quasi_coefficients: Callable[..., dict] | None = None
     unstable_radius: Callable[..., float] | None = None
     f_acb: Callable | None = None

@@ -204,11 +204,7 @@ class QuasiPolynomial:
         kwargs = {}
         if time_unit is not None:
             kwargs["time_unit"] = time_unit
-        M, N = self.M, self.N
-        leading = None
-        if self.is_retarded():
-            p = self.coefficients[(M, N)]
-            leading = lambda omega, *args: p * omega ** M * np.exp(N * omega)
+        N = self.N
         return CharacteristicEquation(
             name=name or self.name, parameters=(), values={},
             f=lambda omega, *args: self.evaluate(omega),
@@ -216,7 +212,7 @@ class QuasiPolynomial:
             f_mp=lambda omega, *args: self.evaluate_mp(omega),
             df_domega_mp=lambda omega, *args: self.derivative_mp(omega),
             kind="quasi-polynomial", delays=tuple(range(1, N + 1)),
-            expression=expression or self.text(), leading=leading, **kwargs)
+            expression=expression or self.text(), **kwargs)
 
     def text(self) -> str:
         parts = []
