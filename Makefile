@@ -39,4 +39,4 @@ check-browser: $(STAMP)
 	$(PY) -m pytest -q tests/reports/test_browser.py
 
 clean:
-	rm -rf $(VENV) report .pytest_cache
+	rm -rf $(VENV) report .report.builds .pytest_cache
