@@ -372,7 +372,7 @@ def _distinct(crossings):
 def _proven_height(fn0, parameter, a, b, checkpoints):
     """Largest proven bound on |ω| of the roots with Re ω ≥ 0 over the checkpoints of [a, b],
     for an equation with retarded quasi-polynomial coefficients (None otherwise): a Hopf
-    frequency is below it (:func:`continuation.roots.bounds.retarded_radius`)."""
+    frequency is below it (:func:`continuation.equation.bounds.retarded_radius`)."""
     from continuation.equation.quasipolynomial import root_radius_from_coefficients
     heights = []
     for k in range(checkpoints + 1):

@@ -24,7 +24,7 @@ import mpmath
 import numpy as np
 
 from continuation.equation.characteristic import CharacteristicEquation
-from continuation.roots.bounds import retarded_radius
+from continuation.equation.bounds import retarded_radius
 
 
 def delay_sum(terms, omega):
@@ -173,7 +173,7 @@ class QuasiPolynomial:
     def root_radius(self, margin: float = 0.0) -> float:
         """R such that every root with Re ω ≥ −``margin`` has |ω| < R (so |Im ω| < R).
 
-        :func:`continuation.roots.bounds.retarded_radius` on the delay form; raises
+        :func:`continuation.equation.bounds.retarded_radius` on the delay form; raises
         ValueError when the quasi-polynomial is not retarded."""
         if not self.is_retarded():
             raise ValueError(f"{self.name}: not retarded (ω^{self.M} appears with a delay); "
@@ -234,7 +234,7 @@ class ExponentialPolynomial:
     The delay form of a retarded equation with incommensurate delays,
     P(ω) + Σ_k Q_k(ω) e^{−ωτ_k} with deg Q_k < deg P.  It offers what the argument-principle
     certificate needs (:func:`continuation.certificates.argument.count_unstable`): the proven
-    radius from |P| > Σ|Q_k| on Re ω ≥ 0 (:func:`continuation.roots.bounds.retarded_radius`),
+    radius from |P| > Σ|Q_k| on Re ω ≥ 0 (:func:`continuation.equation.bounds.retarded_radius`),
     a proven bound of |D'| and evaluation in double precision and in ball arithmetic.
 
     Parameters
