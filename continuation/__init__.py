@@ -18,7 +18,8 @@ how many roots have Re ω > 0           ``certify(fn, method=..., exact=...)`` �
 follow roots along a parameter         ``Tracker(TrackingProblem, TrackerOptions)`` (an
                                        iterator); ``track(...)`` → ``Branch``
 Hopf points and real crossings         ``hopf_points(equation, p, range, options=HopfOptions())``
-                                       → [``HopfPoint``], certified and classified
+                                       → ``HopfScanResult`` (a list of ``HopfPoint``; ``.complete``
+                                       says whether a crossing can pass above the box)
 real-root mergers                      ``merger_points(...)`` → [``MergerPoint``]
 check Hopf points against counts       ``certify_hopf_points(equation, points)``
 criticality of a Hopf point            ``first_lyapunov(system, omega)``;
@@ -93,6 +94,7 @@ _WHERE = {
     "TrackingProblem": "continuation.branches.tracking",
     "track": "continuation.branches.tracking",
     "HopfOptions": "continuation.branches.hopf",
+    "HopfScanResult": "continuation.branches.hopf",
     "MergerOptions": "continuation.branches.hopf",
     "ExponentialPolynomial": "continuation.equation.quasipolynomial",
     "Sweep": "continuation.atlas.sweep",

@@ -430,6 +430,27 @@ def hopf_points(equation, parameter: str, interval, values: Mapping[str, float] 
     return _HopfScan(equation, parameter, interval, values, box, options).run()
 
 
+class HopfScanResult(list):
+    """The special points of :func:`hopf_points` (a list), with what the scan could see.
+
+    Attributes
+    ----------
+    box : tuple
+        The search box used.
+    complete : bool or None
+        True when the proven bound on |ω| of the roots with Re ω ≥ 0 (at every checkpoint)
+        lies below the box's top, so no crossing passed above it; False when it does not (a
+        box given by the caller or the equation is searched as given: crossings with
+        Im ω above it are not listed); None when the equation has no such bound.
+    height_bound : float or None
+        That bound.
+    """
+
+    def __init__(self, points=(), *, box, complete, height_bound):
+        super().__init__(points)
+        self.box, self.complete, self.height_bound = tuple(box), complete, height_bound
+
+
 class _HopfScan:
     """One search of :func:`hopf_points`: the box and checkpoints set up once, roots followed
     across each checkpoint interval with recounts (bisected until the count of roots with
@@ -444,10 +465,14 @@ class _HopfScan:
             raise ValueError(f"box: must straddle the imaginary axis (re0 < 0 < re1); got {box}")
         fn0 = equation.bind(values)
         fn0.param(parameter)
-        height = _proven_height(fn0, parameter, a, b, options.checkpoints) if chosen else None
-        if height is not None and height >= im1:   # crossings above the box would be missed
+        height = _proven_height(fn0, parameter, a, b, options.checkpoints)
+        if chosen and height is not None and height >= im1:   # crossings above the box would be missed
             box = (re0, re1, im0, 1.05 * height + 1.0)
             re0, re1, im0, im1 = box
+        #: True: no crossing can pass above the box (proven bound below im1); False: one can
+        #: (a box given by the caller or the equation is not raised); None: no bound is known
+        self.height = height
+        self.complete = None if height is None else bool(height < im1)
         self.parameter, self.options, self.fn0, self.box = parameter, options, fn0, box
         self.a, self.b = a, b
         self.margin = 1e-6 * math.hypot(re1 - re0, im1 - im0)
@@ -461,14 +486,16 @@ class _HopfScan:
         # singularity at ω = 0 of the rod models' Airy determinants)
         self.upper = (0.0, max(re1, options.unstable_extent), max(1e-6 * max(1.0, im1), im0), im1)
 
-    def run(self) -> list[HopfPoint]:
+    def run(self) -> "HopfScanResult":
         fn0, parameter, options = self.fn0, self.parameter, self.options
         a, b, real = self.a, self.b, self.real
         points = self.refine(self.crossings())
         if real and options.real_grid and not any(abs(z) < 1e-12 for z in fn0.singular_points()):
             points.extend(_zero_crossings(fn0, parameter, a, b, options.real_grid * options.checkpoints))
         points.sort(key=lambda q: q.value)
-        return points
+        return HopfScanResult(points, box=self.box, complete=self.complete, height_bound=self.height)
+
+
 
     def unstable(self, p, known):
         return _unstable_count(self.fn0.with_param(self.parameter, p), self.upper, known, self.options)

@@ -164,12 +164,13 @@ def run_hopf(args) -> int:
     # without a box of the model's or the user's, hopf_points chooses one from the proven bound
     box = (parse_box(args.box, equation.box)
            if args.box is not None or equation.search_box is not None else None)
-    points = hopf_points(equation, name, (lo, hi), box=box)
-    points = _decorate(model, equation, points)
+    scan = hopf_points(equation, name, (lo, hi), box=box)
+    points = _decorate(model, equation, scan)
     rows = [_hopf_row(model, equation, name, p) for p in points]
     if args.json:
         emit_json({"model": model.name, "parameter": args.param, "equation_parameter": name,
-                   "range": [lo, hi], "hopf_points": rows})
+                   "range": [lo, hi], "hopf_points": rows, "box": list(scan.box),
+                   "complete": scan.complete, "height_bound": scan.height_bound})
     else:
         real = sum(1 for row in rows if row["kind"] == "real")
         print(f"{model.name}: {len(rows) - real} Hopf point(s)"
@@ -184,6 +185,10 @@ def run_hopf(args) -> int:
             print(f"  {name} = {row['value']:.12g}  ω̂ = {row['omega_hat']:.12g}  period = {row['period']:.6g} s"
                   f"  {row['crossing']}  dRe ω/dp = {row['transversality']:.4g}"
                   f"  criticality: {row['criticality']}  certified: {row['certified']}")
+        if scan.complete is False:
+            print(f"  partial: crossings with Im ω̂ > {scan.box[3]:g} are not searched (the roots with "
+                  f"Re ω̂ ≥ 0 are proven to have |ω̂| ≤ {scan.height_bound:.6g}); give --box with "
+                  f"IM1 above it to search them")
     if args.plot:
         from continuation.plotting import hopf_scan_figure, save
         save(hopf_scan_figure(equation, name, (lo, hi), points, box), args.plot)

@@ -243,3 +243,22 @@ def test_several_hopf_points_close_together_are_each_certified():
     for p in certified:
         before, after = p.certificates
         assert after.unstable_roots - before.unstable_roots == 2
+    # every root with Re ω ≥ 0 is proven to lie below the box's top here: nothing was missed
+    assert points.complete is True and points.height_bound < 40.0
+
+
+def test_crossings_above_a_given_box_make_the_scan_partial():
+    """Regression: with the model's box (Im ω ≤ 40), a scan of the discrete pendulum reaching
+    y = 0.99985 listed the seven crossings ξ_k = π/2 + 2πk < 40 and said nothing of ξ_7 ≈ 45.6
+    and ξ_8 ≈ 51.8 (y ≈ 0.99982, 0.99985), which are in the range: a short list read as all."""
+    tau1, tau2, beta = 1.0, 0.01, 0.8
+    c = beta * tau2 / tau1
+    equation = dataclasses.replace(
+        discrete_pendulum(tau1, tau2, beta),
+        quasi_coefficients=lambda y, t1, t2, b: {(1, 1): 1 - y, (0, 0): b * t2 / t1})
+    points = hopf_points(equation, "y", (0.99, 0.99985), box=(-6.0, 1.0, 0.0, 40.0))
+    xi_in_range = [x for x in (math.pi / 2 + 2 * math.pi * k for k in range(12)) if 1 - c / x <= 0.99985]
+    assert len(xi_in_range) == 9
+    assert [p.omega for p in points] == pytest.approx([x for x in xi_in_range if x < 40.0], rel=1e-12)
+    assert points.complete is False and points.height_bound > max(xi_in_range)
+    assert points.box == (-6.0, 1.0, 0.0, 40.0)
