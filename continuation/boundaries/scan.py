@@ -75,6 +75,10 @@ def stability_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
                 curves.failures.append(f"Hopf search in {free[0]} ∈ [{free[1]:g}, {free[2]:g}] at "
                                        f"{fixed[0]} = {float(v):g}: {exc}")
                 continue
+            if found.complete is False:
+                curves.partial.append(f"Hopf search in {free[0]} ∈ [{free[1]:g}, {free[2]:g}] at "
+                                      f"{fixed[0]} = {float(v):g}: crossings with Im ω > {found.box[3]:g} "
+                                      f"not searched (roots with Re ω ≥ 0 proven |ω| ≤ {found.height_bound:.6g})")
             for hp in found:
                 px, py = (float(v), hp.value) if fixed is x else (hp.value, float(v))
                 if any(_near(curve, px, py, problem, hp.omega) for curve in curves):
@@ -101,11 +105,13 @@ class BoundaryScan(list):
     def __init__(self, curves=()):
         super().__init__(curves)
         self.failures: list[str] = []
+        #: scan lines searched in a box that a crossing can pass above (see HopfScanResult)
+        self.partial: list[str] = []
 
     @property
     def complete(self) -> bool:
-        """True when every scan line was searched (no failure)."""
-        return not self.failures
+        """True when every scan line was searched, whole (no failure, nothing above the box)."""
+        return not self.failures and not self.partial
 
 
 def start_from_hopf_at(problem: BoundaryProblem, hp, px: float, py: float):

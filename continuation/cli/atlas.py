@@ -78,7 +78,8 @@ def run_boundary(args) -> int:
     if x[0] == y[0]:
         raise UsageError("--x/--y: need two different parameters")
     box = equation.box
-    curves = stability_boundary(equation, x, y, box=box, points=args.points)
+    scanned = stability_boundary(equation, x, y, box=box, points=args.points)
+    curves = list(scanned)
     # a model may label its Hopf curves and know of further boundaries (the rods' flutter
     # pair and near-zero root family); stability_boundary keeps each curve once, by geometry
     kinds = ["real" if c.kind == "real" else model.boundary_kind(equation, c) for c in curves]
@@ -105,7 +106,9 @@ def run_boundary(args) -> int:
                               for k, c in zip(kinds, curves)])
     payload = {"model": model.name, "x": x[0], "y": y[0], "x_range": [x[1], x[2]], "y_range": [y[1], y[2]],
                "curves": [{**c.as_json(), "kind": k} for k, c in zip(kinds, curves)],
-               "evaluations_per_point": [c.evaluations_per_point for c in curves]}
+               "evaluations_per_point": [c.evaluations_per_point for c in curves],
+               "complete": scanned.complete, "failed_scan_lines": list(scanned.failures),
+               "partial_scan_lines": list(scanned.partial)}
     if notes:
         payload["notes"] = notes
         payload["region"] = ("stable where every curve is crossed on its stable side: the flutter "
@@ -121,6 +124,10 @@ def run_boundary(args) -> int:
             print(f"  {k}: {len(c)} points, {what}, stop: {', '.join(c.status)}")
         for kind, note in notes.items():
             print(f"  {kind}: {note}")
+        for line in scanned.failures:
+            print(f"  failed scan line (a curve may be missing): {line}")
+        for line in scanned.partial:
+            print(f"  partial scan line: {line}")
     return 0
 
 

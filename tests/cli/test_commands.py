@@ -75,6 +75,9 @@ def test_boundary_csv_and_closed_form(capsys, tmp_path):
     for p in first:
         assert p["y"] == pytest.approx(hopf_closed_form(1.0, p["tau2"], 0.8)[0], abs=1e-10)
     assert csv.read_text().startswith("curve,tau2,y,xi")
+    # every scan line searched, and the pendulum's roots with Re ω ≥ 0 proven below the box top
+    assert payload["complete"] is True
+    assert payload["failed_scan_lines"] == [] and payload["partial_scan_lines"] == []
 
 
 def test_sweep_resumes(capsys, tmp_path):
