@@ -57,7 +57,18 @@ def certify(fn, *, exact: bool = False, method: str = "auto") -> Certificate:
     # essential singularities on or near the imaginary axis, or right of it, are notched out
     centres = tuple(z for z in fn.singular_points() if z.real > -0.25)
     if centres:
-        return notched_count(fn, radius, exact=exact, centres=centres)
+        proofs = fn.proofs()
+        reason = "the model supplies no proofs for its singular points"
+        if proofs is not None:
+            from continuation.certificates.singular import proven_count
+            try:
+                return proven_count(fn, proofs, exact=exact)
+            except ImportError as exc:
+                reason = str(exc)
+            except NumericalFailure as exc:
+                reason = str(exc)
+        cert = notched_count(fn, radius, exact=exact, centres=centres)
+        return replace(cert, evidence=dict(cert.evidence, proof_not_reached=reason))
     if exact:
         return count_unstable(fn, radius=radius, exact=True, f_acb=fn.f_acb)
     return count_unstable(fn, radius=radius)

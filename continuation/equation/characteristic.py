@@ -96,6 +96,11 @@ class CharacteristicEquation:
         transcendental Δ (e.g. the Airy determinants); supplied by the model.
     f_acb : callable, optional
         ``f_acb(omega_acb, *p) -> acb``: ball-arithmetic evaluator (python-flint) for exact counts.
+    proofs : callable, optional
+        ``proofs(*p) -> SingularProofs``: a model's proven facts about a Δ with an essential
+        singularity at ω = 0 (a root-free notch, a radius, a reduced function with the same
+        zeros), from which :mod:`continuation.certificates.singular` makes counts that are
+        proofs.
     search_box : (re0, re1, im0, im1), optional
         Where this equation's roots are searched when a routine is given no box (Hopf
         scans, boundaries, rightmost roots); None: :data:`DEFAULT_SEARCH_BOX`.
@@ -132,6 +137,7 @@ class CharacteristicEquation:
     quasi_coefficients: Callable[..., dict] | None = None
     unstable_radius: Callable[..., float] | None = None
     f_acb: Callable | None = None
+    proofs: Callable | None = None
     singular_points: Callable[..., tuple] | None = None
     log_f: ComplexFunction | None = None
     dlog_f_domega: ComplexFunction | None = None
@@ -313,6 +319,12 @@ class BoundCharacteristic:
     def singular_points(self) -> tuple:
         s = self.equation.singular_points
         return () if s is None else tuple(complex(z) for z in s(*self.args))
+
+    def proofs(self):
+        """The model's proven facts at these parameters (``CharacteristicEquation.proofs``),
+        or None."""
+        p = self.equation.proofs
+        return None if p is None else p(*self.args)
 
     def f_acb(self, omega):
         if self.equation.f_acb is None:

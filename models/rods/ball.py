@@ -8,6 +8,7 @@ F(a, b, c) = (π/(2k)) {b Ψ(x1) + 2 a k Ψ'(x1)},  p = b/(2a), k³ = c/a, x1 = 
 """
 from __future__ import annotations
 
+import cmath
 import math
 
 
@@ -47,19 +48,20 @@ def _groups(flint, ell_over_ell_c, r, E, rho, g):
     return y, mu
 
 
-def gravi_acb(omega, ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g):
-    """F of (3.35) (normalised) at the ball ``omega``."""
+def gravi_coefficients(omega, ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g):
+    """(a, b, c) of (3.33) at the ball ``omega``: (1, β μ τ2 e^{−ω}/(ω(ω + τ1)), y)."""
     flint = _flint()
     arb = flint.arb
     y, mu = _groups(flint, ell_over_ell_c, r, E, rho, g)
     tau1 = arb(tau_r) / arb(tau_m)
     tau2 = arb(tau_r) ** 2 / (arb(tau_g) * arb(tau_m))
     b = arb(beta) * mu * tau2 * (-omega).exp() / (omega * (omega + tau1))
-    return _determinant(flint, flint.acb(1), b, flint.acb(y))
+    return flint.acb(1), b, flint.acb(y)
 
 
-def pg_acb(omega, ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, beta, eta, r, E, rho, g):
-    """F of (3.60) (normalised) at the ball ``omega``."""
+def pg_coefficients(omega, ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, beta, eta, r, E,
+                    rho, g):
+    """(a, b, c) of (3.59) (τs = τr) at the ball ``omega``."""
     flint = _flint()
     arb = flint.arb
     y, mu = _groups(flint, ell_over_ell_c, r, E, rho, g)
@@ -67,7 +69,58 @@ def pg_acb(omega, ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, beta, eta
     rm, rmp, rrp = arb(tau_m) / arb(tau_r), arb(tau_mp) / arb(tau_r), arb(tau_rp) / arb(tau_r)
     prop = arb(eta) * gamma * (-rrp * omega).exp() / (rmp * omega + 1)
     b = arb(beta) * mu * gamma * (-omega).exp() / (rm * omega + 1)
-    return _determinant(flint, omega + prop, b, omega * y)
+    return omega + prop, b, omega * y
+
+
+def determinant(a, b, c):
+    """F(a, b, c) of the module docstring for acb balls a, b, c."""
+    return _determinant(_flint(), a, b, c)
+
+
+def _constant(x):
+    return x.coeffs()[0] if hasattr(x, "coeffs") else x
+
+
+def reduced_determinant(a, b, c):
+    """D = F e^{−b/(2a)}/a (:mod:`models.rods.proofs`) for acb balls or ``acb_series`` a, b, c.
+
+    F does not depend on the cube root k of c/a; the enclosure does: where x1 = p²/k² lies
+    where Ai and Bi both grow (|arg x1| > π/3) the two products cancel and the enclosure is
+    wide.  The root is therefore taken, of the three, with |arg x1| smallest (x1 rotates by
+    ±120° with k), chosen at the constant term.  With series arguments (power series in
+    ω − ω0) the result is the Taylor series of D, each coefficient enclosed: the rods' ball
+    winding uses it for mean-value (Taylor) enclosures over a segment."""
+    flint = _flint()
+    acb = flint.acb
+    beta, gamma = b / a, c / a
+    p = beta / 2
+    k = (gamma.log() / 3).exp() if hasattr(gamma, "coeffs") else gamma ** (acb(1) / 3)
+    p0, k0 = _constant(p), _constant(k)
+    best, rotation = math.inf, acb(1)
+    for turn in (0, 2, -2):
+        r = acb.exp_pi_i(acb(turn) / 3)
+        x = p0 * p0 / (k0 * r) ** 2
+        angle = abs(cmath.phase(complex(float(x.real.mid()), float(x.imag.mid()))))
+        if angle < best:
+            best, rotation = angle, r
+    k = k * rotation
+    x1 = p * p / (k * k)
+    x0 = x1 - k
+    ai0, _, bi0, _ = x0.airy()
+    ai1, aip1, bi1, bip1 = x1.airy()
+    psi = ai0 * bi1 - bi0 * ai1
+    dpsi = ai0 * bip1 - bi0 * aip1
+    return acb.pi() / (2 * k) * (beta * psi + 2 * k * dpsi) * (-p).exp()
+
+
+def gravi_acb(omega, *params):
+    """F of (3.35) (normalised) at the ball ``omega``."""
+    return determinant(*gravi_coefficients(omega, *params))
+
+
+def pg_acb(omega, *params):
+    """F of (3.60) (normalised) at the ball ``omega``."""
+    return determinant(*pg_coefficients(omega, *params))
 
 
 def unstable_radius(ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g, *more) -> float:

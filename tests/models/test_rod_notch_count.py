@@ -1,5 +1,6 @@
-"""Counts that exclude the notch around the essential singularity ω̂ = 0 of (3.35) say so,
-and count every root the box search finds inside it.
+"""Counts next to the essential singularity ω̂ = 0 of (3.35): the notch about it is proven
+root-free where it can be; where it cannot, the count says it is a lower bound and counts every
+root the box search finds inside the notch.
 
 Regression: ``check rod-gravi --set ell_over_ell_c=1.5`` said ``"stable": true`` although the
 buckled rod's real root ω̂ ≈ +0.2463 lies in the notch [0, 0.25]²; at τg = 1 h the count left
@@ -25,30 +26,39 @@ def _real_root_by_bisection(fn, lo, hi):
 
 
 @pytest.mark.parametrize("ell_over_ell_c", [1.5, 1.7])
-def test_buckled_rod_root_in_the_notch_is_counted(ell_over_ell_c):
+def test_buckled_rod_root_next_to_the_singularity_is_counted(ell_over_ell_c):
+    """The notch about ω̂ = 0 is proven root-free, so it is narrower than the buckled rod's
+    real root, which the contour then encloses and counts."""
+    from continuation.roots.box import roots_in_box
     fn = RodGravi(ell_over_ell_c=ell_over_ell_c).characteristic().bind()
     cert = certify(fn)
-    assert cert.unstable_roots >= 1 and not cert.proof
-    assert cert.evidence["count_is_lower_bound"] and not cert.evidence["notch_proven_empty"]
-    found = [complex(r["re"], r["im"]) for r in cert.evidence["notch_unstable_roots"]]
+    assert cert.unstable_roots == 1 and not cert.proof
+    assert cert.evidence["notch_proven_empty"] and not cert.evidence["count_is_lower_bound"]
+    found = roots_in_box(fn, (0.02, 0.6, -0.0123, 0.0117)).omegas
     real = [z.real for z in found if abs(z.imag) < 1e-12]
-    assert real
+    assert len(real) == 1 and cert.evidence["notch"] < real[0]
     # the sign change of F on the real axis brackets the same root
-    reference = _real_root_by_bisection(fn, 0.5 * real[0], min(0.25, 1.5 * real[0]))
+    reference = _real_root_by_bisection(fn, 0.5 * real[0], 1.5 * real[0])
     assert real[0] == pytest.approx(reference, abs=1e-10)
     if ell_over_ell_c == 1.5:
         assert reference == pytest.approx(0.246292909, abs=1e-9)
 
 
-def test_check_cli_never_says_stable_with_an_unsearched_notch(capsys):
+def test_check_cli_says_stable_only_when_nothing_is_excluded(capsys):
     assert main(["check", "rod-gravi", "--set", "ell_over_ell_c=1.5", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["stable"] is False and out["certified"] is False and out["unstable_roots"] >= 1
-    assert out["unstable_roots_lower_bound"] is True
-    # at the thesis' default length nothing is found, and stability is not claimed either
+    assert out["stable"] is False and out["unstable_roots"] == 1
+    assert out["unstable_roots_lower_bound"] is False
+    # at the thesis' default length: stable, the notch and the radius proven; the winding is a
+    # proof in ball arithmetic only
     assert main(["check", "rod-gravi", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["unstable_roots"] == 0 and out["stable"] is None and out["certified"] is False
+    assert out["unstable_roots"] == 0 and out["stable"] is True and out["certified"] is False
+    assert "not_proven" in out["evidence"]
+    pytest.importorskip("flint", reason="python-flint (motility[certified]) is not installed")
+    assert main(["check", "rod-gravi", "--exact", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["unstable_roots"] == 0 and out["stable"] is True and out["certified"] is True
 
 
 @pytest.mark.slow
@@ -85,8 +95,8 @@ def test_sweep_counts_agree_with_the_spectral_abscissa(tmp_path):
                    on_failure="raise")
     for row in result.rows:
         assert row["spectral_abscissa"] > 0.1
-        assert row["unstable_roots"] >= 1 and row["unstable_roots_lower_bound"]
-        assert row["certified"] is False
+        assert row["unstable_roots"] >= 1
+        assert row["certified"] is False          # a double-precision winding
 
 
 def test_family_law_predicts_the_density_of_members_found():

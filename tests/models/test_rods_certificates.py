@@ -1,4 +1,4 @@
-"""Pontryagin checks on the Airy determinant: rod-gravi at 0.85 ℓc and 0.95 ℓc."""
+"""Counts on the Airy determinant: rod-gravi at 0.85 ℓc and 0.95 ℓc, either side of ℓ*."""
 import pytest
 
 from continuation.certificates.certify import certify, certify_hopf_points
@@ -11,7 +11,9 @@ from models.rods.gravi import RodGravi
 def test_argument_principle_counts(ell_over_ell_c, expected):
     cert = certify(RodGravi(ell_over_ell_c=ell_over_ell_c).characteristic().bind())
     assert cert.unstable_roots == expected
-    assert cert.evidence["excluded"]          # the notch around ω = 0 is stated
+    # the notch about ω = 0 and the radius are proven; the double-precision winding is not
+    assert cert.evidence["notch_proven_empty"] and not cert.evidence["count_is_lower_bound"]
+    assert cert.evidence["notch_proof"]["half_width"] == cert.evidence["notch"]
     assert cert.proof is False
 
 
@@ -20,7 +22,7 @@ def test_ball_arithmetic_agrees(ell_over_ell_c, expected):
     pytest.importorskip("flint", reason="python-flint (motility[certified]) is not installed")
     cert = certify(RodGravi(ell_over_ell_c=ell_over_ell_c).characteristic().bind(), exact=True)
     assert cert.unstable_roots == expected
-    assert cert.method.startswith("argument-principle-ball")
+    assert cert.method.startswith("argument-principle-ball") and cert.proof is True
 
 
 def test_hopf_point_certified_and_a_shifted_one_refused():

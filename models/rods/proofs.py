@@ -1,0 +1,421 @@
+"""Proven facts about the rods' Airy determinants, for root counts that are proofs.
+
+Both rod determinants are F(a, b, c) = a e^{β/2} D(β, γ) with β = b/a and γ = c/a
+(:mod:`models.rods.evaluate`: F is e^{p} times a Θ'(1) + b Θ(1), p = b/(2a)), where the
+*reduced determinant*
+
+    D(β, γ) = Θ'(1) + β Θ(1),   Θ'' + β Θ' + γ (1 − s) Θ = 0,   Θ(0) = 0,  Θ'(0) = 1,
+
+is entire in (β, γ).  Three facts about D turn the rods' counts into proofs.
+
+1. **The Volterra bound.**  With g(u) = (1 − e^{−βu})/β (the solution for γ = 0, and
+   g' + βg = 1), variation of constants gives Θ(s) = g(s) − γ ∫_0^s g(s − t)(1 − t) Θ(t) dt
+   and D = 1 − γ ∫_0^1 (1 − t) Θ(t) dt.  If |g| ≤ M on [0, 1] (M = min(e^{β⁺},
+   (1 + e^{β⁺})/|β|) with β⁺ = max(0, −Re β)) and q = |γ| M, Gronwall's inequality gives
+   |Θ(s)| ≤ M e^{qs}, hence
+
+       |D − 1| ≤ ε(q) = (e^q − 1 − q)/q,
+
+   and ε(q) < 1 for q < 1.2564: there D ≠ 0 and Re D > 0 (:func:`volterra_excess`).
+
+   For large |β| a sharper form holds.  With ψ(s) = e^{−β⁺s}|Θ(s)| and
+   |g(u)| ≤ (1 + e^{β⁺u})/|β|, the integral equation gives ψ ≤ 2/|β| + (2|γ|/|β|)∫_0^s ψ,
+   so |Θ(s)| ≤ (2/|β|) e^{λs}, λ = β⁺ + 2|γ|/|β|.  Substituting Θ = g + (Θ − g) once more,
+
+       D = 1 − γ I1 + R,   I1 = J_1,   |R| ≤ 2|γ|² J* E(λ)/|β|,
+
+   where J_L = L²/(2β) − L/β² + (1 − e^{−βL})/β³ = ∫_0^L (L − v) g(v) dv, J* =
+   1/(2|β|) + 1/|β|² + (1 + e^{β⁺})/|β|³ ≥ sup_{L ≤ 1}|J_L| and E(λ) = (e^λ − 1 − λ)/λ²
+   = ∫_0^1 (1 − u) e^{λu} du.  D ≠ 0 where |1 − γ I1| > |R| (:func:`second_order_enclosure`);
+   the e^{−β}/β³ term of I1 is the one whose balance with 1 places the near-zero family.
+2. **No root next to ω̂ = 0.**  For rod-gravi (3.35) β = b = K e^{−ω̂}/(ω̂(ω̂ + τ1)),
+   K = β μ τ2, is infinite at ω̂ = 0.  Write u = ω̂(ω̂ + τ1)e^{ω̂} = τ1 ω̂ + h with
+   |h| ≤ H|ω̂|², H = e^ρ + τ1 (e^ρ − 1)/ρ, on |ω̂| ≤ ρ.  On the half-disc
+   {0 < |ω̂| ≤ ρ, Re ω̂ ≥ 0}: Re u ≥ −H|ω̂|², τ1|ω̂| − H|ω̂|² ≤ |u| ≤ τ1|ω̂| + H|ω̂|², so
+
+       |b| ≥ K/(ρ(τ1 + Hρ)),   −Re b = −K Re u/|u|² ≤ K H/(τ1 − Hρ)²,
+
+   which bound q of fact 1, and |1 − y I1| ≥ 1 − y J* and |R| of its sharper form, on the
+   whole half-disc (:func:`gravi_zero_free_radius`).  For
+   rod-pg (3.60) ω̂ = 0 is not singular (γ = ω̂ y/a → 0); the square about it is bounded by
+   evaluating β and γ on it in ball arithmetic.
+3. **No root far out.**  In Re ω̂ ≥ 0, |β| and |γ − y| are bounded by explicit functions of
+   |ω̂| that tend to 0; where F(1, β, γ) is proven non-zero on a ball about (0, y) (ball
+   evaluation), no root lies beyond the radius those bounds give (:meth:`RodProofs.radius`).
+
+Since a e^{β/2} has neither zeros nor singularities inside the notched contour of
+:func:`continuation.certificates.certify.notched_contour` (for rod-pg: when the zeros of a(ω̂),
+the microgravity equation (3.47), all have Re ω̂ < 0, which is itself certified), Δ and D
+have the same zeros there, and the count is the winding number of D: it does not turn with
+e^{β/2}, and on segments where fact 1 holds its enclosure is the disc |D − 1| ≤ ε.
+"""
+from __future__ import annotations
+
+import cmath
+import math
+from dataclasses import dataclass, field
+
+from continuation.errors import NumericalFailure
+from models.rods import ball
+
+#: below this q the Volterra excess ε(q) is < 1 (ε(1.2564) = 1)
+Q_MAX = 1.25
+#: order of the Taylor form of D over a segment's box (:meth:`RodProofs.d_acb`)
+TAYLOR_ORDER = 12
+#: the notch about ω̂ = 0 is at most this wide (the contour's default, the thesis' scale)
+NOTCH_MAX = 0.25
+#: a proof is not attempted when more members of the near-zero family than this lie between
+#: the notch and the flutter pair (the ball winding costs ~0.3 s a member, and more at small δ)
+MAX_FAMILY_MEMBERS = 30
+#: below this half-width the notch is not tried: between it and the flutter pair lies the
+#: near-zero family (hundreds of members at |ω̂| ≳ 1e-3), which a proof would have to wind past
+NOTCH_MIN = 1e-3
+
+
+def _flint():
+    return ball._flint()
+
+
+def volterra_excess(beta, gamma):
+    """An arb upper bound ε on |D(β, γ) − 1| for all β, γ in the acb balls given (fact 1).
+
+    Returns ``None`` when q ≥ :data:`Q_MAX` (the bound does not exclude D = 0)."""
+    flint = _flint()
+    arb = flint.arb
+    beta_plus = (-beta.real).upper().max(arb(0))
+    grow = beta_plus.exp()
+    m = grow
+    size = abs(beta).lower()
+    if size > 0:
+        m = m.min((1 + grow) / size)
+    q = abs(gamma).upper() * m
+    if not q < Q_MAX:
+        return None
+    if q == 0:
+        return arb(0)
+    return ((q.exp() - 1 - q) / q).upper()
+
+
+def second_order_enclosure(beta, gamma):
+    """An acb enclosure of D(β, γ) for all β, γ in the balls (sharper form of fact 1), or
+    None where |β| is not bounded away from 0."""
+    flint = _flint()
+    acb, arb = flint.acb, flint.arb
+    size = abs(beta).lower()
+    if not size > 0:
+        return None
+    beta_plus = (-beta.real).upper().max(arb(0))
+    g = abs(gamma).upper()
+    lam = beta_plus + 2 * g / size
+    j_star = 1 / (2 * size) + 1 / size ** 2 + (1 + beta_plus.exp()) / size ** 3
+    excess = (2 * g * g * j_star * _e2(lam) / size).upper()
+    i1 = 1 / (2 * beta) - 1 / beta ** 2 + (1 - (-beta).exp()) / beta ** 3
+    return 1 - gamma * i1 + acb(arb(0, excess), arb(0, excess))
+
+
+def _e2(lam):
+    """E(λ) = (e^λ − 1 − λ)/λ² for an arb λ ≥ 0 (by its series for small λ)."""
+    if lam < 0.5:
+        # E(λ) = Σ λ^k/(k + 2)!, bounded by its first terms plus a geometric tail
+        lam = lam.upper()
+        return 0.5 + lam / 6 + lam ** 2 / 24 * (1 / (1 - lam / 5))
+    return (lam.exp() - 1 - lam) / lam ** 2
+
+
+def enclosure(beta, gamma):
+    """An acb enclosure of D(β, γ) over the balls from fact 1 that excludes 0, or None."""
+    flint = _flint()
+    acb, arb = flint.acb, flint.arb
+    sharp = second_order_enclosure(beta, gamma)
+    if sharp is not None and sharp.is_finite() and not sharp.contains(0):
+        return sharp
+    eps = volterra_excess(beta, gamma)
+    if eps is not None:
+        return acb(arb(1, eps), arb(0, eps))
+    return None
+
+
+def _groups(params):
+    """(y, K, τ1) of (3.29) as balls, from rod-gravi's equation parameters."""
+    flint = _flint()
+    arb = flint.arb
+    ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g = params
+    y, mu = ball._groups(flint, ell_over_ell_c, r, E, rho, g)
+    tau2 = arb(tau_r) ** 2 / (arb(tau_g) * arb(tau_m))
+    return y, arb(beta) * mu * tau2, arb(tau_r) / arb(tau_m)
+
+
+def gravi_half_disc_excess(rho: float, params):
+    """An upper bound on |D − 1| over {0 < |ω̂| ≤ ρ, Re ω̂ ≥ 0} for rod-gravi (fact 2), or
+    None where it is not below 1 (no root there when it is)."""
+    flint = _flint()
+    arb = flint.arb
+    y, K, tau1 = _groups(params)
+    r = arb(rho)
+    H = r.exp() + tau1 * (r.exp() - 1) / r
+    if not H * r < tau1:
+        return None
+    beta_plus = K * H / (tau1 - H * r) ** 2
+    b_lower = K / (r * (tau1 + H * r))
+    best = None
+    # the sharper form: |D − 1| ≤ y J* + |R|
+    lam = beta_plus + 2 * y / b_lower
+    j_star = 1 / (2 * b_lower) + 1 / b_lower ** 2 + (1 + beta_plus.exp()) / b_lower ** 3
+    sharp = (y * j_star + 2 * y * y * j_star * _e2(lam) / b_lower).upper()
+    if sharp < 1:
+        best = sharp
+    # the first form
+    q = y * (1 + beta_plus.exp()) / b_lower
+    if q < Q_MAX:
+        first = ((q.exp() - 1 - q) / q).upper()
+        if best is None or first < best:
+            best = first
+    return best
+
+
+def gravi_zero_free_radius(params) -> float:
+    """The largest ρ (to 1 %) with fact 2 proven for rod-gravi: no root in the half-disc."""
+    lo, hi = 0.0, 1.0
+    while hi - lo > 0.01 * hi:
+        mid = 0.5 * (lo + hi)
+        if gravi_half_disc_excess(mid, params) is None:
+            hi = mid
+        else:
+            lo = mid
+        if hi < 1e-12:
+            break
+    return lo
+
+
+@dataclass(frozen=True)
+class ProvenNotch:
+    """The square [0, δ] × [−δ, δ] about ω̂ = 0 holds no root of Δ (facts 1-2)."""
+
+    delta: float
+    excess: float
+    how: str
+
+    def evidence(self) -> dict:
+        return {"centre": {"re": 0.0, "im": 0.0}, "half_width": self.delta,
+                "max_abs_D_minus_1": self.excess, "how": self.how}
+
+
+@dataclass(frozen=True)
+class ProvenRadius:
+    """No root with Re ω̂ ≥ 0 has |ω̂| ≥ ``radius`` (fact 3)."""
+
+    radius: float
+    beta_ball: float
+    gamma_ball: float
+    how: str
+
+    def evidence(self) -> dict:
+        return {"radius": self.radius, "beta_within": self.beta_ball,
+                "gamma_within_of_y": self.gamma_ball, "how": self.how}
+
+
+@dataclass
+class RodProofs:
+    """Proven facts for one rod model at fixed parameters (``kind`` "gravi" or "pg").
+
+    Use :meth:`notch`, :meth:`radius` and :meth:`preconditions` for the claims, and the
+    reduced determinant D (:meth:`log_d`, :meth:`dlog_d`, :meth:`d_acb`) for the count.
+    Each claim raises :class:`NumericalFailure` with the reason when it is not proven.
+    """
+
+    kind: str
+    params: tuple
+    _notch: ProvenNotch | None = field(default=None, repr=False)
+
+    # -- the reduced determinant -------------------------------------------------------------
+    def _coefficients(self, omega):
+        if self.kind == "gravi":
+            from models.rods.gravi import coefficients
+        else:
+            from models.rods.pg import coefficients
+        return coefficients(omega, *self.params)
+
+    def _log_f(self):
+        if self.kind == "gravi":
+            from models.rods.gravi import log_f, dlog_f_domega
+        else:
+            from models.rods.pg import log_f, dlog_f_domega
+        return log_f, dlog_f_domega
+
+    def log_d(self, omega: complex) -> complex:
+        """log D = log Δ − β/2 − log a (any branch of the imaginary part), in double."""
+        omega = complex(omega)
+        a, b, *_ = self._coefficients(omega)
+        return self._log_f()[0](omega, *self.params) - 0.5 * b / a - cmath.log(a)
+
+    def dlog_d(self, omega: complex) -> complex:
+        """D'/D = Δ'/Δ − β'/2 − a'/a."""
+        omega = complex(omega)
+        a, b, _, da, db, _ = self._coefficients(omega)
+        dbeta = (db * a - b * da) / (a * a)
+        return self._log_f()[1](omega, *self.params) - 0.5 * dbeta - da / a
+
+    def d_acb(self, omega):
+        """An enclosure of D over the ball ``omega``.
+
+        A point: D from the Airy determinant (:func:`models.rods.ball.reduced_determinant`).
+        A box: the enclosure of fact 1 where it excludes 0 (:func:`enclosure`); else the Taylor form
+        D(Z) ⊂ Σ_{j<n} D_j(ω0) h^j + D_n(Z) h^n (ω0 the centre, h = Z − ω0, D_j the Taylor
+        coefficients, D_n enclosed over the whole box), whose width shrinks like |h|^n where
+        the direct enclosure, a product of cancelling Airy factors, stays wide."""
+        flint = _flint()
+        acb, arb = flint.acb, flint.arb
+        if omega.real.rad() == 0 and omega.imag.rad() == 0:
+            return ball.reduced_determinant(*self._ball_coefficients(omega))
+        a, b, c = self._ball_coefficients(omega)
+        known = enclosure(b / a, c / a)
+        if known is not None:
+            return known
+        n = TAYLOR_ORDER
+        centre = acb(omega.real.mid(), omega.imag.mid())
+        h = omega - centre
+        series = flint.acb_series
+        try:
+            at_centre = ball.reduced_determinant(
+                *self._ball_coefficients(series([centre, 1], prec=n))).coeffs()
+            over_box = ball.reduced_determinant(
+                *self._ball_coefficients(series([omega, 1], prec=n + 1))).coeffs()
+        except (ValueError, ZeroDivisionError):
+            # a series whose leading ball holds 0 (a box too wide): no enclosure, bisect
+            return acb(arb("nan"), arb("nan"))
+        total, power = acb(0), acb(1)
+        for j in range(n):
+            if j < len(at_centre):
+                total += at_centre[j] * power
+            power = power * h
+        return total + (over_box[n] if n < len(over_box) else acb(0)) * power
+
+    def _ball_coefficients(self, omega):
+        if self.kind == "gravi":
+            return ball.gravi_coefficients(omega, *self.params)
+        return ball.pg_coefficients(omega, *self.params)
+
+    # -- the claims --------------------------------------------------------------------------
+    def notch(self) -> ProvenNotch:
+        """The widest square about ω̂ = 0 (half-width ≤ NOTCH_MAX) proven to hold no root."""
+        if self._notch is None:
+            self._notch = self._gravi_notch() if self.kind == "gravi" else self._pg_notch()
+        return self._notch
+
+    def _gravi_notch(self) -> ProvenNotch:
+        rho = gravi_zero_free_radius(self.params)
+        delta = min(NOTCH_MAX, 0.99 * rho / math.sqrt(2.0))
+        if delta < NOTCH_MIN:
+            raise NumericalFailure(
+                f"the proven root-free half-disc about ω̂ = 0 has radius {rho:.3g} (below "
+                f"{NOTCH_MIN * math.sqrt(2):.2g}); between it and the contour lies the near-zero "
+                "family, whose members are not counted by a proof")
+        members = self._members_passed(delta)
+        if members > MAX_FAMILY_MEMBERS:
+            raise NumericalFailure(
+                f"not attempted: about {members:.0f} members of the near-zero family lie between "
+                f"the proven root-free notch (half-width {delta:.3g}) and the flutter pair, "
+                f"more than the {MAX_FAMILY_MEMBERS} a proof winds past in seconds")
+        eps = gravi_half_disc_excess(delta * math.sqrt(2.0), self.params)
+        return ProvenNotch(delta, float(eps.mid() + eps.rad()),
+                           f"Volterra bound on the half-disc |ω̂| ≤ {delta * math.sqrt(2):.6g}, "
+                           "Re ω̂ ≥ 0, which holds the square")
+
+    def _pg_notch(self) -> ProvenNotch:
+        flint = _flint()
+        acb, arb = flint.acb, flint.arb
+        delta = NOTCH_MAX
+        while delta >= NOTCH_MIN:
+            square = acb(arb(delta / 2, delta / 2), arb(0, delta))
+            a, b, c = self._ball_coefficients(square)
+            if not abs(a).lower() > 0:
+                delta /= 2
+                continue
+            known = enclosure(b / a, c / a)
+            if known is not None:
+                gap = abs(known - 1).upper()
+                return ProvenNotch(delta, float(gap.mid() + gap.rad()),
+                                   "fact 1 with β = b/a, γ = c/a enclosed on the square")
+            delta /= 2
+        raise NumericalFailure("the Volterra bound does not exclude a root next to ω̂ = 0 on "
+                               f"any square of half-width ≥ {NOTCH_MIN:g}")
+
+    def _members_passed(self, delta: float) -> float:
+        """About how many members of rod-gravi's near-zero family have δ ≤ Im ω̂ ≤ 0.7 (the
+        asymptotic law, Im ω̂_n ≈ K/(2π n τ1)): the contour winds past each of them."""
+        from models.rods.parameters import critical_length
+        ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g = self.params
+        K = beta * ell_over_ell_c * critical_length(E, r, rho, g) / r * tau_r ** 2 / (tau_g * tau_m)
+        return K / (2 * math.pi * (tau_r / tau_m)) * (1 / delta - 1 / 0.7)
+
+    def preconditions(self) -> dict:
+        """For rod-pg: the zeros of a(ω̂) (microgravity, (3.47)) all have Re ω̂ < 0 (a
+        certified count), so a e^{β/2} is analytic and zero-free in Re ω̂ ≥ 0.  rod-gravi has
+        no such condition (its singular points are ω̂ = 0, notched, and ω̂ = −τr/τm)."""
+        if self.kind == "gravi":
+            return {"singular_points": "ω̂ = 0 (notched) and ω̂ = −τr/τm"}
+        from continuation.certificates import count_unstable
+        from continuation.equation.quasipolynomial import ExponentialPolynomial
+        (ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, beta, eta, *_) = self.params
+        eta_gamma, rrp, rmp = eta * tau_r / tau_g, tau_rp / tau_r, tau_mp / tau_r
+        # a(ω̂)(ω̂ τ̄m/τr + 1) = (τ̄m/τr) ω̂² + ω̂ + ηγ e^{−ω̂ τ̄r/τr}
+        quasi = ExponentialPolynomial.from_exponents(
+            {(2, 0.0): rmp, (1, 0.0): 1.0, (0, -rrp): eta_gamma},
+            name="proprioceptive factor a(ω̂)(ω̂ τ̄m/τr + 1) of (3.59)")
+        cert = count_unstable(quasi, exact=True)
+        if cert.unstable_roots:
+            raise NumericalFailure(
+                f"a(ω̂) of (3.59) has {cert.unstable_roots} zero(s) with Re ω̂ > 0 (τg below the "
+                "microgravity critical growth time): the root family accumulating there is not "
+                "counted by a proof")
+        return {"proprioceptive_zeros_unstable": 0, "method": cert.method,
+                "certified": bool(cert.proof)}
+
+    def radius(self) -> ProvenRadius:
+        """A proven radius (fact 3): F(1, β, γ) ≠ 0 on a ball about (0, y), proven by one ball
+        evaluation, and the |ω̂| beyond which (β, γ) stays in that ball."""
+        flint = _flint()
+        acb, arb = flint.acb, flint.arb
+        y, mu = ball._groups(flint, self.params[0], *self.params[-4:])
+        for width in (0.5, 0.25, 0.125, 0.0625, 0.03, 0.01, 3e-3, 1e-3, 3e-4, 1e-4):
+            beta_ball = acb(arb(0, width), arb(0, width))
+            gamma_ball = acb(y) if self.kind == "gravi" else acb(y + arb(0, width), arb(0, width))
+            value = ball.determinant(acb(1), beta_ball, gamma_ball)
+            if value.contains(0) or not value.is_finite():
+                continue
+            radius = self._radius_for(width, float(mu.mid() + mu.rad()))
+            return ProvenRadius(radius, width, 0.0 if self.kind == "gravi" else width,
+                                "F(1, β, γ) enclosed away from 0 for |Re β|, |Im β| ≤ w"
+                                + ("" if self.kind == "gravi" else " and |Re γ − y|, |Im γ| ≤ w")
+                                + f", w = {width:g}")
+        raise NumericalFailure("F(1, β, y) is not proven non-zero on any ball about β = 0 "
+                               "(ℓ is at or next to the self-buckling length ℓc)")
+
+    def _radius_for(self, width: float, mu: float) -> float:
+        """|ω̂| beyond which, in Re ω̂ ≥ 0, |β| ≤ width (and |γ − y| ≤ width for rod-pg).
+
+        rod-gravi: |b| ≤ K/|ω̂|² (|ω̂ + τ1| ≥ |ω̂|, |e^{−ω̂}| ≤ 1).  rod-pg: |prop| ≤ ηγ, so
+        |a| ≥ |ω̂| − ηγ, |b| ≤ βμγ/max(1, (τm/τr)|ω̂|), |γ − y| ≤ y ηγ/(|ω̂| − ηγ).  The box
+        enclosure ⊇ the disc of radius width; the radius is rounded up by 1e-9 relative."""
+        if self.kind == "gravi":
+            ell_over_ell_c, tau_g, tau_r, tau_m, beta, *_ = self.params
+            K = beta * mu * tau_r ** 2 / (tau_g * tau_m)
+            return math.sqrt(K / width) * (1 + 1e-9)
+        ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, beta, eta, *_ = self.params
+        from models.rods.greenhill import alpha0
+        y = alpha0() * ell_over_ell_c ** 3
+        eg = eta * tau_r / tau_g
+        coupling = beta * mu * tau_r / tau_g
+        rm = tau_m / tau_r
+        r_gamma = eg + y * eg / width
+        # rm r (r − eg) ≥ coupling/width
+        r_beta = 0.5 * (eg + math.sqrt(eg * eg + 4 * coupling / (rm * width)))
+        return max(r_gamma, r_beta, 2 * eg) * (1 + 1e-6) + 1e-9
+
+
+def gravi_proofs(*params) -> RodProofs:
+    return RodProofs("gravi", tuple(float(p) for p in params))
+
+
+def pg_proofs(*params) -> RodProofs:
+    return RodProofs("pg", tuple(float(p) for p in params))
