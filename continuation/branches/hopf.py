@@ -24,6 +24,7 @@ from continuation.roots.precision import DOUBLE, Precision
 from continuation.validation import check_int, check_real
 from continuation.records import HopfPoint, MergerPoint
 from continuation.roots.box import RootOptions, _validate_box, count_roots, roots_in_box
+from continuation.roots.brent import brentq
 from continuation.branches.tracking import Tracker, TrackerOptions, TrackingProblem
 
 #: the engine's default search box (for equations that carry none)
@@ -316,7 +317,6 @@ def _zero_crossings(fn0, parameter, a, b, samples: int) -> list[HopfPoint]:
     method (Δ real on the real axis).  Returned as points of kind ``"real"`` with ξ = 0 and
     transversality dω/dp = −Δ_p(0)/Δ_ω(0); a root of Δ_ω(0) there too (a double root at 0)
     raises NumericalFailure rather than being called a simple crossing."""
-    from scipy.optimize import brentq
 
     def g(p):
         return fn0.with_param(parameter, p).f(0.0).real

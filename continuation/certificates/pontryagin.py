@@ -33,12 +33,12 @@ import math
 from math import comb, factorial
 
 import numpy as np
-from scipy.optimize import brentq
 
 from continuation.certificates.argument import count_unstable, rectangle, winding_number
 from continuation.errors import NumericalFailure
 from continuation.equation.quasipolynomial import QuasiPolynomial
 from continuation.records import Certificate
+from continuation.roots.brent import brentq
 
 USES = ("auto", "F", "G")
 
