@@ -39,7 +39,8 @@ import numpy as np
 import sympy
 
 from continuation.equation.delay_system import DelaySystem
-from models.compile import OMEGA, characteristic_from_sympy
+from models.compile import OMEGA, characteristic_from_sympy, radius_from_rows
+from models.derived import delay_system_from_forms
 
 t = sympy.Symbol("t", real=True)
 
@@ -339,17 +340,7 @@ class DelayEquations:
             return None   # not retarded: no radius from this bound
         rows = [[poly.coeff_monomial(omega ** j) for j in range(n + 1)] for poly in polys]
         compiled = sympy.lambdify(list(parameters), rows, modules="math")
-
-        def radius(*p):
-            values = [[complex(c) for c in row] for row in compiled(*p)]
-            leading = abs(values[0][n])
-            if not leading > 0:
-                raise ValueError(f"the leading coefficient of the characteristic function "
-                                 f"vanishes at {dict(zip((q.name for q in parameters), p))}: "
-                                 "no bound on unstable roots there")
-            lower = sum(abs(row[j]) for row in values for j in range(n))
-            return max(1.0, lower / leading) * (1 + 1e-9)
-        return radius
+        return radius_from_rows(compiled, n, [q.name for q in parameters])
 
     # -- compiled objects ----------------------------------------------------------------------
     def characteristic(self, values: Mapping[str, float], *, name: str, time_unit=lambda v: 1.0,
@@ -395,21 +386,31 @@ class DelayEquations:
         call only evaluates it at ``values``.
         """
         self.require_equilibrium(values)
-        form = self._stepper_form
         p = [float(values[q.name]) for q in self.parameters]
-        lag_values = [float(f(*p)) for f in form["lags"]]
-        rhs_numeric = form["rhs"]
+        return delay_system_from_forms(self._stepper_form,
+                                       self._stepper_derivatives if derivatives else None, p,
+                                       name=name, time_unit=time_unit,
+                                       symbolic=self.symbolic_derivatives_at)
 
-        def rhs(time, x, x_delayed):
-            return np.array(rhs_numeric(*x, *np.ravel(x_delayed), *p), dtype=float)
+    def stepper_functions(self) -> tuple[dict, dict]:
+        """The compiled right-hand side, lags and equilibrium of :meth:`delay_system`
+        (``rhs``, ``lags``, ``equilibrium``, ``names``) and its compiled derivatives
+        (``rows``, ``n``, ``size``, ``first``, ``second``, ``second_index``, ``third``,
+        ``third_index``; see :func:`models.derived.derivative_forms_at`), for the disk cache."""
+        form, derived = self._stepper_form, self._stepper_derivatives
+        return ({k: form[k] for k in ("rhs", "lags", "equilibrium", "names")},
+                {k: derived[k] for k in ("rows", "n", "size", "first", "second", "second_index",
+                                         "third", "third_index")})
 
-        equilibrium = [float(v) for v in form["equilibrium"](*p)]
-        jac = second = third = None
-        if derivatives:
-            jac, second, third = _derivative_forms_at(self._stepper_derivatives, equilibrium, p)
-        return DelaySystem(name=name, state_names=form["names"], delays=tuple(lag_values), rhs=rhs,
-                           equilibrium=np.array(equilibrium), time_unit=time_unit,
-                           jacobians=jac, second=second, third=third)
+    def symbolic_derivatives_at(self, which: str, args) -> list:
+        """The derivatives ``which`` (``"first"``, ``"second"``, ``"third"``) of the stepper's
+        right-hand side at ``args`` (lagged state, then parameters), by sympy's own
+        evaluation: for derivatives whose compiled code lacks a function (``sign`` from
+        ``Abs``, say)."""
+        derived = self._stepper_derivatives
+        symbolic = {"first": "grad", "second": "second_exprs", "third": "third_exprs"}[which]
+        point = dict(zip(derived["args"], (sympy.Float(v, 17) for v in args)))
+        return _substitute(derived[symbolic], point)
 
     @cached_property
     def _stepper_form(self) -> dict:
@@ -453,7 +454,7 @@ class DelayEquations:
     @cached_property
     def _stepper_derivatives(self) -> dict:
         """First, second and third derivatives of the stepper's right-hand side, symbolic in
-        the state and the parameters, compiled once (:func:`_derivative_forms_at`)."""
+        the state and the parameters, compiled once (:func:`models.derived.derivative_forms_at`)."""
         form = self._stepper_form
         return _symbolic_derivatives(form["exprs"], form["full"], form["parameters"])
 
@@ -511,44 +512,10 @@ def _symbolic_derivatives(exprs, full, parameters) -> dict:
             "third": sympy.lambdify(args, [h for _, h in third_entries], modules="math")}
 
 
-def _evaluate(derived: dict, compiled: str, symbolic: str, args):
-    """The compiled derivatives at ``args``; sympy's own evaluation where the compiled code
-    lacks a function the derivatives use (``sign`` from ``Abs``, say)."""
-    try:
-        return derived[compiled](*args)
-    except (NameError, TypeError):
-        point = dict(zip(derived["args"], (sympy.Float(v, 17) for v in args)))
-        return _substitute(derived[symbolic], point)
-
-
 def _substitute(nested, point):
     if isinstance(nested, list):
         return [_substitute(item, point) for item in nested]
     return float(sympy.sympify(nested).xreplace(point))
-
-
-def _derivative_forms_at(derived: dict, equilibrium, parameter_values):
-    """Jacobians per lag and the bilinear/trilinear forms at the equilibrium (the state equal
-    to ``equilibrium`` at every lag), from :func:`_symbolic_derivatives`."""
-    rows, n, size = derived["rows"], derived["n"], derived["size"]
-    args = list(equilibrium) * rows + list(parameter_values)
-    first = np.array(_evaluate(derived, "first", "grad", args), dtype=float).reshape(n, size)
-    hess = np.zeros((n, size, size))
-    for (i, a, b), value in zip(derived["second_index"], _evaluate(derived, "second", "second_exprs", args)):
-        hess[i, a, b] = hess[i, b, a] = float(value)
-    tens = np.zeros((n, size, size, size))
-    for (i, a, b, c), value in zip(derived["third_index"], _evaluate(derived, "third", "third_exprs", args)):
-        for perm in {(a, b, c), (a, c, b), (b, a, c), (b, c, a), (c, a, b), (c, b, a)}:
-            tens[(i,) + perm] = float(value)
-    jacobians = tuple(first[:, j * n:(j + 1) * n] for j in range(rows))
-
-    def second(u, v):
-        return np.einsum("iab,a,b->i", hess, np.ravel(u), np.ravel(v))
-
-    def third(u, v, w):
-        return np.einsum("iabc,a,b,c->i", tens, np.ravel(u), np.ravel(v), np.ravel(w))
-
-    return jacobians, second, third
 
 
 def is_constant_multiple(expr_a: sympy.Expr, expr_b: sympy.Expr, omega: sympy.Symbol = OMEGA) -> bool:

@@ -19,16 +19,18 @@ from __future__ import annotations
 
 import math
 from functools import cache
-from typing import Mapping
-
-import sympy
+from typing import TYPE_CHECKING, Mapping
 
 from models.base import Model, Parameter
-from models.delay import DelayEquations, Memory, t
+from models.derived import Derivation
 
-# dimensionless symbols (3.8)
-y, tau1, tau2, beta = sympy.symbols("y tau1 tau2 beta", positive=True)
-theta = sympy.Function("theta")
+if TYPE_CHECKING:
+    from models.delay import DelayEquations
+
+#: the dimensionless parameters of (3.8) and their sympy assumptions: the equations are
+#: symbolic in them, and a derivation kept on disk is found from these names without sympy
+SYMBOLS = ("y", "tau1", "tau2", "beta")
+ASSUMPTIONS = (("positive", True),)
 
 MINUTE, HOUR = 60.0, 3600.0
 
@@ -142,16 +144,18 @@ class Pendulum(_PendulumBase):
         """(3.5) in dimensionless form (time unit τr): one state θ and one memory kernel.
 
         Symbolic in the parameters, so one object serves every instance: its derivations
-        (characteristic function, stepper derivatives) are done once per process."""
-        return _memory_equations()
+        (characteristic function, stepper derivatives) are done once per process, and kept
+        on disk (:data:`MEMORY`), so that :meth:`characteristic` and :meth:`rhs` in a fresh
+        process need neither sympy nor a derivation."""
+        return MEMORY.equations()
 
     def characteristic(self):
-        return self.equations.characteristic(self.values, name="pendulum (3.11)",
-                                             time_unit=self._time_unit)
+        return MEMORY.compiled().characteristic(self.values, name="pendulum (3.11)",
+                                                time_unit=self._time_unit)
 
     def rhs(self):
         """(3.5) with its memory kernel as an auxiliary ODE (equivalent to (3.6))."""
-        return self.equations.delay_system(self.values, name=self.name, time_unit=self.tau_r)
+        return MEMORY.compiled().delay_system(self.values, name=self.name, time_unit=self.tau_r)
 
     def simulate(self, t_end: float | None = None, *, history_theta: float = 0.01, rtol: float = 1e-8):
         """(3.5) from θ = ``history_theta`` for t ≤ 0.  The memory starts at 0, which is θ'(0) = 0:
@@ -171,15 +175,15 @@ class PendulumDiscrete(_PendulumBase):
     @property
     def equations(self) -> DelayEquations:
         """(3.12) in dimensionless form: θ'(1 − y cos θ) = −(β τ2/τ1) sin θ(t − 1) (one
-        object for every instance, as for :class:`Pendulum`)."""
-        return _discrete_equations()
+        object for every instance, kept on disk as :data:`DISCRETE`, as for :class:`Pendulum`)."""
+        return DISCRETE.equations()
 
     def characteristic(self):
-        return self.equations.characteristic(self.values, name="pendulum-discrete (3.12)",
-                                             time_unit=self._time_unit)
+        return DISCRETE.compiled().characteristic(self.values, name="pendulum-discrete (3.12)",
+                                                  time_unit=self._time_unit)
 
     def rhs(self):
-        return self.equations.delay_system(self.values, name=self.name, time_unit=self.tau_r)
+        return DISCRETE.compiled().delay_system(self.values, name=self.name, time_unit=self.tau_r)
 
     def simulate(self, t_end: float | None = None, *, history_theta: float = 0.01, rtol: float = 1e-8):
         """(3.12) from θ = ``history_theta`` for t ≤ 0."""
@@ -190,16 +194,35 @@ class PendulumDiscrete(_PendulumBase):
         return discrete_checks(self)
 
 
+def _symbols():
+    """The dimensionless symbols (3.8) and the state θ."""
+    import sympy
+    return (*sympy.symbols(SYMBOLS, **dict(ASSUMPTIONS)), sympy.Function("theta"))
+
+
 @cache
 def _memory_equations() -> DelayEquations:
+    import sympy
+
+    from models.delay import DelayEquations, Memory, t
+    y, tau1, tau2, beta, theta = _symbols()
     rhs = -(beta * tau2 / tau1) * Memory(sympy.sin(theta(t)), 1 / tau1, 1) / (1 - y * sympy.cos(theta(t)))
     return DelayEquations(states=[theta], rhs=[rhs], parameters=[y, tau1, tau2, beta])
 
 
 @cache
 def _discrete_equations() -> DelayEquations:
+    import sympy
+
+    from models.delay import DelayEquations, t
+    y, tau1, tau2, beta, theta = _symbols()
     rhs = -(beta * tau2 / tau1) * sympy.sin(theta(t - 1)) / (1 - y * sympy.cos(theta(t)))
     return DelayEquations(states=[theta], rhs=[rhs], parameters=[y, tau1, tau2, beta])
+
+
+#: (3.5) and (3.12), derived once per machine (:mod:`models.derived`)
+MEMORY = Derivation("pendulum (3.5)", _memory_equations, __name__, SYMBOLS, ASSUMPTIONS)
+DISCRETE = Derivation("pendulum-discrete (3.12)", _discrete_equations, __name__, SYMBOLS, ASSUMPTIONS)
 
 
 def hopf_closed_form(tau1_value: float, tau2_value: float, beta_value: float) -> tuple[float, float]:

@@ -51,14 +51,40 @@ def test_key_is_the_symbolic_form_including_assumptions(cache):
     assert len(list(cache.glob("characteristic-*.json"))) == 2
 
 
+def _altered_source(payload):
+    """The entry with Δ's source changed to return Δ + 1: a wrong function that loads."""
+    source = payload["functions"]["f"]["source"]
+    body = source.rstrip().rsplit("return ", 1)
+    payload["functions"]["f"]["source"] = body[0] + "return 1 + " + body[1] + "\n"
+    return payload
+
+
+def test_altered_entry_is_never_used(cache):
+    """An entry whose function source was changed (JSON still valid, checksum not updated)
+    is compiled afresh and overwritten, not evaluated."""
+    fresh = _equation(real=True)
+    (path,) = cache.glob("characteristic-*.json")
+    data = json.loads(path.read_text())
+    data["payload"] = _altered_source(data["payload"])
+    path.write_text(json.dumps(data))
+    rebuilt = C.rebuild_function(data["payload"]["functions"]["f"])
+    assert abs(rebuilt(0.3 + 0.7j, -1.0, 0.5) - fresh.bind().f(0.3 + 0.7j) - 1) < 1e-12   # damaged
+    _same(fresh, _equation(real=True))
+    assert C.read_entry(path, data["key"]) is not None     # overwritten with a sound entry
+
+
 def test_corrupt_entry_is_compiled_afresh(cache):
     fresh = _equation(real=True)
     (path,) = cache.glob("characteristic-*.json")
     data = json.loads(path.read_text())
-    data["functions"]["f"]["globals"] = {"exp": "no-such-module"}
+    # a stale entry (a module it names no longer exists) with a matching checksum
+    data["payload"]["functions"]["f"]["globals"] = {"exp": "no-such-module"}
+    data["checksum"] = C._checksum(data["payload"])
     path.write_text(json.dumps(data))
     _same(fresh, _equation(real=True))
     path.write_text("{not json")
+    _same(fresh, _equation(real=True))
+    path.write_text(path.read_text()[: len(path.read_text()) // 2])   # truncated
     _same(fresh, _equation(real=True))
 
 

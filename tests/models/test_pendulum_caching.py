@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models.pendulum.model import Pendulum
+from models.pendulum.model import MEMORY, Pendulum
 
 
 def _unit(index: int) -> np.ndarray:
@@ -40,10 +40,11 @@ def test_derivatives_match_the_closed_form(values):
 
 
 def test_instances_share_one_derivation():
+    """Every instance is served by one compiled derivation per process (from the disk cache or
+    derived once), whatever the parameter values."""
     first, second = Pendulum(y=0.5), Pendulum(y=0.7)
     assert first.equations is second.equations
-    first.rhs()
-    derived = first.equations.__dict__["_stepper_derivatives"]
-    second.rhs()
-    assert second.equations.__dict__["_stepper_derivatives"] is derived
+    assert MEMORY.compiled() is MEMORY.compiled()
+    assert first.characteristic().f is second.characteristic().f
+    assert first.rhs().jacobians is not None and second.rhs().third is not None
     assert first.equations.characteristic_expression() is second.equations.characteristic_expression()
