@@ -9,7 +9,6 @@ from collections.abc import Mapping
 from importlib.metadata import entry_points
 
 from continuation.cli.protocol import CommandLineModel
-from continuation.records import to_jsonable
 
 
 class UsageError(ValueError):
@@ -127,6 +126,7 @@ def parse_box(text: str | None, default) -> tuple[float, float, float, float]:
 
 
 def emit_json(payload: dict) -> None:
+    from continuation.records import to_jsonable
     json.dump(to_jsonable(payload), sys.stdout, indent=2, allow_nan=False, default=str)
     sys.stdout.write("\n")
 

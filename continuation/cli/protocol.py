@@ -7,9 +7,10 @@ whole contract between them.
 """
 from __future__ import annotations
 
-from typing import Any, Callable, Mapping, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Protocol, runtime_checkable
 
-from continuation.equation.characteristic import CharacteristicEquation
+if TYPE_CHECKING:   # for the annotations only: --help and models need no mpmath
+    from continuation.equation.characteristic import CharacteristicEquation
 
 
 @runtime_checkable

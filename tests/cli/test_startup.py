@@ -80,3 +80,19 @@ def test_other_pendulum_routes_with_a_warm_cache_need_no_sympy(warm_cache, argv)
     found = _probe(argv, cache)
     assert found["code"] == 0
     assert found["after_run"] == [], found["after_run"]
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["models"], ["models", "--json"]])
+def test_help_and_models_import_no_numerics(tmp_path, argv):
+    """Listing commands and models needs neither numpy nor mpmath (nor any model's module)."""
+    code = ("import sys, contextlib, io, continuation.cli\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    try:\n"
+            f"        continuation.cli.main({argv!r})\n"
+            "    except SystemExit:\n"
+            "        pass\n"
+            "print([m for m in ('numpy', 'mpmath', 'sympy', 'scipy', 'models.pendulum.model') "
+            "if m in sys.modules])")
+    done = _python(code, tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
