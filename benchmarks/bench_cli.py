@@ -34,8 +34,13 @@ def _command() -> list[str]:
 
 
 def _run(*argv: str, cache: str = CACHE) -> str:
-    """One ``motility`` process; its standard output (a failure raises)."""
-    env = {**os.environ, "MOTILITY_CACHE_DIR": cache}
+    """One ``motility`` process; its standard output (a failure raises).
+
+    Python's own bytecode cache is on, as it is for a user (a shell that sets
+    PYTHONDONTWRITEBYTECODE would have every process compile the package's ~60 modules
+    from source, 0.1-0.2 s that no user pays): the untimed first run writes it."""
+    env = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
+    env["MOTILITY_CACHE_DIR"] = cache
     done = subprocess.run([*_command(), *argv], capture_output=True, text=True, env=env)
     if done.returncode != 0:
         raise RuntimeError(f"motility {' '.join(argv)} exited {done.returncode}: {done.stderr.strip()}")
