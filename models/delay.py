@@ -35,7 +35,6 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Mapping, Sequence
 
-import numpy as np
 import sympy
 
 from continuation.equation.delay_system import DelaySystem
