@@ -68,17 +68,20 @@ def _lines(out: str) -> str:
 
 
 GROUP = "whole process"
+#: more repeats than the harness's default: processes are short and the load shifts between cases
+REPEATS = 11
 
 CASES = [
     Case(GROUP, "motility --help", lambda: _run("--help"), baseline=True, summary=_lines,
-         target=0.2),
-    Case(GROUP, "motility models", lambda: _run("models"), summary=_lines, target=0.3),
+         repeats=REPEATS, target=0.2),
+    Case(GROUP, "motility models", lambda: _run("models"), summary=_lines, repeats=REPEATS,
+         target=0.3),
     Case(GROUP, "motility hopf pendulum --param y --range 0.5:0.999",
-         lambda: _run(*HOPF, "--json"), summary=_hopf_summary, target=0.5),
+         lambda: _run(*HOPF, "--json"), summary=_hopf_summary, repeats=REPEATS, target=0.5),
     Case(GROUP, "motility check pendulum", lambda: _run("check", "pendulum", "--json"),
-         summary=_check_summary),
+         summary=_check_summary, repeats=REPEATS),
     Case(GROUP, "motility roots pendulum", lambda: _run("roots", "pendulum", "--json"),
-         summary=_roots_summary),
+         summary=_roots_summary, repeats=REPEATS),
     Case(GROUP, "hopf pendulum, disk cache off (derived with sympy)",
          lambda: _run(*HOPF, "--json", cache="off"), summary=_hopf_summary, repeats=3),
 ]
