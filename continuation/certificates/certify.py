@@ -156,8 +156,12 @@ def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False
     method = "argument-principle (notched contour)"
     if exact:
         from continuation.certificates.ball import ball_winding
+        # a model's reduced function has the same zeros inside the contour and does not turn
+        # with the essential singularity's factor: far fewer segments than Δ itself
+        proofs = fn.proofs()
+        reduced = getattr(proofs, "d_acb", None) if proofs is not None else None
         ball_count, ball_evidence = ball_winding(notched_contour(radius, notch, centres),
-                                                 f_acb=fn.f_acb, start=partitions[0])
+                                                 f_acb=reduced or fn.f_acb, start=partitions[0])
         if ball_count != counts[0]:
             raise CertificateDisagreement(f"{fn.equation.name}: ball arithmetic counts {ball_count} unstable "
                                           f"roots, double precision {counts[0]}")
