@@ -67,6 +67,9 @@ def ikeda_hopf_in_tau(a: float, tau_range: tuple[float, float]) -> list[tuple[fl
     ("a", (1.0, 4.0), {}, ikeda_hopf_in_a((1.0, 4.0))),
     ("a", (2.5, 3.7), {}, ikeda_hopf_in_a((2.5, 3.7))),
     ("tau", (5.0, 30.0), {"a": 3.0}, ikeda_hopf_in_tau(3.0, (5.0, 30.0))),
+    # long delays: e^{ωτ} of the generated Δ overflows at Re ω = 20 once τ > 35; the counts
+    # stop at the proven radius (regression: exit 3 at τ ≳ 36)
+    ("tau", (30.0, 60.0), {"a": 2.0}, ikeda_hopf_in_tau(2.0, (30.0, 60.0))),
 ])
 def test_ikeda_every_hopf_point_listed_and_certified(parameter, scan, fixed, reference):
     equation = ikeda().characteristic()

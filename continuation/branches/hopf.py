@@ -188,6 +188,11 @@ def _unstable_count(fn, upper, known, options):
     the same values the crossings are read from.
     """
     _, re1, im0, im1 = upper
+    # no root with Re ω ≥ 0 lies beyond a proven radius: the strip stops there, which also
+    # keeps e^{ωτ} of a long delay τ in double range on its right edge
+    radius = fn.unstable_radius()
+    if radius is not None and math.isfinite(radius):
+        re1 = min(re1, 1.05 * radius + 0.1)
     eta = 1e-6 * max(1.0, im1)
     near = [w.real for w in known if im0 < w.imag < im1 and abs(w.real) < 10 * eta]
     edge = max((k * eta for k in (1, 2, 3, 5, 8)),
