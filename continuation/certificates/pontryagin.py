@@ -123,12 +123,20 @@ def choose_epsilon(split: _Split, which: str) -> float:
     return eps
 
 
+#: cells a search for real zeros may examine before it declares the criterion inconclusive
+#: (the count then rests on the argument principle alone, as for any inconclusive case)
+MAX_CELLS = 200_000
+
+
 def real_zeros(split: _Split, which: str, a: float, b: float, *, max_depth: int = 40):
     """All real zeros of F (or G) in [a, b], each proven simple and isolated (see module doc)."""
     f, df = split.real(which), split.dreal(which)
     N = max(split.quasi.N, 1)
     h0 = min(0.05, math.pi / (8 * N))
     n = int(math.ceil((b - a) / h0)) + 1
+    if n > MAX_CELLS:
+        raise _Inconclusive(f"{which}: the strip [{a:.4g}, {b:.4g}] needs {n} cells (more than "
+                            f"{MAX_CELLS}): coefficients of very different scales")
     x = np.linspace(a, b, n)
     y = f(x)
     if np.any(y == 0):
@@ -146,7 +154,13 @@ def real_zeros(split: _Split, which: str, a: float, b: float, *, max_depth: int 
     cells = list(zip(x[keep], x[keep + 1], y[keep], y[keep + 1]))
     zeros = []
     depth = {}
+    visited = 0
     while cells:
+        visited += 1
+        if visited > MAX_CELLS:
+            raise _Inconclusive(f"{which}: more than {MAX_CELLS} cells examined on [{a:.4g}, {b:.4g}] "
+                                "(derivative bounds far above the function: coefficients of very "
+                                "different scales)")
         lo, hi, ylo, yhi = cells.pop()
         h = hi - lo
         r = max(abs(lo), abs(hi))

@@ -230,3 +230,16 @@ def test_wrong_hopf_input_is_caught(shift, crossing):
 def test_verify_hopf_bad_delta():
     with pytest.raises(ValueError, match="delta"):
         verify_hopf(pendulum_quasi, _pendulum_hopf(0.99), delta=-1.0)
+
+
+def test_pontryagin_with_coefficients_of_very_different_scales_finishes():
+    """The discrete pendulum at τ1 = 1e10: F's real-zero search would examine millions of
+    cells (its derivative bound is ~1e20 times the function); it stops at a budget and says
+    F is inconclusive, and the verdict rests on G and the argument principle, which agree."""
+    from continuation.certificates.certify import certify
+    from models.pendulum.model import PendulumDiscrete
+    fn = PendulumDiscrete(tau1=1e10).characteristic().bind()
+    cert = certify(fn)
+    assert cert.proof and cert.unstable_roots == 0
+    pont = cert.evidence["pontryagin"]
+    assert "more than" in pont["F"]["inconclusive"] and pont["verdict"] == "stable"
