@@ -50,12 +50,12 @@ def certify(fn, *, exact: bool = False, method: str = "auto") -> Certificate:
             evidence = dict(cert.evidence, **{second_name.replace("-", "_"): second.evidence})
             cert = Certificate(0, f"{cert.method}+{second_name}", cert.proof, evidence)
         return cert
+    centres = tuple(z for z in fn.singular_points() if z.real > -0.25)
     radius = fn.unstable_radius()
-    if radius is None:
+    if radius is None and not (centres and fn.radius_estimate() is not None):
         raise ValueError(f"{fn.equation.name}: no proven bound on unstable roots (the model supplies "
                          "quasi-polynomial coefficients or unstable_radius)")
     # essential singularities on or near the imaginary axis, or right of it, are notched out
-    centres = tuple(z for z in fn.singular_points() if z.real > -0.25)
     if centres:
         proofs = fn.proofs()
         reason = "the model supplies no proofs for its singular points"
@@ -67,8 +67,11 @@ def certify(fn, *, exact: bool = False, method: str = "auto") -> Certificate:
                 reason = str(exc)
             except NumericalFailure as exc:
                 reason = str(exc)
-        cert = notched_count(fn, radius, exact=exact, centres=centres)
-        return replace(cert, evidence=dict(cert.evidence, proof_not_reached=reason))
+        proven = radius is not None
+        cert = notched_count(fn, radius if proven else fn.radius_estimate(), exact=exact,
+                             centres=centres)
+        return replace(cert, evidence=dict(cert.evidence, proof_not_reached=reason,
+                                           radius_source="proven" if proven else "the model's estimate"))
     if exact:
         return count_unstable(fn, radius=radius, exact=True, f_acb=fn.f_acb)
     return count_unstable(fn, radius=radius)
@@ -120,8 +123,9 @@ def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False
     searched by :func:`continuation.roots.box.roots_in_box` (:func:`notch_roots`) and every
     root found there with Re ω > 0 is counted; the square next to each singular point is not
     searched.  So the count is a lower bound, never a proof (``proof=False``,
-    ``evidence["count_is_lower_bound"]``), even in ball arithmetic, and the radius is the
-    model's estimate; the evidence records what was excluded and what was searched.
+    ``evidence["count_is_lower_bound"]``), even in ball arithmetic (the radius is proven where
+    the model proves one, else its estimate); the evidence records what was excluded and what
+    was searched.
 
     When the model supplies log Δ (``log_f``, e.g. the rods' normalised Airy determinants of
     (3.35), (3.60), formed from Airy products of size up to e^{20000} at τg ≈ 1 h) the winding
@@ -175,8 +179,7 @@ def notched_count(fn, radius: float, *, notch: float = 0.25, exact: bool = False
     evidence["notch_proven_empty"] = False
     evidence["count_is_lower_bound"] = True
     evidence["not_proven"] = ("the square next to each singular point is not searched (roots can "
-                              "accumulate there without end) and the radius is the model's "
-                              "estimate, not a proven bound")
+                              "accumulate there without end)")
     return Certificate(counts[0] + len(unstable), method, False, evidence)
 
 

@@ -93,7 +93,12 @@ class CharacteristicEquation:
         delays); certificates then prove their own bounds (Pontryagin, proven radius).
     unstable_radius : callable, optional
         ``unstable_radius(*p) -> R``: a proven bound, no root with Re ω ≥ 0 has |ω| ≥ R, for
-        transcendental Δ (e.g. the Airy determinants); supplied by the model.
+        transcendental Δ (e.g. the Airy determinants); supplied by the model (None where it
+        cannot prove one at these parameters).
+    radius_estimate : callable, optional
+        ``radius_estimate(*p) -> R``: where roots with Re ω ≥ 0 are expected to end, not a
+        bound; counts that say they are lower bounds start their contour there when no
+        proven ``unstable_radius`` is known.
     f_acb : callable, optional
         ``f_acb(omega_acb, *p) -> acb``: ball-arithmetic evaluator (python-flint) for exact counts.
     proofs : callable, optional
@@ -136,6 +141,7 @@ class CharacteristicEquation:
     expression: str = ""
     quasi_coefficients: Callable[..., dict] | None = None
     unstable_radius: Callable[..., float] | None = None
+    radius_estimate: Callable[..., float] | None = None
     f_acb: Callable | None = None
     proofs: Callable | None = None
     singular_points: Callable[..., tuple] | None = None
@@ -314,6 +320,11 @@ class BoundCharacteristic:
 
     def unstable_radius(self) -> float | None:
         r = self.equation.unstable_radius
+        value = None if r is None else r(*self.args)
+        return None if value is None else float(value)
+
+    def radius_estimate(self) -> float | None:
+        r = self.equation.radius_estimate
         return None if r is None else float(r(*self.args))
 
     def singular_points(self) -> tuple:

@@ -123,8 +123,9 @@ def pg_acb(omega, *params):
     return determinant(*pg_coefficients(omega, *params))
 
 
-def unstable_radius(ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g, *more) -> float:
-    """Radius outside which no root with Re ω ≥ 0 is expected.
+def radius_estimate(ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g, *more) -> float:
+    """Radius outside which no root with Re ω ≥ 0 is expected (an estimate; the proven
+    radius is :meth:`models.rods.proofs.RodProofs.radius`).
 
     For |ω| → ∞ in Re ω ≥ 0 the coupling b/a ~ βμτ2/ω² → 0 and F tends to Greenhill's
     determinant, which vanishes only at ℓ = ℓc; roots can lie far out only where
@@ -141,8 +142,8 @@ def unstable_radius(ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g, *mo
     return 4.0 + 10.0 * math.sqrt(beta * mu * tau2 / gap)
 
 
-def pg_unstable_radius(ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, beta, eta, r, E, rho, g):
-    return unstable_radius(ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g) + 2.0 * eta * tau_r / tau_g
+def pg_radius_estimate(ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, beta, eta, r, E, rho, g):
+    return radius_estimate(ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g) + 2.0 * eta * tau_r / tau_g
 
 
 def gravi_singular_points(ell_over_ell_c, tau_g, tau_r, tau_m, *rest):

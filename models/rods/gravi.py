@@ -21,7 +21,7 @@ from models.rods import parameters as P
 from models.rods.common import RodModel
 from models.rods.evaluate import make_evaluators, robust_partials
 from models.rods import ball
-from models.rods.proofs import gravi_proofs
+from models.rods.proofs import gravi_proofs, gravi_unstable_radius
 from models.rods.greenhill import alpha0, alpha0_bessel
 
 EQUATION_PARAMETERS = ("ell_over_ell_c", "tau_g", "tau_r", "tau_m", "beta", "r", "E", "rho",
@@ -93,7 +93,7 @@ class RodGravi(RodModel):
             df_domega_mp=df_domega_mp, log_f=log_f, dlog_f_domega=dlog_f_domega,
             f_and_df=f.both, f_and_df_mp=f_mp.both, log_f_and_dlog=log_f.both,
             df_dparams={"ell_over_ell_c": _df_dell_over_ell_c, "tau_g": _df_dtau_g},
-            proofs=gravi_proofs, f_acb=ball.gravi_acb, unstable_radius=ball.unstable_radius, singular_points=ball.gravi_singular_points,
+            proofs=gravi_proofs, f_acb=ball.gravi_acb, unstable_radius=gravi_unstable_radius, radius_estimate=ball.radius_estimate, singular_points=ball.gravi_singular_points,
             expression=("pi/(2 y^(1/3)) [Ai(x0)(c Bi(x1) + 2 y^(1/3) Bi'(x1)) - "
                         "Bi(x0)(c Ai(x1) + 2 y^(1/3) Ai'(x1))], "
                         "c = beta mu tau2 exp(-w)/(w^2 + tau1 w), "

@@ -23,7 +23,7 @@ from models.rods import parameters as P
 from models.rods.common import RodModel
 from models.rods.evaluate import make_evaluators, robust_partials
 from models.rods import ball
-from models.rods.proofs import pg_proofs
+from models.rods.proofs import pg_proofs, pg_unstable_radius
 from models.rods.greenhill import alpha0, alpha0_bessel
 from models.rods.near_zero import pg_singular_points
 
@@ -99,7 +99,7 @@ class RodPG(RodModel):
             df_domega_mp=df_domega_mp, log_f=log_f, dlog_f_domega=dlog_f_domega,
             f_and_df=f.both, f_and_df_mp=f_mp.both, log_f_and_dlog=log_f.both,
             df_dparams={"ell_over_ell_c": _df_dell_over_ell_c, "tau_g": _df_dtau_g},
-            proofs=pg_proofs, f_acb=ball.pg_acb, unstable_radius=ball.pg_unstable_radius, singular_points=pg_singular_points,
+            proofs=pg_proofs, f_acb=ball.pg_acb, unstable_radius=pg_unstable_radius, radius_estimate=ball.pg_radius_estimate, singular_points=pg_singular_points,
             expression=("pi/(2k) [Ai(x0)(b Bi(x1) + 2 a k Bi'(x1)) - "
                         "Bi(x0)(b Ai(x1) + 2 a k Ai'(x1))], k^3 = c/a, "
                         "x1 = b^2/(4 a^2 k^2), x0 = x1 - k, (a, b, c) of (3.59), tau_s = tau_r"))

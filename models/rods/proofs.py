@@ -419,3 +419,21 @@ def gravi_proofs(*params) -> RodProofs:
 
 def pg_proofs(*params) -> RodProofs:
     return RodProofs("pg", tuple(float(p) for p in params))
+
+
+def _proven_radius(kind: str, params) -> float | None:
+    try:
+        return RodProofs(kind, tuple(float(p) for p in params)).radius().radius
+    except (ImportError, NumericalFailure):
+        return None
+
+
+def gravi_unstable_radius(*params) -> float | None:
+    """The proven radius of rod-gravi (fact 3), or None where it is not proven (no
+    python-flint, or ℓ at ℓc)."""
+    return _proven_radius("gravi", params)
+
+
+def pg_unstable_radius(*params) -> float | None:
+    """The proven radius of rod-pg (fact 3), or None where it is not proven."""
+    return _proven_radius("pg", params)
