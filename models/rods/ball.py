@@ -26,19 +26,6 @@ def _alpha0_ball(flint):
     return flint.arb(str(value), 1e-30)
 
 
-def _determinant(flint, a, b, c):
-    acb = flint.acb
-    p = b / (2 * a)
-    k = (c / a) ** (acb(1) / 3)
-    x1 = p * p / (k * k)
-    x0 = x1 - k
-    ai0, _, bi0, _ = x0.airy()
-    ai1, aip1, bi1, bip1 = x1.airy()
-    psi = ai0 * bi1 - bi0 * ai1
-    dpsi = ai0 * bip1 - bi0 * aip1
-    return acb.pi() / (2 * k) * (b * psi + 2 * a * k * dpsi)
-
-
 def _groups(flint, ell_over_ell_c, r, E, rho, g):
     arb = flint.arb
     a0 = _alpha0_ball(flint)
@@ -72,27 +59,18 @@ def pg_coefficients(omega, ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, 
     return omega + prop, b, omega * y
 
 
-def determinant(a, b, c):
-    """F(a, b, c) of the module docstring for acb balls a, b, c."""
-    return _determinant(_flint(), a, b, c)
-
-
 def _constant(x):
     return x.coeffs()[0] if hasattr(x, "coeffs") else x
 
 
-def reduced_determinant(a, b, c):
-    """D = F e^{−b/(2a)}/a (:mod:`models.rods.proofs`) for acb balls or ``acb_series`` a, b, c.
+def _normalised_bracket(beta, gamma):
+    """F/a = (π/(2k)) {β Ψ(x1) + 2k Ψ'(x1)} for β = b/a, γ = c/a (acb balls or ``acb_series``).
 
-    F does not depend on the cube root k of c/a; the enclosure does: where x1 = p²/k² lies
+    F does not depend on the cube root k of γ; the enclosure does: where x1 = p²/k² lies
     where Ai and Bi both grow (|arg x1| > π/3) the two products cancel and the enclosure is
     wide.  The root is therefore taken, of the three, with |arg x1| smallest (x1 rotates by
-    ±120° with k), chosen at the constant term.  With series arguments (power series in
-    ω − ω0) the result is the Taylor series of D, each coefficient enclosed: the rods' ball
-    winding uses it for mean-value (Taylor) enclosures over a segment."""
-    flint = _flint()
-    acb = flint.acb
-    beta, gamma = b / a, c / a
+    ±120° with k), chosen at the constant term."""
+    acb = _flint().acb
     p = beta / 2
     k = (gamma.log() / 3).exp() if hasattr(gamma, "coeffs") else gamma ** (acb(1) / 3)
     p0, k0 = _constant(p), _constant(k)
@@ -110,7 +88,22 @@ def reduced_determinant(a, b, c):
     ai1, aip1, bi1, bip1 = x1.airy()
     psi = ai0 * bi1 - bi0 * ai1
     dpsi = ai0 * bip1 - bi0 * aip1
-    return acb.pi() / (2 * k) * (beta * psi + 2 * k * dpsi) * (-p).exp()
+    return acb.pi() / (2 * k) * (beta * psi + 2 * k * dpsi)
+
+
+def determinant(a, b, c):
+    """F(a, b, c) of the module docstring for acb balls a, b, c."""
+    return a * _normalised_bracket(b / a, c / a)
+
+
+def reduced_determinant(a, b, c):
+    """D = F e^{−b/(2a)}/a (:mod:`models.rods.proofs`) for acb balls or ``acb_series`` a, b, c.
+
+    With series arguments (power series in ω − ω0) the result is the Taylor series of D, each
+    coefficient enclosed: the rods' ball winding uses it for Taylor-form enclosures over a
+    segment."""
+    beta = b / a
+    return _normalised_bracket(beta, c / a) * (-beta / 2).exp()
 
 
 def gravi_acb(omega, *params):
