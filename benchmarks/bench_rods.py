@@ -12,6 +12,11 @@ Groups (``.venv/bin/python benchmarks/harness.py rods -n 7``):
 - ``certify rod-gravi 0.95 lc``: :func:`continuation.certificates.certify.certify` in double precision
   (target ≤ 0.5 s) and, as its own group, with ``exact=True`` (ball arithmetic on the notched
   contour).  Both must report 2 unstable roots.
+- ``certified count <model> tau_g = T h`` (ℓ = 0.757 ℓc, the thesis' 6 cm): the count with the
+  proven notch and radius in double precision (target ≤ 0.3 s) and in ball arithmetic (a
+  proof, target ≤ 1 s), against the count that excludes a 0.25 notch and says it is a lower
+  bound (the baseline).  ``tau_g = 1 h``: no proof is reached; the lower-bound count in ball
+  arithmetic (target ≤ 5 s).
 
 Run this file directly for the same table plus the per-point µs listing of the old script.
 """
@@ -96,6 +101,41 @@ def _cert_summary(cert) -> str:
     return f"{cert.unstable_roots} unstable, {cert.method}, proof={cert.proof}"
 
 
+HOUR = 3600.0
+
+
+def _at(name, tau_g_h, ell=0.757):
+    return MODELS[name][0]().characteristic().bind(tau_g=tau_g_h * HOUR, ell_over_ell_c=ell)
+
+
+def _lower_bound_route(fn):
+    """The count that excludes a notch of 0.25 and says it is a lower bound (the route taken
+    where no proof is reached), with the model's estimated radius: the baseline."""
+    from continuation.certificates.certify import notched_count
+    return notched_count(fn, fn.radius_estimate(), centres=(0j,))
+
+
+def _proof_cases():
+    cases = []
+    for name, tau_g_h in (("rod-gravi", 20.0), ("rod-gravi", 10.0), ("rod-pg", 20.0)):
+        fn = _at(name, tau_g_h)
+        group = f"certified count {name} tau_g = {tau_g_h:g} h"
+        cases += [
+            Case(group, "lower-bound notched count (double)", lambda fn=fn: _lower_bound_route(fn),
+                 baseline=True, summary=_cert_summary),
+            Case(group, "certify (double; notch and radius proven)", lambda fn=fn: certify(fn),
+                 summary=_cert_summary, target=0.3),
+            Case(group, "certify(exact=True) (ball arithmetic: a proof)",
+                 lambda fn=fn: certify(fn, exact=True), summary=_cert_summary, target=1.0,
+                 repeats=3),
+        ]
+    one_hour = _at("rod-gravi", 1.0)
+    cases.append(Case("rod-gravi tau_g = 1 h (no proof reached)", "certify(exact=True), lower bound",
+                      lambda: certify(one_hour, exact=True), summary=_cert_summary, target=5.0,
+                      repeats=1))
+    return cases
+
+
 CASES = [
     *_evaluation_cases("rod-gravi"),
     *_evaluation_cases("rod-pg"),
@@ -103,6 +143,7 @@ CASES = [
          summary=_cert_summary, target=0.5),
     Case("certify rod-gravi 0.95 lc, ball", "certify(exact=True) (ball arithmetic)",
          lambda: certify(CERT_BOUND, exact=True), summary=_cert_summary, repeats=3),
+    *_proof_cases(),
 ]
 
 
