@@ -149,3 +149,19 @@ def test_too_many_family_members_is_a_stated_refusal():
     cert = certify(fn)
     assert not cert.proof and cert.evidence["count_is_lower_bound"]
     assert "near-zero family" in cert.evidence["proof_not_reached"]
+
+
+@pytest.mark.parametrize("model, tau_g_h, ell_over_ell_c", [
+    (RodGravi, 25.53, 1.350), (RodGravi, 9.87, 0.941), (RodGravi, 31.6, 1.398),
+    (RodPG, 6.75, 1.464), (RodPG, 12.75, 0.868), (RodPG, 6.39, 0.722)])
+def test_proven_count_matches_the_box_search_away_from_the_defaults(model, tau_g_h, ell_over_ell_c):
+    """Points drawn at random in τg 4-40 h, ℓ/ℓc 0.3-1.6: the count from the proven notch and
+    radius equals the roots the box search finds in Re ω̂ > 0 outside the notch."""
+    from continuation.roots.box import roots_in_box
+    fn = model(tau_g=tau_g_h * HOUR, ell_over_ell_c=ell_over_ell_c).characteristic().bind()
+    cert = certify(fn)
+    assert not cert.evidence["count_is_lower_bound"]
+    delta, radius = cert.evidence["notch"], cert.evidence["radius"]
+    upper = [w for w in roots_in_box(fn, (0.0, radius, delta, radius)).omegas if w.real > 0]
+    side = [w for w in roots_in_box(fn, (delta, radius, -delta, delta)).omegas if w.real > 0]
+    assert 2 * len(upper) + len(side) == cert.unstable_roots
