@@ -23,7 +23,8 @@ import functools
 import math
 
 from continuation.equation.characteristic import CharacteristicEquation
-from continuation.roots.box import roots_in_box
+from continuation.roots.box import RootOptions, roots_in_box
+from continuation.roots.precision import DOUBLE
 
 
 def _proprioceptive(omega, eta_gamma, rrp, rmp):
@@ -92,8 +93,17 @@ def family_window(equation, fn) -> tuple[float, float, float, float]:
     return (-0.15, 0.5, 0.15, 0.7)
 
 
+#: the window's searches polish in double precision, without the mpmath confirmation of
+#: each zero (90-95 % of their cost): in the window, |ω̂| ≥ 0.15 from the singularity, the
+#: double-precision determinant gives the zeros that mpmath confirms to 1e-14 (measured for
+#: rod-gravi ℓ/ℓc 0.3-0.97, τg 1-8.5 h, and rod-pg τg 3.6-4.2 h); the zeros found are only
+#: starting guesses of the Hopf solver and signs of Re ω̂ at a 2 % margin in τg
+WINDOW_OPTIONS = RootOptions(precision=DOUBLE)
+
+
 def _family_roots(equation, fn) -> list[complex]:
-    return list(roots_in_box(fn, family_window(equation, fn)).omegas)
+    """Every zero in :func:`family_window` (winding count and Newton in double precision)."""
+    return list(roots_in_box(fn, family_window(equation, fn), WINDOW_OPTIONS).omegas)
 
 
 def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
@@ -172,8 +182,9 @@ def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
         if all(abs(start.xi - s.xi) > 1e-4 for s in starts):
             starts.append(start)
     curves = [trace_boundary(problem, s, options) for s in starts]
+    checked = {}
     for _ in range(2):
-        missed = _unstable_above(equation, problem, curves, checks)
+        missed = _unstable_above(equation, problem, curves, checks, checked)
         if not missed:
             break
         for x_value, y_value, w in missed:
@@ -185,8 +196,11 @@ def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
     return curves
 
 
-def _unstable_above(equation, problem, curves, checks: int) -> list:
-    """(x, y, root) where a family root has Re ω̂ > 0 at 1.02 × the envelope's y."""
+def _unstable_above(equation, problem, curves, checks: int, checked: dict) -> list:
+    """(x, y, root) where a family root has Re ω̂ > 0 at 1.02 × the envelope's y.
+
+    ``checked`` maps (x, y) to the unstable roots found there: a point of an earlier round
+    whose envelope value no newly traced curve raised is not searched again."""
     import numpy as np
     from continuation.errors import NumericalFailure
     if checks < 1:
@@ -197,11 +211,14 @@ def _unstable_above(equation, problem, curves, checks: int) -> list:
     for x_value, y_value in zip(xs, ys):
         if not np.isfinite(y_value) or 1.02 * y_value > problem.y.hi:
             continue
-        try:
-            found = _family_roots(equation, problem.bind(float(x_value), 1.02 * float(y_value)))
-        except NumericalFailure:
-            continue
-        bad = [w for w in found if w.real > 0]
+        key = (float(x_value), 1.02 * float(y_value))
+        if key not in checked:
+            try:
+                found = _family_roots(equation, problem.bind(*key))
+            except NumericalFailure:
+                continue
+            checked[key] = [w for w in found if w.real > 0]
+        bad = checked[key]
         if bad:
             missed.append((float(x_value), 1.02 * float(y_value), max(bad, key=lambda w: w.real)))
     return missed
