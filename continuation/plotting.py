@@ -291,9 +291,36 @@ def curves_figure(x, curves, *, xlabel: str, ylabel: str, title: str | None = No
 # boundaries
 
 
+#: the stable region of :func:`continuation.boundaries.stable_region.stable_region`
+STABLE_REGION = {"color": STABLE, "alpha": REGION_ALPHA, "lw": 0}
+
+
+def shade_stable_region(ax, pieces, *, label: str | None = "stable (no root with Re ω > 0)",
+                        transpose: bool = False, x_scale: float = 1.0, y_scale: float = 1.0):
+    """Shade the pieces ``{"x", "y_lower", "y_upper"}`` of a stable region (its
+    ``as_json()["pieces"]``); ``transpose`` draws x upwards (a region computed in (x, y) on
+    axes (y, x)); the scales divide the values (e.g. seconds to hours).  Returns a legend
+    handle (None without pieces)."""
+    from matplotlib.patches import Patch
+    for piece in pieces:
+        x = np.asarray(piece["x"], dtype=float) / x_scale
+        lower = np.asarray(piece["y_lower"], dtype=float) / y_scale
+        upper = np.asarray(piece["y_upper"], dtype=float) / y_scale
+        if len(x) == 1:     # one column: a thin band of the column spacing is not known here
+            x = np.array([x[0], x[0]])
+            lower, upper = np.repeat(lower, 2), np.repeat(upper, 2)
+        if transpose:
+            ax.fill_betweenx(x, lower, upper, **STABLE_REGION)
+        else:
+            ax.fill_between(x, lower, upper, **STABLE_REGION)
+    return Patch(**{k: v for k, v in STABLE_REGION.items() if k != "lw"}, label=label) \
+        if pieces and label else None
+
+
 def boundary_figure(curves, regions=None, *, labels: Sequence[str] | None = None, title: str | None = None,
-                    xlabel: str | None = None, ylabel: str | None = None, ax=None):
-    """Boundary curves, over the regimes of a region map when one is given."""
+                    xlabel: str | None = None, ylabel: str | None = None, ax=None, stable_region=None):
+    """Boundary curves, over the regimes of a region map when one is given, and the stable
+    region (a :class:`~continuation.boundaries.stable_region.StableRegion`) shaded."""
     plt = _pyplot()
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
@@ -310,6 +337,9 @@ def boundary_figure(curves, regions=None, *, labels: Sequence[str] | None = None
             ax.pcolormesh(regions.x, regions.y, np.ma.masked_less(regions.labels, 0), cmap=ListedColormap(colours),
                           vmin=-0.5, vmax=len(colours) - 0.5, shading="nearest", alpha=0.6)
             handles += [Patch(color=c, alpha=0.6, label=n) for c, n in zip(colours, regions.names)]
+        if stable_region is not None:
+            handle = shade_stable_region(ax, stable_region.pieces)
+            handles += [handle] if handle is not None else []
         for k, curve in enumerate(curves):
             label = labels[k] if labels and k < len(labels) else None
             (line,) = ax.plot(curve.x, curve.y, lw=1.6, label=label,
@@ -329,9 +359,11 @@ def boundary_figure(curves, regions=None, *, labels: Sequence[str] | None = None
 
 
 def plot_boundary(curves, regions=None, *, path, labels=None, title=None, xlabel=None, ylabel=None,
-                  dpi: int = 120) -> None:
-    """Draw boundary curves (and optionally the regions of ``classify_regions``) to ``path``."""
-    save(boundary_figure(curves, regions, labels=labels, title=title, xlabel=xlabel, ylabel=ylabel), path, dpi)
+                  dpi: int = 120, stable_region=None) -> None:
+    """Draw boundary curves (and optionally the regions of ``classify_regions`` and the stable
+    region) to ``path``."""
+    save(boundary_figure(curves, regions, labels=labels, title=title, xlabel=xlabel, ylabel=ylabel,
+                         stable_region=stable_region), path, dpi)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -91,24 +91,24 @@ def run_boundary(args) -> int:
             if not any(covers(d, c, problem) or covers(c, d, problem) for d in curves):
                 curves = curves + [c]
                 kinds.append(kind)
+    region = _stable_region(problem, curves, scanned)
     region_map = None
-    if args.plot and args.regions:
+    if args.plot and args.regions and not notes:
+        # (a model with boundaries of its own, like the rods' root family, has roots outside
+        # its box that the rightmost root there does not see: only the stable region is drawn)
         region_map = regions(equation, x, y, n=args.regions, box=box)
     if args.csv:
         from continuation.boundaries.tracer import write_csv
         write_csv(curves, args.csv, kinds=kinds,
                   time_unit=lambda xv, yv: equation.bind({x[0]: xv, y[0]: yv}).time_unit())
     if args.plot:
-        from continuation.boundaries.regions import plot_boundary
-        plot_boundary(curves, region_map, path=args.plot, title=f"{model.name}: Hopf boundary",
-                      xlabel=x[0], ylabel=y[0],
-                      labels=["real root at 0" if k == "real" else f"{k}, ξ ≈ {c.xi[0]:.3g}"
-                              for k, c in zip(kinds, curves)])
+        _plot_boundary(model, curves, kinds, region_map, region, scanned, x, y, args.plot)
     payload = {"model": model.name, "x": x[0], "y": y[0], "x_range": [x[1], x[2]], "y_range": [y[1], y[2]],
                "curves": [{**c.as_json(), "kind": k} for k, c in zip(kinds, curves)],
                "evaluations_per_point": [c.evaluations_per_point for c in curves],
                "complete": scanned.complete, "failed_scan_lines": list(scanned.failures),
-               "partial_scan_lines": list(scanned.partial)}
+               "partial_scan_lines": list(scanned.partial),
+               "stable_region": region if isinstance(region, dict) else _region_json(region, scanned)}
     if notes:
         payload["notes"] = notes
         payload["region"] = ("stable where every curve is crossed on its stable side: the flutter "
@@ -124,11 +124,61 @@ def run_boundary(args) -> int:
             print(f"  {k}: {len(c)} points, {what}, stop: {', '.join(c.status)}")
         for kind, note in notes.items():
             print(f"  {kind}: {note}")
+        print(f"  stable region: {_region_line(region, scanned)}")
         for line in scanned.failures:
             print(f"  failed scan line (a curve may be missing): {line}")
         for line in scanned.partial:
             print(f"  partial scan line: {line}")
     return 0
+
+
+def _stable_region(problem, curves, scanned):
+    """The stable region from the curves and counts (StableRegion), or ``{"error": ...}``
+    when its counts cannot be made for this equation."""
+    from continuation.boundaries.stable_region import stable_region
+    try:
+        return stable_region(problem, curves)
+    except (NumericalFailure, ValueError) as exc:
+        return {"error": f"stable region not computed: {exc}", "complete": False}
+
+
+def _region_json(region, scanned) -> dict:
+    out = region.as_json()
+    # the region is only as complete as the curves: a scan line that failed may hide one
+    out["curves_complete"] = bool(scanned.complete)
+    out["complete"] = bool(region.complete and scanned.complete)
+    return out
+
+
+def _region_line(region, scanned) -> str:
+    if isinstance(region, dict):
+        return region["error"]
+    made = len(region.counts)
+    text = (f"{len(region.pieces)} piece(s), decided by {made} count(s) and the crossing "
+            f"directions; {'complete' if region.complete and scanned.complete else 'incomplete'}")
+    if not scanned.complete:
+        text += " (a scan line failed: a curve may be missing)"
+    if region.disagreements:
+        text += f"; {len(region.disagreements)} disagreement(s): {region.disagreements[0]}"
+    if region.count_disagreements:
+        text += (f"; {len(region.count_disagreements)} count(s) differ inside the unstable part "
+                 "(verdicts agree)")
+    if not region.certified:
+        text += "; the counts are not proofs (certified: false)"
+    return text
+
+
+def _plot_boundary(model, curves, kinds, region_map, region, scanned, x, y, path) -> None:
+    """The curves, labelled by kind, over the shaded stable region."""
+    from continuation.plotting import plot_boundary
+    shaded = None if isinstance(region, dict) else region
+    title = f"{model.name}: Hopf boundary"
+    if shaded is not None:
+        title += ", stable region shaded" + ("" if shaded.complete and scanned.complete
+                                             else " (incomplete)")
+    plot_boundary(curves, region_map, path=path, title=title, xlabel=x[0], ylabel=y[0],
+                  labels=["real root at 0" if k == "real" else f"{k}, ξ ≈ {c.xi[0]:.3g}"
+                          for k, c in zip(kinds, curves)], stable_region=shaded)
 
 
 def _parse_grid(model, equation, text):

@@ -85,10 +85,15 @@ def family_window(equation, fn) -> tuple[float, float, float, float]:
     ℓ/ℓc 0.3-0.97, τg 2-6 h).  rod-pg: right of and below the zero s of a(ω̂) in the upper
     half-plane, Re s + 0.012 ≤ Re ω̂ ≤ Re s + 0.05, Im s − 0.05 ≤ Im ω̂ ≤ Im s (measured: the
     rightmost members at τg 3.6-4 h lie there, 0.02-0.04 from s; closer to s they are too
-    dense to separate).
+    dense to separate).  NumericalFailure for rod-pg where a(ω̂) has no such zero (large τg).
     """
     if equation.name.startswith("rod-pg"):
-        s = max((z for z in fn.singular_points() if z.imag > 0.05), key=lambda z: z.real)
+        tops = [z for z in fn.singular_points() if z.imag > 0.05]
+        if not tops:
+            from continuation.errors import NumericalFailure
+            raise NumericalFailure(f"{equation.name}: a(ω̂) has no zero with Im ω̂ > 0.05 at "
+                                   f"{fn.values}: no window of the family there")
+        s = max(tops, key=lambda z: z.real)
         return (s.real + 0.0123, s.real + 0.05, s.imag - 0.05, s.imag - 0.0011)
     return (-0.15, 0.5, 0.15, 0.7)
 

@@ -163,3 +163,57 @@ def test_boundary_cli_labels_flutter_and_near_zero(capsys):
     assert np.interp(20 * HOUR, tau[order], ell[order]) == pytest.approx(0.895, abs=5e-3)
     family = next(c for c in out["curves"] if c["kind"] == "near_zero")
     assert max(p["tau_g"] for p in family["points"]) < 9 * HOUR
+
+
+def _inside(region, x, y):
+    """(x, y) in a stable interval of the region's column nearest x (from its JSON)."""
+    i = int(np.argmin(np.abs(np.array(region["columns"]) - x)))
+    return any(lo < y < hi for lo, hi in region["stable_intervals"][i])
+
+
+def _crossings(curves, x):
+    """τg where the JSON curves cross ℓ/ℓc = x."""
+    out = []
+    for c in curves:
+        ell = np.array([p["ell_over_ell_c"] for p in c["points"]])
+        tau = np.array([p["tau_g"] for p in c["points"]])
+        for k in range(len(ell) - 1):
+            if min(ell[k], ell[k + 1]) <= x <= max(ell[k], ell[k + 1]) and ell[k] != ell[k + 1]:
+                out.append(tau[k] + (x - ell[k]) / (ell[k + 1] - ell[k]) * (tau[k + 1] - tau[k]))
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", ["rod-gravi", "rod-pg"])
+def test_boundary_cli_stable_region_agrees_with_check(model, capsys, tmp_path):
+    """``motility boundary --json --plot`` gives the stable region as data (pieces a user can
+    fill) and a picture; at grid points ≥ 10 % in τg from every curve, a point lies in the
+    region exactly when ``motility check`` counts no unstable root there."""
+    import json
+    from continuation.cli import main
+    png = tmp_path / "region.png"
+    assert main(["boundary", model, "--x", "ell_over_ell_c", "--x-range", "0.3:0.97", "--y", "tau_g",
+                 "--y-range", "4h:40h", "--json", "--plot", str(png)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    region = out["stable_region"]
+    assert png.stat().st_size > 10_000
+    assert region["x"] == "ell_over_ell_c" and region["y"] == "tau_g" and region["pieces"]
+    assert not region["disagreements"] and region["unknown_intervals"] == 0
+    assert region["complete"] == (out["complete"] and region["curves_complete"])
+    assert region["certified"] is False                 # the rods' counts are lower bounds
+    for piece in region["pieces"]:
+        assert len(piece["x"]) == len(piece["y_lower"]) == len(piece["y_upper"])
+        assert np.all(np.array(piece["y_lower"]) < np.array(piece["y_upper"]))
+    tested = {True: 0, False: 0}
+    for ell in (0.35, 0.55, 0.72, 0.85, 0.95):
+        for tau_h in (4.4, 6.0, 9.0, 15.0, 30.0):
+            tau = tau_h * HOUR
+            if any(abs(tau / t - 1) < 0.1 for t in _crossings(out["curves"], ell)):
+                continue
+            assert main(["check", model, "--set", f"ell_over_ell_c={ell}", "--set", f"tau_g={tau}",
+                         "--json"]) == 0
+            count = json.loads(capsys.readouterr().out)["unstable_roots"]
+            inside = _inside(region, ell, tau)
+            assert inside == (count == 0), (ell, tau_h, count)
+            tested[inside] += 1
+    assert tested[True] >= 3 and tested[False] >= 3
