@@ -74,7 +74,6 @@ def test_gravi_boundary_near_ell_0_6_and_shooting():
     confirm_root(_shooting(here, gravi.coefficients), 1j * xi, rtol=1e-8)
 
 
-@pytest.mark.slow
 def test_gravi_boundary_is_traced_across_the_lengths():
     curves = _gravi_curves()
     assert curves and all("box" in c.status for c in curves)
@@ -88,14 +87,15 @@ def test_gravi_boundary_is_traced_across_the_lengths():
     assert 2.5 < tau_half < 3.5
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("ell", [0.4, 0.6, 0.9])
 def test_gravi_boundary_confirmed_by_shooting_on_both_sides(ell):
+    """The shooting root of (3.33) started at iξ of the traced curve lies within 1e-6 of iξ
+    (measured 2.2-2.6e-14 at ℓ/ℓc = 0.4, 0.6, 0.9), and so on the imaginary axis."""
     tau, xi = _hopf_at(ell, *_point_at(_gravi_curves(), ell))
     eq = RodGravi().characteristic()
     here = eq.bind(ell_over_ell_c=ell, tau_g=tau)
-    # the shooting function of (3.33) vanishes at iξ on the curve
-    confirm_root(_shooting(here, gravi.coefficients), 1j * xi, rtol=1e-8)
+    root = _shooting(here, gravi.coefficients).refine_root(1j * xi)
+    assert abs(root - 1j * xi) <= 1e-6 and abs(root.real) <= 1e-6
     # 10 % below τg_nz the member is unstable, 10 % above stable; shooting finds the same root
     for factor, sign in ((0.9, 1), (1.1, -1)):
         side = eq.bind(ell_over_ell_c=ell, tau_g=factor * tau)
@@ -104,7 +104,6 @@ def test_gravi_boundary_confirmed_by_shooting_on_both_sides(ell):
         confirm_root(_shooting(side, gravi.coefficients), root, rtol=1e-8)
 
 
-@pytest.mark.slow
 def test_pg_boundary_lies_above_the_microgravity_growth_time():
     """rod-pg: the family accumulates at the zero s of a(ω̂) (Re s = 0 at τg* ≈ 3.52 h); its
     members right of s are unstable a little longer, up to τg_nz ≈ 3.8-4.4 h."""
@@ -120,7 +119,67 @@ def test_pg_boundary_lies_above_the_microgravity_growth_time():
     assert s.real < 0 and 0.01 < abs(1j * c.xi[k] - s) < 0.06
 
 
-@pytest.mark.slow
+def _member_mode(ell, tau_g, omega, n_nodes):
+    """The planar rod's linear mode of the family member ω (Airy route): the quasi-static
+    shape θ = A κ (A = dθ/dκ at the straight rod, by differences of the shape solver) makes
+    each eigenvector K of A (eigenvalue λ) a mode κ = K e^{ω t̂}, w_g = W e^{ω t̂} of (3.22)
+    with ω(ω + τ1) e^{ω} + β μ τ2 λ = 0 and W = τ1 e^{−ω} λ K/(ω + τ1): the eigenvector
+    whose root lies nearest ω.  Returns (system, A, root of the discretised rod, K, W)."""
+    import cmath
+    from models.rods import parameters as P
+    from models.rods.simulate_planar import planar_rod_system
+    system, rod = planar_rod_system(ell, n_nodes=n_nodes, tau_g=tau_g)
+    groups = P.dimensionless_groups(ell * RodGravi().ell_c, tau_g, TAU_R, P.TAU_M.default,
+                                    P.RADIUS.default, P.YOUNG.default, P.DENSITY.default,
+                                    P.GRAVITY.default)
+    tau1 = groups["tau1"]
+    gain = P.BETA.default * groups["mu"] * groups["tau2"] / tau1
+    eps = 1e-8
+    A = np.column_stack([rod.solve(eps * e) / eps for e in np.eye(n_nodes)])
+    lam, vectors = np.linalg.eig(A)
+    best = None
+    for j in range(n_nodes):
+        result = newton(lambda z: z * (z + tau1) * cmath.exp(z) + gain * tau1 * lam[j],
+                        lambda z: (2 * z + tau1 + z * (z + tau1)) * cmath.exp(z), omega)
+        if result.status != "converged":
+            continue
+        if best is None or abs(result.omega - omega) < abs(best[0] - omega):
+            best = (result.omega, j)
+    root, j = best
+    K = vectors[:, j]
+    return system, A, root, K, tau1 * cmath.exp(-root) * lam[j] * K / (root + tau1)
+
+
+@pytest.mark.parametrize("ell", [0.4, 0.5, 0.6])
+def test_time_stepper_rates_either_side_match_the_member(ell):
+    """Planar rod (3.22), 16 nodes, 40 h from a 1e-9 history on the member's mode: at 0.9 and
+    1.1 τg_nz the tip angle grows or decays at Re ω̂/τr of the member (Airy route) to 2 %
+    (measured 1e-7 - 3e-6).  Above the curve the member is not the rightmost root (the
+    family's tail accumulates at Re ω̂ = 0⁻, no root is rightmost), so it is followed from
+    its own mode; the stepper does not know the mode is one.  ℓ/ℓc 0.4-0.6: where the curve
+    bounds the stable region (above about 0.65 ℓc the flutter pair is unstable on both sides
+    and outgrows the member)."""
+    from continuation.dde import solve_dde
+    tau, xi = _hopf_at(ell, *_point_at(_gravi_curves(), ell))
+    eq = RodGravi().characteristic()
+    for factor, sign in ((0.9, 1), (1.1, -1)):
+        side = eq.bind(ell_over_ell_c=ell, tau_g=factor * tau)
+        omega = newton(side.f, side.df, 1j * xi).omega
+        assert sign * omega.real > 5e-3
+        system, A, discrete, K, W = _member_mode(ell, factor * tau, omega, 16)
+        assert abs(discrete - omega) < 1e-5          # the 16-node rod has the member too
+        amplitude = 1e-9 / np.max(np.abs(K))
+
+        def history(t_hat):
+            e = np.exp(discrete * t_hat)
+            return amplitude * np.concatenate([(K * e).real, (W * e).real])
+        run = solve_dde(system, history, (0.0, 40 * HOUR / TAU_R), rtol=1e-9, atol=1e-20)
+        t_hat = np.linspace(0.0, run.t[-1], int(20 * run.t[-1]) + 1)
+        tip = np.array([(A @ x[:16])[-1] for x in run.sample(t_hat)])
+        rate = growth_rate(t_hat * TAU_R, tip, (4 * HOUR, 40 * HOUR)) * HOUR
+        assert rate == pytest.approx(omega.real / TAU_R * HOUR, rel=0.02)
+
+
 def test_time_stepper_grows_below_and_not_above_the_boundary():
     """Planar rod (3.22), ℓ = 0.4 ℓc, from a 1e-9 perturbation over 60 h: at 0.8 τg_nz the
     envelope grows at Re ω̂ of the rightmost root (the family's top member; measured to
