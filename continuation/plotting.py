@@ -296,24 +296,27 @@ STABLE_REGION = {"color": STABLE, "alpha": REGION_ALPHA, "lw": 0}
 
 
 def shade_stable_region(ax, pieces, *, label: str | None = "stable (no root with Re ω > 0)",
-                        transpose: bool = False, x_scale: float = 1.0, y_scale: float = 1.0):
+                        transpose: bool = False, x_scale: float = 1.0, y_scale: float = 1.0,
+                        color: str = STABLE):
     """Shade the pieces ``{"x", "y_lower", "y_upper"}`` of a stable region (its
-    ``as_json()["pieces"]``); ``transpose`` draws x upwards (a region computed in (x, y) on
-    axes (y, x)); the scales divide the values (e.g. seconds to hours).  Returns a legend
-    handle (None without pieces)."""
+    ``as_json()["pieces"]``, or in ``color=UNSTABLE`` its ``unstable_pieces``); ``transpose``
+    draws x upwards (a region computed in (x, y) on axes (y, x)); the scales divide the
+    values (e.g. seconds to hours).  The first piece carries ``label`` for the legend;
+    returns a legend handle too (None without pieces)."""
     from matplotlib.patches import Patch
+    style_ = {**STABLE_REGION, "color": color}
+    first = True
     for piece in pieces:
         x = np.asarray(piece["x"], dtype=float) / x_scale
         lower = np.asarray(piece["y_lower"], dtype=float) / y_scale
         upper = np.asarray(piece["y_upper"], dtype=float) / y_scale
-        if len(x) == 1:     # one column: a thin band of the column spacing is not known here
-            x = np.array([x[0], x[0]])
-            lower, upper = np.repeat(lower, 2), np.repeat(upper, 2)
+        named = {"label": label} if first and label else {}
+        first = False
         if transpose:
-            ax.fill_betweenx(x, lower, upper, **STABLE_REGION)
+            ax.fill_betweenx(x, lower, upper, **style_, **named)
         else:
-            ax.fill_between(x, lower, upper, **STABLE_REGION)
-    return Patch(**{k: v for k, v in STABLE_REGION.items() if k != "lw"}, label=label) \
+            ax.fill_between(x, lower, upper, **style_, **named)
+    return Patch(**{k: v for k, v in style_.items() if k != "lw"}, label=label) \
         if pieces and label else None
 
 

@@ -19,6 +19,7 @@ says whether its scan of the plane was complete.
 """
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
@@ -59,7 +60,8 @@ class StableRegion:
     pieces : tuple of dict
         Runs of stable intervals of neighbouring columns that overlap, each
         ``{"x": [...], "y_lower": [...], "y_upper": [...]}`` (what ``fill_between`` draws;
-        between two columns the ends are joined linearly).
+        between two columns the ends are joined linearly; the first and last x are the
+        edges of the end columns' cells, where the end columns' values are held).
     counts : tuple of dict
         Every count made: ``x``, ``y``, ``unstable_roots``, ``lower_bound``, ``certified``
         (or ``error`` when the count failed), and the set it decided.
@@ -71,7 +73,10 @@ class StableRegion:
         crossing inside the unstable part is missing); the verdicts stand, the counts made
         outweigh those propagated.
     unknown : int
-        Intervals left undecided (their count failed); they are not shaded.
+        Intervals left undecided (their count failed, or two counts disagree on their set's
+        stability); they are in neither kind of piece.
+    unstable_pieces : tuple of dict
+        The runs of intervals with an unstable root, as ``pieces``.
     """
 
     x_name: str
@@ -86,6 +91,7 @@ class StableRegion:
     count_disagreements: tuple = ()
     unknown: int = 0
     notes: tuple = field(default=())
+    unstable_pieces: tuple = ()
 
     @property
     def complete(self) -> bool:
@@ -106,7 +112,9 @@ class StableRegion:
         return {"x": self.x_name, "y": self.y_name, "x_range": list(self.x_range),
                 "y_range": list(self.y_range), "columns": self.columns.tolist(),
                 "stable_intervals": [[list(s) for s in col] for col in self.stable],
-                "pieces": [dict(p) for p in self.pieces], "counts": [dict(c) for c in self.counts],
+                "pieces": [dict(p) for p in self.pieces],
+                "unstable_pieces": [dict(p) for p in self.unstable_pieces],
+                "counts": [dict(c) for c in self.counts],
                 "complete": self.complete, "certified": self.certified,
                 "disagreements": list(self.disagreements),
                 "count_disagreements": list(self.count_disagreements),
@@ -181,20 +189,47 @@ def _step(problem: BoundaryProblem, x: float, y: float, xi: float, kind: str):
     return (1 if kind == "real" else 2) * (1 if rate > 0 else -1)
 
 
-def _features_between(curves, a: float, b: float) -> bool:
-    """Whether a curve ends, turns back in x, or has all its points strictly between the
-    columns x = a and x = b (then the crossings of the two columns may not tell the sets)."""
-    for curve in curves:
+def _features_between(curves, a: float, b: float) -> tuple[bool, set]:
+    """(whether a curve turns back in x strictly between the columns x = a and x = b, the
+    curves that end there or lie there wholly): across those the crossings of the two columns
+    do not tell the sets apart."""
+    turning, ending = False, set()
+    for index, curve in enumerate(curves):
         x = curve.x
         if len(x) == 0:
             continue
         inside = (x > a) & (x < b)
         if inside[0] or inside[-1] or np.all(inside):
-            return True
+            ending.add(index)
         turns = np.nonzero(np.diff(curve.pieces))[0] + 1   # point where a new piece starts
-        if np.any(inside[turns]):
-            return True
-    return False
+        turning = turning or bool(np.any(inside[turns]))
+    return turning, ending
+
+
+def _connect(left, right, ending: set) -> list[tuple[int, int]]:
+    """Pairs (k, k') of intervals of two neighbouring columns that are one set.
+
+    With the same crossings in both columns, all of them.  When the columns differ only by
+    crossings of curves that end between them, the intervals bounded by the same two other
+    curves (or edges) in both: a curve end inside a set does not cut it, and any other
+    difference (two curves crossing between the columns) keeps the sets apart."""
+    tags_left, tags_right = left[-1][2][0], right[-1][2][0]
+    if tags_left == tags_right:
+        return [(k, k) for k in range(len(left))]
+    if [t for t in tags_left if t[0] not in ending] != [t for t in tags_right if t[0] not in ending]:
+        return []
+
+    def bounds(tags, k):
+        return (tags[k - 1] if k > 0 else "bottom", tags[k] if k < len(tags) else "top")
+    pairs = []
+    for k in range(len(left)):
+        lower, upper = bounds(tags_left, k)
+        if any(t not in ("bottom", "top") and t[0] in ending for t in (lower, upper)):
+            continue
+        for k2 in range(len(right)):
+            if bounds(tags_right, k2) == (lower, upper):
+                pairs.append((k, k2))
+    return pairs
 
 
 class _Sets:
@@ -216,7 +251,9 @@ class _Sets:
 
 def stable_region(problem: BoundaryProblem, curves: Sequence, *,
                   count: Callable[[object], Count] = certified_count, columns: int = 40,
-                  checks: int = 2, notes: Sequence[str] = ()) -> StableRegion:
+                  at: Sequence[float] | None = None, checks: int = 2,
+                  witness: Callable[[object], complex | None] | None = None,
+                  notes: Sequence[str] = ()) -> StableRegion:
     """The stable region of ``problem``'s box from its boundary ``curves`` and counts.
 
     Parameters
@@ -230,7 +267,14 @@ def stable_region(problem: BoundaryProblem, curves: Sequence, *,
         ``count(fn) -> {"unstable_roots", "lower_bound", "certified"}`` at a bound
         characteristic function; default: the certified count of ``motility check``.
     columns : int
-        Number of columns, in [2, 2000].
+        Number of columns, in [2, 2000], at the cell centres of the x range.
+    at : sequence of float, optional
+        The columns' x values instead (increasing, inside the x range; e.g. geometric).
+    witness : callable, optional
+        ``witness(fn) -> root or None``: a cheap search for a root with Re ω > 0.  A set the
+        crossings would make stable (or do not reach) is then first searched for one: a
+        root found decides it unstable without a count (its count stays unknown, and
+        nothing is propagated from it).
     checks : int
         Number of further sets counted, in their widest interval and in the one farthest
         from it in x, and compared with the counts propagated to them (≥ 0); the first set
@@ -240,13 +284,21 @@ def stable_region(problem: BoundaryProblem, curves: Sequence, *,
     -------
     StableRegion
     """
-    if not 2 <= int(columns) <= 2000:
+    if at is not None:
+        xs = np.asarray(at, dtype=float)
+        if xs.ndim != 1 or not 2 <= len(xs) <= 2000 or np.any(np.diff(xs) <= 0) \
+                or xs[0] < problem.x.lo or xs[-1] > problem.x.hi:
+            raise ValueError(f"at must be 2 to 2000 increasing values in [{problem.x.lo:g}, "
+                             f"{problem.x.hi:g}] ({problem.x.name}); got {list(at)[:5]}...")
+        columns = len(xs)
+    elif not 2 <= int(columns) <= 2000:
         raise ValueError(f"columns must be an integer in [2, 2000]; got {columns}")
+    else:
+        xs = problem.x.lo + (problem.x.hi - problem.x.lo) * (np.arange(columns) + 0.5) / columns
     if int(checks) < 0:
         raise ValueError(f"checks must be an integer ≥ 0; got {checks}")
     polylines = [_polyline(c) for c in curves]
     lo, hi = problem.y.lo, problem.y.hi
-    xs = problem.x.lo + (problem.x.hi - problem.x.lo) * (np.arange(columns) + 0.5) / columns
     intervals, steps = [], []     # per column: [(y_lo, y_hi, signature)], [step at each crossing]
     for c in xs:
         cross = [item for item in _crossings(polylines, float(c), hi - lo) if lo < item[0] < hi]
@@ -259,12 +311,11 @@ def stable_region(problem: BoundaryProblem, curves: Sequence, *,
         for k in range(len(intervals[i])):
             sets.find((i, k))
     for i in range(columns - 1):
-        if _features_between(polylines, xs[i], xs[i + 1]):
+        turning, ending = _features_between(polylines, xs[i], xs[i + 1])
+        if turning:
             continue
-        if [iv[2] for iv in intervals[i]] != [iv[2] for iv in intervals[i + 1]]:
-            continue
-        for k in range(len(intervals[i])):
-            sets.union((i, k), (i + 1, k))
+        for k, k2 in _connect(intervals[i], intervals[i + 1], ending):
+            sets.union((i, k), (i + 1, k2))
     members = {}
     for key in list(sets.parent):
         members.setdefault(sets.find(key), []).append(key)
@@ -277,10 +328,7 @@ def stable_region(problem: BoundaryProblem, curves: Sequence, *,
     order = sorted(members, key=lambda root: -width(widest[root]))
     counts, disagreements, count_disagreements = [], [], []
 
-    measured_sets = set()
-
     def measure(key):
-        measured_sets.add(sets.find(key))
         i, k = key
         y0, y1, _ = intervals[i][k]
         row = {"x": float(xs[i]), "y": float(0.5 * (y0 + y1))}
@@ -294,71 +342,93 @@ def stable_region(problem: BoundaryProblem, curves: Sequence, *,
         counts.append(row)
         return row.get("unstable_roots")
 
-    value = {}
-    # the sets in order of width: the first one a count decides starts the propagation; a set
-    # no path reaches (a crossing of unknown direction on every way to it) is counted itself
-    for root in order:
-        if root in value:
-            continue
-        measured = measure(widest[root])
-        if measured is None:
-            continue
-        value[root] = measured
-        frontier = [root]
-        while frontier:
-            here = frontier.pop()
+    # counted sets: their counts stand; every other set takes the count of the nearest counted
+    # set (fewest crossings) changed by the crossings' steps on the way
+    sources, undecided, witnessed, value = {}, set(), set(), {}
+
+    def propagate():
+        value.clear()
+        queue = deque()
+        for root, n in sources.items():
+            value[root] = n
+            queue.append(root)
+        while queue:
+            here = queue.popleft()
             for i, k in members[here]:
                 for dk in (-1, 1):
                     j = k + dk
-                    if not 0 <= j < len(intervals[i]):
-                        continue
-                    step = steps[i][min(k, j)]
-                    if step is None:
+                    if not 0 <= j < len(intervals[i]) or steps[i][min(k, j)] is None:
                         continue
                     there = sets.find((i, j))
-                    n = value[here] + (step if dk > 0 else -step)
-                    if there not in value:
-                        value[there] = n
-                        frontier.append(there)
-                    elif value[there] != n:
-                        (disagreements if (n == 0) != (value[there] == 0) else
-                         count_disagreements).append(
-                            f"{problem.x.name} = {xs[i]:.6g}: the interval "
-                            f"({intervals[i][j][0]:.6g}, {intervals[i][j][1]:.6g}) of "
-                            f"{problem.y.name} gets {n} unstable roots from below or above "
-                            f"but {value[there]} elsewhere (a boundary curve is missing)")
-    # second counts: in the first set, at its interval farthest (in x) from the one counted;
-    # in ``checks`` further sets, at their widest interval and at the farthest one
-    # (not in intervals narrower than CHECK_WIDTH of the y range: between two curves that
-    # close, their polylines' interpolation errors are comparable with the width)
+                    if there not in value and there not in undecided | witnessed:
+                        value[there] = value[here] + (1 if dk > 0 else -1) * steps[i][min(k, j)]
+                        queue.append(there)
+
+    def count_set(root, key):
+        measured = measure(key)
+        if measured is None:
+            return
+        row = counts[-1]
+        expected = sources.get(root, value.get(root))
+        if root not in sources and root in value:
+            row["propagated"] = expected
+        if expected is not None and measured != expected:
+            message = (f"the count at {problem.x.name} = {row['x']:.6g}, {problem.y.name} = "
+                       f"{row['y']:.6g} is {measured}, the crossings and the other counts give "
+                       f"{expected} (a boundary curve is missing or crossed in the other direction)")
+            if (measured == 0) != (expected == 0):
+                disagreements.append(message)
+                if root in sources:          # its own two counts disagree: undecided
+                    undecided.add(root)
+                    del sources[root]
+                    return
+            else:
+                count_disagreements.append(message)
+        if root not in sources and root not in undecided:
+            sources[root] = measured
+
+    # 1. the widest set a count decides starts the propagation
+    for root in order:
+        count_set(root, widest[root])
+        if root in sources:
+            break
+    propagate()
+    # 2. second counts: the first set at its interval farthest (in x) from the one counted;
+    # ``checks`` further sets at their widest interval and at the farthest one (not in
+    # intervals narrower than CHECK_WIDTH of the y range: between two curves that close,
+    # their polylines' interpolation errors are comparable with the width)
     wide = CHECK_WIDTH * (hi - lo)
-    others = [root for root in order[1:] if root in value and root not in measured_sets
+    others = [root for root in order if root not in sources and root in value
               and width(widest[root]) >= wide][:checks]
-    for root in [r for r in order[:1] if r in value] + others:
+    for root in list(sources) + others:
         i0 = widest[root][0]
-        keys = [] if root in measured_sets else [widest[root]]
+        keys = [] if root in sources else [widest[root]]
         far = max(members[root], key=lambda key: (abs(key[0] - i0), width(key) >= wide, width(key)))
         if far[0] != i0 and width(far) >= wide:
             keys.append(far)
         for key in keys:
-            measured = measure(key)
-            counts[-1]["propagated"] = value[root]
-            if measured is None or measured == value[root]:
+            count_set(root, key)
+    propagate()
+    # 3. a set is stable only by a count of its own: every set the crossings bring to 0, and
+    # every set they do not reach, is counted
+    tried = set(sources) | undecided
+    while True:
+        todo = [root for root in order if root not in tried and value.get(root) in (None, 0)]
+        if not todo:
+            break
+        for root in todo:
+            tried.add(root)
+            if witness is not None and _witnessed(problem, witness, xs, intervals, widest[root],
+                                                  counts):
+                witnessed.add(root)
+                value.pop(root, None)
                 continue
-            if value[root] is None:
-                continue
-            message = (f"the count at {problem.x.name} = {counts[-1]['x']:.6g}, {problem.y.name} = "
-                       f"{counts[-1]['y']:.6g} is {measured}, the crossings and the other counts "
-                       f"give {value[root]} (a boundary curve is missing or crossed in the other "
-                       "direction)")
-            if (measured == 0) != (value[root] == 0):
-                disagreements.append(message)
-                value[root] = None          # stable by one count, unstable by another: undecided
-            else:
-                count_disagreements.append(message)
-                value[root] = measured      # a count made outweighs one propagated
+            count_set(root, widest[root])
+        propagate()
     stable, unknown = [], 0
-    decided = {root: (None if value.get(root) is None else value[root] == 0) for root in members}
+    decided = {root: (False if root in witnessed else
+                      None if root in undecided or value.get(root) is None else value[root] == 0)
+               for root in members}
     for i in range(columns):
         column = []
         for k, (y0, y1, _) in enumerate(intervals[i]):
@@ -372,19 +442,38 @@ def stable_region(problem: BoundaryProblem, curves: Sequence, *,
         disagreements.append(f"a negative count ({min(known)}) propagated from the "
                              "first: a boundary curve is missing or crossed in the other direction")
     return StableRegion(problem.x.name, problem.y.name, (problem.x.lo, problem.x.hi), (lo, hi), xs,
-                        tuple(stable), _join(xs, intervals, sets, decided), tuple(counts),
+                        tuple(stable), _join(xs, intervals, sets, decided, True, (problem.x.lo, problem.x.hi)), tuple(counts),
                         tuple(dict.fromkeys(disagreements)), tuple(dict.fromkeys(count_disagreements)),
-                        unknown, tuple(notes))
+                        unknown, tuple(notes), _join(xs, intervals, sets, decided, False, (problem.x.lo, problem.x.hi)))
 
 
-def _join(xs, intervals, sets, decided) -> tuple:
-    """Runs of stable intervals, for drawing: a run goes on from one column to the next while
-    exactly one stable interval of each overlaps the other in y (between the two columns the
-    ends are joined linearly; where a curve ends between them the run breaks only when the
-    overlap is not one to one)."""
+def _witnessed(problem, witness, xs, intervals, key, counts) -> bool:
+    """Whether ``witness`` finds a root with Re ω > 0 in the interval ``key`` (recorded)."""
+    i, k = key
+    y = 0.5 * (intervals[i][k][0] + intervals[i][k][1])
+    try:
+        root = witness(problem.bind(float(xs[i]), float(y)))
+    except NumericalFailure:
+        return False
+    if root is None or not complex(root).real > 0:
+        return False
+    counts.append({"x": float(xs[i]), "y": float(y),
+                   "unstable_root": [complex(root).real, complex(root).imag]})
+    return True
+
+
+def _join(xs, intervals, sets, decided, verdict: bool, x_range) -> tuple:
+    """Runs of intervals of one verdict (True: stable), for drawing: a run goes on from one
+    column to the next while exactly one such interval of each overlaps the other in y
+    (between the two columns the ends are joined linearly; where a curve ends between them
+    the run breaks only when the overlap is not one to one).  Each run reaches on to the
+    edges of its end columns' cells (half way to the next column, or the box edge), its
+    ends held there."""
+    edges = np.concatenate([[x_range[0]], 0.5 * (xs[1:] + xs[:-1]), [x_range[1]]])
     pieces, previous = [], []          # previous: [(y0, y1, run)] of the last column
     for i in range(len(xs)):
-        here = [(y0, y1) for k, (y0, y1, _) in enumerate(intervals[i]) if decided[sets.find((i, k))]]
+        here = [(y0, y1) for k, (y0, y1, _) in enumerate(intervals[i])
+                if decided[sets.find((i, k))] is verdict]
         current = []
         for y0, y1 in here:
             over = [p for p in previous if p[0] < y1 and y0 < p[1]]
@@ -399,4 +488,11 @@ def _join(xs, intervals, sets, decided) -> tuple:
             run["y_upper"].append(float(y1))
             current.append((y0, y1, run))
         previous = current
-    return tuple(pieces)
+    out = []
+    for run in pieces:
+        first = int(np.searchsorted(xs, run["x"][0]))
+        last = int(np.searchsorted(xs, run["x"][-1]))
+        out.append({"x": [float(edges[first])] + run["x"] + [float(edges[last + 1])],
+                    "y_lower": run["y_lower"][:1] + run["y_lower"] + run["y_lower"][-1:],
+                    "y_upper": run["y_upper"][:1] + run["y_upper"] + run["y_upper"][-1:]})
+    return tuple(out)

@@ -111,6 +111,14 @@ def _family_roots(equation, fn) -> list[complex]:
     return list(roots_in_box(fn, family_window(equation, fn), WINDOW_OPTIONS).omegas)
 
 
+def unstable_member(equation, fn) -> complex | None:
+    """The rightmost root in :func:`family_window` when it has Re ω̂ > 0, else None (a
+    witness of instability; None says nothing about stability)."""
+    found = _family_roots(equation, fn)
+    best = max(found, key=lambda w: w.real, default=None)
+    return best if best is not None and best.real > 0 else None
+
+
 def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
                        values=None, *, x0: float | None = None, scan: int = 7,
                        scan_range: tuple[float, float] | None = None, members: int = 4,

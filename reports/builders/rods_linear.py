@@ -256,16 +256,23 @@ fig3_6a, fig3_6b, fig3_6c, fig3_6d = (_register_pg(c) for c in "abcd")
 # Fig. 3.7a-c
 
 
-def _boundary(model, points: int, failures: list) -> list[dict]:
-    """The traced curves (τg in hours); scan lines that failed are appended to ``failures``."""
+def _boundary_curves(model, points: int, failures: list) -> list:
+    """The traced Hopf curves in (τg, ℓ/ℓc); scan lines that failed are appended to ``failures``."""
     from continuation.boundaries.scan import stability_boundary
     scan = stability_boundary(model.characteristic(), ("tau_g", 1 * HOUR, 50 * HOUR),
                               ("ell_over_ell_c", 0.3, 0.97), box=model.hopf_box, points=points)
     failures.extend(f"{model.name}: {message}" for message in scan.failures)
-    curves = _distinct_curves(scan, (49 * HOUR, 0.67))
-    return [{"tau_g_h": (c.x / HOUR).tolist(), "ell_over_ell_c": c.y.tolist(), "xi": c.xi.tolist(),
-             "status": list(c.status), "max_residual": float(np.max(c.residual)) if len(c) else None}
-            for c in curves]
+    return _distinct_curves(scan, (49 * HOUR, 0.67))
+
+
+def _curve_json(c) -> dict:
+    return {"tau_g_h": (c.x / HOUR).tolist(), "ell_over_ell_c": c.y.tolist(), "xi": c.xi.tolist(),
+            "status": list(c.status), "max_residual": float(np.max(c.residual)) if len(c.x) else None}
+
+
+def _boundary(model, points: int, failures: list) -> list[dict]:
+    """The traced curves (τg in hours); scan lines that failed are appended to ``failures``."""
+    return [_curve_json(c) for c in _boundary_curves(model, points, failures)]
 
 
 def _distinct_curves(curves, widths):
@@ -290,16 +297,99 @@ def _distinct_curves(curves, widths):
     return kept
 
 
+#: τg ranges (h) of the family's curves, and of the scan that starts them (rod-gravi's family
+#: crosses at 1.3-8.3 h for ℓ/ℓc 0.3-0.97, rod-pg's at 3.9-5.1 h)
+NEAR_ZERO_RANGES_H = {"gravi": ((1.0, 12.0), (2.0, 8.0)), "pg": ((3.6, 6.0), (3.6, 6.0))}
+
+
+def _near_zero_curves(model, case: str, quick: bool) -> list:
+    """The family's Hopf curves (models.rods.near_zero), turned into (τg, ℓ/ℓc)."""
+    from types import SimpleNamespace
+    from models.rods.near_zero import near_zero_boundary
+    (lo, hi), (scan_lo, scan_hi) = NEAR_ZERO_RANGES_H[case]
+    curves = near_zero_boundary(model.characteristic(), ("ell_over_ell_c", 0.3, 0.97),
+                                ("tau_g", lo * HOUR, hi * HOUR), scan=4 if quick else 6,
+                                scan_range=(scan_lo * HOUR, scan_hi * HOUR),
+                                checks=(3 if case == "gravi" else 0) if quick else 5)
+    return [SimpleNamespace(x=c.y, y=c.x, xi=c.xi, kind=c.kind, residual=c.residual,
+                            status=c.status) for c in curves]
+
+
+def _takes_over(flutter, ell, env_h) -> dict | None:
+    """Where the near-zero boundary τg_nz(ℓ) rises above the flutter curve's τg(ℓ) (below that
+    length the family, not flutter, bounds the stable region); None when it does not."""
+    for c in flutter:
+        order = np.argsort(c.y)
+        if np.any(np.diff(c.y[order]) <= 0):
+            continue
+        flutter_h = np.interp(ell, c.y[order], c.x[order] / HOUR, left=np.nan, right=np.nan)
+        gap = env_h - flutter_h
+        ok = np.isfinite(gap)
+        sign = np.nonzero(ok[:-1] & ok[1:] & (gap[:-1] > 0) & (gap[1:] <= 0))[0]
+        if len(sign):
+            k = int(sign[0])
+            t = gap[k] / (gap[k] - gap[k + 1])
+            return {"ell_over_ell_c": float(ell[k] + t * (ell[k + 1] - ell[k])),
+                    "tau_g_h": float(env_h[k] + t * (env_h[k + 1] - env_h[k]))}
+    return None
+
+
+def _true_region(model, flutter: list, family: list, quick: bool) -> tuple[list, dict]:
+    """The stable region in (τg, ℓ/ℓc) from all the curves and counts
+    (continuation.boundaries.stable_region), τg in hours; and the family's curves not
+    already among the flutter scan's."""
+    from continuation.boundaries.problem import BoundaryProblem
+    from continuation.boundaries.scan import covers
+    from continuation.boundaries.stable_region import stable_region
+    problem = BoundaryProblem(model.characteristic(), x=("tau_g", 1 * HOUR, 50 * HOUR),
+                              y=("ell_over_ell_c", 0.3, 0.97))
+    own = [c for c in family if not any(covers(d, c, problem) or covers(c, d, problem)
+                                        for d in flutter)]
+    edges = np.geomspace(1.0, 50.0, (24 if quick else 60) + 1)
+    from models.rods.near_zero import unstable_member
+    equation = model.characteristic()
+    # an unstable member of the family decides a set at small τg without its (costly) count
+    region = stable_region(problem, list(flutter) + own, at=np.sqrt(edges[1:] * edges[:-1]) * HOUR,
+                           checks=1 if quick else 2,
+                           witness=lambda fn: unstable_member(equation, fn))
+    data = region.as_json()
+    for key in ("pieces", "unstable_pieces"):          # x: τg in hours, y: ℓ/ℓc
+        for piece in data[key]:
+            piece["x"] = (np.array(piece["x"]) / HOUR).tolist()
+    for row in data["counts"]:
+        row["tau_g_h"] = row.pop("x") / HOUR
+        row["ell_over_ell_c"] = row.pop("y")
+    return own, {k: data[k] for k in ("pieces", "unstable_pieces", "counts", "complete", "certified",
+                                      "disagreements", "count_disagreements", "unknown_intervals")}
+
+
 def boundaries(quick: bool) -> dict:
-    """The three boundaries of Fig. 3.7 (τg in hours) and the (B.54) check of rod-pg's."""
+    """The three boundaries of Fig. 3.7 (τg in hours), the (B.54) check of rod-pg's, and for
+    rod-gravi and rod-pg the near-zero family's curves and the true stable region."""
+    from types import SimpleNamespace
     from continuation.branches.hopf import hopf_points
     from models.rods.micro import RodMicro, tau_g_star
     from models.rods.separated import tau_g_critical_separated
     points = 30 if quick else 100
     failures = []
-    gravi = _boundary(_gravi(), points, failures)
+    gravi_model = _gravi()
     pg_model = _pg(tau_rp=720.0, tau_mp=720.0, tau_r=720.0, tau_m=720.0)
-    pg = _boundary(pg_model, points, failures)
+    near_zero, regions = {}, {}
+    gravi_curves = _boundary_curves(gravi_model, points, failures)
+    pg_curves = _boundary_curves(pg_model, points, failures)
+    from models.rods.near_zero import envelope
+    ell = np.linspace(0.3, 0.97, 135)
+    for case, model, flutter in (("gravi", gravi_model, gravi_curves), ("pg", pg_model, pg_curves)):
+        traced = _near_zero_curves(model, case, quick)
+        family, regions[case] = _true_region(model, flutter, traced, quick)
+        near_zero[case] = [{k: v for k, v in _curve_json(c).items() if k != "status"} for c in family]
+        # the family's boundary: the upper envelope in τg of its members' curves
+        swapped = [SimpleNamespace(x=c.y, y=c.x) for c in traced]
+        env_h = envelope(swapped, ell) / HOUR
+        near_zero[f"{case}_envelope"] = {"ell_over_ell_c": ell.tolist(), "tau_g_h": env_h.tolist()}
+        near_zero[f"{case}_takes_over_below"] = _takes_over(flutter, ell, env_h)
+    gravi = [_curve_json(c) for c in gravi_curves]
+    pg = [_curve_json(c) for c in pg_curves]
     micro = hopf_points(RodMicro().characteristic(), "tau_g", (1 * HOUR, 50 * HOUR))
     micro_h = micro[0].value / HOUR
     # second route for rod-pg: (B.54) at a few ℓ on the traced curve
@@ -319,7 +409,7 @@ def boundaries(quick: bool) -> dict:
     return json_ready({"gravi": gravi, "pg": pg, "micro_tau_g_star_h": micro_h,
                        "micro_closed_form_h": tau_g_star(20.0, 720.0, 720.0) / HOUR,
                        "b54_checks": checks, "b54_max_difference_h": diff, "red_dot": red_dot,
-                       "scan_failures": failures,
+                       "scan_failures": failures, "near_zero": near_zero, "stable_region": regions,
                        "tau_g_range_h": [1.0, 50.0], "ell_range": [0.3, 0.97]})
 
 
@@ -352,12 +442,31 @@ def _shade_37(ax, data, solid: str) -> None:
         ax.fill_between(x, lo, y, color=stable, alpha=0.5 * REGION_ALPHA, lw=0, label="stable" if k == 0 else None)
 
 
+def _shade_true_region(ax, data, solid: str) -> bool:
+    """The stable region from all the curves and counts (flutter and near-zero family), and
+    the family's curves; False when the data has none for ``solid``."""
+    from continuation.plotting import OKABE_ITO, UNSTABLE, shade_stable_region
+    region = (data.get("stable_region") or {}).get(solid)
+    if not region:
+        return False
+    shade_stable_region(ax, region["unstable_pieces"], color=UNSTABLE, label="unstable")
+    shade_stable_region(ax, region["pieces"], label="stable (flutter and family)")
+    for k, c in enumerate(data["near_zero"][solid]):
+        ax.plot(c["tau_g_h"], c["ell_over_ell_c"], ":", color=OKABE_ITO["orange"], lw=1.0,
+                label="family members' Hopf curves" if k == 0 else None)
+    env = data["near_zero"][f"{solid}_envelope"]
+    ax.plot(env["tau_g_h"], env["ell_over_ell_c"], "-", color=OKABE_ITO["orange"], lw=2.0,
+            label="near-zero boundary")
+    return True
+
+
 def _fig3_7_plot(data, solid: str):
     import matplotlib.pyplot as plt
     from continuation.plotting import OKABE_ITO, THESIS_MARK, style
     with style():
         fig, ax = plt.subplots(figsize=(5.8, 4.4))
-        _shade_37(ax, data, solid)
+        if not _shade_true_region(ax, data, solid):
+            _shade_37(ax, data, solid)
         for case in ("gravi", "micro", "pg"):
             style_ = "-" if case == solid else "--"
             lw = 2.0 if case == solid else 1.2
@@ -388,12 +497,39 @@ def _fig3_7_plot(data, solid: str):
     return fig
 
 
+def _region_sentence(d, solid: str) -> str:
+    """What the shading of panels (a) and (c) is, from the data."""
+    region = (d.get("stable_region") or {}).get(solid)
+    if not region:
+        return (f"shaded: the unstable (green) and stable (blue) sides of the {LABELS[solid]} "
+                "case's boundary")
+    counted = sum(1 for c in region["counts"] if "unstable_roots" in c)
+    witnessed = sum(1 for c in region["counts"] if "unstable_root" in c)
+    over = (d.get("near_zero") or {}).get(f"{solid}_takes_over_below")
+    text = ("shaded: the true stable (blue) and unstable (green) regions of the "
+            f"{LABELS[solid]} case, from all its curves — the Hopf curve of the thesis' flutter "
+            "pair and the near-zero boundary (orange: the upper envelope of the Hopf curves of "
+            f"the root family at {'ω̂ = 0' if solid == 'gravi' else 'the zeros of a(ω̂)'}, "
+            "dotted) — and root counts between them "
+            f"({counted} counts, {witnessed} sets decided by an unstable family member found)")
+    if over:
+        text += (f"; below ℓ ≈ {over['ell_over_ell_c']:.2f} ℓc (τg ≈ {over['tau_g_h']:.1f} h) the "
+                 "family, not flutter, bounds the stable region")
+    else:
+        text += "; the near-zero boundary lies where flutter is already unstable"
+    if not region["complete"]:
+        text += "; the region is incomplete: " + "; ".join(region["disagreements"][:2])
+    return text
+
+
 def _caption_37(solid: str):
     def caption(d):
+        shading = (_region_sentence(d, solid) if solid != "micro" else
+                   "shaded: the unstable (green) and stable (blue) sides of τg*")
         return ("Stability boundaries in (τg, ℓ/ℓc): graviceptive, microgravity (the vertical line "
                 f"τg* = {d['micro_tau_g_star_h']:.2f} h), proprio-graviceptive (τ̄m = τ̄r = τm = τr = 12 min); "
-                f"the {LABELS[solid]} case solid, the others dashed; shaded: the unstable (green) and stable "
-                f"(blue) sides of the solid case; diamond: the value the thesis prints. The dot: ℓ = {d['red_dot']['ell_cm']} cm, τg = {d['red_dot']['tau_g_h']:.0f} h "
+                f"the {LABELS[solid]} case solid, the others dashed; {shading}; "
+                f"diamond: the value the thesis prints. The dot: ℓ = {d['red_dot']['ell_cm']} cm, τg = {d['red_dot']['tau_g_h']:.0f} h "
                 f"(ℓ/ℓc = {d['red_dot']['ell_over_ell_c']:.3f}), the run of Fig. 3.5."
                 + (f" {len(d['scan_failures'])} scan line(s) failed, so a curve may be missing (full "
                    "messages in the data): " + "; ".join(m if len(m) <= 140 else m[:139] + "…"
@@ -402,11 +538,19 @@ def _caption_37(solid: str):
     return caption
 _METHOD_37 = ("continuation.boundaries.scan.stability_boundary in (τg, ℓ/ℓc) with box = model.hopf_box; microgravity "
               "τg* by the tracker on (3.47) with (3.48) as second route; rod-pg checked against (B.54). "
-              "Caveat (ours, not the thesis'): at small τg (graviceptive: below about 4.5-5 h) a second "
-              "root family, accumulating at the essential singularity ω = 0, turns unstable before the "
-              "flutter pair, so there the drawn Hopf curve is not the stability boundary "
-              "(tests/models/test_rod_near_zero_family.py: Airy determinant, shooting and time stepper "
-              "agree)")
+              "At small τg a second root family, accumulating at the essential singularity of the "
+              "Airy determinant (ω̂ = 0 for rod-gravi, the zeros of a(ω̂) for rod-pg), turns unstable "
+              "before the flutter pair (ours, not the thesis'): its members' Hopf curves are traced "
+              "by models.rods.near_zero.near_zero_boundary, and the near-zero boundary is their "
+              "upper envelope in τg. The near-zero boundary is traced by continuation; it is "
+              "checked by shooting and the time stepper "
+              "(tests/models/test_rod_near_zero_boundary.py). The regions of panels (a) and (c) "
+              "come from continuation.boundaries.stable_region: the curves cut each line τg = const "
+              "into intervals, one count (continuation.certificates.certify, as motility check) and "
+              "the crossing directions decide them, and every interval called stable has a count "
+              "of its own; an unstable member of the family found in its window decides a set at "
+              "small τg without a count. Those counts are lower bounds: the notch about each "
+              "singular point is excluded (certified: false).")
 
 
 def _register_37(panel: str, solid: str):

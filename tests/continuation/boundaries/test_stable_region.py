@@ -77,9 +77,13 @@ def test_region_matches_the_closed_form(curves):
     # one piece, from the real-root line (or the bottom edge) to the Hopf curve: the ends
     # are crossings of the traced polylines, 3e-4 from the closed form (measured 2.5e-4)
     (piece,) = region.pieces
-    p = np.array(piece["x"])
-    assert np.allclose(piece["y_lower"], np.maximum(-p, Q_RANGE[0]), atol=1e-12)
-    assert np.allclose(piece["y_upper"], [hopf_q(v) for v in p], atol=3e-4)
+    assert piece["x"][0] == P_RANGE[0] and piece["x"][-1] == P_RANGE[1]   # to the box's edges
+    assert np.allclose(piece["x"][1:-1], region.columns)
+    p = np.array(piece["x"][1:-1])
+    assert np.allclose(piece["y_lower"][1:-1], np.maximum(-p, Q_RANGE[0]), atol=1e-12)
+    assert np.allclose(piece["y_upper"][1:-1], [hopf_q(v) for v in p], atol=3e-4)
+    # the unstable side: below the real-root line and above the Hopf curve
+    assert len(region.unstable_pieces) == 2
     data = region.as_json()
     assert data["complete"] and data["pieces"][0]["x"] == piece["x"]
     assert all((c["unstable_roots"] == 0) == stable_closed_form(c["x"], c["y"]) for c in data["counts"])
@@ -106,3 +110,14 @@ def test_bad_columns_and_checks_are_refused(curves):
 def test_a_curve_given_twice_counts_once(curves):
     region = stable_region(_problem(), curves + curves[:1], count=box_count, columns=12)
     assert region.complete and len(region.pieces) == 1
+
+
+def test_columns_can_be_given(curves):
+    """Geometric columns (as for a growth time on a log axis), and bad ones refused."""
+    at = np.geomspace(0.1, 1.9, 7) - 1.0
+    region = stable_region(_problem(), curves, count=box_count, at=at)
+    assert np.allclose(region.columns, at) and region.complete
+    for p in at:
+        assert region.contains(p, 0.5 * (max(-p, -2.0) + hopf_q(p)))
+    with pytest.raises(ValueError, match=r"at must be 2 to 2000 increasing values in \[-0.9, 2\] \(p\)"):
+        stable_region(_problem(), curves, count=box_count, at=[0.5, 0.2])
