@@ -4,18 +4,26 @@ The number of roots with Re ω > 0 changes only across a boundary curve: by two 
 curve (a pair crosses Re ω = 0 at ±iξ), by one across a curve of real roots through ω = 0;
 between the curves it is constant.  So on each line x = const (a *column*) the curves cut the
 y range into intervals, and going up the column the count changes at each crossing by ±2
-(±1), the sign that of d Re ω/dy = −Re(∂Δ/∂y / ∂Δ/∂ω) at the crossing root.  One count then
-decides a whole column.  Two intervals of neighbouring columns are one open set of the plane
-when both columns cross the same curves in the same order (each on the same x-monotone piece
-of its curve) and no curve ends, turns back or lies wholly between the two columns: then no
-curve separates them.  One count, in the widest interval (farthest from the curves, where the
-roots nearest Re ω = 0 are best separated from it), and the crossing directions give every
-interval a count; each set that is reached twice must get the same value, and ``checks``
-further counts, in the widest intervals of other sets, must agree with the propagated ones.
+(±1), the sign that of d Re ω/dy = −Re(∂Δ/∂y / ∂Δ/∂ω) at the crossing root.
 
-The region is only as complete as the curves: a missing curve shows as a disagreement
-(``disagreements``), or not at all when no count or path falls on both its sides; the caller
-says whether its scan of the plane was complete.
+Intervals of neighbouring columns are one open set of the plane when both columns cross the
+same curves in the same order (each on the same x-monotone piece of its curve) and no curve
+turns back between them; when they differ only by curves that end between them, the
+intervals bounded by the same two other curves are (a curve's end inside a set does not cut
+it).  Then:
+
+1. one count, in the widest interval (farthest from the curves, where the roots nearest
+   Re ω = 0 are best separated from it), and the crossing directions give every set a count;
+2. second counts — that set again, in the interval farthest from the first in x, and
+   ``checks`` further sets — must agree with what the crossings give them;
+3. a set is called stable only by a count of its own: every set the crossings bring to 0, or
+   do not reach, is counted (or, with a ``witness``, first searched cheaply for a root with
+   Re ω > 0, which decides it unstable).
+
+Counts made outweigh counts propagated, which come from the nearest counted set.  The region
+is only as complete as the curves: a missing curve shows as a disagreement (``disagreements``
+when the verdicts differ, ``count_disagreements`` when only the numbers do), or not at all when
+no count falls on both its sides; the caller says whether its scan of the plane was complete.
 """
 from __future__ import annotations
 

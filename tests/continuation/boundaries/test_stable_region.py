@@ -121,3 +121,27 @@ def test_columns_can_be_given(curves):
         assert region.contains(p, 0.5 * (max(-p, -2.0) + hopf_q(p)))
     with pytest.raises(ValueError, match=r"at must be 2 to 2000 increasing values in \[-0.9, 2\] \(p\)"):
         stable_region(_problem(), curves, count=box_count, at=[0.5, 0.2])
+
+
+def test_a_witness_decides_unstable_sets_without_counts(curves):
+    """With a witness (here: the box search for a root with Re ω > 0), the sets the crossings
+    leave undecided or make stable and that hold one are decided by it, not counted; the
+    region is the same."""
+    counted, witnessed = [], []
+
+    def count(fn):
+        counted.append(fn.args)
+        return box_count(fn)
+
+    def witness(fn):
+        witnessed.append(fn.args)
+        p, q = fn.args
+        radius = abs(p) + abs(q) + 1
+        roots = roots_in_box(fn, (0.0, radius, -radius - 0.0137, radius + 0.0113)).omegas
+        return roots[0] if roots else None
+    plain = stable_region(_problem(), curves, count=box_count, columns=20)
+    region = stable_region(_problem(), curves, count=count, columns=20, witness=witness)
+    assert witnessed and region.complete and list(region.stable) == list(plain.stable)
+    for row in region.counts:
+        if "unstable_root" in row:
+            assert not stable_closed_form(row["x"], row["y"]) and row["unstable_root"][0] > 0
