@@ -297,14 +297,16 @@ STABLE_REGION = {"color": STABLE, "alpha": REGION_ALPHA, "lw": 0}
 
 def shade_stable_region(ax, pieces, *, label: str | None = "stable (no root with Re ω > 0)",
                         transpose: bool = False, x_scale: float = 1.0, y_scale: float = 1.0,
-                        color: str = STABLE):
+                        color: str = STABLE, hatched: bool = False):
     """Shade the pieces ``{"x", "y_lower", "y_upper"}`` of a stable region (its
     ``as_json()["pieces"]``, or in ``color=UNSTABLE`` its ``unstable_pieces``); ``transpose``
     draws x upwards (a region computed in (x, y) on axes (y, x)); the scales divide the
-    values (e.g. seconds to hours).  The first piece carries ``label`` for the legend;
-    returns a legend handle too (None without pieces)."""
+    values (e.g. seconds to hours); ``hatched`` draws hatching and an outline instead of a fill
+    (over another shading).  The first piece carries ``label`` for the legend; returns a
+    legend handle too (None without pieces)."""
     from matplotlib.patches import Patch
-    style_ = {**STABLE_REGION, "color": color}
+    style_ = ({"facecolor": "none", "edgecolor": color, "hatch": "//", "lw": 1.0} if hatched
+              else {**STABLE_REGION, "color": color})
     first = True
     for piece in pieces:
         x = np.asarray(piece["x"], dtype=float) / x_scale
@@ -341,7 +343,7 @@ def boundary_figure(curves, regions=None, *, labels: Sequence[str] | None = None
                           vmin=-0.5, vmax=len(colours) - 0.5, shading="nearest", alpha=0.6)
             handles += [Patch(color=c, alpha=0.6, label=n) for c, n in zip(colours, regions.names)]
         if stable_region is not None:
-            handle = shade_stable_region(ax, stable_region.pieces)
+            handle = shade_stable_region(ax, stable_region.pieces, hatched=regions is not None)
             handles += [handle] if handle is not None else []
         for k, curve in enumerate(curves):
             label = labels[k] if labels and k < len(labels) else None
