@@ -428,6 +428,12 @@ def stable_region(problem: BoundaryProblem, curves: Sequence, *,
             tried.add(root)
             if witness is not None and _witnessed(problem, witness, xs, intervals, widest[root],
                                                   counts):
+                if value.get(root) == 0:       # the crossings said stable
+                    row = counts[-1]
+                    disagreements.append(
+                        f"at {problem.x.name} = {row['x']:.6g}, {problem.y.name} = {row['y']:.6g} "
+                        f"a root {complex(*row['unstable_root']):.6g} has Re ω > 0, the crossings "
+                        "and the counts give 0 (a boundary curve is missing)")
                 witnessed.add(root)
                 value.pop(root, None)
                 continue

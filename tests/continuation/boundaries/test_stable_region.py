@@ -123,25 +123,39 @@ def test_columns_can_be_given(curves):
         stable_region(_problem(), curves, count=box_count, at=[0.5, 0.2])
 
 
-def test_a_witness_decides_unstable_sets_without_counts(curves):
-    """With a witness (here: the box search for a root with Re ω > 0), the sets the crossings
-    leave undecided or make stable and that hold one are decided by it, not counted; the
-    region is the same."""
-    counted, witnessed = [], []
-
-    def count(fn):
-        counted.append(fn.args)
-        return box_count(fn)
-
+def _witness(calls):
     def witness(fn):
-        witnessed.append(fn.args)
+        calls.append(fn.args)
         p, q = fn.args
         radius = abs(p) + abs(q) + 1
         roots = roots_in_box(fn, (0.0, radius, -radius - 0.0137, radius + 0.0113)).omegas
         return roots[0] if roots else None
+    return witness
+
+
+def test_a_witness_is_asked_before_a_set_is_called_stable(curves):
+    """With a witness (here: the box search for a root with Re ω > 0) the region is the same;
+    the stable set is still counted (the witness finds nothing there)."""
+    calls = []
     plain = stable_region(_problem(), curves, count=box_count, columns=20)
-    region = stable_region(_problem(), curves, count=count, columns=20, witness=witness)
-    assert witnessed and region.complete and list(region.stable) == list(plain.stable)
-    for row in region.counts:
-        if "unstable_root" in row:
-            assert not stable_closed_form(row["x"], row["y"]) and row["unstable_root"][0] > 0
+    region = stable_region(_problem(), curves, count=box_count, columns=20, witness=_witness(calls))
+    assert region.complete and list(region.stable) == list(plain.stable)
+    assert all(stable_closed_form(*args) for args in calls)
+
+
+def test_a_witness_finds_a_set_the_crossings_call_stable_unstable():
+    """p in (−0.9, 0), q in (−3, 3.5), without the Hopf curve: the widest interval, below the
+    real-root line, counts 1, the crossing of the line gives 0 above it; the witness finds the
+    root above the missing Hopf curve: that set is unstable, and the contradiction is
+    reported."""
+    q_range = ("q", -3.0, 3.5)
+    problem = BoundaryProblem(HAYES, x=("p", -0.9, 0.0), y=q_range)
+    scan = stability_boundary(HAYES, ("p", -0.9, 0.0), q_range, box=(-4.0, 3.0, -0.37, 12.0))
+    real = [c for c in scan if c.kind == "real"]
+    calls = []
+    region = stable_region(problem, real, count=box_count, columns=12, checks=0,
+                           witness=_witness(calls))
+    assert calls and not region.pieces and not region.complete
+    assert "a boundary curve is missing" in region.disagreements[0]
+    rows = [row for row in region.counts if "unstable_root" in row]
+    assert rows and all(not stable_closed_form(row["x"], row["y"]) for row in rows)
