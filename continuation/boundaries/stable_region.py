@@ -261,6 +261,7 @@ def stable_region(problem: BoundaryProblem, curves: Sequence, *,
                   count: Callable[[object], Count] = certified_count, columns: int = 40,
                   at: Sequence[float] | None = None, checks: int = 2,
                   witness: Callable[[object], complex | None] | None = None,
+                  start: tuple[float, float] | None = None,
                   notes: Sequence[str] = ()) -> StableRegion:
     """The stable region of ``problem``'s box from its boundary ``curves`` and counts.
 
@@ -282,7 +283,11 @@ def stable_region(problem: BoundaryProblem, curves: Sequence, *,
         ``witness(fn) -> root or None``: a cheap search for a root with Re ω > 0.  A set the
         crossings would make stable (or do not reach) is then first searched for one: a
         root found decides it unstable without a count (its count stays unknown, and
-        nothing is propagated from it).
+        nothing is propagated from it); a second count of a set the crossings make unstable
+        is replaced by that search when it finds one (the verdicts agree).
+    start : (x, y), optional
+        The first count is made in the set holding this point (e.g. where counting is cheap),
+        at its widest interval; default: the widest interval of all.
     checks : int
         Number of further sets counted, in their widest interval and in the one farthest
         from it in x, and compared with the counts propagated to them (≥ 0); the first set
@@ -395,7 +400,13 @@ def stable_region(problem: BoundaryProblem, curves: Sequence, *,
         if root not in sources and root not in undecided:
             sources[root] = measured
 
-    # 1. the widest set a count decides starts the propagation
+    # 1. the widest set a count decides (or the one holding ``start``) starts the propagation
+    if start is not None:
+        i = int(np.argmin(np.abs(xs - start[0])))
+        k = next((k for k, iv in enumerate(intervals[i]) if iv[0] <= start[1] <= iv[1]), None)
+        if k is not None:
+            first = sets.find((i, k))
+            order = [first] + [root for root in order if root != first]
     for root in order:
         count_set(root, widest[root])
         if root in sources:
@@ -415,6 +426,10 @@ def stable_region(problem: BoundaryProblem, curves: Sequence, *,
         if far[0] != i0 and width(far) >= wide:
             keys.append(far)
         for key in keys:
+            if witness is not None and (value.get(root) or 0) > 0 and root not in sources and \
+                    _witnessed(problem, witness, xs, intervals, key, counts):
+                counts[-1]["propagated"] = value[root]
+                continue
             count_set(root, key)
     propagate()
     # 3. a set is stable only by a count of its own: every set the crossings bring to 0, and

@@ -351,7 +351,8 @@ def _true_region(model, flutter: list, family: list, quick: bool) -> tuple[list,
     # an unstable member of the family decides a set at small τg without its (costly) count
     region = stable_region(problem, list(flutter) + own, at=np.sqrt(edges[1:] * edges[:-1]) * HOUR,
                            checks=1 if quick else 2,
-                           witness=lambda fn: unstable_member(equation, fn))
+                           witness=lambda fn: unstable_member(equation, fn),
+                           start=(45 * HOUR, 0.35))      # stable, and few roots to count there
     data = region.as_json()
     for key in ("pieces", "unstable_pieces"):          # x: τg in hours, y: ℓ/ℓc
         for piece in data[key]:

@@ -133,14 +133,19 @@ def _witness(calls):
     return witness
 
 
-def test_a_witness_is_asked_before_a_set_is_called_stable(curves):
+def test_a_witness_leaves_the_region_unchanged(curves):
     """With a witness (here: the box search for a root with Re ω > 0) the region is the same;
-    the stable set is still counted (the witness finds nothing there)."""
+    the second counts of the unstable sets are the witness' roots, the stable set is counted."""
     calls = []
     plain = stable_region(_problem(), curves, count=box_count, columns=20)
     region = stable_region(_problem(), curves, count=box_count, columns=20, witness=_witness(calls))
     assert region.complete and list(region.stable) == list(plain.stable)
-    assert all(stable_closed_form(*args) for args in calls)
+    assert calls
+    for row in region.counts:
+        assert ("unstable_root" in row) == (not stable_closed_form(row["x"], row["y"])
+                                            and "unstable_roots" not in row)
+    assert all(row["unstable_roots"] == 0 for row in region.counts if "unstable_roots" in row
+               and stable_closed_form(row["x"], row["y"]))
 
 
 def test_a_witness_finds_a_set_the_crossings_call_stable_unstable():
