@@ -88,6 +88,8 @@ def near_zero_plot(data):
         ax.set_title(f"(a) rod-gravi roots near ω̂ = 0, ℓ = {data['ell_over_ell_c']} ℓc "
                      "(lines: asymptotic law)")
         ax.legend(fontsize=7, loc="upper left")
+        from matplotlib.ticker import NullFormatter
+        bx.xaxis.set_minor_formatter(NullFormatter())     # decade labels only: no overlaps
         bx.axhline(0.0, color="k", lw=0.6)
         bx.set_xlabel("Im ω̂ (dimensionless)")
         bx.set_ylabel("Re ω̂ / (Im ω̂)² (dimensionless)")

@@ -29,8 +29,10 @@ def test_family_figure_roots_follow_the_asymptotic_law_in_the_tail():
         assert gap[0] < 0.03 and np.all(np.diff(gap[:3]) > 0)
         assert abs(case["found"] - case["members_between"]) <= 2
         assert min(case["im"]) >= case["box"][2] and max(case["im"]) <= case["box"][3]
+    from figure_text import labels_without_units, text_overlaps
     fig = FIGURES["rods_near_zero"].plot(data)
     assert len(fig.axes) == 2 and fig.axes[0].lines
+    assert text_overlaps(fig) == [] and labels_without_units(fig) == []
     assert "asymptotic law" in FIGURES["rods_near_zero"].caption_for(data)
     plt.close(fig)
 
