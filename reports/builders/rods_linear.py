@@ -550,8 +550,7 @@ _METHOD_37 = ("continuation.boundaries.scan.stability_boundary in (τg, ℓ/ℓc
               "into intervals, one count (continuation.certificates.certify, as motility check) and "
               "the crossing directions decide them, and every interval called stable has a count "
               "of its own; an unstable member of the family found in its window decides a set at "
-              "small τg without a count. Those counts are lower bounds: the notch about each "
-              "singular point is excluded (certified: false).")
+              "small τg without a count.")
 
 
 def _register_37(panel: str, solid: str):

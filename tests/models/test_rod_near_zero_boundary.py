@@ -63,6 +63,19 @@ def _hopf_at(ell, tau0, xi0):
     raise AssertionError("Newton on the Hopf condition did not converge")
 
 
+def test_the_family_window_is_searched_in_double_precision(monkeypatch):
+    """The boundary's box searches skip the mpmath confirmation of each zero (it was 90-95 %
+    of the cost; in the window it moved no zero by more than 1e-14): no mpmath Newton runs
+    while a piece of the curve is traced."""
+    import continuation.roots.box as box
+    calls = []
+    original = box.newton_mp
+    monkeypatch.setattr(box, "newton_mp", lambda *a, **k: calls.append(a) or original(*a, **k))
+    near_zero_boundary(RodGravi().characteristic(), ("ell_over_ell_c", 0.55, 0.65),
+                       ("tau_g", 2.5 * HOUR, 5.0 * HOUR), scan=3, checks=1)
+    assert calls == []
+
+
 def test_gravi_boundary_near_ell_0_6_and_shooting():
     """A short piece of the curve (ℓ/ℓc 0.55-0.65, fast): τg_nz(0.6) measured 3.87 h, ξ = 0.332;
     the shooting function of (3.33) vanishes at iξ there."""
