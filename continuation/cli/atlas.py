@@ -85,8 +85,12 @@ def run_boundary(args) -> int:
     kinds = ["real" if c.kind == "real" else model.boundary_kind(equation, c) for c in curves]
     notes = {}
     problem = BoundaryProblem(equation, x=x, y=y, values={})
+    unresolved = []
     for kind, more, note in model.extra_boundaries(equation, x, y):
         notes[kind] = note
+        # a model's boundary that knows it falls short somewhere (e.g. a family member left
+        # unstable above the traced curves) makes the result incomplete
+        unresolved += list(getattr(more, "unresolved", ()))
         for c in more:
             if not any(covers(d, c, problem) or covers(c, d, problem) for d in curves):
                 curves = curves + [c]
@@ -106,9 +110,11 @@ def run_boundary(args) -> int:
     payload = {"model": model.name, "x": x[0], "y": y[0], "x_range": [x[1], x[2]], "y_range": [y[1], y[2]],
                "curves": [{**c.as_json(), "kind": k} for k, c in zip(kinds, curves)],
                "evaluations_per_point": [c.evaluations_per_point for c in curves],
-               "complete": scanned.complete, "failed_scan_lines": list(scanned.failures),
+               "complete": scanned.complete and not unresolved,
+               "failed_scan_lines": list(scanned.failures), "unresolved": unresolved,
                "partial_scan_lines": list(scanned.partial),
-               "stable_region": region if isinstance(region, dict) else _region_json(region, scanned)}
+               "stable_region": region if isinstance(region, dict) else
+               _region_json(region, scanned.complete and not unresolved)}
     if notes:
         payload["notes"] = notes
         payload["region"] = ("stable where every curve is crossed on its stable side: the flutter "
@@ -125,6 +131,8 @@ def run_boundary(args) -> int:
         for kind, note in notes.items():
             print(f"  {kind}: {note}")
         print(f"  stable region: {_region_line(region, scanned)}")
+        for line in unresolved:
+            print(f"  unresolved (the curves fall short there): {line}")
         for line in scanned.failures:
             print(f"  failed scan line (a curve may be missing): {line}")
         for line in scanned.partial:
@@ -142,11 +150,11 @@ def _stable_region(problem, curves, scanned):
         return {"error": f"stable region not computed: {exc}", "complete": False}
 
 
-def _region_json(region, scanned) -> dict:
+def _region_json(region, curves_complete: bool) -> dict:
     out = region.as_json()
     # the region is only as complete as the curves: a scan line that failed may hide one
-    out["curves_complete"] = bool(scanned.complete)
-    out["complete"] = bool(region.complete and scanned.complete)
+    out["curves_complete"] = bool(curves_complete)
+    out["complete"] = bool(region.complete and curves_complete)
     return out
 
 

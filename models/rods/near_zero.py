@@ -119,6 +119,22 @@ def unstable_member(equation, fn) -> complex | None:
     return best if best is not None and best.real > 0 else None
 
 
+#: rounds of tracing the members found unstable above the envelope (rod-pg at ℓ = 0.3 ℓc needs
+#: a few: each round's new member lies a little higher, 3.85, 3.92, 4.02 h, ...)
+ROUNDS = 4
+
+
+class NearZeroCurves(list):
+    """The family's curves; ``unresolved`` names the members still unstable above their
+    envelope after the last round (empty: the envelope passed every check)."""
+
+    unresolved: tuple = ()
+
+    @property
+    def complete(self) -> bool:
+        return not self.unresolved
+
+
 def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
                        values=None, *, x0: float | None = None, scan: int = 7,
                        scan_range: tuple[float, float] | None = None, members: int = 4,
@@ -135,12 +151,14 @@ def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
     upper envelope of the curves in y (for y = τg: larger growth times) — see
     :func:`envelope`.  The envelope is then checked at ``checks`` values of x: 2 % above it
     every root in the window must have Re ω̂ < 0; a member found unstable there is traced
-    too (from its own crossing at that x), and the check repeated once.
+    too (from its own crossing at that x), and the check repeated, ROUNDS times at most.
 
     Returns
     -------
-    list of BoundaryCurve
-        Distinct curves, first the one of the rightmost member at ``x0``.
+    NearZeroCurves
+        A list of distinct BoundaryCurve, first the one of the rightmost member at ``x0``;
+        ``unresolved`` says where a member is still unstable above their envelope after
+        ROUNDS rounds (the envelope is then too low there).
 
     Raises
     ------
@@ -196,17 +214,25 @@ def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
             starts.append(start)
     curves = [trace_boundary(problem, s, options) for s in starts]
     checked = {}
-    for _ in range(2):
+    for attempt in range(ROUNDS + 1):
         missed = _unstable_above(equation, problem, curves, checks, checked)
         if not missed:
             break
+        if attempt == ROUNDS:
+            # the curves must not read as the whole boundary: say where they fall short
+            out = NearZeroCurves(curves)
+            out.unresolved = tuple(
+                f"a member of the root family, ω̂ = {w:.6g}, is unstable at {problem.x.name} = "
+                f"{x_value:g}, {problem.y.name} = {y_value:g}, above the envelope of the curves "
+                f"traced (its crossing not traced after {ROUNDS} rounds)" for x_value, y_value, w in missed)
+            return out
         for x_value, y_value, w in missed:
             try:
                 start = find_start(problem, x=x_value, guess=(w.imag, y_value))
             except NumericalFailure:
                 continue
             curves.append(trace_boundary(problem, start, options))
-    return curves
+    return NearZeroCurves(curves)
 
 
 def _unstable_above(equation, problem, curves, checks: int, checked: dict) -> list:
@@ -261,7 +287,10 @@ def extra_boundaries(model, equation, x, y, values=None) -> list[tuple[str, list
         curves = near_zero_boundary(equation, x, y, values)
     except NumericalFailure as exc:
         return [("near_zero", [], f"root family that {where}: {exc}")]
-    return [("near_zero", curves, f"Hopf curves of the top members of the root family that {where}")]
+    note = f"Hopf curves of the top members of the root family that {where}"
+    if curves.unresolved:
+        note += "; incomplete: " + "; ".join(curves.unresolved)
+    return [("near_zero", curves, note)]
 
 
 #: rod-gravi: Hopf curves with every ξ below this are the family's (the flutter pair has

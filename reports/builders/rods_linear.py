@@ -302,8 +302,9 @@ def _distinct_curves(curves, widths):
 NEAR_ZERO_RANGES_H = {"gravi": ((1.0, 12.0), (2.0, 8.0)), "pg": ((3.6, 6.0), (3.6, 6.0))}
 
 
-def _near_zero_curves(model, case: str, quick: bool) -> list:
-    """The family's Hopf curves (models.rods.near_zero), turned into (τg, ℓ/ℓc)."""
+def _near_zero_curves(model, case: str, quick: bool) -> tuple[list, list]:
+    """The family's Hopf curves (models.rods.near_zero), turned into (τg, ℓ/ℓc), and where
+    they are known to fall short (members unstable above their envelope)."""
     from types import SimpleNamespace
     from models.rods.near_zero import near_zero_boundary
     (lo, hi), (scan_lo, scan_hi) = NEAR_ZERO_RANGES_H[case]
@@ -311,8 +312,9 @@ def _near_zero_curves(model, case: str, quick: bool) -> list:
                                 ("tau_g", lo * HOUR, hi * HOUR), scan=4 if quick else 6,
                                 scan_range=(scan_lo * HOUR, scan_hi * HOUR),
                                 checks=(3 if case == "gravi" else 0) if quick else 5)
-    return [SimpleNamespace(x=c.y, y=c.x, xi=c.xi, kind=c.kind, residual=c.residual,
-                            status=c.status) for c in curves]
+    swapped = [SimpleNamespace(x=c.y, y=c.x, xi=c.xi, kind=c.kind, residual=c.residual,
+                               status=c.status) for c in curves]
+    return swapped, list(curves.unresolved)
 
 
 def _takes_over(flutter, ell, env_h) -> dict | None:
@@ -381,7 +383,7 @@ def boundaries(quick: bool) -> dict:
     from models.rods.near_zero import envelope
     ell = np.linspace(0.3, 0.97, 135)
     for case, model, flutter in (("gravi", gravi_model, gravi_curves), ("pg", pg_model, pg_curves)):
-        traced = _near_zero_curves(model, case, quick)
+        traced, near_zero[f"{case}_unresolved"] = _near_zero_curves(model, case, quick)
         family, regions[case] = _true_region(model, flutter, traced, quick)
         near_zero[case] = [{k: v for k, v in _curve_json(c).items() if k != "status"} for c in family]
         # the family's boundary: the upper envelope in τg of its members' curves
@@ -520,6 +522,9 @@ def _region_sentence(d, solid: str) -> str:
         text += "; the near-zero boundary lies where flutter is already unstable"
     if not region["complete"]:
         text += "; the region is incomplete: " + "; ".join(region["disagreements"][:2])
+    unresolved = (d.get("near_zero") or {}).get(f"{solid}_unresolved")
+    if unresolved:
+        text += ("; the near-zero boundary falls short where " + "; ".join(unresolved[:2]))
     return text
 
 

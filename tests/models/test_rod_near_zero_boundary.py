@@ -289,3 +289,25 @@ def test_boundary_cli_stable_region_agrees_with_check(model, capsys, tmp_path):
             assert inside == (count == 0), (ell, tau_h, count)
             tested[inside] += 1
     assert tested[True] >= 3 and tested[False] >= 3
+
+
+def test_a_member_left_unstable_above_the_envelope_is_reported():
+    """rod-pg, ℓ/ℓc 0.3-0.97, τg 3.6-6 h: at ℓ = 0.3 ℓc each round of tracing finds a member a
+    little higher (3.85, 3.92, 4.02 h) and the last one's crossing is not traced: the curves
+    say so (``unresolved``) instead of reading as the whole boundary, and the member named is
+    a root with Re ω̂ > 0 there, above the envelope (Newton on (3.60) from it)."""
+    import re
+    from models.rods.near_zero import extra_boundaries
+    eq = RodPG().characteristic()
+    (kind, curves, note), = extra_boundaries(RodPG(), eq, ("ell_over_ell_c", 0.3, 0.97),
+                                             ("tau_g", 3.6 * HOUR, 6.0 * HOUR))
+    assert kind == "near_zero" and "incomplete: a member of the root family" in note
+    assert curves and not curves.complete
+    message = curves.unresolved[0]
+    omega = complex(re.search(r"ω̂ = ([^,]+),", message).group(1))
+    ell = float(re.search(r"ell_over_ell_c = ([0-9.]+)", message).group(1))
+    tau = float(re.search(r"tau_g = ([0-9.e+]+)", message).group(1))
+    assert tau > envelope(curves, np.array([ell]))[0]
+    here = eq.bind(ell_over_ell_c=ell, tau_g=tau)
+    root = newton(here.f, here.df, omega).omega
+    assert abs(root - omega) < 1e-5 and root.real > 0
