@@ -23,7 +23,8 @@ import functools
 import math
 
 from continuation.equation.characteristic import CharacteristicEquation
-from continuation.roots.box import roots_in_box
+from continuation.roots.box import RootOptions, roots_in_box
+from continuation.roots.precision import DOUBLE
 
 
 def _proprioceptive(omega, eta_gamma, rrp, rmp):
@@ -84,16 +85,54 @@ def family_window(equation, fn) -> tuple[float, float, float, float]:
     ℓ/ℓc 0.3-0.97, τg 2-6 h).  rod-pg: right of and below the zero s of a(ω̂) in the upper
     half-plane, Re s + 0.012 ≤ Re ω̂ ≤ Re s + 0.05, Im s − 0.05 ≤ Im ω̂ ≤ Im s (measured: the
     rightmost members at τg 3.6-4 h lie there, 0.02-0.04 from s; closer to s they are too
-    dense to separate).
+    dense to separate).  NumericalFailure for rod-pg where a(ω̂) has no such zero (large τg).
     """
     if equation.name.startswith("rod-pg"):
-        s = max((z for z in fn.singular_points() if z.imag > 0.05), key=lambda z: z.real)
+        tops = [z for z in fn.singular_points() if z.imag > 0.05]
+        if not tops:
+            from continuation.errors import NumericalFailure
+            raise NumericalFailure(f"{equation.name}: a(ω̂) has no zero with Im ω̂ > 0.05 at "
+                                   f"{fn.values}: no window of the family there")
+        s = max(tops, key=lambda z: z.real)
         return (s.real + 0.0123, s.real + 0.05, s.imag - 0.05, s.imag - 0.0011)
     return (-0.15, 0.5, 0.15, 0.7)
 
 
+#: the window's searches polish in double precision, without the mpmath confirmation of
+#: each zero (90-95 % of their cost): in the window, |ω̂| ≥ 0.15 from the singularity, the
+#: double-precision determinant gives the zeros that mpmath confirms to 1e-14 (measured for
+#: rod-gravi ℓ/ℓc 0.3-0.97, τg 1-8.5 h, and rod-pg τg 3.6-4.2 h); the zeros found are only
+#: starting guesses of the Hopf solver and signs of Re ω̂ at a 2 % margin in τg
+WINDOW_OPTIONS = RootOptions(precision=DOUBLE)
+
+
 def _family_roots(equation, fn) -> list[complex]:
-    return list(roots_in_box(fn, family_window(equation, fn)).omegas)
+    """Every zero in :func:`family_window` (winding count and Newton in double precision)."""
+    return list(roots_in_box(fn, family_window(equation, fn), WINDOW_OPTIONS).omegas)
+
+
+def unstable_member(equation, fn) -> complex | None:
+    """The rightmost root in :func:`family_window` when it has Re ω̂ > 0, else None (a
+    witness of instability; None says nothing about stability)."""
+    found = _family_roots(equation, fn)
+    best = max(found, key=lambda w: w.real, default=None)
+    return best if best is not None and best.real > 0 else None
+
+
+#: rounds of tracing the members found unstable above the envelope (rod-pg at ℓ = 0.3 ℓc needs
+#: a few: each round's new member lies a little higher, 3.85, 3.92, 4.02 h, ...)
+ROUNDS = 4
+
+
+class NearZeroCurves(list):
+    """The family's curves; ``unresolved`` names the members still unstable above their
+    envelope after the last round (empty: the envelope passed every check)."""
+
+    unresolved: tuple = ()
+
+    @property
+    def complete(self) -> bool:
+        return not self.unresolved
 
 
 def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, float, float],
@@ -112,12 +151,14 @@ def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
     upper envelope of the curves in y (for y = τg: larger growth times) — see
     :func:`envelope`.  The envelope is then checked at ``checks`` values of x: 2 % above it
     every root in the window must have Re ω̂ < 0; a member found unstable there is traced
-    too (from its own crossing at that x), and the check repeated once.
+    too (from its own crossing at that x), and the check repeated, ROUNDS times at most.
 
     Returns
     -------
-    list of BoundaryCurve
-        Distinct curves, first the one of the rightmost member at ``x0``.
+    NearZeroCurves
+        A list of distinct BoundaryCurve, first the one of the rightmost member at ``x0``;
+        ``unresolved`` says where a member is still unstable above their envelope after
+        ROUNDS rounds (the envelope is then too low there).
 
     Raises
     ------
@@ -172,21 +213,33 @@ def near_zero_boundary(equation, x: tuple[str, float, float], y: tuple[str, floa
         if all(abs(start.xi - s.xi) > 1e-4 for s in starts):
             starts.append(start)
     curves = [trace_boundary(problem, s, options) for s in starts]
-    for _ in range(2):
-        missed = _unstable_above(equation, problem, curves, checks)
+    checked = {}
+    for attempt in range(ROUNDS + 1):
+        missed = _unstable_above(equation, problem, curves, checks, checked)
         if not missed:
             break
+        if attempt == ROUNDS:
+            # the curves must not read as the whole boundary: say where they fall short
+            out = NearZeroCurves(curves)
+            out.unresolved = tuple(
+                f"a member of the root family, ω̂ = {w:.6g}, is unstable at {problem.x.name} = "
+                f"{x_value:g}, {problem.y.name} = {y_value:g}, above the envelope of the curves "
+                f"traced (its crossing not traced after {ROUNDS} rounds)" for x_value, y_value, w in missed)
+            return out
         for x_value, y_value, w in missed:
             try:
                 start = find_start(problem, x=x_value, guess=(w.imag, y_value))
             except NumericalFailure:
                 continue
             curves.append(trace_boundary(problem, start, options))
-    return curves
+    return NearZeroCurves(curves)
 
 
-def _unstable_above(equation, problem, curves, checks: int) -> list:
-    """(x, y, root) where a family root has Re ω̂ > 0 at 1.02 × the envelope's y."""
+def _unstable_above(equation, problem, curves, checks: int, checked: dict) -> list:
+    """(x, y, root) where a family root has Re ω̂ > 0 at 1.02 × the envelope's y.
+
+    ``checked`` maps (x, y) to the unstable roots found there: a point of an earlier round
+    whose envelope value no newly traced curve raised is not searched again."""
     import numpy as np
     from continuation.errors import NumericalFailure
     if checks < 1:
@@ -197,11 +250,14 @@ def _unstable_above(equation, problem, curves, checks: int) -> list:
     for x_value, y_value in zip(xs, ys):
         if not np.isfinite(y_value) or 1.02 * y_value > problem.y.hi:
             continue
-        try:
-            found = _family_roots(equation, problem.bind(float(x_value), 1.02 * float(y_value)))
-        except NumericalFailure:
-            continue
-        bad = [w for w in found if w.real > 0]
+        key = (float(x_value), 1.02 * float(y_value))
+        if key not in checked:
+            try:
+                found = _family_roots(equation, problem.bind(*key))
+            except NumericalFailure:
+                continue
+            checked[key] = [w for w in found if w.real > 0]
+        bad = checked[key]
         if bad:
             missed.append((float(x_value), 1.02 * float(y_value), max(bad, key=lambda w: w.real)))
     return missed
@@ -231,7 +287,10 @@ def extra_boundaries(model, equation, x, y, values=None) -> list[tuple[str, list
         curves = near_zero_boundary(equation, x, y, values)
     except NumericalFailure as exc:
         return [("near_zero", [], f"root family that {where}: {exc}")]
-    return [("near_zero", curves, f"Hopf curves of the top members of the root family that {where}")]
+    note = f"Hopf curves of the top members of the root family that {where}"
+    if curves.unresolved:
+        note += "; incomplete: " + "; ".join(curves.unresolved)
+    return [("near_zero", curves, note)]
 
 
 #: rod-gravi: Hopf curves with every ξ below this are the family's (the flutter pair has
