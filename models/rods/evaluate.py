@@ -329,7 +329,11 @@ def _exponents_mp(x0: complex, x1: complex):
     """(m, e^{e1 − m}, e^{e2 − m}) with e1 = −ζ0 + |Re ζ1|, e2 = |Re ζ0| − ζ1 evaluated from the
     double x0, x1 in 40-digit arithmetic, Im reduced mod 2π before rounding: the phases of
     the two products are then good to a few ulp even when |ζ| ~ 1e4 (where the double
-    exponents carry an error of ~|ζ|·1e-16, the dominant error of F)."""
+    exponents carry an error of ~|ζ|·1e-16, the dominant error of F).  With python-flint
+    installed the same 40 digits in ``arb`` (:func:`_exponents_acb`, ten times cheaper)."""
+    flint = _flint()
+    if flint is not None:
+        return _exponents_acb(flint, x0, x1)
     with mpmath.workdps(40):
         z0, z1 = mpmath.mpc(x0), mpmath.mpc(x1)
         zeta0 = mpmath.mpf(2) / 3 * z0 * mpmath.sqrt(z0)
@@ -367,6 +371,10 @@ def _airy_determinant_mp_bits(a, b, c, derivatives: bool = True, max_tries: int 
                               branch: int | None = None, extra_bits: int = 20):
     """:func:`airy_determinant_mp` starting with ``extra_bits`` guard bits; returns
     ``(values, bits)`` with the guard bits that sufficed (a good start for a nearby ω)."""
+    if _flint() is not None:
+        if branch is None:
+            branch = _least_cancelling_branch_acb(_flint(), a, b, c)
+        return _airy_determinant_acb_bits(a, b, c, derivatives, max_tries, branch, extra_bits)
     if branch is None:
         branch = _least_cancelling_branch_mp(a, b, c)
     extra = extra_bits
@@ -382,6 +390,88 @@ def _airy_determinant_mp_bits(a, b, c, derivatives: bool = True, max_tries: int 
         raise NumericalFailure(f"Airy determinant (mpmath): cancellation not resolved with "
                                f"{extra} extra bits; raise max_tries")
     return tuple(None if v is None else +v for v in values), extra
+
+
+@functools.lru_cache(maxsize=1)
+def _flint():
+    """The python-flint module (the ``certified`` extra), or None: where it is installed the
+    working-precision evaluator computes its Airy values in Arb's ball arithmetic, a hundred
+    times faster than mpmath's and with a rigorous error radius."""
+    try:
+        import flint
+    except ImportError:
+        return None
+    return flint
+
+
+def _to_mpf(x):
+    """The midpoint of an ``arb`` as an mpmath number (exact: mantissa and exponent)."""
+    man, exp = x.mid().man_exp()
+    return mpmath.mpf((int(man), int(exp)))
+
+
+def _to_mpc(z):
+    return mpmath.mpc(_to_mpf(z.real), _to_mpf(z.imag))
+
+
+def _airy_determinant_acb_bits(a, b, c, derivatives, max_tries, branch, extra_bits):
+    """:func:`_airy_determinant_mp_bits` in python-flint ``acb`` arithmetic.
+
+    The same formulas as :func:`_airy_determinant_mp` on the mpmath inputs (converted
+    exactly), at the working precision plus ``extra_bits``; the ball of F says how many bits
+    the cancelling products left, and the precision is raised until F is good to the working
+    precision (relative radius below 2^−prec).  Returns midpoints rounded to the working
+    precision, and the guard bits that sufficed."""
+    flint = _flint()
+    ctx = flint.ctx
+    saved = ctx.prec
+    target = mpmath.mp.prec
+    extra = int(extra_bits)
+    try:
+        for _ in range(max_tries):
+            ctx.prec = target + extra
+            values, magnitude = _airy_determinant_acb(flint, a, b, c, derivatives, branch)
+            F = values[0]
+            accuracy = F.rel_accuracy_bits()
+            if accuracy >= target + 2:
+                break
+            # bits lost to cancellation: what was asked minus what came out
+            lost = target + extra - max(accuracy, 0)
+            extra = 2 * extra if accuracy <= 0 and not F.is_finite() else lost + 30
+        else:
+            raise NumericalFailure(f"Airy determinant (ball arithmetic): cancellation not "
+                                   f"resolved with {extra} extra bits; raise max_tries")
+        out = tuple(None if v is None else _to_mpc(v) for v in values)
+    finally:
+        ctx.prec = saved
+    return tuple(None if v is None else +v for v in out), extra
+
+
+def _airy_determinant_acb(flint, a, b, c, derivatives, branch):
+    """:func:`_airy_determinant_mp` with ``acb`` balls at ``flint.ctx.prec`` bits."""
+    a, p, g, k, x0, x1 = _arguments_acb(flint, a, b, c, branch)
+    ai0, aip0, bi0, bip0 = x0.airy()
+    ai1, aip1, bi1, bip1 = x1.airy()
+    pk = p / k
+    u1, u2, v1, v2 = ai0 * bi1, bi0 * ai1, ai0 * bip1, bi0 * aip1
+    magnitude = abs(a) * (abs(pk) * (abs(u1) + abs(u2)) + abs(v1) + abs(v2))
+    psi = u1 - u2
+    dpsi = v1 - v2
+    G = pk * psi + dpsi
+    pi = flint.acb.pi()
+    F = pi * a * G
+    if not derivatives:
+        return (F, None, None, None), magnitude
+    psi_0 = aip0 * bi1 - bip0 * ai1
+    dpsi_0 = aip0 * bip1 - bip0 * aip1
+    dpsi_1 = x1 * psi
+    x_p = 2 * p / (k * k)
+    x1_k = -2 * p * p / (k * k * k)
+    x0_k = x1_k - 1
+    G_p = psi / k + pk * (psi_0 + dpsi) * x_p + (dpsi_0 + dpsi_1) * x_p
+    G_k = -pk / k * psi + pk * (psi_0 * x0_k + dpsi * x1_k) + dpsi_0 * x0_k + dpsi_1 * x1_k
+    G_g = G_k / (3 * k * k)
+    return (F, pi * (G - p * G_p - g * G_g), pi * G_p / 2, pi * G_g), magnitude
 
 
 def _arguments_mp(a, b, c, branch):
@@ -415,6 +505,74 @@ def _least_cancelling_branch_mp(a, b, c) -> int:
         return max(mpmath.re(-zeta0) + abs(mpmath.re(zeta1)),
                    abs(mpmath.re(zeta0)) - mpmath.re(zeta1))
     return min((0, 1, 2), key=exponent)
+
+
+def _exponents_acb(flint, x0: complex, x1: complex):
+    """:func:`_exponents_mp` in ``arb`` at the precision of 40 digits (136 bits)."""
+    ctx = flint.ctx
+    saved = ctx.prec
+    ctx.prec = _EXPONENT_BITS
+    try:
+        z0, z1 = flint.acb(x0), flint.acb(x1)
+        third2 = flint.arb(2) / 3
+        zeta0 = third2 * z0 * z0.sqrt()
+        zeta1 = third2 * z1 * z1.sqrt()
+        e1 = -zeta0 + abs(zeta1.real)
+        e2 = abs(zeta0.real) - zeta1
+        m = e1.real if e1.real.mid() >= e2.real.mid() else e2.real
+        two_pi = 2 * flint.arb.pi()
+        out = []
+        for e in (e1, e2):
+            turns = round(float((e.imag / two_pi).mid()))
+            phase = e.imag - two_pi * turns
+            out.append(cmath.exp(complex(float((e.real - m).mid()), float(phase.mid()))))
+        return float(m.mid()), out[0], out[1]
+    finally:
+        ctx.prec = saved
+
+
+#: the bits of mpmath's 40 digits (workdps(40))
+_EXPONENT_BITS = mpmath.libmp.dps_to_prec(40)
+
+
+def _least_cancelling_branch_acb(flint, a, b, c) -> int:
+    """:func:`_least_cancelling_branch_mp` in ``acb`` at the working precision."""
+    ctx = flint.ctx
+    saved = ctx.prec
+    ctx.prec = mpmath.mp.prec
+    try:
+        def exponent(branch):
+            *_, x0, x1 = _arguments_acb(flint, a, b, c, branch)
+            zeta0 = 2 * x0 * x0.sqrt() / 3
+            zeta1 = 2 * x1 * x1.sqrt() / 3
+            first = (-zeta0.real + abs(zeta1.real)).mid()
+            second = (abs(zeta0.real) - zeta1.real).mid()
+            return first if first >= second else second
+        return min((0, 1, 2), key=exponent)
+    finally:
+        ctx.prec = saved
+
+
+def _arguments_acb(flint, a, b, c, branch):
+    """:func:`_arguments_mp` in ``acb`` at ``flint.ctx.prec`` bits (inputs converted exactly
+    when the precision holds them)."""
+    acb = flint.acb
+    a, b, c = acb(mpmath.mpmathify(a)), acb(mpmath.mpmathify(b)), acb(mpmath.mpmathify(c))
+    if a.is_zero() or c.is_zero():
+        raise NumericalFailure("Airy determinant (ball arithmetic): a = 0 or c = 0")
+    if branch not in (0, 1, 2):
+        raise ValueError(f"branch must be 0, 1 or 2; got {branch!r}")
+    p = b / (2 * a)
+    g = c / a
+    if g.imag.is_zero():
+        gr = g.real
+        k = acb(gr.sgn() * abs(gr).root(3))
+    else:
+        k = g.root(3)        # the principal cube root, as g ** (1/3) in mpmath
+    if branch:
+        k = k * acb(flint.fmpq(2 if branch == 1 else -2, 3)).exp_pi_i()
+    x1 = p * p / (k * k)
+    return a, p, g, k, x1 - k, x1
 
 
 def _airy_determinant_mp(a, b, c, derivatives, branch=0):

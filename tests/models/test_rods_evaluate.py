@@ -260,3 +260,46 @@ def test_boundary_bracket_from_the_series_at_large_airy_arguments():
     with mpmath.workdps(40):
         ref = complex(fn.f_mp(0.0486 + 0.37j))
     assert abs(fn.f(0.0486 + 0.37j) - ref) < 1e-10 * abs(ref)
+
+
+# -- the working-precision evaluator in Arb balls (python-flint) against mpmath's ---------------
+def _without_flint(monkeypatch):
+    monkeypatch.setattr(evaluate, "_flint", lambda: None)
+
+
+def test_ball_route_equals_the_mpmath_route_where_the_products_cancel(monkeypatch):
+    """At τg = 1 h, ℓ/ℓc = 0.6 near ω = 0.25i the principal branch's Airy products are
+    ~e^{20000} and the double estimate fails on every branch (the working-precision route
+    is taken); the Arb route gives F and the partials to the working precision, as mpmath's."""
+    pytest.importorskip("flint")
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    coeff_mp = fn.equation.f.evaluators.coeff_mp
+    for omega in (0.25j, 0.0059 + 0.25j, 0.3594680549217858j, -0.42134130335583914j, 0.4 + 0.8j):
+        for dps in (20, 40):
+            with mpmath.workdps(dps):
+                a, b, c, *_ = coeff_mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in fn.args])
+                # the principal branch only where its products are moderate (near 0.25i they
+                # are ~e^{20000}: thousands of guard bits on either route)
+                for branch in ((None, 0) if abs(omega) > 0.5 else (None,)):
+                    ball = evaluate._airy_determinant_mp_bits(a, b, c, branch=branch)[0]
+                    with monkeypatch.context() as m:
+                        _without_flint(m)
+                        ref = evaluate._airy_determinant_mp_bits(a, b, c, branch=branch)[0]
+                    for x, y in zip(ball, ref):
+                        assert abs(x - y) <= mpmath.mpf(2) ** (8 - mpmath.mp.prec) * abs(y)
+
+
+def test_ball_exponents_equal_the_mpmath_ones(monkeypatch):
+    """The 40-digit exponents of the double route (e1 − m, e2 − m reduced mod 2π) from Arb
+    and from mpmath agree to rounding, up to |ζ| ~ 1e4."""
+    flint = pytest.importorskip("flint")
+    rng = np.random.default_rng(3)
+    for _ in range(40):
+        x1 = complex(*rng.uniform(-500, 500, 2))
+        x0 = x1 - complex(*rng.uniform(-3, 3, 2))
+        ball = evaluate._exponents_acb(flint, x0, x1)
+        with monkeypatch.context() as m:
+            _without_flint(m)
+            ref = evaluate._exponents_mp(x0, x1)
+        assert abs(ball[0] - ref[0]) <= 4e-16 * abs(ref[0])
+        assert abs(ball[1] - ref[1]) <= 1e-15 and abs(ball[2] - ref[2]) <= 1e-15
