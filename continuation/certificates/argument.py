@@ -87,7 +87,8 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
                    lipschitz: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
                    initial_points: int = 64, max_points: int = 200_000,
                    what: str = "Δ", log_f: Callable | None = None,
-                   dlog_f: Callable | None = None) -> Winding:
+                   dlog_f: Callable | None = None,
+                   log_f_and_dlog: Callable | None = None) -> Winding:
     """Winding number of ``f`` around 0 along the closed polygon ``vertices``.
 
     The partition is refined by the one winding core (:func:`continuation.roots.winding.refine`)
@@ -110,6 +111,10 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
         ω ↦ log Δ(ω) (any branch) and ω ↦ Δ'(ω)/Δ(ω): logarithmic mode (module docstring),
         for Δ beyond double range.  ``dlog_f`` takes the place of ``df``; ``lipschitz`` still
         bounds |Δ'| itself.
+    log_f_and_dlog : callable, optional
+        ``z -> (log Δ(z), Δ'/Δ(z))`` on an array of points at once (the same functions as
+        ``log_f``, ``dlog_f``, which then serve only as their scalar forms): each sample is
+        one call for the whole batch of a refinement round.
 
     Raises
     ------
@@ -122,7 +127,8 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
     if log_f is not None:
         test = LogLipschitzTest(_vectorised(log_f),
                                 dlog_f=_vectorised(dlog_f) if dlog_f is not None else None,
-                                lipschitz=lipschitz, what=f"log|{what}|")
+                                lipschitz=lipschitz, what=f"log|{what}|",
+                                log_f_and_dlog=log_f_and_dlog)
     elif f is None:
         raise ValueError("f: give the characteristic function (or log_f for logarithmic mode)")
     else:
@@ -164,9 +170,17 @@ def _integer(part, what: str) -> tuple[int, float]:
 
 def log_route(fn) -> dict:
     """``{"log_f": ..., "dlog_f": ...}`` for :func:`winding_number` when ``fn`` (a
-    BoundCharacteristic) has the model's log Δ, else ``{}`` (Δ itself is followed)."""
+    BoundCharacteristic) has the model's log Δ, else ``{}`` (Δ itself is followed).
+
+    When the model's ``log_f`` has an array form (``log_f.many(omegas, *params) -> (log Δ,
+    Δ'/Δ)``, the rods' vectorised Airy determinants) it is passed as ``log_f_and_dlog``."""
     if getattr(fn, "has_log", False):
-        return {"log_f": fn.log_f, "dlog_f": fn.dlog_f}
+        route = {"log_f": fn.log_f, "dlog_f": fn.dlog_f}
+        many = getattr(fn.equation.log_f, "many", None)
+        if many is not None:
+            args = fn.args
+            route["log_f_and_dlog"] = lambda z: many(z, *args)
+        return route
     return {}
 
 

@@ -379,15 +379,51 @@ class LipschitzTest:
 class LogLipschitzTest:
     """:class:`LipschitzTest` on log Δ, for Δ beyond double range: the change of argument is
     Im(log Δ(z2) − log Δ(z1)) reduced to (−π, π], and L·h < |Δ(z1)| is tested as a ratio,
-    |Δ'(z)|/|Δ(z1)| = |Δ'/Δ|(z)·exp(Re log Δ(z) − Re log Δ(z1)).  Neither needs Δ itself."""
+    |Δ'(z)|/|Δ(z1)| = |Δ'/Δ|(z)·exp(Re log Δ(z) − Re log Δ(z1)).  Neither needs Δ itself.
+
+    ``log_f_and_dlog`` (optional) gives both on an array in one call (the rods' vectorised
+    Airy determinants): then every point is evaluated once, its Δ'/Δ kept with its log Δ.
+    Either way the middle of a judged segment is remembered, so bisecting the segment there
+    does not evaluate it again."""
 
     def __init__(self, log_f: Callable, *, dlog_f: Callable | None = None,
-                 lipschitz: Callable | None = None, what: str = "log|Δ|"):
+                 lipschitz: Callable | None = None, what: str = "log|Δ|",
+                 log_f_and_dlog: Callable | None = None):
         self.log_f, self.dlog_f, self.lipschitz, self.what = log_f, dlog_f, lipschitz, what
+        self.pair = log_f_and_dlog
+        #: ω -> log Δ(ω) of the points sampled so far, and ω -> Δ'/Δ where known
+        self._logs: dict = {}
+        self._dlogs: dict = {}
 
     def sample(self, z):
-        z = np.array(z, dtype=complex)
-        return _finite(self.log_f(z), z, self.what)
+        logs = self._logs
+        fresh = [w for w in dict.fromkeys(z if isinstance(z, list) else z.tolist())
+                 if w not in logs]
+        if fresh:
+            points = np.array(fresh, dtype=complex)
+            try:
+                values, slopes = self.pair(points) if self.pair is not None else (None, None)
+            except ArithmeticError:
+                # a point the array form cannot take: the scalar forms say which, and why
+                values = slopes = None
+            if slopes is not None:
+                values = np.asarray(values, dtype=complex)
+                self._dlogs.update(zip(fresh, np.asarray(slopes, dtype=complex).tolist()))
+            else:
+                values = self.log_f(points)
+                if self.pair is not None:
+                    self._dlogs.update(zip(fresh, self.dlog_f(points).tolist()))
+            logs.update(zip(fresh, _finite(values, points, self.what)))
+        return [logs[w] for w in (z if isinstance(z, list) else z.tolist())]
+
+    def _dlog(self, z: np.ndarray) -> np.ndarray:
+        """Δ'/Δ at the points ``z`` (kept from the samples with ``log_f_and_dlog``)."""
+        if self.pair is not None:
+            dlogs = self._dlogs
+            return np.array([dlogs[w] for w in z.tolist()], dtype=complex)
+        return self.dlog_f(z)
+
+    # (with log_f_and_dlog, dlog_f is still needed: the scalar fallback of ``sample``)
 
     def size(self, samples):
         return np.array(samples, dtype=complex).real
@@ -402,10 +438,10 @@ class LogLipschitzTest:
                 # L h < |Δ(z1)|  ⇔  log(L h) < log|Δ(z1)|
                 return darg.tolist(), (np.log(self.lipschitz(z1, z2) * h) < l1.real).tolist()
             lm = np.array(self.sample(mid), dtype=complex)
-            if self.dlog_f is not None:
-                d_mid = np.abs(self.dlog_f(mid)) * np.exp(lm.real - l1.real)
+            if self.dlog_f is not None or self.pair is not None:
+                d_mid = np.abs(self._dlog(mid)) * np.exp(lm.real - l1.real)
                 ratio = SAFETY * np.maximum(d_mid, np.maximum(
-                    np.abs(self.dlog_f(z1)), np.abs(self.dlog_f(z2)) * np.exp(l2.real - l1.real)))
+                    np.abs(self._dlog(z1)), np.abs(self._dlog(z2)) * np.exp(l2.real - l1.real)))
             else:
                 # secant estimate on the two halves, relative to |Δ(z1)|
                 step = np.where(h > 0, 0.5 * h, 1.0)

@@ -694,9 +694,11 @@ class AiryEvaluators:
         ``coeff(omega, *params) -> (a, b, c, da, db, dc)`` in complex128 and in mpmath.
     """
 
-    def __init__(self, coeff: Coefficients, coeff_mp: Coefficients):
+    def __init__(self, coeff: Coefficients, coeff_mp: Coefficients,
+                 coeff_many: Coefficients | None = None):
         self.coeff = coeff
         self.coeff_mp = coeff_mp
+        self.coeff_many = coeff_many
         self._last = (None, None)
         self._extra_bits = 20
         self._mp_cached = functools.lru_cache(maxsize=1024)(self._mp_uncached)
@@ -784,18 +786,23 @@ class AiryEvaluators:
 
     def _log_uncached(self, omega: complex, *params):
         scaled = self._scaled(omega, params, strict=True)
-        if scaled is not None:
-            m, F, dF = scaled
-            log_F = m + cmath.log(F)
-            dlog = dF / F
-        else:
-            with mpmath.workdps(FALLBACK_DPS):
-                F_mp, dF_mp = self.f_and_df_mp(mpmath.mpc(omega),
-                                               *[mpmath.mpf(v) for v in params])
-                if F_mp == 0:
-                    raise NumericalFailure(f"Airy determinant vanishes at omega={omega} "
-                                           "(mpmath); log F is not defined on a root")
-                log_F, dlog = complex(mpmath.log(F_mp)), complex(dF_mp / F_mp)
+        if scaled is None:
+            return self._log_mp(omega, params)
+        m, F, dF = scaled
+        log_F = m + cmath.log(F)
+        dlog = dF / F
+        if not (cmath.isfinite(log_F) and cmath.isfinite(dlog)):
+            raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
+        return log_F, dlog
+
+    def _log_mp(self, omega: complex, params: tuple) -> tuple[complex, complex]:
+        """(log F, F'/F) from the working-precision evaluator at FALLBACK_DPS digits."""
+        with mpmath.workdps(FALLBACK_DPS):
+            F_mp, dF_mp = self.f_and_df_mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in params])
+            if F_mp == 0:
+                raise NumericalFailure(f"Airy determinant vanishes at omega={omega} "
+                                       "(mpmath); log F is not defined on a root")
+            log_F, dlog = complex(mpmath.log(F_mp)), complex(dF_mp / F_mp)
         if not (cmath.isfinite(log_F) and cmath.isfinite(dlog)):
             raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
         return log_F, dlog
@@ -803,6 +810,51 @@ class AiryEvaluators:
     def log_f_and_dlog(self, omega, *params) -> tuple[complex, complex]:
         """(log F, F'/F) in complex128 (see the class docstring)."""
         return self._log_cached(complex(omega), *[float(v) for v in params])
+
+    def log_f_and_dlog_many(self, omegas, *params) -> tuple[np.ndarray, np.ndarray]:
+        """(log F, F'/F) at every ω of an array, as :meth:`log_f_and_dlog` element by element.
+
+        The attempts of the strict double route (:meth:`_scaled`: each cube-root branch with
+        double exponents, then with 40-digit ones) run on arrays
+        (:func:`models.rods.evaluate_many.scaled_many`), each on the elements that no earlier
+        attempt passed; the rest go to the working-precision evaluator (NumericalFailure
+        where that fails too).  Same values, to rounding, at a fraction of the cost."""
+        from models.rods.evaluate_many import branch_order, scaled_many
+        z = np.asarray(omegas, dtype=complex)
+        shape = z.shape
+        z = z.ravel()
+        params = tuple(float(v) for v in params)
+        coefficients = self._coefficients_many(z, params)
+        order = branch_order(*coefficients[:3])
+        log_F = np.full(z.shape, np.nan, dtype=complex)
+        dlog = np.full(z.shape, np.nan, dtype=complex)
+        pending = np.arange(len(z))
+        for exact, j in ((exact, j) for exact in (False, True) for j in range(3)):
+            if not len(pending):
+                break
+            m, F, dF, err = scaled_many(*(x[pending] for x in coefficients),
+                                        order[j, pending], exact=exact)
+            with np.errstate(all="ignore"):
+                size = np.abs(F)
+                value, slope = m + np.log(F), dF / F
+                good = ((F != 0) & (size > 0) & (err <= CANCELLATION_TOL * size)
+                        & np.isfinite(value) & np.isfinite(slope))
+            log_F[pending[good]] = value[good]
+            dlog[pending[good]] = slope[good]
+            pending = pending[~good]
+        for i in pending.tolist():
+            log_F[i], dlog[i] = self._log_mp(complex(z[i]), params)
+        return log_F.reshape(shape), dlog.reshape(shape)
+
+    def _coefficients_many(self, z: np.ndarray, params: tuple) -> tuple:
+        """(a, b, c, a', b', c') as complex arrays: the model's array coefficients where it
+        has them, else its scalar ones element by element."""
+        if self.coeff_many is not None:
+            values = self.coeff_many(z, *params)
+            return tuple(np.broadcast_to(np.asarray(v, dtype=complex), z.shape) for v in values)
+        rows = [self.coeff(w, *params) for w in z.tolist()]
+        return tuple(np.array(column, dtype=complex) for column in zip(*rows)) if rows else \
+            tuple(np.empty(0, dtype=complex) for _ in range(6))
 
     def log_f(self, omega, *params) -> complex:
         return self.log_f_and_dlog(omega, *params)[0]
@@ -817,14 +869,17 @@ class AiryEvaluators:
         self._log_cached.cache_clear()
 
 
-def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
+def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients,
+                    coeff_many: Coefficients | None = None):
     """``(f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega)`` of an :class:`AiryEvaluators`.
 
     Plain functions for the fields of a characteristic equation; each carries its group's
     value-and-derivative call as ``.both`` (``f.both`` = :meth:`AiryEvaluators.f_and_df`,
-    ``f_mp.both``, ``log_f.both``) and ``log_f.cache_clear``; ``f.evaluators`` is the object.
+    ``f_mp.both``, ``log_f.both``), ``log_f.many`` the array call
+    (:meth:`AiryEvaluators.log_f_and_dlog_many`) and ``log_f.cache_clear``; ``f.evaluators``
+    is the object.  ``coeff_many`` (optional) is ``coeff`` on arrays of ω.
     """
-    ev = AiryEvaluators(coeff, coeff_mp)
+    ev = AiryEvaluators(coeff, coeff_mp, coeff_many)
 
     def f(omega, *params):
         return ev.f_and_df(omega, *params)[0]
@@ -847,6 +902,7 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
     f.both = ev.f_and_df
     f_mp.both = ev.f_and_df_mp
     log_f.both = ev.log_f_and_dlog
+    log_f.many = ev.log_f_and_dlog_many
     log_f.cache_clear = ev.cache_clear
     f.evaluators = ev
     return f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega

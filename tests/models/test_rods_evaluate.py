@@ -303,3 +303,74 @@ def test_ball_exponents_equal_the_mpmath_ones(monkeypatch):
             ref = evaluate._exponents_mp(x0, x1)
         assert abs(ball[0] - ref[0]) <= 4e-16 * abs(ref[0])
         assert abs(ball[1] - ref[1]) <= 1e-15 and abs(ball[2] - ref[2]) <= 1e-15
+
+
+# -- the double route over arrays (models/rods/evaluate_many.py) --------------------------------
+def _contour_points(fn, per_edge=60):
+    from continuation.certificates.certify import notched_contour
+    from continuation.roots.winding import partition
+    return partition(notched_contour(fn.unstable_radius(), 0.25), per_edge)
+
+
+@pytest.mark.parametrize("model, values", [
+    (RodGravi, {"tau_g": 3600.0, "ell_over_ell_c": 0.6}),      # products ~e^{20000}, fallbacks
+    (RodGravi, {"tau_g": 12000.0, "ell_over_ell_c": 0.97}),
+    (RodGravi, {"tau_g": 90000.0, "ell_over_ell_c": 0.3}),
+    (RodPG, {"ell_over_ell_c": 0.85}),
+])
+def test_array_route_equals_the_scalar_route_on_the_notched_contour(model, values):
+    """log F and F'/F from one array call equal the scalar route's, point by point, on the
+    contour of the certified count (double attempts, 40-digit exponents and working-precision
+    fallbacks all taken somewhere at τg = 1 h), and both equal the working-precision value."""
+    fn = model().characteristic().bind(values)
+    ev = fn.equation.f.evaluators
+    z = _contour_points(fn)
+    logs, slopes = fn.equation.log_f.many(z, *fn.args)
+    assert logs.shape == slopes.shape == z.shape
+    ev.cache_clear()
+    for w, log_F, dlog in zip(z.tolist(), logs.tolist(), slopes.tolist()):
+        ref_log, ref_dlog = ev.log_f_and_dlog(w, *fn.args)
+        assert abs(log_F.real - ref_log.real) < 1e-10 * max(1.0, abs(ref_log.real))
+        assert abs(cmath.phase(cmath.exp(1j * (log_F.imag - ref_log.imag)))) < 1e-9
+        assert abs(dlog - ref_dlog) < 1e-7 * abs(ref_dlog)
+    with mpmath.workdps(30):
+        for w, log_F in list(zip(z.tolist(), logs.tolist()))[::25]:
+            exact = complex(mpmath.log(fn.f_mp(w)))
+            assert abs(log_F.real - exact.real) < 1e-9 * max(1.0, abs(exact.real))
+            assert abs(cmath.phase(cmath.exp(1j * (log_F.imag - exact.imag)))) < 1e-8
+
+
+def test_array_route_sends_only_the_unresolved_points_to_working_precision(monkeypatch):
+    """At τg = 1 h, ℓ/ℓc = 0.6 some contour points fail every double attempt; exactly those
+    take the working-precision route, the others none."""
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    ev = fn.equation.f.evaluators
+    z = _contour_points(fn)
+    sent = []
+    original = type(ev)._log_mp
+    monkeypatch.setattr(type(ev), "_log_mp", lambda self, w, p: sent.append(w) or original(self, w, p))
+    ev.cache_clear()
+    fn.equation.log_f.many(z, *fn.args)
+    assert sent
+    unresolved = [w for w in z.tolist() if ev._scaled(w, fn.args, strict=True) is None]
+    assert sorted(sent, key=lambda w: (w.real, w.imag)) == \
+        sorted(unresolved, key=lambda w: (w.real, w.imag))
+
+
+def test_array_route_refuses_where_the_scalar_route_does():
+    """At the essential singularity ω = 0 (and next to it, where e^{1/ω} overflows) there is
+    no value: the array call raises as the scalar one does, and a winding through the array
+    route reports NumericalFailure naming the point, not a count."""
+    from continuation.certificates.argument import log_route, winding_number
+    fn = RodGravi().characteristic().bind(ell_over_ell_c=0.95)
+    ev = fn.equation.f.evaluators
+    for bad in (0j, 1e-300j):
+        with pytest.raises(ArithmeticError):
+            ev.log_f_and_dlog(bad, *fn.args)
+        with pytest.raises(ArithmeticError):
+            fn.equation.log_f.many(np.array([0.5j, bad]), *fn.args)
+    route = log_route(fn)
+    assert "log_f_and_dlog" in route
+    through_zero = np.array([0j, 0.1 - 0.1j, 0.1 + 0.1j, 0j])
+    with pytest.raises(NumericalFailure, match="cannot be evaluated"):
+        winding_number(None, through_zero, initial_points=2, **route)

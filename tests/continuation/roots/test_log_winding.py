@@ -82,3 +82,46 @@ def test_count_unstable_uses_log_route():
     assert cert.unstable_roots == 3 and cert.evidence["evaluation"].startswith("log")
     with pytest.raises(NumericalFailure, match="OverflowError.*supply log_f"):
         count_unstable(_equation(False).bind(), radius=2.0)   # exit 3 on the command line
+
+
+def test_array_pair_gives_the_same_partition_and_evaluates_each_point_once():
+    """log_f_and_dlog (one array call for log Δ and Δ'/Δ) gives the partition, the count and
+    the winding of the scalar log_f/dlog_f route; no point is evaluated twice, though each
+    judged segment's middle is sampled before the segment is bisected there."""
+    box = rectangle(0.0, 2.0, -2.0, 2.0)
+    scalar_calls = []
+
+    def log_f(z):
+        scalar_calls.append(z)
+        return _log(z)
+
+    plain = winding_number(None, box, log_f=log_f, dlog_f=_dlog)
+    seen = []
+
+    def pair(z):
+        seen.extend(z.tolist())
+        return (np.array([_log(w) for w in z.tolist()]), np.array([_dlog(w) for w in z.tolist()]))
+
+    paired = winding_number(None, box, log_f=_log, dlog_f=_dlog, log_f_and_dlog=pair)
+    assert paired.count == plain.count == 3
+    assert np.array_equal(paired.points, plain.points)
+    assert paired.raw == plain.raw
+    assert len(seen) == len(set(seen))
+    # the scalar route too evaluates each point once (the middles were evaluated twice)
+    scalar = [z for z in scalar_calls if isinstance(z, complex)]
+    assert len(scalar) == len(set(scalar)) and set(scalar) == set(seen)
+
+
+def test_array_pair_falls_back_to_the_scalar_forms_on_an_arithmetic_error():
+    """An array form that cannot take a point (OverflowError, ZeroDivisionError) hands the
+    batch to the scalar forms, whose failure is the NumericalFailure of the contract."""
+    box = rectangle(0.0, 1.2, -2.0, 2.0)          # 1.2 + 0.1i lies on the right edge
+
+    def pair(z):
+        raise ZeroDivisionError("complex division by zero")
+
+    ok = winding_number(None, rectangle(0.0, 2.0, -2.0, 2.0), log_f=_log, dlog_f=_dlog,
+                        log_f_and_dlog=pair)
+    assert ok.count == 3
+    with pytest.raises(NumericalFailure):
+        winding_number(None, box, log_f=_log, dlog_f=_dlog, log_f_and_dlog=pair, max_points=5000)
