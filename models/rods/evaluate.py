@@ -625,9 +625,13 @@ def _attempts(a: complex, b: complex, c: complex):
     of their products' size, smallest first: the least cancellation, hence the most accurate
     value (at small ℓ/ℓc and τg the principal branch cancels from e^{4000}; in rod-pg's left
     half plane from e^{11} to an error of 1e-10 where another branch gives 1e-15)."""
-    if a == 0 or c == 0 or _branch_exponent(a, b, c, 0) <= SMALL_PRODUCTS:
+    if a == 0 or c == 0:
         return _ATTEMPTS
-    order = sorted((0, 1, 2), key=lambda branch: _branch_exponent(a, b, c, branch))
+    first = _branch_exponent(a, b, c, 0)
+    if first <= SMALL_PRODUCTS:
+        return _ATTEMPTS
+    sizes = (first, _branch_exponent(a, b, c, 1), _branch_exponent(a, b, c, 2))
+    order = sorted((0, 1, 2), key=sizes.__getitem__)
     return tuple((exact, branch) for exact in (False, True) for branch in order)
 
 
@@ -661,6 +665,14 @@ def _times_exp(value: complex, m: float) -> complex:
 
 #: coefficient functions: ``coeff(omega, *params) -> (a, b, c, da, db, dc)`` (d/dω)
 Coefficients = Callable[..., tuple]
+
+
+def exp(omega):
+    """e^ω for the coefficient functions: ``cmath.exp`` of a number, ``numpy.exp`` of an array
+    (so that one formula serves the scalar route and :meth:`AiryEvaluators.log_f_and_dlog_many`)."""
+    if isinstance(omega, np.ndarray):
+        return np.exp(omega)
+    return cmath.exp(omega)
 
 
 class AiryEvaluators:
@@ -828,12 +840,16 @@ class AiryEvaluators:
         order = branch_order(*coefficients[:3])
         log_F = np.full(z.shape, np.nan, dtype=complex)
         dlog = np.full(z.shape, np.nan, dtype=complex)
-        pending = np.arange(len(z))
+        finite = np.logical_and.reduce([np.isfinite(x) for x in coefficients])
+        # points where a coefficient or an Airy argument is not finite (ω at or next to the
+        # essential singularity) take the scalar route whole: its value or its exception
+        odd = np.flatnonzero(~finite)
+        pending = np.flatnonzero(finite)
         for exact, j in ((exact, j) for exact in (False, True) for j in range(3)):
             if not len(pending):
                 break
-            m, F, dF, err = scaled_many(*(x[pending] for x in coefficients),
-                                        order[j, pending], exact=exact)
+            m, F, dF, err, ok = scaled_many(*(x[pending] for x in coefficients),
+                                            order[j, pending], exact=exact)
             with np.errstate(all="ignore"):
                 size = np.abs(F)
                 value, slope = m + np.log(F), dF / F
@@ -841,16 +857,20 @@ class AiryEvaluators:
                         & np.isfinite(value) & np.isfinite(slope))
             log_F[pending[good]] = value[good]
             dlog[pending[good]] = slope[good]
-            pending = pending[~good]
+            odd = np.concatenate([odd, pending[~ok]])
+            pending = pending[~good & ok]
         for i in pending.tolist():
             log_F[i], dlog[i] = self._log_mp(complex(z[i]), params)
+        for i in sorted(odd.tolist()):
+            log_F[i], dlog[i] = self.log_f_and_dlog(complex(z[i]), *params)
         return log_F.reshape(shape), dlog.reshape(shape)
 
     def _coefficients_many(self, z: np.ndarray, params: tuple) -> tuple:
         """(a, b, c, a', b', c') as complex arrays: the model's array coefficients where it
         has them, else its scalar ones element by element."""
         if self.coeff_many is not None:
-            values = self.coeff_many(z, *params)
+            with np.errstate(all="ignore"):   # ω = 0: inf or NaN, resolved by the scalar route
+                values = self.coeff_many(z, *params)
             return tuple(np.broadcast_to(np.asarray(v, dtype=complex), z.shape) for v in values)
         rows = [self.coeff(w, *params) for w in z.tolist()]
         return tuple(np.array(column, dtype=complex) for column in zip(*rows)) if rows else \

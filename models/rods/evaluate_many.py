@@ -100,10 +100,14 @@ def _exponents_double(x0, x1, x1_minus_x0, zeta0, zeta1):
 
 
 def _exponents_exact(x0, x1):
-    """:func:`models.rods.evaluate._exponents_mp` element by element (40 digits)."""
-    rows = [scalar._exponents_mp(u, v) for u, v in zip(x0.tolist(), x1.tolist())]
-    m, t1, t2 = (np.array(column) for column in zip(*rows))
-    return m, t1.astype(complex), t2.astype(complex), 2 * scalar.AIRY_EPS, 0.0
+    """:func:`models.rods.evaluate._exponents_mp` element by element (40 digits); NaN where
+    x0 or x1 is not finite."""
+    m = np.full(x0.shape, np.nan)
+    t1 = np.full(x0.shape, np.nan, dtype=complex)
+    t2 = np.full(x0.shape, np.nan, dtype=complex)
+    for i in np.flatnonzero(np.isfinite(x0) & np.isfinite(x1)).tolist():
+        m[i], t1[i], t2[i] = scalar._exponents_mp(complex(x0[i]), complex(x1[i]))
+    return m, t1, t2, 2 * scalar.AIRY_EPS, 0.0
 
 
 def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False):
@@ -113,7 +117,8 @@ def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False):
     ω-derivatives of the coefficients).
 
     Elements with a = 0 or c = 0 (where the scalar route raises) come out as NaN, like any
-    element whose arithmetic overflowed: the caller hands those to the scalar route."""
+    element whose arithmetic overflowed: the caller hands those to the scalar route.  The
+    last value returned says where x0 and x1 were finite."""
     with np.errstate(all="ignore"):
         degenerate = (a == 0) | (c == 0)
         a = np.where(degenerate, 1.0, a)
@@ -184,4 +189,4 @@ def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False):
         F_a = PI * (G - p * G_p - g * G_g)
         dF = F_a * da + F_b * db + F_c * dc
         F = np.where(degenerate, np.nan, F)
-    return m, F, dF, err
+    return m, F, dF, err, np.isfinite(x0) & np.isfinite(x1) & ~degenerate

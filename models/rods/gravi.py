@@ -11,7 +11,6 @@ the normalised boundary determinant F = π/(2 y^{1/3}) × (3.35).  The 3D linear
 """
 from __future__ import annotations
 
-import cmath
 import math
 
 import mpmath
@@ -19,7 +18,7 @@ import mpmath
 from continuation.equation.characteristic import CharacteristicEquation
 from models.rods import parameters as P
 from models.rods.common import RodModel
-from models.rods.evaluate import make_evaluators, robust_partials
+from models.rods.evaluate import exp, make_evaluators, robust_partials
 from models.rods import ball
 from models.rods.greenhill import alpha0, alpha0_bessel
 
@@ -38,7 +37,7 @@ def coefficients(omega, ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g)
     """(a, b, c) of (3.33) in the form a Θ'' + b Θ' + c(1−ŝ)Θ = 0, and their ω-derivatives."""
     y, mu, tau1, tau2 = groups(ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g)
     den = omega * (omega + tau1)
-    b = beta * mu * tau2 * cmath.exp(-omega) / den
+    b = beta * mu * tau2 * exp(-omega) / den
     db = -b * (1.0 + (2.0 * omega + tau1) / den)
     return 1.0, b, y, 0.0, db, 0.0
 
@@ -71,7 +70,8 @@ def _df_dtau_g(omega, ell_over_ell_c, tau_g, *rest):
     return -Fb * b / tau_g
 
 
-f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega = make_evaluators(coefficients, coefficients_mp)
+f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega = make_evaluators(
+    coefficients, coefficients_mp, coeff_many=coefficients)
 
 
 class RodGravi(RodModel):

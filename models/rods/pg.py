@@ -14,14 +14,12 @@ is ω times rod-gravi's F; for q = 0, β = 0 it reduces to a(ω), the quasi-poly
 """
 from __future__ import annotations
 
-import cmath
-
 import mpmath
 
 from continuation.equation.characteristic import CharacteristicEquation
 from models.rods import parameters as P
 from models.rods.common import RodModel
-from models.rods.evaluate import make_evaluators, robust_partials
+from models.rods.evaluate import exp, make_evaluators, robust_partials
 from models.rods import ball
 from models.rods.greenhill import alpha0, alpha0_bessel
 from models.rods.near_zero import pg_singular_points
@@ -38,9 +36,9 @@ def coefficients(omega, ell_over_ell_c, tau_g, tau_r, tau_m, tau_rp, tau_mp, bet
     gamma = tau_r / tau_g
     rm, rmp, rrp = tau_m / tau_r, tau_mp / tau_r, tau_rp / tau_r
     den_p = rmp * omega + 1.0
-    prop = eta * gamma * cmath.exp(-rrp * omega) / den_p
+    prop = eta * gamma * exp(-rrp * omega) / den_p
     den_g = rm * omega + 1.0
-    b = beta * mu * gamma * cmath.exp(-omega) / den_g
+    b = beta * mu * gamma * exp(-omega) / den_g
     a = omega + prop
     da = 1.0 - prop * (rrp + rmp / den_p)
     db = -b * (1.0 + rm / den_g)
@@ -77,7 +75,8 @@ def _df_dtau_g(omega, ell_over_ell_c, tau_g, *rest):
     return -(Fa * (a - omega) + Fb * b) / tau_g
 
 
-f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega = make_evaluators(coefficients, coefficients_mp)
+f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega = make_evaluators(
+    coefficients, coefficients_mp, coeff_many=coefficients)
 
 
 class RodPG(RodModel):
