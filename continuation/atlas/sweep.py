@@ -16,11 +16,14 @@ cores); ``"dask"`` (a ``dask.distributed.LocalCluster`` started for the call, on
 ``motility[dask]``, imported only when asked for.
 
 ``analysis`` must be picklable for the parallel executors: a module-level function or a
-``functools.partial`` of one.  Rows are normalised through JSON (numpy scalars become Python
+``functools.partial`` of one.  The parallel executors deal the points into chunks that each
+sample the whole grid (:func:`interleaved_chunks`), and run the analysis' ``prepare`` hook
+once per process (:func:`prepare`).  Rows are normalised through JSON (numpy scalars become Python
 numbers, NaN becomes null) so that what a sweep returns is what a resumed sweep reads back.
 """
 from __future__ import annotations
 
+import functools
 import itertools
 import json
 import math
@@ -41,7 +44,7 @@ from continuation.records import to_jsonable
 from continuation.validation import check_choice, check_int, check_real
 
 __all__ = ["grid", "sweep", "Sweep", "SweepOptions", "SweepResult", "point_key", "EXECUTORS",
-           "MAX_GRID_POINTS"]
+           "MAX_GRID_POINTS", "interleaved_chunks", "prepare"]
 
 EXECUTORS = ("serial", "processes", "dask", "dask:ADDRESS")
 
@@ -406,7 +409,7 @@ class Sweep:
                 return
             workers = options.max_workers or os.cpu_count() or 1
             size = options.chunksize or max(1, min(64, math.ceil(len(pending) / (8 * workers))))
-            chunks = [pending[k:k + size] for k in range(0, len(pending), size)]
+            chunks = interleaved_chunks(pending, size)
             if options.mode == "processes":
                 _run_processes(self.analysis, chunks, workers, options.record_errors, self.take,
                                self.failed)
@@ -483,8 +486,40 @@ def _check_executor(executor) -> str:
                      f"(e.g. dask:tcp://127.0.0.1:8786); got {executor!r}")
 
 
+def interleaved_chunks(items: Sequence, size: int) -> list[list]:
+    """``items`` dealt into ⌈len/size⌉ chunks of at most ``size``, chunk j taking every
+    n-th item from the j-th: each chunk samples the whole grid.
+
+    Costs vary smoothly over a grid (an atlas' first rows, at small τg, cost a hundred times
+    its last): consecutive chunks would put the dear rows into one task, which one worker
+    then runs while the others idle.  Dealt out, every chunk costs about the mean.
+    """
+    n = max(1, math.ceil(len(items) / size))
+    return [list(items[j::n]) for j in range(n) if items[j::n]]
+
+
+def prepare(analysis: Analysis) -> None:
+    """Run the analysis' preparation, if it has one: ``analysis.prepare()``, or for a
+    ``functools.partial`` of a function ``fn``, ``fn.prepare(*args, **keywords)`` with the
+    partial's arguments (imports, a model built once).
+
+    Called in the parent before the workers start, so that forked workers inherit what it
+    loaded, and as each worker's initializer (a no-op after the parent's, a once-per-process
+    cost where workers are spawned) — never once per task."""
+    if isinstance(analysis, functools.partial):
+        hook = getattr(analysis.func, "prepare", None)
+        if hook is not None:
+            hook(*analysis.args, **analysis.keywords)
+        return
+    hook = getattr(analysis, "prepare", None)
+    if callable(hook):
+        hook()
+
+
 def _run_processes(analysis, chunks, workers, record, take, failed) -> None:
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(chunks)))
+    prepare(analysis)
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(chunks)), initializer=prepare,
+                               initargs=(analysis,))
     try:
         futures = {pool.submit(_evaluate_chunk, analysis, chunk, record) for chunk in chunks}
         while futures:
@@ -530,6 +565,7 @@ def _run_dask(options: SweepOptions, analysis, chunks, workers, take, failed) ->
                                    f"{options.connect_timeout:g} s ({type(exc).__name__}); start "
                                    f"one (dask scheduler) or use --executor processes") from None
     try:
+        client.run(prepare, analysis)      # once per worker, not once per task
         futures = [client.submit(_evaluate_chunk, analysis, chunk, options.record_errors,
                                  pure=False) for chunk in chunks]
         stream = as_completed(futures)

@@ -179,6 +179,20 @@ def sweep_point(model_spec: str, settings: tuple, names: tuple, point: dict) -> 
                                 "certified", "rightmost_im", "method", "rightmost_failure")}
 
 
+def _prepare_sweep_point(model_spec: str, settings: tuple, names: tuple) -> None:
+    """What every :func:`sweep_point` call of a process needs first: the engine's modules
+    (scipy.optimize among them, ~1 s to import) and the model's equation, built once.  The
+    sweep runs it in the parent before its workers fork (:func:`continuation.atlas.sweep.prepare`),
+    so they inherit both instead of paying for them in their first task."""
+    import continuation.boundaries.scan  # noqa: F401  (point_analysis and what it imports)
+    import continuation.certificates.certify  # noqa: F401
+    import continuation.roots.box  # noqa: F401
+    _equation_for(model_spec, settings)
+
+
+sweep_point.prepare = _prepare_sweep_point
+
+
 def _swept_targets(model, axes) -> set[str]:
     """Every model parameter a grid axis sets: its name, its equation name, an alias' target."""
     names = set()

@@ -387,3 +387,43 @@ def test_sweep_object_and_options():
     assert result.rows == sweep(POINTS, pendulum_root, max_points=3).rows
     with pytest.raises(TypeError):
         sweep(POINTS, pendulum_root, no_such_option=1)
+
+
+# -- chunks and the per-process preparation of the parallel executors -------------------------
+def test_interleaved_chunks_deal_every_point_once_across_the_grid():
+    from continuation.atlas.sweep import interleaved_chunks
+    items = list(range(103))
+    for size in (1, 4, 10, 64, 200):
+        chunks = interleaved_chunks(items, size)
+        assert sorted(x for c in chunks for x in c) == items
+        assert all(0 < len(c) <= size for c in chunks)
+        assert len(chunks) == -(-len(items) // size)
+        if len(chunks) > 1:   # each chunk spans the grid: its first and last items are far apart
+            assert all(c[-1] - c[0] >= len(items) - 2 * len(chunks) for c in chunks if len(c) > 1)
+    assert interleaved_chunks([], 5) == []
+
+
+def _record_pid(point, log: str):
+    return {"pid": os.getpid(), "v": point["y"]}
+
+
+def _prepare_record(log: str) -> None:
+    with open(log, "a") as fh:
+        fh.write(f"{os.getpid()}\n")
+
+
+_record_pid.prepare = _prepare_record
+
+
+def test_prepare_runs_once_per_process_not_once_per_task(tmp_path):
+    """The hook of a partial's function runs with the partial's arguments in the parent and
+    once in each worker, however many tasks the workers take."""
+    log = tmp_path / "prepared"
+    points = [{"y": float(i)} for i in range(40)]
+    result = sweep(points, functools.partial(_record_pid, log=str(log)), executor="processes",
+                   max_workers=2, chunksize=2)
+    pids = log.read_text().split()
+    assert len(pids) == len(set(pids)) <= 3 and str(os.getpid()) in pids
+    workers = {row["pid"] for row in result.rows}
+    assert workers <= {int(p) for p in pids}
+    assert [row["v"] for row in result.rows] == [p["y"] for p in points]   # in point order
