@@ -173,15 +173,39 @@ def log_route(fn) -> dict:
     BoundCharacteristic) has the model's log Δ, else ``{}`` (Δ itself is followed).
 
     When the model's ``log_f`` has an array form (``log_f.many(omegas, *params) -> (log Δ,
-    Δ'/Δ)``, the rods' vectorised Airy determinants) it is passed as ``log_f_and_dlog``."""
+    Δ'/Δ)``, the rods' vectorised Airy determinants) it is passed as ``log_f_and_dlog``; that
+    form remembers its values, so the windings of one certificate that share edges (the
+    notch of :func:`continuation.certificates.certify.notched_contour` at R and at 2R)
+    evaluate them once."""
     if getattr(fn, "has_log", False):
         route = {"log_f": fn.log_f, "dlog_f": fn.dlog_f}
         many = getattr(fn.equation.log_f, "many", None)
         if many is not None:
-            args = fn.args
-            route["log_f_and_dlog"] = lambda z: many(z, *args)
+            route["log_f_and_dlog"] = _RememberedPairs(many, fn.args)
         return route
     return {}
+
+
+class _RememberedPairs:
+    """``z -> (log Δ(z), Δ'/Δ(z))`` on arrays through the model's ``many(z, *args)``, each
+    point evaluated once however often it is asked for (for one bound function: the values
+    depend on ω alone)."""
+
+    def __init__(self, many: Callable, args: tuple):
+        self.many, self.args = many, args
+        self.values: dict = {}
+
+    def __call__(self, z):
+        z = np.asarray(z, dtype=complex)
+        keys = z.tolist()
+        values = self.values
+        fresh = [w for w in dict.fromkeys(keys) if w not in values]
+        if fresh:
+            logs, slopes = self.many(np.array(fresh, dtype=complex), *self.args)
+            values.update(zip(fresh, zip(np.asarray(logs).tolist(), np.asarray(slopes).tolist())))
+        pairs = [values[w] for w in keys]
+        return (np.array([p[0] for p in pairs], dtype=complex),
+                np.array([p[1] for p in pairs], dtype=complex))
 
 
 def quasi_lipschitz(quasi: QuasiPolynomial) -> Callable:

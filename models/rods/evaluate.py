@@ -420,31 +420,36 @@ def _airy_determinant_acb_bits(a, b, c, derivatives, max_tries, branch, extra_bi
     The same formulas as :func:`_airy_determinant_mp` on the mpmath inputs (converted
     exactly), at the working precision plus ``extra_bits``; the ball of F says how many bits
     the cancelling products left, and the precision is raised until F is good to the working
-    precision (relative radius below 2^−prec).  Returns midpoints rounded to the working
-    precision, and the guard bits that sufficed."""
+    precision (relative radius below 2^−prec) (:func:`_airy_determinant_balls`).  Returns
+    midpoints rounded to the working precision, and the guard bits that sufficed."""
     flint = _flint()
-    ctx = flint.ctx
-    saved = ctx.prec
-    target = mpmath.mp.prec
-    extra = int(extra_bits)
+    saved = flint.ctx.prec
     try:
-        for _ in range(max_tries):
-            ctx.prec = target + extra
-            values, magnitude = _airy_determinant_acb(flint, a, b, c, derivatives, branch)
-            F = values[0]
-            accuracy = F.rel_accuracy_bits()
-            if accuracy >= target + 2:
-                break
-            # bits lost to cancellation: what was asked minus what came out
-            lost = target + extra - max(accuracy, 0)
-            extra = 2 * extra if accuracy <= 0 and not F.is_finite() else lost + 30
-        else:
-            raise NumericalFailure(f"Airy determinant (ball arithmetic): cancellation not "
-                                   f"resolved with {extra} extra bits; raise max_tries")
+        values, extra = _airy_determinant_balls(flint, a, b, c, derivatives, max_tries, branch,
+                                                extra_bits, mpmath.mp.prec)
         out = tuple(None if v is None else _to_mpc(v) for v in values)
     finally:
-        ctx.prec = saved
+        flint.ctx.prec = saved
     return tuple(None if v is None else +v for v in out), extra
+
+
+def _airy_determinant_balls(flint, a, b, c, derivatives, max_tries, branch, extra_bits,
+                            target: int):
+    """The balls (F, F_a, F_b, F_c) with F good to ``target`` bits, and the guard bits that
+    sufficed; leaves ``flint.ctx.prec`` at the precision used (the caller restores it)."""
+    extra = int(extra_bits)
+    for _ in range(max_tries):
+        flint.ctx.prec = target + extra
+        values, magnitude = _airy_determinant_acb(flint, a, b, c, derivatives, branch)
+        F = values[0]
+        accuracy = F.rel_accuracy_bits()
+        if accuracy >= target + 2:
+            return values, extra
+        # bits lost to cancellation: what was asked minus what came out
+        lost = target + extra - max(accuracy, 0)
+        extra = 2 * extra if accuracy <= 0 and not F.is_finite() else lost + 30
+    raise NumericalFailure(f"Airy determinant (ball arithmetic): cancellation not resolved "
+                           f"with {extra} extra bits; raise max_tries")
 
 
 def _airy_determinant_acb(flint, a, b, c, derivatives, branch):
@@ -808,13 +813,41 @@ class AiryEvaluators:
         return log_F, dlog
 
     def _log_mp(self, omega: complex, params: tuple) -> tuple[complex, complex]:
-        """(log F, F'/F) from the working-precision evaluator at FALLBACK_DPS digits."""
+        """(log F, F'/F) from the working-precision evaluator at FALLBACK_DPS digits (in Arb
+        balls throughout where python-flint is installed, :meth:`_log_ball`)."""
+        flint = _flint()
+        if flint is not None:
+            return self._log_ball(flint, omega, params)
         with mpmath.workdps(FALLBACK_DPS):
             F_mp, dF_mp = self.f_and_df_mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in params])
             if F_mp == 0:
                 raise NumericalFailure(f"Airy determinant vanishes at omega={omega} "
                                        "(mpmath); log F is not defined on a root")
             log_F, dlog = complex(mpmath.log(F_mp)), complex(dF_mp / F_mp)
+        if not (cmath.isfinite(log_F) and cmath.isfinite(dlog)):
+            raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
+        return log_F, dlog
+
+    def _log_ball(self, flint, omega: complex, params: tuple) -> tuple[complex, complex]:
+        """:meth:`_log_mp` with F, its partials, dF/dω, log F and F'/F all in ``acb`` (F good
+        to the FALLBACK_DPS digits, as there; only the coefficients come from mpmath)."""
+        saved = flint.ctx.prec
+        try:
+            with mpmath.workdps(FALLBACK_DPS):
+                a, b, c, da, db, dc = self.coeff_mp(mpmath.mpc(omega),
+                                                    *[mpmath.mpf(v) for v in params])
+                branch = _least_cancelling_branch_acb(flint, a, b, c)
+                (F, Fa, Fb, Fc), self._extra_bits = _airy_determinant_balls(
+                    flint, a, b, c, True, 8, branch, min(self._extra_bits, 256), mpmath.mp.prec)
+                acb = flint.acb
+                dF = (Fa * acb(mpmath.mpmathify(da)) + Fb * acb(mpmath.mpmathify(db))
+                      + Fc * acb(mpmath.mpmathify(dc)))
+                if F.contains(0):
+                    raise NumericalFailure(f"Airy determinant vanishes at omega={omega} "
+                                           "(ball arithmetic); log F is not defined on a root")
+                log_F, dlog = complex(F.log().mid()), complex((dF / F).mid())
+        finally:
+            flint.ctx.prec = saved
         if not (cmath.isfinite(log_F) and cmath.isfinite(dlog)):
             raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
         return log_F, dlog

@@ -150,3 +150,31 @@ def test_sweep_over_grid_with_one_hour_has_no_failures(tmp_path):
     counts = {(r["tau_g"], r["ell_over_ell_c"]): r["unstable_roots"] for r in result.rows}
     # at 1 h, 6 on the notched contour and 20 members of the near-zero family inside the notch
     assert counts[(HOUR, 0.3)] == 26 and counts[(2 * HOUR, 0.3)] == 0
+
+
+def test_windings_of_one_certificate_share_the_notch_samples(monkeypatch):
+    """The R and 2R windings of the notched count share the notch's three edges: through one
+    log_route their points are evaluated once (the counts and partitions are unchanged)."""
+    from continuation.certificates.argument import log_route, winding_number
+    from continuation.certificates.certify import notched_contour
+    from models.rods.gravi import RodGravi
+    fn = RodGravi().characteristic().bind(tau_g=50000.0, ell_over_ell_c=0.9)
+    evaluated = []
+    many = fn.equation.log_f.many
+    monkeypatch.setattr(fn.equation.log_f, "many",
+                        lambda z, *a: evaluated.append(len(z)) or many(z, *a))
+    radius = fn.unstable_radius()
+
+    def both(route_for):
+        return [winding_number(None, notched_contour(r, 0.25), **route_for())
+                for r in (radius, 2 * radius)]
+
+    evaluated.clear()
+    separate = both(lambda: log_route(fn))
+    alone = sum(evaluated)
+    shared_route = log_route(fn)
+    evaluated.clear()
+    shared = both(lambda: shared_route)
+    assert [w.count for w in shared] == [w.count for w in separate]
+    assert all(np.array_equal(a.points, b.points) for a, b in zip(shared, separate))
+    assert sum(evaluated) <= alone - 3 * 64     # the notch edges' starting samples at least

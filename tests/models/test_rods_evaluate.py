@@ -374,3 +374,19 @@ def test_array_route_refuses_where_the_scalar_route_does():
     through_zero = np.array([0j, 0.1 - 0.1j, 0.1 + 0.1j, 0j])
     with pytest.raises(NumericalFailure, match="cannot be evaluated"):
         winding_number(None, through_zero, initial_points=2, **route)
+
+
+def test_log_in_balls_equals_the_mpmath_log(monkeypatch):
+    """log F and F'/F of the working-precision fallback, in Arb balls and in mpmath, at
+    points of the notched contour at τg = 1 h where the double route fails."""
+    flint = pytest.importorskip("flint")
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.97)
+    ev = fn.equation.f.evaluators
+    for omega in (0.26j, 0.05 + 0.25j, 0.25 + 0.1j, 0.25 - 0.2j, 0.31j, -0.45j):
+        ball = ev._log_ball(flint, omega, fn.args)
+        with monkeypatch.context() as m:
+            _without_flint(m)
+            ev.cache_clear()
+            ref = ev._log_mp(omega, fn.args)
+        assert abs(ball[0] - ref[0]) <= 1e-15 * max(1.0, abs(ref[0]))
+        assert abs(ball[1] - ref[1]) <= 1e-14 * abs(ref[1])
