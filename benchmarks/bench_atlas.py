@@ -7,13 +7,25 @@ a temporary directory.  The cases use 20 x 20 and 40 x 40 and report the rate (t
 100 x 100 atlas is ~6 times the 40 x 40 case); ``on_failure="record"``, and the summary counts
 rows that failed, so a fast run that fails shows.
 
+A revision of the engine can be timed beside the current one on the same 20 x 20 grid, in the
+same run: with ``MOTILITY_BENCH_ATLAS_REVISION=<git revision>`` the group ``rod-gravi atlas
+20x20 vs revision`` runs that revision (``git archive`` into a temporary directory, swept in a
+child process with the revision first on ``sys.path``) and the current code the same way,
+serial and with 2 processes, interleaved; the summary of each gives the rows' digest, so
+that two revisions that differ in a row show it.
+
 Run: ``.venv/bin/python benchmarks/bench_atlas.py`` (one timed run per case, no warm-up run:
 the cases are long) — or through the harness (one warm-up run first, so twice as long).
 """
 from __future__ import annotations
 
+import atexit
 import functools
 import importlib.util
+import json
+import os
+import shutil
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -58,8 +70,71 @@ def summary(result) -> str:
     return f"{result.total} points, {result.rate:.1f} pt/s, rows by unstable count {counts}"
 
 
-def _cases():
+ROOT = Path(__file__).resolve().parents[1]
+#: a git revision to time beside the current code (environment), or None
+REVISION = os.environ.get("MOTILITY_BENCH_ATLAS_REVISION") or None
+#: the sweep a child process runs: grid, executor and output from argv, rows digested
+_CHILD = """
+import functools, hashlib, json, sys
+from continuation.cli.atlas import sweep_point
+from continuation.atlas.sweep import grid, sweep
+n, executor = int(sys.argv[1]), sys.argv[2]
+analysis = functools.partial(sweep_point, "rod-gravi", (),
+                             (("tau_g", "tau_g"), ("ell_over_ell_c", "ell_over_ell_c")))
+result = sweep(grid(tau_g=(3600.0, 180000.0, n), ell_over_ell_c=(0.3, 0.97, n)), analysis,
+               executor=executor, max_workers=2, on_failure="record", progress=False)
+keys = ("unstable_roots", "unstable_roots_lower_bound", "certified", "error")
+rows = [[r.get(k) for k in keys] + [None if r.get("spectral_abscissa") is None
+                                    else round(r["spectral_abscissa"], 10)] for r in result.rows]
+print(json.dumps({"points": result.total, "failed": sum(bool(r.get("error")) for r in result.rows),
+                  "digest": hashlib.sha256(json.dumps(rows).encode()).hexdigest()[:12]}))
+"""
+
+
+def _source_tree(revision: str | None) -> Path:
+    """The engine at ``revision`` (git archive into a temporary directory), or this checkout."""
+    if revision is None:
+        return ROOT
+    target = Path(tempfile.mkdtemp(prefix="motility-bench-revision-"))
+    atexit.register(shutil.rmtree, target, ignore_errors=True)
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", revision],
+                             capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(target)], input=archive, check=True)
+    return target
+
+
+def run_in_child(tree: Path, n: int, executor: str):
+    """The 20 x 20 sweep of the engine in ``tree``, in a fresh process (its own imports)."""
+    def call():
+        env = dict(os.environ, PYTHONPATH=str(tree))
+        out = subprocess.run([sys.executable, "-c", _CHILD, str(n), executor], env=env,
+                             capture_output=True, text=True, check=True, cwd=tempfile.gettempdir())
+        return json.loads(out.stdout.strip().splitlines()[-1])
+    return call
+
+
+def child_summary(result) -> str:
+    return (f"{result['points']} points, {result['failed']} failed, rows digest "
+            f"{result['digest']}")
+
+
+def _revision_cases():
+    if REVISION is None:
+        return []
+    trees = {"current": ROOT, REVISION: _source_tree(REVISION)}
     cases = []
+    for executor in ("serial", "processes"):
+        for label, tree in trees.items():
+            cases.append(Case("rod-gravi atlas 20x20 vs revision",
+                              f"{label}, {executor}" + (" (2)" if executor == "processes" else ""),
+                              run_in_child(tree, 20, executor),
+                              baseline=label == REVISION and executor == "serial",
+                              summary=child_summary, repeats=1))
+    return cases
+
+
+def _cases():
+    cases = _revision_cases()
     for n, executors in ((20, ("serial", "processes", "dask")), (40, ("serial", "processes", "dask"))):
         for executor in executors:
             if executor == "dask" and not HAVE_DASK:
