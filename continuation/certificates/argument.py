@@ -113,8 +113,8 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
         bounds |Δ'| itself.
     log_f_and_dlog : callable, optional
         ``z -> (log Δ(z), Δ'/Δ(z))`` on an array of points at once (the same functions as
-        ``log_f``, ``dlog_f``, which then serve only as their scalar forms): each sample is
-        one call for the whole batch of a refinement round.
+        ``log_f``, ``dlog_f``, both required with it, which then serve as its scalar forms):
+        each sample is one call for the whole batch of a refinement round.
 
     Raises
     ------

@@ -382,13 +382,17 @@ class LogLipschitzTest:
     |Δ'(z)|/|Δ(z1)| = |Δ'/Δ|(z)·exp(Re log Δ(z) − Re log Δ(z1)).  Neither needs Δ itself.
 
     ``log_f_and_dlog`` (optional) gives both on an array in one call (the rods' vectorised
-    Airy determinants): then every point is evaluated once, its Δ'/Δ kept with its log Δ.
+    Airy determinants): then every point is evaluated once, its Δ'/Δ kept with its log Δ;
+    ``log_f`` and ``dlog_f`` stay its scalar forms, taken for a batch the array form raises
+    an ArithmeticError on.
     Either way the middle of a judged segment is remembered, so bisecting the segment there
     does not evaluate it again."""
 
     def __init__(self, log_f: Callable, *, dlog_f: Callable | None = None,
                  lipschitz: Callable | None = None, what: str = "log|Δ|",
                  log_f_and_dlog: Callable | None = None):
+        if log_f_and_dlog is not None and dlog_f is None:
+            raise ValueError("dlog_f: give the scalar form of Δ'/Δ with log_f_and_dlog")
         self.log_f, self.dlog_f, self.lipschitz, self.what = log_f, dlog_f, lipschitz, what
         self.pair = log_f_and_dlog
         #: ω -> log Δ(ω) of the points sampled so far, and ω -> Δ'/Δ where known
@@ -422,8 +426,6 @@ class LogLipschitzTest:
             dlogs = self._dlogs
             return np.array([dlogs[w] for w in z.tolist()], dtype=complex)
         return self.dlog_f(z)
-
-    # (with log_f_and_dlog, dlog_f is still needed: the scalar fallback of ``sample``)
 
     def size(self, samples):
         return np.array(samples, dtype=complex).real

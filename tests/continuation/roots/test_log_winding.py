@@ -125,3 +125,9 @@ def test_array_pair_falls_back_to_the_scalar_forms_on_an_arithmetic_error():
     assert ok.count == 3
     with pytest.raises(NumericalFailure):
         winding_number(None, box, log_f=_log, dlog_f=_dlog, log_f_and_dlog=pair, max_points=5000)
+
+
+def test_array_pair_needs_the_scalar_derivative():
+    with pytest.raises(ValueError, match="dlog_f"):
+        winding_number(None, rectangle(0.0, 2.0, -2.0, 2.0), log_f=_log,
+                       log_f_and_dlog=lambda z: (z, z))
