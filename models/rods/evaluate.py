@@ -28,7 +28,10 @@ products compared with |F| and with |∂F/∂ω|) decides, in the model evaluato
 (:class:`AiryEvaluators`), whether the double value is used: the three cube-root branches
 are tried (they rotate x by ±120°, out of the sectors where Ai and Bi both grow), all three
 with double exponents first, then with the exponents in 40 digits (:func:`_exponents_mp`),
-then mpmath with precision raised by the measured cancellation.
+then mpmath with precision raised by the measured cancellation (the same formulas in Arb
+balls where python-flint is installed: a hundred times faster, the ball radius saying when
+the precision suffices).  On arrays of ω (the contours of the certified counts) the same
+attempts run element by element in numpy (:mod:`models.rods.evaluate_many`).
 
 At small τg and ℓ/ℓc the principal branch's products reach e^{20000} near ω = 0 and cancel
 to |F| ~ e^{3} (on the notched contours of τg = 15 min … 1 h, max log|F| is 9.5 … 63): the
@@ -406,8 +409,8 @@ def _flint():
 
 def _to_mpf(x):
     """The midpoint of an ``arb`` as an mpmath number (exact: mantissa and exponent)."""
-    man, exp = x.mid().man_exp()
-    return mpmath.mpf((int(man), int(exp)))
+    mantissa, exponent = x.mid().man_exp()
+    return mpmath.mpf((int(mantissa), int(exponent)))
 
 
 def _to_mpc(z):
