@@ -335,7 +335,7 @@ def _exponents_mp(x0: complex, x1: complex):
     exponents carry an error of ~|ζ|·1e-16, the dominant error of F).  With python-flint
     installed the same 40 digits in ``arb`` (:func:`_exponents_acb`, ten times cheaper)."""
     flint = _flint()
-    if flint is not None:
+    if flint is not None and cmath.isfinite(x0) and cmath.isfinite(x1):
         return _exponents_acb(flint, x0, x1)
     with mpmath.workdps(40):
         z0, z1 = mpmath.mpc(x0), mpmath.mpc(x1)

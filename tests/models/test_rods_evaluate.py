@@ -1,5 +1,6 @@
 """Airy determinant evaluation: derivatives, branches, scaling, mpmath (models/rods/evaluate.py)."""
 import cmath
+import math
 
 import mpmath
 import numpy as np
@@ -390,3 +391,12 @@ def test_log_in_balls_equals_the_mpmath_log(monkeypatch):
             ref = ev._log_mp(omega, fn.args)
         assert abs(ball[0] - ref[0]) <= 1e-15 * max(1.0, abs(ref[0]))
         assert abs(ball[1] - ref[1]) <= 1e-14 * abs(ref[1])
+
+
+def test_exponents_of_non_finite_arguments_are_nan_not_an_exception():
+    """Regression: a Newton iterate at τg ≈ 5 h overflowed to x1 = NaN; the 40-digit
+    exponents in Arb raised ValueError (NaN to integer) where mpmath's gave NaN, which the
+    cancellation test rejects, so the sweep point failed instead of going on."""
+    pytest.importorskip("flint")
+    m, t1, t2 = evaluate._exponents_mp(complex("nan+nanj"), 1.0 + 2.0j)
+    assert math.isnan(m) or cmath.isnan(t1) or cmath.isnan(t2)
