@@ -394,8 +394,9 @@ def test_log_in_balls_equals_the_mpmath_log(monkeypatch):
 
 
 def test_exponents_of_non_finite_arguments_are_nan_not_an_exception():
-    """Regression: a Newton iterate at τg ≈ 5 h overflowed to x1 = NaN; the 40-digit
-    exponents in Arb raised ValueError (NaN to integer) where mpmath's gave NaN, which the
+    """Regression: in the sweep over τg = 10-50 h, ℓ/ℓc = 0.8-0.97 (tests/test_atlas_rods.py)
+    a Newton iterate of the box search reached a NaN Airy argument; the 40-digit exponents
+    in Arb raised ValueError (NaN to integer) where mpmath's gave NaN, which the
     cancellation test rejects, so the sweep point failed instead of going on."""
     pytest.importorskip("flint")
     m, t1, t2 = evaluate._exponents_mp(complex("nan+nanj"), 1.0 + 2.0j)
