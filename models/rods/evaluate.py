@@ -175,6 +175,12 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     zeta0 = (2.0 / 3.0) * x0 * cmath.sqrt(x0)
     zeta1 = (2.0 / 3.0) * x1 * cmath.sqrt(x1)
     size = abs(zeta0) + abs(zeta1)
+    if not math.isfinite(size):
+        # |x| ≳ 1e205 (a Newton iterate far out in the left half plane, where e^{−ω} in the
+        # coefficients is ~e^{300}): the exponents themselves overflow
+        raise NumericalFailure(f"Airy determinant: the Airy exponents overflow at x1 = "
+                               f"{x1:.3g} (|F| ~ e^{{{size:g}}}); ω is too far from the "
+                               "region the evaluator serves")
     if exact_exponents is None:
         exact_exponents = size > EXACT_EXPONENTS_ABOVE
     # x0 = fl(x1 − k) is off the exact x1 − k by δ0 (exactly representable, TwoSum), and F

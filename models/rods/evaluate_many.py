@@ -118,7 +118,8 @@ def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False):
 
     Elements with a = 0 or c = 0 (where the scalar route raises) come out as NaN, like any
     element whose arithmetic overflowed: the caller hands those to the scalar route.  The
-    last value returned says where x0 and x1 were finite."""
+    last value returned says where the exponents ζ0, ζ1 were finite (elsewhere the scalar
+    route refuses the point)."""
     with np.errstate(all="ignore"):
         degenerate = (a == 0) | (c == 0)
         a = np.where(degenerate, 1.0, a)
@@ -189,4 +190,5 @@ def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False):
         F_a = PI * (G - p * G_p - g * G_g)
         dF = F_a * da + F_b * db + F_c * dc
         F = np.where(degenerate, np.nan, F)
-    return m, F, dF, err, np.isfinite(x0) & np.isfinite(x1) & ~degenerate
+    finite = np.isfinite(np.abs(zeta0) + np.abs(zeta1)) & ~degenerate
+    return m, F, dF, err, finite

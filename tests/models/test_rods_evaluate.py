@@ -401,3 +401,20 @@ def test_exponents_of_non_finite_arguments_are_nan_not_an_exception():
     pytest.importorskip("flint")
     m, t1, t2 = evaluate._exponents_mp(complex("nan+nanj"), 1.0 + 2.0j)
     assert math.isnan(m) or cmath.isnan(t1) or cmath.isnan(t2)
+
+
+def test_overflowing_exponents_are_a_numerical_failure():
+    """Regression: at τg = 50021 s, ℓ/ℓc = 0.7584 the box search's Newton iterate from 1.65i
+    reached Re ω ≈ −300, where b ~ 1e130 and the Airy exponents overflow; cmath.exp of an
+    infinite phase raised ValueError (math domain error: the sweep's row failed as if the
+    input were bad).  It is a NumericalFailure, on the scalar and on the array route."""
+    with pytest.raises(NumericalFailure, match="exponents overflow"):
+        evaluate.airy_determinant_scaled(1.0, -2.100915412686228e+129 - 2.6184434764894374e+130j,
+                                         3.419008965046315, branch=1, exact_exponents=False)
+    fn = RodGravi().characteristic().bind(tau_g=50021.05263157895,
+                                          ell_over_ell_c=0.7584210526315789)
+    far = -300.0 + 1.0j
+    with pytest.raises(NumericalFailure):
+        fn.f(far)
+    with pytest.raises(NumericalFailure):
+        fn.equation.log_f.many(np.array([0.5j, far]), *fn.args)
