@@ -28,7 +28,10 @@ products compared with |F| and with |∂F/∂ω|) decides, in the model evaluato
 (:class:`AiryEvaluators`), whether the double value is used: the three cube-root branches
 are tried (they rotate x by ±120°, out of the sectors where Ai and Bi both grow), all three
 with double exponents first, then with the exponents in 40 digits (:func:`_exponents_mp`),
-then mpmath with precision raised by the measured cancellation.
+then mpmath with precision raised by the measured cancellation (the same formulas in Arb
+balls where python-flint is installed: a hundred times faster, the ball radius saying when
+the precision suffices).  On arrays of ω (the contours of the certified counts) the same
+attempts run element by element in numpy (:mod:`models.rods.evaluate_many`).
 
 At small τg and ℓ/ℓc the principal branch's products reach e^{20000} near ω = 0 and cancel
 to |F| ~ e^{3} (on the notched contours of τg = 15 min … 1 h, max log|F| is 9.5 … 63): the
@@ -172,6 +175,12 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     zeta0 = (2.0 / 3.0) * x0 * cmath.sqrt(x0)
     zeta1 = (2.0 / 3.0) * x1 * cmath.sqrt(x1)
     size = abs(zeta0) + abs(zeta1)
+    if not math.isfinite(size):
+        # |x| ≳ 1e205 (a Newton iterate far out in the left half plane, where e^{−ω} in the
+        # coefficients is ~e^{300}): the exponents themselves overflow
+        raise NumericalFailure(f"Airy determinant: the Airy exponents overflow at x1 = "
+                               f"{x1:.3g} (|F| ~ e^{{{size:g}}}); ω is too far from the "
+                               "region the evaluator serves")
     if exact_exponents is None:
         exact_exponents = size > EXACT_EXPONENTS_ABOVE
     # x0 = fl(x1 − k) is off the exact x1 − k by δ0 (exactly representable, TwoSum), and F
@@ -329,7 +338,11 @@ def _exponents_mp(x0: complex, x1: complex):
     """(m, e^{e1 − m}, e^{e2 − m}) with e1 = −ζ0 + |Re ζ1|, e2 = |Re ζ0| − ζ1 evaluated from the
     double x0, x1 in 40-digit arithmetic, Im reduced mod 2π before rounding: the phases of
     the two products are then good to a few ulp even when |ζ| ~ 1e4 (where the double
-    exponents carry an error of ~|ζ|·1e-16, the dominant error of F)."""
+    exponents carry an error of ~|ζ|·1e-16, the dominant error of F).  With python-flint
+    installed the same 40 digits in ``arb`` (:func:`_exponents_acb`, ten times cheaper)."""
+    flint = _flint()
+    if flint is not None and cmath.isfinite(x0) and cmath.isfinite(x1):
+        return _exponents_acb(flint, x0, x1)
     with mpmath.workdps(40):
         z0, z1 = mpmath.mpc(x0), mpmath.mpc(x1)
         zeta0 = mpmath.mpf(2) / 3 * z0 * mpmath.sqrt(z0)
@@ -367,6 +380,10 @@ def _airy_determinant_mp_bits(a, b, c, derivatives: bool = True, max_tries: int 
                               branch: int | None = None, extra_bits: int = 20):
     """:func:`airy_determinant_mp` starting with ``extra_bits`` guard bits; returns
     ``(values, bits)`` with the guard bits that sufficed (a good start for a nearby ω)."""
+    if _flint() is not None:
+        if branch is None:
+            branch = _least_cancelling_branch_acb(_flint(), a, b, c)
+        return _airy_determinant_acb_bits(a, b, c, derivatives, max_tries, branch, extra_bits)
     if branch is None:
         branch = _least_cancelling_branch_mp(a, b, c)
     extra = extra_bits
@@ -382,6 +399,93 @@ def _airy_determinant_mp_bits(a, b, c, derivatives: bool = True, max_tries: int 
         raise NumericalFailure(f"Airy determinant (mpmath): cancellation not resolved with "
                                f"{extra} extra bits; raise max_tries")
     return tuple(None if v is None else +v for v in values), extra
+
+
+@functools.lru_cache(maxsize=1)
+def _flint():
+    """The python-flint module (the ``certified`` extra), or None: where it is installed the
+    working-precision evaluator computes its Airy values in Arb's ball arithmetic, a hundred
+    times faster than mpmath's and with a rigorous error radius."""
+    try:
+        import flint
+    except ImportError:
+        return None
+    return flint
+
+
+def _to_mpf(x):
+    """The midpoint of an ``arb`` as an mpmath number (exact: mantissa and exponent)."""
+    mantissa, exponent = x.mid().man_exp()
+    return mpmath.mpf((int(mantissa), int(exponent)))
+
+
+def _to_mpc(z):
+    return mpmath.mpc(_to_mpf(z.real), _to_mpf(z.imag))
+
+
+def _airy_determinant_acb_bits(a, b, c, derivatives, max_tries, branch, extra_bits):
+    """:func:`_airy_determinant_mp_bits` in python-flint ``acb`` arithmetic.
+
+    The same formulas as :func:`_airy_determinant_mp` on the mpmath inputs (converted
+    exactly), at the working precision plus ``extra_bits``; the ball of F says how many bits
+    the cancelling products left, and the precision is raised until F is good to the working
+    precision (relative radius below 2^−prec) (:func:`_airy_determinant_balls`).  Returns
+    midpoints rounded to the working precision, and the guard bits that sufficed."""
+    flint = _flint()
+    saved = flint.ctx.prec
+    try:
+        values, extra = _airy_determinant_balls(flint, a, b, c, derivatives, max_tries, branch,
+                                                extra_bits, mpmath.mp.prec)
+        out = tuple(None if v is None else _to_mpc(v) for v in values)
+    finally:
+        flint.ctx.prec = saved
+    return tuple(None if v is None else +v for v in out), extra
+
+
+def _airy_determinant_balls(flint, a, b, c, derivatives, max_tries, branch, extra_bits,
+                            target: int):
+    """The balls (F, F_a, F_b, F_c) with F good to ``target`` bits, and the guard bits that
+    sufficed; leaves ``flint.ctx.prec`` at the precision used (the caller restores it)."""
+    extra = int(extra_bits)
+    for _ in range(max_tries):
+        flint.ctx.prec = target + extra
+        values, magnitude = _airy_determinant_acb(flint, a, b, c, derivatives, branch)
+        F = values[0]
+        accuracy = F.rel_accuracy_bits()
+        if accuracy >= target + 2:
+            return values, extra
+        # bits lost to cancellation: what was asked minus what came out
+        lost = target + extra - max(accuracy, 0)
+        extra = 2 * extra if accuracy <= 0 and not F.is_finite() else lost + 30
+    raise NumericalFailure(f"Airy determinant (ball arithmetic): cancellation not resolved "
+                           f"with {extra} extra bits; raise max_tries")
+
+
+def _airy_determinant_acb(flint, a, b, c, derivatives, branch):
+    """:func:`_airy_determinant_mp` with ``acb`` balls at ``flint.ctx.prec`` bits."""
+    a, p, g, k, x0, x1 = _arguments_acb(flint, a, b, c, branch)
+    ai0, aip0, bi0, bip0 = x0.airy()
+    ai1, aip1, bi1, bip1 = x1.airy()
+    pk = p / k
+    u1, u2, v1, v2 = ai0 * bi1, bi0 * ai1, ai0 * bip1, bi0 * aip1
+    magnitude = abs(a) * (abs(pk) * (abs(u1) + abs(u2)) + abs(v1) + abs(v2))
+    psi = u1 - u2
+    dpsi = v1 - v2
+    G = pk * psi + dpsi
+    pi = flint.acb.pi()
+    F = pi * a * G
+    if not derivatives:
+        return (F, None, None, None), magnitude
+    psi_0 = aip0 * bi1 - bip0 * ai1
+    dpsi_0 = aip0 * bip1 - bip0 * aip1
+    dpsi_1 = x1 * psi
+    x_p = 2 * p / (k * k)
+    x1_k = -2 * p * p / (k * k * k)
+    x0_k = x1_k - 1
+    G_p = psi / k + pk * (psi_0 + dpsi) * x_p + (dpsi_0 + dpsi_1) * x_p
+    G_k = -pk / k * psi + pk * (psi_0 * x0_k + dpsi * x1_k) + dpsi_0 * x0_k + dpsi_1 * x1_k
+    G_g = G_k / (3 * k * k)
+    return (F, pi * (G - p * G_p - g * G_g), pi * G_p / 2, pi * G_g), magnitude
 
 
 def _arguments_mp(a, b, c, branch):
@@ -415,6 +519,74 @@ def _least_cancelling_branch_mp(a, b, c) -> int:
         return max(mpmath.re(-zeta0) + abs(mpmath.re(zeta1)),
                    abs(mpmath.re(zeta0)) - mpmath.re(zeta1))
     return min((0, 1, 2), key=exponent)
+
+
+def _exponents_acb(flint, x0: complex, x1: complex):
+    """:func:`_exponents_mp` in ``arb`` at the precision of 40 digits (136 bits)."""
+    ctx = flint.ctx
+    saved = ctx.prec
+    ctx.prec = _EXPONENT_BITS
+    try:
+        z0, z1 = flint.acb(x0), flint.acb(x1)
+        third2 = flint.arb(2) / 3
+        zeta0 = third2 * z0 * z0.sqrt()
+        zeta1 = third2 * z1 * z1.sqrt()
+        e1 = -zeta0 + abs(zeta1.real)
+        e2 = abs(zeta0.real) - zeta1
+        m = e1.real if e1.real.mid() >= e2.real.mid() else e2.real
+        two_pi = 2 * flint.arb.pi()
+        out = []
+        for e in (e1, e2):
+            turns = round(float((e.imag / two_pi).mid()))
+            phase = e.imag - two_pi * turns
+            out.append(cmath.exp(complex(float((e.real - m).mid()), float(phase.mid()))))
+        return float(m.mid()), out[0], out[1]
+    finally:
+        ctx.prec = saved
+
+
+#: the bits of mpmath's 40 digits (workdps(40))
+_EXPONENT_BITS = mpmath.libmp.dps_to_prec(40)
+
+
+def _least_cancelling_branch_acb(flint, a, b, c) -> int:
+    """:func:`_least_cancelling_branch_mp` in ``acb`` at the working precision."""
+    ctx = flint.ctx
+    saved = ctx.prec
+    ctx.prec = mpmath.mp.prec
+    try:
+        def exponent(branch):
+            *_, x0, x1 = _arguments_acb(flint, a, b, c, branch)
+            zeta0 = 2 * x0 * x0.sqrt() / 3
+            zeta1 = 2 * x1 * x1.sqrt() / 3
+            first = (-zeta0.real + abs(zeta1.real)).mid()
+            second = (abs(zeta0.real) - zeta1.real).mid()
+            return first if first >= second else second
+        return min((0, 1, 2), key=exponent)
+    finally:
+        ctx.prec = saved
+
+
+def _arguments_acb(flint, a, b, c, branch):
+    """:func:`_arguments_mp` in ``acb`` at ``flint.ctx.prec`` bits (inputs converted exactly
+    when the precision holds them)."""
+    acb = flint.acb
+    a, b, c = acb(mpmath.mpmathify(a)), acb(mpmath.mpmathify(b)), acb(mpmath.mpmathify(c))
+    if a.is_zero() or c.is_zero():
+        raise NumericalFailure("Airy determinant (ball arithmetic): a = 0 or c = 0")
+    if branch not in (0, 1, 2):
+        raise ValueError(f"branch must be 0, 1 or 2; got {branch!r}")
+    p = b / (2 * a)
+    g = c / a
+    if g.imag.is_zero():
+        gr = g.real
+        k = acb(gr.sgn() * abs(gr).root(3))
+    else:
+        k = g.root(3)        # the principal cube root, as g ** (1/3) in mpmath
+    if branch:
+        k = k * acb(flint.fmpq(2 if branch == 1 else -2, 3)).exp_pi_i()
+    x1 = p * p / (k * k)
+    return a, p, g, k, x1 - k, x1
 
 
 def _airy_determinant_mp(a, b, c, derivatives, branch=0):
@@ -467,9 +639,13 @@ def _attempts(a: complex, b: complex, c: complex):
     of their products' size, smallest first: the least cancellation, hence the most accurate
     value (at small ℓ/ℓc and τg the principal branch cancels from e^{4000}; in rod-pg's left
     half plane from e^{11} to an error of 1e-10 where another branch gives 1e-15)."""
-    if a == 0 or c == 0 or _branch_exponent(a, b, c, 0) <= SMALL_PRODUCTS:
+    if a == 0 or c == 0:
         return _ATTEMPTS
-    order = sorted((0, 1, 2), key=lambda branch: _branch_exponent(a, b, c, branch))
+    first = _branch_exponent(a, b, c, 0)
+    if first <= SMALL_PRODUCTS:
+        return _ATTEMPTS
+    sizes = (first, _branch_exponent(a, b, c, 1), _branch_exponent(a, b, c, 2))
+    order = sorted((0, 1, 2), key=sizes.__getitem__)
     return tuple((exact, branch) for exact in (False, True) for branch in order)
 
 
@@ -505,6 +681,14 @@ def _times_exp(value: complex, m: float) -> complex:
 Coefficients = Callable[..., tuple]
 
 
+def exp(omega):
+    """e^ω for the coefficient functions: ``cmath.exp`` of a number, ``numpy.exp`` of an array
+    (so that one formula serves the scalar route and :meth:`AiryEvaluators.log_f_and_dlog_many`)."""
+    if isinstance(omega, np.ndarray):
+        return np.exp(omega)
+    return cmath.exp(omega)
+
+
 class AiryEvaluators:
     """The characteristic callables of a rod model, from the coefficient functions of (*).
 
@@ -536,9 +720,11 @@ class AiryEvaluators:
         ``coeff(omega, *params) -> (a, b, c, da, db, dc)`` in complex128 and in mpmath.
     """
 
-    def __init__(self, coeff: Coefficients, coeff_mp: Coefficients):
+    def __init__(self, coeff: Coefficients, coeff_mp: Coefficients,
+                 coeff_many: Coefficients | None = None):
         self.coeff = coeff
         self.coeff_mp = coeff_mp
+        self.coeff_many = coeff_many
         self._last = (None, None)
         self._extra_bits = 20
         self._mp_cached = functools.lru_cache(maxsize=1024)(self._mp_uncached)
@@ -626,18 +812,51 @@ class AiryEvaluators:
 
     def _log_uncached(self, omega: complex, *params):
         scaled = self._scaled(omega, params, strict=True)
-        if scaled is not None:
-            m, F, dF = scaled
-            log_F = m + cmath.log(F)
-            dlog = dF / F
-        else:
+        if scaled is None:
+            return self._log_mp(omega, params)
+        m, F, dF = scaled
+        log_F = m + cmath.log(F)
+        dlog = dF / F
+        if not (cmath.isfinite(log_F) and cmath.isfinite(dlog)):
+            raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
+        return log_F, dlog
+
+    def _log_mp(self, omega: complex, params: tuple) -> tuple[complex, complex]:
+        """(log F, F'/F) from the working-precision evaluator at FALLBACK_DPS digits (in Arb
+        balls throughout where python-flint is installed, :meth:`_log_ball`)."""
+        flint = _flint()
+        if flint is not None:
+            return self._log_ball(flint, omega, params)
+        with mpmath.workdps(FALLBACK_DPS):
+            F_mp, dF_mp = self.f_and_df_mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in params])
+            if F_mp == 0:
+                raise NumericalFailure(f"Airy determinant vanishes at omega={omega} "
+                                       "(mpmath); log F is not defined on a root")
+            log_F, dlog = complex(mpmath.log(F_mp)), complex(dF_mp / F_mp)
+        if not (cmath.isfinite(log_F) and cmath.isfinite(dlog)):
+            raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
+        return log_F, dlog
+
+    def _log_ball(self, flint, omega: complex, params: tuple) -> tuple[complex, complex]:
+        """:meth:`_log_mp` with F, its partials, dF/dω, log F and F'/F all in ``acb`` (F good
+        to the FALLBACK_DPS digits, as there; only the coefficients come from mpmath)."""
+        saved = flint.ctx.prec
+        try:
             with mpmath.workdps(FALLBACK_DPS):
-                F_mp, dF_mp = self.f_and_df_mp(mpmath.mpc(omega),
-                                               *[mpmath.mpf(v) for v in params])
-                if F_mp == 0:
+                a, b, c, da, db, dc = self.coeff_mp(mpmath.mpc(omega),
+                                                    *[mpmath.mpf(v) for v in params])
+                branch = _least_cancelling_branch_acb(flint, a, b, c)
+                (F, Fa, Fb, Fc), self._extra_bits = _airy_determinant_balls(
+                    flint, a, b, c, True, 8, branch, min(self._extra_bits, 256), mpmath.mp.prec)
+                acb = flint.acb
+                dF = (Fa * acb(mpmath.mpmathify(da)) + Fb * acb(mpmath.mpmathify(db))
+                      + Fc * acb(mpmath.mpmathify(dc)))
+                if F.contains(0):
                     raise NumericalFailure(f"Airy determinant vanishes at omega={omega} "
-                                           "(mpmath); log F is not defined on a root")
-                log_F, dlog = complex(mpmath.log(F_mp)), complex(dF_mp / F_mp)
+                                           "(ball arithmetic); log F is not defined on a root")
+                log_F, dlog = complex(F.log().mid()), complex((dF / F).mid())
+        finally:
+            flint.ctx.prec = saved
         if not (cmath.isfinite(log_F) and cmath.isfinite(dlog)):
             raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
         return log_F, dlog
@@ -645,6 +864,59 @@ class AiryEvaluators:
     def log_f_and_dlog(self, omega, *params) -> tuple[complex, complex]:
         """(log F, F'/F) in complex128 (see the class docstring)."""
         return self._log_cached(complex(omega), *[float(v) for v in params])
+
+    def log_f_and_dlog_many(self, omegas, *params) -> tuple[np.ndarray, np.ndarray]:
+        """(log F, F'/F) at every ω of an array, as :meth:`log_f_and_dlog` element by element.
+
+        The attempts of the strict double route (:meth:`_scaled`: each cube-root branch with
+        double exponents, then with 40-digit ones) run on arrays
+        (:func:`models.rods.evaluate_many.scaled_many`), each on the elements that no earlier
+        attempt passed; the rest go to the working-precision evaluator (NumericalFailure
+        where that fails too).  Same values, to rounding, at a fraction of the cost."""
+        from models.rods.evaluate_many import branch_order, scaled_many
+        z = np.asarray(omegas, dtype=complex)
+        shape = z.shape
+        z = z.ravel()
+        params = tuple(float(v) for v in params)
+        coefficients = self._coefficients_many(z, params)
+        order = branch_order(*coefficients[:3])
+        log_F = np.full(z.shape, np.nan, dtype=complex)
+        dlog = np.full(z.shape, np.nan, dtype=complex)
+        finite = np.logical_and.reduce([np.isfinite(x) for x in coefficients])
+        # points where a coefficient or an Airy argument is not finite (ω at or next to the
+        # essential singularity) take the scalar route whole: its value or its exception
+        odd = np.flatnonzero(~finite)
+        pending = np.flatnonzero(finite)
+        for exact, j in ((exact, j) for exact in (False, True) for j in range(3)):
+            if not len(pending):
+                break
+            m, F, dF, err, ok = scaled_many(*(x[pending] for x in coefficients),
+                                            order[j, pending], exact=exact)
+            with np.errstate(all="ignore"):
+                size = np.abs(F)
+                value, slope = m + np.log(F), dF / F
+                good = ((F != 0) & (size > 0) & (err <= CANCELLATION_TOL * size)
+                        & np.isfinite(value) & np.isfinite(slope))
+            log_F[pending[good]] = value[good]
+            dlog[pending[good]] = slope[good]
+            odd = np.concatenate([odd, pending[~ok]])
+            pending = pending[~good & ok]
+        for i in pending.tolist():
+            log_F[i], dlog[i] = self._log_mp(complex(z[i]), params)
+        for i in sorted(odd.tolist()):
+            log_F[i], dlog[i] = self.log_f_and_dlog(complex(z[i]), *params)
+        return log_F.reshape(shape), dlog.reshape(shape)
+
+    def _coefficients_many(self, z: np.ndarray, params: tuple) -> tuple:
+        """(a, b, c, a', b', c') as complex arrays: the model's array coefficients where it
+        has them, else its scalar ones element by element."""
+        if self.coeff_many is not None:
+            with np.errstate(all="ignore"):   # ω = 0: inf or NaN, resolved by the scalar route
+                values = self.coeff_many(z, *params)
+            return tuple(np.broadcast_to(np.asarray(v, dtype=complex), z.shape) for v in values)
+        rows = [self.coeff(w, *params) for w in z.tolist()]
+        return tuple(np.array(column, dtype=complex) for column in zip(*rows)) if rows else \
+            tuple(np.empty(0, dtype=complex) for _ in range(6))
 
     def log_f(self, omega, *params) -> complex:
         return self.log_f_and_dlog(omega, *params)[0]
@@ -659,14 +931,17 @@ class AiryEvaluators:
         self._log_cached.cache_clear()
 
 
-def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
+def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients,
+                    coeff_many: Coefficients | None = None):
     """``(f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega)`` of an :class:`AiryEvaluators`.
 
     Plain functions for the fields of a characteristic equation; each carries its group's
     value-and-derivative call as ``.both`` (``f.both`` = :meth:`AiryEvaluators.f_and_df`,
-    ``f_mp.both``, ``log_f.both``) and ``log_f.cache_clear``; ``f.evaluators`` is the object.
+    ``f_mp.both``, ``log_f.both``), ``log_f.many`` the array call
+    (:meth:`AiryEvaluators.log_f_and_dlog_many`) and ``log_f.cache_clear``; ``f.evaluators``
+    is the object.  ``coeff_many`` (optional) is ``coeff`` on arrays of ω.
     """
-    ev = AiryEvaluators(coeff, coeff_mp)
+    ev = AiryEvaluators(coeff, coeff_mp, coeff_many)
 
     def f(omega, *params):
         return ev.f_and_df(omega, *params)[0]
@@ -689,6 +964,7 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients):
     f.both = ev.f_and_df
     f_mp.both = ev.f_and_df_mp
     log_f.both = ev.log_f_and_dlog
+    log_f.many = ev.log_f_and_dlog_many
     log_f.cache_clear = ev.cache_clear
     f.evaluators = ev
     return f, df_domega, f_mp, df_domega_mp, log_f, dlog_f_domega

@@ -1,5 +1,6 @@
 """Airy determinant evaluation: derivatives, branches, scaling, mpmath (models/rods/evaluate.py)."""
 import cmath
+import math
 
 import mpmath
 import numpy as np
@@ -260,3 +261,160 @@ def test_boundary_bracket_from_the_series_at_large_airy_arguments():
     with mpmath.workdps(40):
         ref = complex(fn.f_mp(0.0486 + 0.37j))
     assert abs(fn.f(0.0486 + 0.37j) - ref) < 1e-10 * abs(ref)
+
+
+# -- the working-precision evaluator in Arb balls (python-flint) against mpmath's ---------------
+def _without_flint(monkeypatch):
+    monkeypatch.setattr(evaluate, "_flint", lambda: None)
+
+
+def test_ball_route_equals_the_mpmath_route_where_the_products_cancel(monkeypatch):
+    """At τg = 1 h, ℓ/ℓc = 0.6 near ω = 0.25i the principal branch's Airy products are
+    ~e^{20000} and the double estimate fails on every branch (the working-precision route
+    is taken); the Arb route gives F and the partials to the working precision, as mpmath's."""
+    pytest.importorskip("flint")
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    coeff_mp = fn.equation.f.evaluators.coeff_mp
+    for omega in (0.25j, 0.0059 + 0.25j, 0.3594680549217858j, -0.42134130335583914j, 0.4 + 0.8j):
+        for dps in (20, 40):
+            with mpmath.workdps(dps):
+                a, b, c, *_ = coeff_mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in fn.args])
+                # the principal branch only where its products are moderate (near 0.25i they
+                # are ~e^{20000}: thousands of guard bits on either route)
+                for branch in ((None, 0) if abs(omega) > 0.5 else (None,)):
+                    ball = evaluate._airy_determinant_mp_bits(a, b, c, branch=branch)[0]
+                    with monkeypatch.context() as m:
+                        _without_flint(m)
+                        ref = evaluate._airy_determinant_mp_bits(a, b, c, branch=branch)[0]
+                    for x, y in zip(ball, ref):
+                        assert abs(x - y) <= mpmath.mpf(2) ** (8 - mpmath.mp.prec) * abs(y)
+
+
+def test_ball_exponents_equal_the_mpmath_ones(monkeypatch):
+    """The 40-digit exponents of the double route (e1 − m, e2 − m reduced mod 2π) from Arb
+    and from mpmath agree to rounding, up to |ζ| ~ 1e4."""
+    flint = pytest.importorskip("flint")
+    rng = np.random.default_rng(3)
+    for _ in range(40):
+        x1 = complex(*rng.uniform(-500, 500, 2))
+        x0 = x1 - complex(*rng.uniform(-3, 3, 2))
+        ball = evaluate._exponents_acb(flint, x0, x1)
+        with monkeypatch.context() as m:
+            _without_flint(m)
+            ref = evaluate._exponents_mp(x0, x1)
+        assert abs(ball[0] - ref[0]) <= 4e-16 * abs(ref[0])
+        assert abs(ball[1] - ref[1]) <= 1e-15 and abs(ball[2] - ref[2]) <= 1e-15
+
+
+# -- the double route over arrays (models/rods/evaluate_many.py) --------------------------------
+def _contour_points(fn, per_edge=60):
+    from continuation.certificates.certify import notched_contour
+    from continuation.roots.winding import partition
+    return partition(notched_contour(fn.unstable_radius(), 0.25), per_edge)
+
+
+@pytest.mark.parametrize("model, values", [
+    (RodGravi, {"tau_g": 3600.0, "ell_over_ell_c": 0.6}),      # products ~e^{20000}, fallbacks
+    (RodGravi, {"tau_g": 12000.0, "ell_over_ell_c": 0.97}),
+    (RodGravi, {"tau_g": 90000.0, "ell_over_ell_c": 0.3}),
+    (RodPG, {"ell_over_ell_c": 0.85}),
+])
+def test_array_route_equals_the_scalar_route_on_the_notched_contour(model, values):
+    """log F and F'/F from one array call equal the scalar route's, point by point, on the
+    contour of the certified count (double attempts, 40-digit exponents and working-precision
+    fallbacks all taken somewhere at τg = 1 h), and both equal the working-precision value."""
+    fn = model().characteristic().bind(values)
+    ev = fn.equation.f.evaluators
+    z = _contour_points(fn)
+    logs, slopes = fn.equation.log_f.many(z, *fn.args)
+    assert logs.shape == slopes.shape == z.shape
+    ev.cache_clear()
+    for w, log_F, dlog in zip(z.tolist(), logs.tolist(), slopes.tolist()):
+        ref_log, ref_dlog = ev.log_f_and_dlog(w, *fn.args)
+        assert abs(log_F.real - ref_log.real) < 1e-10 * max(1.0, abs(ref_log.real))
+        assert abs(cmath.phase(cmath.exp(1j * (log_F.imag - ref_log.imag)))) < 1e-9
+        assert abs(dlog - ref_dlog) < 1e-7 * abs(ref_dlog)
+    with mpmath.workdps(30):
+        for w, log_F in list(zip(z.tolist(), logs.tolist()))[::25]:
+            exact = complex(mpmath.log(fn.f_mp(w)))
+            assert abs(log_F.real - exact.real) < 1e-9 * max(1.0, abs(exact.real))
+            assert abs(cmath.phase(cmath.exp(1j * (log_F.imag - exact.imag)))) < 1e-8
+
+
+def test_array_route_sends_only_the_unresolved_points_to_working_precision(monkeypatch):
+    """At τg = 1 h, ℓ/ℓc = 0.6 some contour points fail every double attempt; exactly those
+    take the working-precision route, the others none."""
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    ev = fn.equation.f.evaluators
+    z = _contour_points(fn)
+    sent = []
+    original = type(ev)._log_mp
+    monkeypatch.setattr(type(ev), "_log_mp", lambda self, w, p: sent.append(w) or original(self, w, p))
+    ev.cache_clear()
+    fn.equation.log_f.many(z, *fn.args)
+    assert sent
+    unresolved = [w for w in z.tolist() if ev._scaled(w, fn.args, strict=True) is None]
+    assert sorted(sent, key=lambda w: (w.real, w.imag)) == \
+        sorted(unresolved, key=lambda w: (w.real, w.imag))
+
+
+def test_array_route_refuses_where_the_scalar_route_does():
+    """At the essential singularity ω = 0 (and next to it, where e^{1/ω} overflows) there is
+    no value: the array call raises as the scalar one does, and a winding through the array
+    route reports NumericalFailure naming the point, not a count."""
+    from continuation.certificates.argument import log_route, winding_number
+    fn = RodGravi().characteristic().bind(ell_over_ell_c=0.95)
+    ev = fn.equation.f.evaluators
+    for bad in (0j, 1e-300j):
+        with pytest.raises(ArithmeticError):
+            ev.log_f_and_dlog(bad, *fn.args)
+        with pytest.raises(ArithmeticError):
+            fn.equation.log_f.many(np.array([0.5j, bad]), *fn.args)
+    route = log_route(fn)
+    assert "log_f_and_dlog" in route
+    through_zero = np.array([0j, 0.1 - 0.1j, 0.1 + 0.1j, 0j])
+    with pytest.raises(NumericalFailure, match="cannot be evaluated"):
+        winding_number(None, through_zero, initial_points=2, **route)
+
+
+def test_log_in_balls_equals_the_mpmath_log(monkeypatch):
+    """log F and F'/F of the working-precision fallback, in Arb balls and in mpmath, at
+    points of the notched contour at τg = 1 h where the double route fails."""
+    flint = pytest.importorskip("flint")
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.97)
+    ev = fn.equation.f.evaluators
+    for omega in (0.26j, 0.05 + 0.25j, 0.25 + 0.1j, 0.25 - 0.2j, 0.31j, -0.45j):
+        ball = ev._log_ball(flint, omega, fn.args)
+        with monkeypatch.context() as m:
+            _without_flint(m)
+            ev.cache_clear()
+            ref = ev._log_mp(omega, fn.args)
+        assert abs(ball[0] - ref[0]) <= 1e-15 * max(1.0, abs(ref[0]))
+        assert abs(ball[1] - ref[1]) <= 1e-14 * abs(ref[1])
+
+
+def test_exponents_of_non_finite_arguments_are_nan_not_an_exception():
+    """Regression: in the sweep over τg = 10-50 h, ℓ/ℓc = 0.8-0.97 (tests/test_atlas_rods.py)
+    a Newton iterate of the box search reached a NaN Airy argument; the 40-digit exponents
+    in Arb raised ValueError (NaN to integer) where mpmath's gave NaN, which the
+    cancellation test rejects, so the sweep point failed instead of going on."""
+    pytest.importorskip("flint")
+    m, t1, t2 = evaluate._exponents_mp(complex("nan+nanj"), 1.0 + 2.0j)
+    assert math.isnan(m) or cmath.isnan(t1) or cmath.isnan(t2)
+
+
+def test_overflowing_exponents_are_a_numerical_failure():
+    """Regression: at τg = 50021 s, ℓ/ℓc = 0.7584 the box search's Newton iterate from 1.65i
+    reached Re ω ≈ −300, where b ~ 1e130 and the Airy exponents overflow; cmath.exp of an
+    infinite phase raised ValueError (math domain error: the sweep's row failed as if the
+    input were bad).  It is a NumericalFailure, on the scalar and on the array route."""
+    with pytest.raises(NumericalFailure, match="exponents overflow"):
+        evaluate.airy_determinant_scaled(1.0, -2.100915412686228e+129 - 2.6184434764894374e+130j,
+                                         3.419008965046315, branch=1, exact_exponents=False)
+    fn = RodGravi().characteristic().bind(tau_g=50021.05263157895,
+                                          ell_over_ell_c=0.7584210526315789)
+    far = -300.0 + 1.0j
+    with pytest.raises(NumericalFailure):
+        fn.f(far)
+    with pytest.raises(NumericalFailure):
+        fn.equation.log_f.many(np.array([0.5j, far]), *fn.args)
