@@ -53,12 +53,15 @@ def classify(root: complex, real_tol: float = 1e-8) -> int:
 def classify_regions(problem: BoundaryProblem, rightmost: Callable[[BoundCharacteristic], complex],
                      *, nx: int = 60, ny: int = 60, x_values: Sequence[float] | None = None,
                      y_values: Sequence[float] | None = None,
-                     real_tol: float = 1e-8) -> RegionMap:
+                     real_tol: float = 1e-8,
+                     unstable: Callable[[BoundCharacteristic, complex], bool] | None = None
+                     ) -> RegionMap:
     """Stable node / stable spiral / unstable on a grid of the problem's box (Fig. 3.1b).
 
     ``rightmost(fn) -> complex`` returns the rightmost root of ``fn`` (a BoundCharacteristic);
     it is what makes this model-agnostic.  A root with ``|Im| <= real_tol * max(1, |Re|)``
-    counts as real.
+    counts as real.  ``unstable(fn, root) -> bool``, when given, is asked where the rightmost
+    root found is stable: a search box can miss an unstable root, which a count does not.
     """
     xs = np.linspace(problem.x.lo, problem.x.hi, nx) if x_values is None else np.asarray(
         x_values, dtype=float)
@@ -76,6 +79,8 @@ def classify_regions(problem: BoundaryProblem, rightmost: Callable[[BoundCharact
                 continue
             roots[j, i] = root
             labels[j, i] = classify(root, real_tol)
+            if labels[j, i] < 2 and unstable is not None and unstable(problem.bind(xv, yv), root):
+                labels[j, i] = 2
     return RegionMap(problem.x.name, problem.y.name, xs, ys, labels, roots)
 
 

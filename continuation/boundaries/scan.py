@@ -171,7 +171,21 @@ def _add_distinct(curves: list, new, problem) -> None:
 def regions(equation, x, y, values=None, *, n: int = 24, box=None):
     """Stable node / stable spiral / unstable on an n × n grid (plots of Figs. 3.1b, 3.3b)."""
     problem = BoundaryProblem(equation, x=x, y=y, values=dict(values or {}))
-    return classify_regions(problem, lambda fn: rightmost_root(fn, box), nx=n, ny=n)
+    return classify_regions(problem, lambda fn: rightmost_root(fn, box), nx=n, ny=n,
+                            unstable=lambda fn, root: _unstable_outside(fn, box))
+
+
+def _unstable_outside(fn, box) -> bool:
+    """Whether ``fn`` has a root with Re ω > 0 that the search ``box`` cannot hold: never when
+    the box covers [0, R] × [−R, R] (R the proven radius of unstable roots), else by the
+    certified count."""
+    from continuation.certificates.certify import certify
+    re0, re1, im0, im1 = fn.equation.box if box is None else tuple(box)
+    radius = fn.unstable_radius()
+    if radius is not None and re1 >= radius and im1 >= radius and im0 <= (
+            0.0 if fn.quasi_coefficients() is not None else -radius):
+        return False    # real coefficients: the roots are symmetric about the real axis
+    return certify(fn, method="argument-principle").unstable_roots > 0
 
 
 def point_analysis(equation, point: Mapping[str, float], *, box=None) -> dict:

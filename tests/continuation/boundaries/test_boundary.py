@@ -345,3 +345,19 @@ def test_real_root_boundary_is_traced_as_a_curve():
     assert np.max(np.abs(hopf.x - hopf.xi / np.tan(hopf.xi))) < 1e-9
     assert np.max(np.abs(hopf.y + hopf.xi / np.sin(hopf.xi))) < 1e-9
     assert curves[[c.kind for c in curves].index("real")].as_json()["kind"] == "real"
+
+
+def test_regions_never_call_stable_a_point_with_an_unstable_root_outside_the_box():
+    """Pendulum (3.11) at y = 0.97, τ2 = 0.9 in the model's box Re ω ≤ 1: the rightmost root
+    found there is stable, but the certified count finds 2 unstable roots (one at
+    1.36 + 1.65i, right of the box); the map says unstable, as the count does."""
+    from continuation.boundaries.scan import regions, rightmost_root
+    from continuation.certificates.certify import certify
+    from models.pendulum.model import Pendulum
+    box = Pendulum.search_box
+    assert box[1] < 1.36
+    equation = Pendulum().characteristic()
+    fn = equation.bind(y=0.97, tau2=0.9)
+    assert rightmost_root(fn, box).real < 0 and certify(fn).unstable_roots == 2
+    region = regions(equation, ("y", 0.96, 0.97), ("tau2", 0.8, 0.9), n=2, box=box)
+    assert region.x[1] == 0.97 and region.y[1] == 0.9 and region.labels[1, 1] == 2
