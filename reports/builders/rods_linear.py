@@ -555,7 +555,12 @@ _METHOD_37 = ("continuation.boundaries.scan.stability_boundary in (τg, ℓ/ℓc
               "into intervals, one count (continuation.certificates.certify, as motility check) and "
               "the crossing directions decide them, and every interval called stable has a count "
               "of its own; an unstable member of the family found in its window decides a set at "
-              "small τg without a count.")
+              "small τg without a count. What is proven: where the counts' evidence says so "
+              "(models.rods.proofs; certified with --exact), no root lies in the square about ω̂ = 0 "
+              "left out of the contour (a Volterra bound on the reduced determinant) and none "
+              "beyond the radius (a ball enclosure of the Airy determinant), so the count is "
+              "complete; at small τg, where the family comes within ~1e-3 of ω̂ = 0, it is a "
+              "stated lower bound. The curves themselves are computed, not proven.")
 
 
 def _register_37(panel: str, solid: str):

@@ -116,5 +116,7 @@ figure("rods_near_zero", "The rods' near-zero root family and its asymptotic law
        method=("Roots by continuation.roots.box.roots_in_box in models.rods.near_zero.family_window "
                "(its lower edge moved down to the floor given), each confirmed in mpmath; the law "
                "by models.rods.near_zero.gravi_family_law (an estimate, not a bound).  The family's "
-               "boundary and the true stability region are in Figs. 3.7a and 3.7c."),
+               "boundary and the true stability region are in Figs. 3.7a and 3.7c.  At these τg "
+               "(1-3 h) the proven root-free disc about ω̂ = 0 (models.rods.proofs) is smaller "
+               "than the family's reach: the counts here are lower bounds."),
        chapter=3)(near_zero)
