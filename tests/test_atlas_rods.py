@@ -59,3 +59,23 @@ def test_rod_sweep_identical_across_executors(tmp_path):
     pytest.importorskip("dask.distributed")
     dask_rows = sweep(points, analysis, executor="dask", cluster_kwargs={"processes": False, "n_workers": 1}).rows
     assert dask_rows == serial
+
+
+def test_exact_sweep_certifies_every_point_and_agrees_with_the_double_counts(tmp_path, capsys):
+    """`motility sweep --exact`: every row is a proof (ball arithmetic with the rods' proven
+    notch and radius), with the counts of the double-precision sweep; the results file names
+    the exact analysis, so a double-precision file is not resumed as an exact one."""
+    import json
+    import pytest
+    pytest.importorskip("flint", reason="python-flint (motility[certified]) is not installed")
+    from continuation.cli import main
+    out = tmp_path / "exact.jsonl"
+    args = ["sweep", "rod-gravi", "--grid", "tau_g=10h:30h:2", "--grid", "ell_over_ell_c=0.7:0.95:2"]
+    assert main(args + ["--out", str(tmp_path / "double.jsonl")]) == 0
+    assert main(args + ["--exact", "--out", str(out)]) == 0
+    capsys.readouterr()
+    read = lambda path: [json.loads(line) for line in path.read_text().splitlines()[1:]]
+    exact, double = read(out), read(tmp_path / "double.jsonl")
+    assert all(row["certified"] and not row["unstable_roots_lower_bound"] for row in exact)
+    assert [r["unstable_roots"] for r in exact] == [r["unstable_roots"] for r in double] == [0, 2, 0, 2]
+    assert main(args + ["--exact", "--out", str(tmp_path / "double.jsonl")]) == 2

@@ -188,7 +188,7 @@ def _unstable_outside(fn, box) -> bool:
     return certify(fn, method="argument-principle").unstable_roots > 0
 
 
-def point_analysis(equation, point: Mapping[str, float], *, box=None) -> dict:
+def point_analysis(equation, point: Mapping[str, float], *, box=None, exact: bool = False) -> dict:
     """Certified unstable-root count, spectral abscissa and rightmost root at ``point``.
 
     The spectral abscissa is that of the roots in ``box`` (default: the equation's search
@@ -196,11 +196,12 @@ def point_analysis(equation, point: Mapping[str, float], *, box=None) -> dict:
     :func:`rightmost_root`).  When that search fails (e.g. the box holds no root there) the row
     says so in ``rightmost_failure`` (the message; None when the search succeeded) and the
     three root fields are None: a failed search, not "no root".  The certified count does not
-    depend on the box; its failure raises."""
+    depend on the box; its failure raises.  ``exact`` takes the count in ball arithmetic (a
+    proof where the certificate says so)."""
     box = equation.box if box is None else tuple(box)
     from continuation.certificates.certify import certify
     fn = equation.bind(dict(point))
-    cert = certify(fn, method="argument-principle")
+    cert = certify(fn, method="argument-principle", exact=exact)
     try:
         root, failure = rightmost_root(fn, box), None
     except NumericalFailure as exc:

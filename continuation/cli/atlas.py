@@ -37,6 +37,8 @@ def register(sub) -> None:
     p.add_argument("--executor", default="serial", help="serial | processes | dask | dask:ADDRESS")
     p.add_argument("--out", metavar="F", help="JSON-lines results (resumed when it exists)")
     p.add_argument("--plot", metavar="F", help="heat map with the Hopf boundary drawn over it")
+    p.add_argument("--exact", action="store_true",
+                   help="count each point in ball arithmetic (python-flint): certified per point")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=run_sweep)
 
@@ -223,21 +225,24 @@ def _equation_for(model_spec: str, settings: tuple):
     return model, equation_of(model)
 
 
-def sweep_point(model_spec: str, settings: tuple, names: tuple, point: dict) -> dict:
+def sweep_point(model_spec: str, settings: tuple, names: tuple, point: dict, *,
+                exact: bool = False) -> dict:
     """Per-point analysis of ``motility sweep`` (module level, so processes and dask can pickle it).
 
-    ``model_spec`` is what the command line was given: a registered name or ``path.py:NAME``."""
+    ``model_spec`` is what the command line was given: a registered name or ``path.py:NAME``;
+    ``exact`` counts in ball arithmetic (``sweep --exact``: ``certified`` per point)."""
     from continuation.boundaries.scan import point_analysis
     model, equation = _equation_for(model_spec, settings)
     eq_point = {}
     for cli_name, eq_name in names:
         eq_point[eq_name] = equation_parameter(model, equation, cli_name, (repr(point[cli_name]),))[1][0]
-    row = point_analysis(equation, eq_point)
+    row = point_analysis(equation, eq_point, exact=exact)
     return {k: row[k] for k in ("unstable_roots", "unstable_roots_lower_bound", "spectral_abscissa",
                                 "certified", "rightmost_im", "method", "rightmost_failure")}
 
 
-def _prepare_sweep_point(model_spec: str, settings: tuple, names: tuple) -> None:
+def _prepare_sweep_point(model_spec: str, settings: tuple, names: tuple, *,
+                         exact: bool = False) -> None:
     """What every :func:`sweep_point` call of a process needs first: the engine's modules
     (scipy.optimize among them, ~1 s to import) and the model's equation, built once.  The
     sweep runs it in the parent before its workers fork (:func:`continuation.atlas.sweep.prepare`),
@@ -260,7 +265,7 @@ def _swept_targets(model, axes) -> set[str]:
     return names
 
 
-def sweep_spec(model, axes) -> dict:
+def sweep_spec(model, axes, exact: bool = False) -> dict:
     """What the rows of ``motility sweep`` depend on besides the grid point (the resume key).
 
     The model, every fixed parameter value (SI, after --set), the per-point analysis and the
@@ -269,7 +274,8 @@ def sweep_spec(model, axes) -> dict:
     """
     swept = _swept_targets(model, axes)
     fixed = {k: v for k, v in sorted(model.values.items()) if k not in swept}
-    return {"model": model.name, "fixed": fixed, "analysis": "point_analysis",
+    return {"model": model.name, "fixed": fixed,
+            "analysis": "point_analysis, ball arithmetic" if exact else "point_analysis",
             "code": code_version(type(model))}
 
 
@@ -317,9 +323,16 @@ def run_sweep(args) -> int:
         raise UsageError(f"--grid: at most {MAX_SWEEP_POINTS} points in all; got {total} "
                          f"({' x '.join(str(len(v)) for _, _, v in axes)}); split the sweep")
     points = grid(**{name: values for name, _, values in axes})
+    if args.exact:
+        from continuation.certificates.ball import _flint
+        try:
+            _flint()
+        except ImportError as exc:
+            raise UsageError(f"--exact: {exc}") from None
     analysis = functools.partial(sweep_point, args.model, tuple(sorted(settings.items())),
-                                 tuple((n, e) for n, e, _ in axes))
-    result = Sweep(points, analysis, options, out=args.out, spec=sweep_spec(model, axes)).run()
+                                 tuple((n, e) for n, e, _ in axes), exact=args.exact)
+    result = Sweep(points, analysis, options, out=args.out,
+                   spec=sweep_spec(model, axes, args.exact)).run()
     if result.quarantined:
         sys.stderr.write(f"motility: sweep: {result.quarantined} damaged line(s) of {args.out} "
                          f"moved to {result.quarantine_path}\n")
