@@ -2,7 +2,11 @@
 
 Single runs (DP5, DOP853) and an ensemble: MEMBERS runs with y spread around 0.995 advanced as
 one vectorised integration (continuation.dde.ensemble), whose throughput is the time per run
-(the wall time over MEMBERS) at the accuracy of its members.
+(the wall time over MEMBERS) at the accuracy of its members.  DOP853 runs by three routes:
+``DOP853`` (the fixture's ndarray right-hand side; the stepper's default float engine),
+``DOP853-kernel`` (the same formula as a FloatKernel on Python floats) and ``DOP853-arrays``
+(the ndarray right-hand side with the array engine: the route of every system too large for
+the float engine, on a few tolerances; same steps as ``DOP853``).
 
     .venv/bin/python benchmarks/bench_stepper.py [--quick] [--json] [--repeats N]
     .venv/bin/python benchmarks/harness.py stepper      # the CASES below (t_end = 600)
@@ -10,10 +14,13 @@ one vectorised integration (continuation.dde.ensemble), whose throughput is the 
 Accuracy is the max |θ − θ_ref| on t ∈ [10, t_end] (sampled every 0.5; jitcdde's samples
 before its first steps past the initial discontinuity are extrapolations, hence t ≥ 10), with
 θ_ref from our DOP853 at rtol 1e-12, checked against our DP5 at 1e-12 and against jitcdde at
-1e-11 when available.  Wall times are medians of ``--repeats`` runs.  ``matched_jitcdde_*``
-compares at equal accuracy: for each jitcdde tolerance, the cheapest of our runs whose max_err
-is not larger, and the wall-time ratio (computed in the run).  jitcdde (C code, its compile
-time reported apart; installed by ``make bench`` only) is the peer every case is compared with.
+1e-11 when available.  Wall times are medians of ``--repeats`` runs (default 5), the runs of
+all configurations interleaved round by round so that a change of load hits all of them.
+``matched_jitcdde_*`` compares at equal accuracy: for each jitcdde tolerance, the cheapest of
+our runs (of one route, or of all) whose max_err is not larger, and the wall-time ratio
+(computed in the run).  Throughput is runs per second: 1/wall for a single run, MEMBERS/wall
+for the ensemble.  jitcdde (C code, its compile time reported apart; installed by ``make
+bench`` only) is the peer every case is compared with.
 """
 from __future__ import annotations
 
@@ -30,25 +37,49 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "continuation"))
-from pendulum_fixture import pendulum_system  # noqa: E402
+from pendulum_fixture import pendulum_kernel_system, pendulum_system  # noqa: E402
 
 from continuation.dde import solve_dde  # noqa: E402
 
 Y, TAU1, TAU2, BETA = 0.995, 1.0, 0.01, 0.8
-# Our tolerances per method; DOP853 runs tighter so that every jitcdde error level
+# Our tolerances per route; DOP853 runs tighter so that every jitcdde error level
 # (rtol 1e-8 .. 1e-10) has a run of ours at least as accurate (see ``matched_accuracy``).
-RTOLS = {"DOP853": (1e-6, 1e-7, 3e-8, 2e-8, 1.5e-8, 1e-8, 3e-9, 1e-9, 1e-10)}
+DOP853_RTOLS = (1e-6, 1e-7, 3e-8, 2e-8, 1.5e-8, 1e-8, 3e-9, 1e-9, 1e-10)
+#: route -> (method, system builder, engine, tolerances)
+ROUTES = {"DP5": ("DP5", pendulum_system, "auto", (1e-6, 1e-7, 1e-8)),
+          "DOP853": ("DOP853", pendulum_system, "auto", DOP853_RTOLS),
+          "DOP853-kernel": ("DOP853", pendulum_kernel_system, "auto", DOP853_RTOLS),
+          "DOP853-arrays": ("DOP853", pendulum_system, "arrays", (1e-8, 1e-9))}
 HAVE_JITCDDE = importlib.util.find_spec("jitcdde") is not None
 
 
-def ours(t_end, rtol, atol, grid, method="DP5", solver=solve_dde, repeats=1):
+def ours_once(t_end, rtol, atol, method="DP5", system=pendulum_system, engine="auto"):
+    """One run of ours: (wall time, result)."""
+    start = time.perf_counter()
+    r = solve_dde(system(Y, TAU1, TAU2, BETA), [0.01, 0.0], (0.0, t_end), rtol=rtol,
+                  atol=atol, method=method, on_failure="raise", engine=engine)
+    return time.perf_counter() - start, r
+
+
+def ours(t_end, rtol, atol, grid, method="DP5", system=pendulum_system, engine="auto",
+         repeats=1):
     walls = []
     for _ in range(repeats):
-        start = time.perf_counter()
-        r = solver(pendulum_system(Y, TAU1, TAU2, BETA), [0.01, 0.0], (0.0, t_end), rtol=rtol,
-                   atol=atol, method=method, on_failure="raise")
-        walls.append(time.perf_counter() - start)
+        wall, r = ours_once(t_end, rtol, atol, method, system, engine)
+        walls.append(wall)
     return statistics.median(walls), r.sample(grid)[:, 0], r.n_accepted, r.nfev
+
+
+def interleaved(jobs: dict, repeats: int) -> dict:
+    """Median wall time of every job (``key -> () -> (wall, value)``), run round by round
+    (each job once per round), and the value of its last run: ``key -> (median, value)``."""
+    walls = {key: [] for key in jobs}
+    values = {}
+    for _ in range(repeats):
+        for key, job in jobs.items():
+            wall, values[key] = job()
+            walls[key].append(wall)
+    return {key: (statistics.median(walls[key]), values[key]) for key in jobs}
 
 
 @functools.lru_cache(maxsize=None)
@@ -85,6 +116,12 @@ def jitc(t_end, rtol, atol, grid, repeats=1):
     return compile_time, statistics.median(walls), out
 
 
+def _timed(fn, *args):
+    start = time.perf_counter()
+    value = fn(*args)
+    return time.perf_counter() - start, value
+
+
 def ddeint_run(t_end, dt, grid):
     """ddeint (scipy odeint on a fixed grid with interpolated history), step ``dt``."""
     from ddeint import ddeint
@@ -111,23 +148,28 @@ def bench_rod(quick):
             "rod_steps": run.result.n_accepted, "rod_period_min": run.analysis.period / 60}
 
 
-def matched_accuracy(report: dict) -> dict:
-    """For each jitcdde run: the cheapest of our runs (``ours_*``) whose max_err is not larger,
-    and its wall time over jitcdde's (jitcdde's compile time excluded)."""
+def matched_accuracy(report: dict, route: str | None = None) -> dict:
+    """For each jitcdde run: the cheapest of our runs (``ours_*``, or of one ``route``) whose
+    max_err is not larger, and its wall time over jitcdde's (jitcdde's compile time
+    excluded)."""
     out = {}
+    prefix = "ours_" if route is None else f"ours_{route}_rtol"
+    suffix = "" if route is None else f"_{route}"
     for key, jit in report.items():
         if not key.startswith("jitcdde_rtol"):
             continue
         fits = [(v["wall_s"], k) for k, v in report.items()
-                if k.startswith("ours_") and v["max_err"] <= jit["max_err"]]
+                if k.startswith(prefix) and v["max_err"] <= jit["max_err"]]
         if not fits:
-            out[f"matched_{key}"] = f"none of our runs reaches max_err {jit['max_err']:.3g}"
+            out[f"matched_{key}{suffix}"] = (f"none of our runs reaches max_err "
+                                             f"{jit['max_err']:.3g}")
             continue
         wall, k = min(fits)
-        out[f"matched_{key}"] = {"ours": k.removeprefix("ours_"), "ours_wall_s": wall,
-                                 "ours_err": report[k]["max_err"], "jitcdde_wall_s":
-                                 jit["wall_s"], "jitcdde_err": jit["max_err"],
-                                 "ratio": wall / jit["wall_s"]}
+        out[f"matched_{key}{suffix}"] = {
+            "ours": k.removeprefix("ours_"), "ours_wall_s": wall,
+            "ours_err": report[k]["max_err"], "ours_steps": report[k]["steps"],
+            "jitcdde_wall_s": jit["wall_s"], "jitcdde_err": jit["max_err"],
+            "ratio": wall / jit["wall_s"]}
     return out
 
 
@@ -136,7 +178,7 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true", help="t_end = 600")
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--bs3", action="store_true", help="also Bogacki–Shampine (slow)")
-    parser.add_argument("--repeats", type=int, default=3, help="median of N runs (default 3)")
+    parser.add_argument("--repeats", type=int, default=5, help="median of N runs (default 5)")
     parser.add_argument("--no-rod", action="store_true")
     args = parser.parse_args(argv)
     warnings.simplefilter("ignore")
@@ -146,35 +188,52 @@ def main(argv=None):
     _, ref, _, _ = ours(t_end, 1e-12, 1e-14, grid, "DOP853")
     _, ref_dp5, _, _ = ours(t_end, 1e-12, 1e-14, grid, "DP5")
     report["reference_DOP853_vs_DP5_1e-12"] = float(np.max(np.abs(ref_dp5 - ref)))
-    for method in (("DP5", "DOP853", "BS3") if args.bs3 else ("DP5", "DOP853")):
-        for rtol in RTOLS.get(method, (1e-6, 1e-7, 1e-8)):
-            wall, val, steps, nfev = ours(t_end, rtol, rtol * 1e-2, grid, method, solve_dde,
-                                          args.repeats)
-            report[f"ours_{method}_rtol{rtol:g}"] = {
-                "wall_s": wall, "max_err": float(np.max(np.abs(val - ref))), "steps": steps,
-                "nfev": nfev, "us_per_step": 1e6 * wall / steps}
-    try:
+    routes = dict(ROUTES)
+    if args.bs3:
+        routes["BS3"] = ("BS3", pendulum_system, "auto", (1e-6, 1e-7, 1e-8))
+    jobs = {}
+    for route, (method, system, engine, rtols) in routes.items():
+        for rtol in rtols:
+            jobs[f"ours_{route}_rtol{rtol:g}"] = functools.partial(
+                ours_once, t_end, rtol, rtol * 1e-2, method, system, engine)
+    if HAVE_JITCDDE:
+        _jitcdde_compiled()
         for rtol in (1e-8, 1e-9, 1e-10):
-            compile_time, wall, val = jitc(t_end, rtol, rtol * 1e-2, grid, args.repeats)
-            report[f"jitcdde_rtol{rtol:.0e}"] = {"compile_s": compile_time, "wall_s": wall,
-                                                "max_err": float(np.max(np.abs(val - ref)))}
+            jobs[f"jitcdde_rtol{rtol:.0e}"] = functools.partial(
+                _timed, jitc_once, t_end, rtol, rtol * 1e-2, grid)
+    for rtol in (1e-8, 1e-9):
+        jobs[f"ensemble{MEMBERS}_DOP853_rtol{rtol:g}"] = functools.partial(
+            _timed, ensemble_run, t_end, rtol, grid)
+    for key, (wall, value) in interleaved(jobs, args.repeats).items():
+        if key.startswith("ours_"):
+            theta = value.sample(grid)[:, 0]
+            report[key] = {"wall_s": wall, "max_err": float(np.max(np.abs(theta - ref))),
+                           "steps": value.n_accepted, "rejected": value.n_rejected,
+                           "nfev": value.nfev, "us_per_step": 1e6 * wall / value.n_accepted,
+                           "runs_per_s": 1.0 / wall}
+        elif key.startswith("jitcdde_"):
+            report[key] = {"compile_s": _jitcdde_compiled()[1], "wall_s": wall,
+                           "max_err": float(np.max(np.abs(value - ref))), "runs_per_s": 1 / wall}
+        else:
+            theta, steps = value
+            checked, refs = _member_references(t_end)
+            report[key] = {
+                "wall_s": wall, "wall_per_run_s": wall / MEMBERS, "runs_per_s": MEMBERS / wall,
+                "steps": steps, "max_err": max(float(np.max(np.abs(theta[:, m] - r)))
+                                               for m, r in zip(checked, refs))}
+    if HAVE_JITCDDE:
         _, _, tight = jitc(t_end, 1e-11, 1e-13, grid)
         report["reference_vs_jitcdde_1e-11"] = float(np.max(np.abs(tight - ref)))
-    except ImportError as exc:  # pragma: no cover - optional
-        report["jitcdde"] = f"not available ({exc})"
-    for rtol in (1e-8, 1e-9):
-        walls = []
-        for _ in range(args.repeats):
-            start = time.perf_counter()
-            theta, steps = ensemble_run(t_end, rtol, grid)
-            walls.append(time.perf_counter() - start)
-        checked, refs = _member_references(t_end)
-        wall = statistics.median(walls)
-        report[f"ensemble{MEMBERS}_DOP853_rtol{rtol:g}"] = {
-            "wall_s": wall, "wall_per_run_s": wall / MEMBERS, "steps": steps,
-            "max_err": max(float(np.max(np.abs(theta[:, m] - ref)))
-                           for m, ref in zip(checked, refs))}
+        for rtol in (1e-8, 1e-9):
+            ens = report[f"ensemble{MEMBERS}_DOP853_rtol{rtol:g}"]
+            jit = report[f"jitcdde_rtol{rtol:.0e}"]
+            ens["per_run_over_jitcdde"] = ens["wall_per_run_s"] / jit["wall_s"]
+            ens["jitcdde_err"] = jit["max_err"]
+    else:
+        report["jitcdde"] = "not available (make bench installs it)"
     report.update(matched_accuracy(report))
+    for route in routes:
+        report.update(matched_accuracy(report, route))
     try:
         wall, val = ddeint_run(t_end, 0.05, grid)
         report["ddeint_fixed_step_0.05"] = {"wall_s": wall, "max_err": float(np.max(np.abs(val - ref)))}
@@ -196,10 +255,11 @@ T_CASE = 600.0
 GRID_CASE = np.arange(10.0, T_CASE + 1e-9, 0.5)
 
 
-def _case(method, rtol):
+def _case(method, rtol, system=pendulum_system, engine="auto"):
     def run():
-        r = solve_dde(pendulum_system(Y, TAU1, TAU2, BETA), [0.01, 0.0], (0.0, T_CASE),
-                      rtol=rtol, atol=rtol * 1e-2, method=method, on_failure="raise")
+        r = solve_dde(system(Y, TAU1, TAU2, BETA), [0.01, 0.0], (0.0, T_CASE),
+                      rtol=rtol, atol=rtol * 1e-2, method=method, on_failure="raise",
+                      engine=engine)
         return r.n_accepted, r.sample(GRID_CASE)[:, 0]
     return run
 
@@ -279,9 +339,13 @@ if Case is not None:
                 summary=_jitc_summary))
         CASES += [Case(_group, "DP5", _case("DP5", _rtol), summary=_summary),
                   Case(_group, "DOP853", _case("DOP853", _rtol), summary=_summary),
+                  Case(_group, "DOP853, right-hand side as a FloatKernel",
+                       _case("DOP853", _rtol, pendulum_kernel_system), summary=_summary),
+                  Case(_group, "DOP853, array engine", _case("DOP853", _rtol, engine="arrays"),
+                       summary=_summary),
                   Case(_group, f"DOP853 ensemble: {MEMBERS} runs in one integration (time for all)",
                        functools.partial(ensemble_run, T_CASE, _rtol, GRID_CASE),
-                       summary=_ensemble_summary(T_CASE), repeats=3)]
+                       summary=_ensemble_summary(T_CASE), repeats=5)]
 
 
 if __name__ == "__main__":

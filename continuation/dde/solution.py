@@ -68,7 +68,7 @@ class Solution:
         self._h = np.empty(capacity)
         self._inv_h = np.empty(capacity)
         self._coef = np.empty((capacity, degree + 1, self.n))
-        self._powers0 = np.arange(0, degree + 1)
+        self._powers0 = np.arange(0.0, degree + 1)   # float exponents: numpy's faster pow
 
     # -- building ---------------------------------------------------------------------------
     def _grow(self) -> None:
@@ -190,9 +190,11 @@ class Solution:
 
     def _evaluate(self, idx: np.ndarray, times: np.ndarray, out: np.ndarray | None = None
                   ) -> np.ndarray:
+        """x at ``times`` from the polynomials of steps ``idx``: (len, n), or written into
+        ``out`` of shape (len, 1, n) and returned (one gather and one batched product)."""
         theta = times - self._t_start[idx]
         theta *= self._inv_h[idx]
-        powers = theta[:, None, None] ** self._powers0
+        powers = (theta[:, None] ** self._powers0)[:, None, :]   # (len, 1, d + 1)
         if out is None:
             return np.matmul(powers, self._coef[idx])[:, 0, :]
         return np.matmul(powers, self._coef[idx], out=out)

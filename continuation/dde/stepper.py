@@ -29,13 +29,18 @@ from typing import Callable, Sequence
 import numpy as np
 
 from continuation.equation.delay_system import DelaySystem
+from continuation.dde._float_stages import float_stages
 from continuation.dde.discontinuities import discontinuity_points
+from continuation.dde.kernel import FloatKernel
 from continuation.dde.solution import DenseOutput, Solution
 from continuation.dde.tableau import TABLEAUX, ButcherTableau
 from continuation.errors import NumericalFailure
 from continuation.validation import check_choice
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+ENGINES = ("auto", "floats", "arrays")
+#: "auto" takes the float engine up to this dimension (above it numpy's rows win)
+FLOAT_ENGINE_MAX_DIMENSION = 8
 
 
 def _as_history(history, n: int) -> Callable[[float], np.ndarray]:
@@ -77,13 +82,22 @@ class RungeKuttaDDE:
         :mod:`continuation.dde.ensemble`), laid out component-major: component i of member m
         at index i·members + m.  The error norm is then the largest of the members' RMS
         norms, so each member is integrated to the tolerance a run of its own would meet.
+    engine : {"auto", "floats", "arrays"}
+        "arrays": each stage state is one numpy product of a coefficient row with the stage
+        block (any dimension, ensembles).  "floats": the stages as generated straight-line
+        code on Python floats (:mod:`._float_stages`), for small single systems with an FSAL
+        pair, where numpy's per-call cost would dominate; a :class:`FloatKernel` right-hand
+        side is then called on floats directly.  "auto" (default) takes "floats" where it
+        applies and n ≤ ``FLOAT_ENGINE_MAX_DIMENSION``.  Both give the same steps up to
+        rounding.
     """
 
     def __init__(self, system: DelaySystem, history, t0: float, t_bound: float,
                  tableau: ButcherTableau, rtol: float = 1e-6, atol: float = 1e-9,
                  max_step: float = math.inf, first_step: float | None = None,
                  fixed_step: float | None = None, initial_value=None,
-                 discontinuity_order: int | None = None, members: int = 1):
+                 discontinuity_order: int | None = None, members: int = 1,
+                 engine: str = "auto"):
         if not (t_bound > t0):
             raise ValueError(f"t_span must have t_end > t0; got t0={t0}, t_end={t_bound}")
         if not (rtol > 0):
@@ -94,6 +108,7 @@ class RungeKuttaDDE:
             raise ValueError(f"max_step must be > 0; got {max_step}")
         if fixed_step is not None and not (fixed_step > 0):
             raise ValueError(f"fixed_step must be > 0; got {fixed_step}")
+        check_choice("engine", engine, ENGINES)
         self.system = system
         self.tab = tableau
         self.n = system.dimension
@@ -165,7 +180,11 @@ class RungeKuttaDDE:
         self._stage_blocks = [self._yK[: i + 1] for i in range(s)]
         self._n_stages = s
         self.nfev = 0
-        self.K[0] = self._f(self.t, self.y, self._delayed(np.array([0.0]), 0.0)[0])
+        delayed0 = self._delayed(np.array([0.0]), 0.0)[0]
+        first = system.rhs(self.t, self.y, delayed0)
+        self.nfev += 1
+        self.K[0] = first
+        self._choose_engine(engine, first, delayed0)
         self.status, self.message = "running", ""
         self.n_accepted = self.n_rejected = 0
         self.hit_discontinuities: list[float] = []
@@ -177,6 +196,40 @@ class RungeKuttaDDE:
             self.h = min(first_step, self.max_step)
         else:
             self.h = self._initial_step()
+        self.h = float(self.h)   # a numpy scalar here would make every step's arithmetic slow
+
+    def _choose_engine(self, engine: str, first, delayed0: np.ndarray) -> None:
+        """The float engine (generated scalar stage code) for small single systems whose
+        right-hand side returns float ndarrays (n,) or is a :class:`FloatKernel`; the array
+        engine otherwise (ensembles, larger systems, pairs without FSAL, other outputs)."""
+        kernel = self._rhs if isinstance(self._rhs, FloatKernel) else None
+        usable = (self.members == 1 and self.tab.fsal and (
+            (kernel is not None and kernel.dimension == self.n)
+            or (isinstance(first, np.ndarray) and first.dtype == np.float64
+                and first.shape == (self.n,))))
+        if engine == "auto":
+            engine = "floats" if usable and self.n <= FLOAT_ENGINE_MAX_DIMENSION else "arrays"
+        elif engine == "floats" and not usable:
+            raise ValueError("engine='floats' needs members=1, an FSAL pair and a right-hand "
+                             "side returning a float ndarray (n,) (or a FloatKernel); use "
+                             "engine='arrays' or 'auto'")
+        self.engine = engine
+        if engine == "arrays":
+            self._attempt, self._accept = self._attempt_arrays, self._accept_arrays
+            return
+        self._float_kernel = kernel is not None
+        self._float_rhs = kernel.kernel if kernel is not None else self._rhs
+        self._float_attempt, self._float_finish = float_stages(self.tab, self.n,
+                                                               self._float_kernel)
+        self._y_list = self.y.tolist()
+        self._k0 = tuple(self.K[0].tolist())   # a kernel's output was checked by its call
+        k = len(self.delays)
+        self._delayed_stacked = self._delayed_buffer.reshape(self._n_stages, k, self.n)
+        self._no_delays = None
+        if not k:
+            self._no_delays = [[] for _ in range(self._n_stages)] if self._float_kernel else \
+                self._delayed_views
+        self._attempt, self._accept = self._attempt_floats, self._accept_floats
 
     # -- pieces -----------------------------------------------------------------------------
     def _f(self, t, y, y_delayed):
@@ -266,12 +319,10 @@ class RungeKuttaDDE:
         return self._delayed_views
 
     def _step_impl(self) -> tuple[bool, str]:
-        K, t, y = self.K, self.t, self.y
-        rhs, c, stages = self._rhs, self._c_list, self._main_stages
-        hA, rows, blocks = self._hA, self._stage_rows, self._stage_blocks
-        self._yK[0] = y
-        no_delays = not len(self.delays)
+        """One accepted step: attempts by the engine, step-size control here."""
+        t = self.t
         fixed = self.fixed_step is not None
+        attempt = self._attempt
         min_step = 10 * math.ulp(t)
         h = min(self.h, self.max_step)
         while True:
@@ -284,74 +335,133 @@ class RungeKuttaDDE:
             if t + h >= target or (not fixed and t + 1.1 * h >= target):
                 h = target - t
                 landing = True
-            t_new = target if landing else t + h
-            delayed = self._delayed_views if no_delays else self._delayed_stages(t, h)
-            np.multiply(self._A, h, out=hA)
-            for i in range(1, stages):
-                yi = rows[i].dot(blocks[i])
-                K[i] = rhs(t + c[i] * h, yi, delayed[i])
-            self.nfev += stages - 1
-            if self._fsal:
-                y_new = yi  # the last stage is evaluated at y_new = y + h b·K
-            else:
-                y_new = y + h * self._b.dot(K)
+            norm, y_new = attempt(t, h, fixed)
             if fixed:
-                if not math.isfinite(float(y_new.sum())):
+                if not math.isfinite(float(sum(y_new))):
+                    t_new = target if landing else t + h
                     return False, f"non-finite state at t={t_new:.6g} (fixed_step too large?)"
                 accept, factor = True, 1.0
+            elif not math.isfinite(norm):   # a non-finite estimate or state: shrink
+                h *= MIN_FACTOR
+                self.n_rejected += 1
+                continue
+            elif norm < 1.0:
+                # PI control (Gustafsson; Hairer's DOPRI5 constants): fewer rejections.
+                accept = True
+                factor = MAX_FACTOR if norm == 0 else min(
+                    MAX_FACTOR, SAFETY * norm ** self._pi_alpha * self._err_old ** self._pi_beta)
+                self._err_old = max(norm, 1e-4)
             else:
-                abs_y_new = np.abs(y_new)
-                scale = np.maximum(self._abs_y, abs_y_new)
-                scale *= self.rtol
-                scale += self.atol
-                est = self._E.dot(K)   # rows: e·K (and e_low·K)
-                est /= scale
-                err = est[0]
-                if self.members > 1:
-                    norm = self._ensemble_norm(est, h)
-                elif self._e_low is None:
-                    norm = h * math.sqrt(float(err.dot(err)) / self.n)
-                else:   # DOP853's combination of the 5th- and 3rd-order estimates
-                    err2 = float(err.dot(err))
-                    low = est[1]
-                    denom = err2 + 0.01 * float(low.dot(low))
-                    norm = 0.0 if denom == 0 else h * err2 / math.sqrt(denom * self.n)
-                if not math.isfinite(norm) or not math.isfinite(abs_y_new.dot(self._ones_n)):
-                    h *= MIN_FACTOR
-                    self.n_rejected += 1
-                    continue
-                if norm < 1.0:
-                    # PI control (Gustafsson; Hairer's DOPRI5 constants): fewer rejections.
-                    accept = True
-                    factor = MAX_FACTOR if norm == 0 else min(
-                        MAX_FACTOR, SAFETY * norm ** self._pi_alpha
-                        * self._err_old ** self._pi_beta)
-                    self._err_old = max(norm, 1e-4)
-                else:
-                    accept = False
-                    factor = max(MIN_FACTOR, SAFETY * norm ** self._error_exponent)
+                accept = False
+                factor = max(MIN_FACTOR, SAFETY * norm ** self._error_exponent)
             if accept:
                 break
             self.n_rejected += 1
             h *= factor
+        t_new = target if landing else t + h
+        self._accept(t, h, t_new, y_new)
+        if landing:
+            self._next_disc += 1
+            self.hit_discontinuities.append(t_new)
+        self.t = t_new
+        if not fixed:
+            self.h = h * factor
+        return True, ""
+
+    # -- array engine: numpy arithmetic on (n,) rows, any dimension ---------------------------
+    def _attempt_arrays(self, t: float, h: float, fixed: bool):
+        """Stages through the FSAL one on [t, t + h]: (error norm, y_new); the norm is NaN
+        when the estimate or y_new is not finite, and not computed (0) for a fixed step."""
+        K, y = self.K, self.y
+        rhs, c, stages = self._rhs, self._c_list, self._main_stages
+        rows, blocks = self._stage_rows, self._stage_blocks
+        self._yK[0] = y
+        delayed = self._delayed_views if not len(self.delays) else self._delayed_stages(t, h)
+        np.multiply(self._A, h, out=self._hA)
+        for i in range(1, stages):
+            yi = rows[i].dot(blocks[i])
+            K[i] = rhs(t + c[i] * h, yi, delayed[i])
+        self.nfev += stages - 1
+        if self._fsal:
+            y_new = yi  # the last stage is evaluated at y_new = y + h b·K
+        else:
+            y_new = y + h * self._b.dot(K)
+        if fixed:
+            return 0.0, y_new
+        abs_y_new = np.abs(y_new)
+        scale = np.maximum(self._abs_y, abs_y_new)
+        scale *= self.rtol
+        scale += self.atol
+        est = self._E.dot(K)   # rows: e·K (and e_low·K)
+        est /= scale
+        err = est[0]
+        if self.members > 1:
+            norm = self._ensemble_norm(est, h)
+        elif self._e_low is None:
+            norm = h * math.sqrt(float(err.dot(err)) / self.n)
+        else:   # DOP853's combination of the 5th- and 3rd-order estimates
+            err2 = float(err.dot(err))
+            low = est[1]
+            denom = err2 + 0.01 * float(low.dot(low))
+            norm = 0.0 if denom == 0 else h * err2 / math.sqrt(denom * self.n)
+        if not math.isfinite(abs_y_new.dot(self._ones_n)):
+            norm = math.nan
+        self._abs_y_new = abs_y_new
+        return norm, y_new
+
+    def _accept_arrays(self, t: float, h: float, t_new: float, y_new: np.ndarray) -> None:
+        """Dense-output stages of the accepted step, its interpolant, and the next stage 0."""
+        K, y, rhs, c = self.K, self.y, self._rhs, self._c_list
+        stages, rows, blocks = self._main_stages, self._stage_rows, self._stage_blocks
+        delayed = self._delayed_views
         for i in range(stages, self._n_stages):   # dense-output-only stages
             K[i] = rhs(t + c[i] * h, rows[i].dot(blocks[i]), delayed[i])
         self.nfev += self._n_stages - stages
         self.solution.append_stages(t, h, y, K, self._dense_T)   # y is never modified in place
-        if landing:
-            self._next_disc += 1
-            self.hit_discontinuities.append(t_new)
-        self.t, self.y = t_new, y_new
-        if not fixed:
-            self._abs_y = abs_y_new
+        self.y = y_new
+        if self.fixed_step is None:
+            self._abs_y = self._abs_y_new
         if self._fsal:
             K[0] = K[stages - 1]
         else:
+            self.t = t_new
             K[0] = rhs(t_new, y_new, self._delayed(np.zeros(1), 0.0)[0])
             self.nfev += 1
-        if not fixed:
-            self.h = h * factor
-        return True, ""
+
+    # -- float engine: generated scalar code for small systems (._float_stages) -------------
+    def _attempt_floats(self, t: float, h: float, fixed: bool):
+        """:meth:`_attempt_arrays` by the generated stage code; the delayed values of all
+        stages come from one batched lookup, as floats for a kernel."""
+        if self._no_delays is not None:
+            d = self._no_delays
+        else:
+            sol = self.solution
+            times = self._c_flat * h
+            times += t + self._single_delay if self._single_delay is not None else t
+            if self._single_delay is None:
+                times += self._minus_delays_flat
+            if sol._m and t - self._max_delay >= sol.t0:
+                sol.values_after_start(times, out=self._delayed_buffer)
+            else:
+                self._delayed_buffer[:, 0, :] = sol.values(times)
+            d = self._delayed_stacked.tolist() if self._float_kernel else self._delayed_views
+        norm, y_new, stages = self._float_attempt(self._float_rhs, t, h, self._y_list,
+                                                  self._k0, d, self.atol, self.rtol)
+        self.nfev += self._main_stages - 1
+        self._pending = (stages, d)
+        return norm, y_new
+
+    def _accept_floats(self, t: float, h: float, t_new: float, y_new: list) -> None:
+        """:meth:`_accept_arrays` for the float engine (every pair it takes is FSAL)."""
+        stages, d = self._pending
+        stages = self._float_finish(self._float_rhs, t, h, self._y_list, stages, d)
+        self.nfev += self._n_stages - self._main_stages
+        self.solution.append_stages(t, h, self._y_list, np.fromiter(
+            stages, float, len(stages)).reshape(self._n_stages, self.n), self._dense_T)
+        fsal = (self._main_stages - 1) * self.n
+        self._k0 = stages[fsal: fsal + self.n]
+        self._y_list = y_new
+        self.y = np.array(y_new)
 
 
 @dataclass(frozen=True, eq=False)
@@ -395,7 +505,7 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
               method: str | ButcherTableau = "DP5", first_step: float | None = None,
               fixed_step: float | None = None, initial_value=None,
               discontinuity_order: int | None = None, max_steps: int = 10 ** 7,
-              on_failure: str = "stop", members: int = 1) -> DDEResult:
+              on_failure: str = "stop", members: int = 1, engine: str = "auto") -> DDEResult:
     """Integrate a :class:`DelaySystem` over ``t_span``.
 
     Parameters
@@ -407,6 +517,9 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
         System time unit.
     rtol, atol, max_step, first_step, fixed_step, initial_value, discontinuity_order, members
         See :class:`RungeKuttaDDE` (``members``: an ensemble, :mod:`continuation.dde.ensemble`).
+    engine : {"auto", "floats", "arrays"}
+        How the stages are computed, see :class:`RungeKuttaDDE`; the results agree to
+        rounding.
     method : "DP5" (Dormand–Prince 5(4), 4th-order dense output), "DOP853" (Dormand–Prince
         8(5,3), 7th-order dense output; fewest steps at tight tolerances) or "BS3"
         (Bogacki–Shampine 3(2), cubic Hermite), or a :class:`ButcherTableau`.
@@ -430,7 +543,7 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
     solver = RungeKuttaDDE(system, history, t0, t_end, method, rtol=rtol, atol=atol,
                            max_step=max_step, first_step=first_step, fixed_step=fixed_step,
                            initial_value=initial_value, discontinuity_order=discontinuity_order,
-                           members=members)
+                           members=members, engine=engine)
     advance = solver._advance
     try:
         while solver.status == "running":

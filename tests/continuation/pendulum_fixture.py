@@ -30,6 +30,25 @@ def pendulum_system(y: float, tau1: float = 1.0, tau2: float = 0.01, beta: float
                        observables={"theta": lambda x: x[0]})
 
 
+def pendulum_kernel_system(y: float, tau1: float = 1.0, tau2: float = 0.01, beta: float = 0.8
+                           ) -> DelaySystem:
+    """:func:`pendulum_system` with its right-hand side written on Python floats (a
+    :class:`~continuation.dde.kernel.FloatKernel`): the same formula, the stepper's fastest
+    route for a system this small."""
+    from continuation.dde.kernel import FloatKernel
+    sin, cos = math.sin, math.cos
+
+    def kernel(t, x, x_delayed):
+        theta, omega = x
+        forcing = y * omega * omega * sin(theta) + beta * tau2 * sin(x_delayed[0][0])
+        return omega, -tau1 * omega - forcing / (1.0 - y * cos(theta))
+
+    system = pendulum_system(y, tau1, tau2, beta)
+    return DelaySystem(name=system.name, state_names=system.state_names, delays=system.delays,
+                       rhs=FloatKernel(kernel, 2), equilibrium=system.equilibrium,
+                       jacobians=system.jacobians, observables=system.observables)
+
+
 def xi_star(tau1: float = 1.0) -> float:
     """Root of ξ = τ1 cot ξ in (0, π/2), by bisection-safeguarded Newton."""
     from scipy.optimize import brentq
