@@ -1,0 +1,154 @@
+"""The float engine (generated scalar stage code) and FloatKernel right-hand sides.
+
+The array engine is the reference for the float engine (the same pair and control, so the
+same steps up to rounding); both are checked against closed forms and a method-of-steps
+solution that does not use the stepper.
+"""
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.polynomial import Polynomial
+from scipy.integrate import solve_ivp
+
+from continuation.dde import DOP853, DP5, ButcherTableau, RungeKuttaDDE, solve_dde
+from continuation.dde._float_stages import float_stages
+from continuation.dde.kernel import FloatKernel
+from continuation.dde.stepper import FLOAT_ENGINE_MAX_DIMENSION
+from continuation.equation.delay_system import DelaySystem
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from pendulum_fixture import pendulum_kernel_system, pendulum_system  # noqa: E402
+
+
+def _linear(rhs):
+    return DelaySystem("x'=-x(t-1)", ("x",), (1.0,), rhs, np.zeros(1))
+
+
+LINEAR_ARRAY = _linear(lambda t, x, xd: -xd[0])
+LINEAR_KERNEL = _linear(FloatKernel(lambda t, x, xd: (-xd[0][0],), 1))
+
+
+def _exact_linear(t):
+    """x' = −x(t−1), x = 1 on t ≤ 0, by exact integration of the pieces (method of steps)."""
+    pieces = [Polynomial([1.0, -1.0])]
+    for _ in range(1, 6):
+        pieces.append(pieces[-1](1.0) - pieces[-1].integ())
+    k = np.minimum(np.floor(t).astype(int), 5)
+    return np.array([pieces[kk](tt - kk) for kk, tt in zip(k, t)])
+
+
+@pytest.mark.parametrize("method", ["DP5", "DOP853"])
+@pytest.mark.parametrize("system", [LINEAR_ARRAY, LINEAR_KERNEL], ids=["ndarray", "kernel"])
+def test_float_engine_meets_the_closed_form(method, system):
+    tt = np.linspace(0.0, 6.0, 1201)
+    r = solve_dde(system, 1.0, (0.0, 6.0), rtol=1e-10, atol=1e-12, method=method)
+    assert r.success
+    err = np.max(np.abs(r.sample(tt)[:, 0] - _exact_linear(tt)))
+    assert err < 100 * 1e-10, err
+
+
+@pytest.mark.parametrize("method", ["DP5", "DOP853"])
+def test_float_and_array_engines_take_the_same_steps(method):
+    """Same pair, same control: the same accepted and rejected steps.  The float engine sums
+    a few products in another order; the error norm (a difference of close stage sums)
+    magnifies that rounding (1e-7 relative in the first step sizes, drifting to ~1e-5 over
+    800 steps), so step sizes agree closely and the states to far below
+    the tolerance."""
+    runs = {engine: solve_dde(pendulum_system(0.995), [0.01, 0.0], (0.0, 60.0), rtol=1e-8,
+                              atol=1e-10, method=method, engine=engine)
+            for engine in ("arrays", "floats")}
+    kernel = solve_dde(pendulum_kernel_system(0.995), [0.01, 0.0], (0.0, 60.0), rtol=1e-8,
+                       atol=1e-10, method=method)
+    a = runs["arrays"]
+    for r in (runs["floats"], kernel):
+        assert (r.n_accepted, r.n_rejected) == (a.n_accepted, a.n_rejected)
+        assert r.nfev == a.nfev
+        np.testing.assert_allclose(np.diff(r.t), np.diff(a.t), rtol=1e-3)
+        tt = np.linspace(0.0, 60.0, 3001)
+        assert np.max(np.abs(r.sample(tt) - a.sample(tt))) < 1e-3 * 1e-8
+
+
+def test_kernel_pendulum_against_method_of_steps():
+    """The FloatKernel pendulum (3.6) against scipy's solve_ivp on [0, 3], one delay interval
+    at a time with the previous interval's dense output as the delayed term (constant
+    history θ = 0.01 before 0)."""
+    y, tau1, tau2, beta = 0.995, 1.0, 0.01, 0.8
+    previous = lambda t: 0.01  # noqa: E731
+    pieces = []
+    state = [0.01, 0.0]
+    for k in range(3):
+        def rhs(t, x, previous=previous):
+            theta, omega = x
+            forcing = y * omega ** 2 * math.sin(theta) + beta * tau2 * math.sin(previous(t - 1))
+            return [omega, -tau1 * omega - forcing / (1 - y * math.cos(theta))]
+        sol = solve_ivp(rhs, (k, k + 1), state, method="DOP853", rtol=1e-12, atol=1e-14,
+                        dense_output=True)
+        pieces.append(sol.sol)
+        state = sol.y[:, -1]
+        previous = (lambda s: lambda t: s(t)[0])(sol.sol)
+    r = solve_dde(pendulum_kernel_system(y), [0.01, 0.0], (0.0, 3.0), rtol=1e-10,
+                  atol=1e-12, method="DOP853")
+    assert r.success
+    tt = np.linspace(0.0, 3.0 - 1e-9, 601)
+    exact = np.array([pieces[min(int(t), 2)](t)[0] for t in tt])
+    assert np.max(np.abs(r.sample(tt)[:, 0] - exact)) < 1e-9
+
+
+def test_engine_choice():
+    system = pendulum_system(0.995)
+    assert RungeKuttaDDE(system, [0.01, 0.0], 0.0, 10.0, DOP853).engine == "floats"
+    assert RungeKuttaDDE(system, [0.01, 0.0], 0.0, 10.0, DOP853,
+                         engine="arrays").engine == "arrays"
+    n = FLOAT_ENGINE_MAX_DIMENSION + 1
+    big = DelaySystem("big", tuple(f"x{i}" for i in range(n)), (1.0,),
+                      lambda t, x, xd: -xd[0], np.zeros(n))
+    assert RungeKuttaDDE(big, np.ones(n), 0.0, 2.0, DP5).engine == "arrays"
+    # a right-hand side returning a list is served by the array engine (it casts)
+    listed = _linear(lambda t, x, xd: [-float(xd[0, 0])])
+    assert RungeKuttaDDE(listed, 1.0, 0.0, 2.0, DP5).engine == "arrays"
+
+
+def test_first_step_is_a_python_float():
+    """Regression: the first step size came out of numpy as an np.float64, which made every
+    later step's scalar arithmetic (t + c h, the stage sums) numpy-scalar arithmetic."""
+    solver = RungeKuttaDDE(pendulum_system(0.995), [0.01, 0.0], 0.0, 10.0, DOP853)
+    assert type(solver.h) is float
+    solver.step()
+    assert all(type(v) is float for v in solver._y_list)
+
+
+def test_refusals():
+    with pytest.raises(ValueError, match=r"engine must be one of 'auto', 'floats', 'arrays'; "
+                                         r"got 'fast'"):
+        solve_dde(LINEAR_ARRAY, 1.0, (0.0, 1.0), engine="fast")
+    listed = _linear(lambda t, x, xd: [-float(xd[0, 0])])
+    with pytest.raises(ValueError, match=r"engine='floats' needs members=1"):
+        solve_dde(listed, 1.0, (0.0, 1.0), engine="floats")
+    with pytest.raises(ValueError, match=r"dimension must be an integer >= 1; got 0"):
+        FloatKernel(lambda t, x, xd: (), 0)
+    with pytest.raises(ValueError, match=r"kernel must be callable"):
+        FloatKernel(3.0, 1)
+    wrong = _linear(FloatKernel(lambda t, x, xd: (1.0, 2.0), 1))
+    with pytest.raises(ValueError, match=r"kernel must return 1 values; got shape \(2,\)"):
+        solve_dde(wrong, 1.0, (0.0, 1.0))
+    no_fsal = ButcherTableau("Heun-Euler", [0.0, 1.0], [[0, 0], [1.0, 0]], [0.5, 0.5],
+                             [1.0, 0.0], [[1.0, -0.5], [0.0, 0.5]], order=2, error_order=1,
+                             dense_order=2, fsal=False)
+    with pytest.raises(ValueError, match=r"needs an FSAL pair"):
+        float_stages(no_fsal, 1, True)
+    assert RungeKuttaDDE(LINEAR_ARRAY, 1.0, 0.0, 2.0, no_fsal, rtol=1e-3).engine == "arrays"
+
+
+def test_non_finite_kernel_output_fails_as_data():
+    """A kernel that blows up (x' = x², x = 1/(1 − t)) shrinks the step until it gives up
+    with a message, as the array engine does; the states returned are finite and stop at the
+    blow-up (to the tolerance)."""
+    runs = [solve_dde(_linear(rhs), 1.0, (0.0, 2.0), rtol=1e-8, atol=1e-10, engine=engine)
+            for rhs, engine in ((FloatKernel(lambda t, x, xd: (x[0] * x[0],), 1), "floats"),
+                                (lambda t, x, xd: x * x, "arrays"))]
+    for r in runs:
+        assert r.status == "failed" and "fell below the resolution" in r.message
+        assert abs(r.t[-1] - 1.0) < 1e-6 and np.all(np.isfinite(r.y)) and r.y[-1, 0] > 1e6
