@@ -39,7 +39,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "continuation"))
 from pendulum_fixture import pendulum_kernel_system, pendulum_system  # noqa: E402
 
-from continuation.dde import solve_dde  # noqa: E402
+from continuation.dde import ButcherTableau, dop853, solve_dde  # noqa: E402
 
 Y, TAU1, TAU2, BETA = 0.995, 1.0, 0.01, 0.8
 # Our tolerances per route; DOP853 runs tighter so that every jitcdde error level
@@ -50,6 +50,13 @@ ROUTES = {"DP5": ("DP5", pendulum_system, "auto", (1e-6, 1e-7, 1e-8)),
           "DOP853": ("DOP853", pendulum_system, "auto", DOP853_RTOLS),
           "DOP853-kernel": ("DOP853", pendulum_kernel_system, "auto", DOP853_RTOLS),
           "DOP853-arrays": ("DOP853", pendulum_system, "arrays", (1e-8, 1e-9))}
+#: informational route (long version only, not in the overall match): DOP853 controlled by
+#: its 5th-order estimate alone instead of Hairer's combination with the 3rd-order one
+FIFTH_ORDER_ESTIMATE = ButcherTableau(
+    "DOP853, 5th-order estimate", dop853.C, dop853.A, dop853.B, dop853.B - dop853.E5,
+    dop853.DENSE, order=8, error_order=5, dense_order=7, fsal=True, extra_stages=3)
+INFO_ROUTES = {"DOP853-kernel-E5": (FIFTH_ORDER_ESTIMATE, pendulum_kernel_system, "auto",
+                                    (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8))}
 HAVE_JITCDDE = importlib.util.find_spec("jitcdde") is not None
 
 
@@ -148,18 +155,18 @@ def bench_rod(quick):
             "rod_steps": run.result.n_accepted, "rod_period_min": run.analysis.period / 60}
 
 
-def matched_accuracy(report: dict, route: str | None = None) -> dict:
-    """For each jitcdde run: the cheapest of our runs (``ours_*``, or of one ``route``) whose
-    max_err is not larger, and its wall time over jitcdde's (jitcdde's compile time
+def matched_accuracy(report: dict, route: str | None = None, routes=tuple(ROUTES)) -> dict:
+    """For each jitcdde run: the cheapest of our runs (of ``routes``, or of one ``route``)
+    whose max_err is not larger, and its wall time over jitcdde's (jitcdde's compile time
     excluded)."""
     out = {}
-    prefix = "ours_" if route is None else f"ours_{route}_rtol"
+    prefixes = tuple(f"ours_{r}_rtol" for r in ((route,) if route else routes))
     suffix = "" if route is None else f"_{route}"
     for key, jit in report.items():
         if not key.startswith("jitcdde_rtol"):
             continue
         fits = [(v["wall_s"], k) for k, v in report.items()
-                if k.startswith(prefix) and v["max_err"] <= jit["max_err"]]
+                if k.startswith(prefixes) and v["max_err"] <= jit["max_err"]]
         if not fits:
             out[f"matched_{key}{suffix}"] = (f"none of our runs reaches max_err "
                                              f"{jit['max_err']:.3g}")
@@ -188,7 +195,7 @@ def main(argv=None):
     _, ref, _, _ = ours(t_end, 1e-12, 1e-14, grid, "DOP853")
     _, ref_dp5, _, _ = ours(t_end, 1e-12, 1e-14, grid, "DP5")
     report["reference_DOP853_vs_DP5_1e-12"] = float(np.max(np.abs(ref_dp5 - ref)))
-    routes = dict(ROUTES)
+    routes = dict(ROUTES, **INFO_ROUTES)
     if args.bs3:
         routes["BS3"] = ("BS3", pendulum_system, "auto", (1e-6, 1e-7, 1e-8))
     jobs = {}

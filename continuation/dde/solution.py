@@ -204,9 +204,16 @@ class Solution:
         """x at ``times`` (1-D, all in [t0, t_last], at least one step taken): (len, n), or
         written into ``out`` of shape (len, 1, n) and returned.
 
-        The stepper's fast path, without the history branch; the caller guarantees the range."""
-        return self._evaluate(self._t_start[1: self._m].searchsorted(times, side="right"),
-                              times, out)
+        The stepper's fast path, without the history branch; the caller guarantees the range
+        (the body of :meth:`_evaluate` inlined: this runs once per step attempt)."""
+        starts = self._t_start
+        idx = starts[1: self._m].searchsorted(times, side="right")
+        theta = times - starts[idx]
+        theta *= self._inv_h[idx]
+        powers = (theta[:, None] ** self._powers0)[:, None, :]
+        if out is None:
+            return np.matmul(powers, self._coef[idx])[:, 0, :]
+        return np.matmul(powers, self._coef[idx], out=out)
 
     def __call__(self, t):
         """x(t): shape (n,) for scalar t, (n, len(t)) for an array (scipy's convention)."""

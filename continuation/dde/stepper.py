@@ -225,6 +225,9 @@ class RungeKuttaDDE:
         self._k0 = tuple(self.K[0].tolist())   # a kernel's output was checked by its call
         k = len(self.delays)
         self._delayed_stacked = self._delayed_buffer.reshape(self._n_stages, k, self.n)
+        self._times_buffer = np.empty(self._n_stages * k)
+        self._stages_flat = np.empty(self._n_stages * self.n)
+        self._stages_matrix = self._stages_flat.reshape(self._n_stages, self.n)
         self._no_delays = None
         if not k:
             self._no_delays = [[] for _ in range(self._n_stages)] if self._float_kernel else \
@@ -436,9 +439,11 @@ class RungeKuttaDDE:
             d = self._no_delays
         else:
             sol = self.solution
-            times = self._c_flat * h
-            times += t + self._single_delay if self._single_delay is not None else t
-            if self._single_delay is None:
+            times = np.multiply(self._c_flat, h, out=self._times_buffer)
+            if self._single_delay is not None:
+                times += t + self._single_delay
+            else:
+                times += t
                 times += self._minus_delays_flat
             if sol._m and t - self._max_delay >= sol.t0:
                 sol.values_after_start(times, out=self._delayed_buffer)
@@ -454,12 +459,10 @@ class RungeKuttaDDE:
     def _accept_floats(self, t: float, h: float, t_new: float, y_new: list) -> None:
         """:meth:`_accept_arrays` for the float engine (every pair it takes is FSAL)."""
         stages, d = self._pending
-        stages = self._float_finish(self._float_rhs, t, h, self._y_list, stages, d)
+        self._stages_flat[:] = self._float_finish(self._float_rhs, t, h, self._y_list, stages, d)
         self.nfev += self._n_stages - self._main_stages
-        self.solution.append_stages(t, h, self._y_list, np.fromiter(
-            stages, float, len(stages)).reshape(self._n_stages, self.n), self._dense_T)
-        fsal = (self._main_stages - 1) * self.n
-        self._k0 = stages[fsal: fsal + self.n]
+        self.solution.append_stages(t, h, self._y_list, self._stages_matrix, self._dense_T)
+        self._k0 = self._stages_matrix[self._main_stages - 1].tolist()
         self._y_list = y_new
         self.y = np.array(y_new)
 
