@@ -12,13 +12,22 @@ exactly by the step control.  Pairs with dense-output-only stages (DOP853) evalu
 after acceptance, from the same batch of delayed values.  Exponential memory kernels are
 auxiliary ODEs in the model (thesis (B.58)-(B.59)); their initial values go in ``initial_value``.
 
-Per-step overhead (the right-hand sides are small, so numpy call counts dominate): the
-delayed values of all stages are written into one buffer whose per-stage views are fixed;
-each stage state is one ``ndarray.dot`` of a row [1, h a_i0, ...] with the block [y; k_0; ...];
-both embedded estimates come from one product; accepted steps go straight into the
-:class:`Solution` buffers (:meth:`Solution.append_stages`), and :func:`solve_dde` never builds
-a :class:`DenseOutput` (only :meth:`RungeKuttaDDE.step` returns one).  The arithmetic is the
-tableau's; only the summation order of a few sums differs (rounding level).
+Two engines compute the stages of an attempt; the step-size control, the discontinuity
+landing and the solution buffers are shared, so both take the same steps (up to rounding).
+The right-hand sides of interest are small, so the cost of a step is mostly call overhead:
+
+- the array engine (any dimension, ensembles): the delayed values of all stages are written
+  into one buffer whose per-stage views are fixed; each stage state is one ``ndarray.dot`` of
+  a row [1, h a_i0, ...] with the block [y; k_0; ...]; both embedded estimates come from one
+  product;
+- the float engine (small single systems, FSAL pairs): the stages of one attempt are generated
+  straight-line code on Python floats (:mod:`._float_stages`), the right-hand side called with
+  an ndarray, or on floats when it is a :class:`~continuation.dde.kernel.FloatKernel` (for
+  the pendulum 0.3 µs a call instead of 1.1-1.7 µs for its ndarray form).
+
+Accepted steps go straight into the :class:`Solution` buffers (:meth:`Solution.append_stages`),
+and :func:`solve_dde` never builds a :class:`DenseOutput` (only :meth:`RungeKuttaDDE.step`
+returns one).
 """
 from __future__ import annotations
 
