@@ -48,8 +48,13 @@ from continuation.validation import check_choice
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 ENGINES = ("auto", "floats", "arrays")
-#: "auto" takes the float engine up to this dimension (above it numpy's rows win)
-FLOAT_ENGINE_MAX_DIMENSION = 8
+#: "auto" takes the float engine for an ndarray right-hand side up to this dimension: the
+#: np.array / tolist around each call cost more than numpy's rows save from n = 4 on (DOP853,
+#: x' = M x(t − 1) − x/2: CPU time floats/arrays 0.93 at n = 2-3, 1.04 at 4, 1.2 at 8)
+FLOAT_ENGINE_MAX_DIMENSION = 3
+#: ... and for a FloatKernel up to this one (the same system: 0.6 of the array engine's time
+#: at n = 2, 0.9 at n = 12; larger n not measured)
+KERNEL_ENGINE_MAX_DIMENSION = 12
 
 
 def _as_history(history, n: int) -> Callable[[float], np.ndarray]:
@@ -97,8 +102,8 @@ class RungeKuttaDDE:
         code on Python floats (:mod:`._float_stages`), for small single systems with an FSAL
         pair, where numpy's per-call cost would dominate; a :class:`FloatKernel` right-hand
         side is then called on floats directly.  "auto" (default) takes "floats" where it
-        applies and n ≤ ``FLOAT_ENGINE_MAX_DIMENSION``.  Both give the same steps up to
-        rounding.
+        applies and n ≤ ``FLOAT_ENGINE_MAX_DIMENSION`` (``KERNEL_ENGINE_MAX_DIMENSION`` for a
+        FloatKernel).  Both give the same steps up to rounding.
     """
 
     def __init__(self, system: DelaySystem, history, t0: float, t_bound: float,
@@ -217,7 +222,8 @@ class RungeKuttaDDE:
             or (isinstance(first, np.ndarray) and first.dtype == np.float64
                 and first.shape == (self.n,))))
         if engine == "auto":
-            engine = "floats" if usable and self.n <= FLOAT_ENGINE_MAX_DIMENSION else "arrays"
+            limit = KERNEL_ENGINE_MAX_DIMENSION if kernel else FLOAT_ENGINE_MAX_DIMENSION
+            engine = "floats" if usable and self.n <= limit else "arrays"
         elif engine == "floats" and not usable:
             raise ValueError("engine='floats' needs members=1, an FSAL pair and a right-hand "
                              "side returning a float ndarray (n,) (or a FloatKernel); use "

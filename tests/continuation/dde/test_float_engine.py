@@ -16,7 +16,7 @@ from scipy.integrate import solve_ivp
 from continuation.dde import DOP853, DP5, ButcherTableau, RungeKuttaDDE, solve_dde
 from continuation.dde._float_stages import float_stages
 from continuation.dde.kernel import FloatKernel
-from continuation.dde.stepper import FLOAT_ENGINE_MAX_DIMENSION
+from continuation.dde.stepper import FLOAT_ENGINE_MAX_DIMENSION, KERNEL_ENGINE_MAX_DIMENSION
 from continuation.equation.delay_system import DelaySystem
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -103,9 +103,16 @@ def test_engine_choice():
     assert RungeKuttaDDE(system, [0.01, 0.0], 0.0, 10.0, DOP853,
                          engine="arrays").engine == "arrays"
     n = FLOAT_ENGINE_MAX_DIMENSION + 1
-    big = DelaySystem("big", tuple(f"x{i}" for i in range(n)), (1.0,),
-                      lambda t, x, xd: -xd[0], np.zeros(n))
+    names = tuple(f"x{i}" for i in range(n))
+    big = DelaySystem("big", names, (1.0,), lambda t, x, xd: -xd[0], np.zeros(n))
     assert RungeKuttaDDE(big, np.ones(n), 0.0, 2.0, DP5).engine == "arrays"
+    big_kernel = DelaySystem("big", names, (1.0,),
+                             FloatKernel(lambda t, x, xd: [-v for v in xd[0]], n), np.zeros(n))
+    assert RungeKuttaDDE(big_kernel, np.ones(n), 0.0, 2.0, DP5).engine == "floats"
+    m = KERNEL_ENGINE_MAX_DIMENSION + 1
+    huge = DelaySystem("huge", tuple(f"x{i}" for i in range(m)), (1.0,),
+                       FloatKernel(lambda t, x, xd: [-v for v in xd[0]], m), np.zeros(m))
+    assert RungeKuttaDDE(huge, np.ones(m), 0.0, 2.0, DP5).engine == "arrays"
     # a right-hand side returning a list is served by the array engine (it casts)
     listed = _linear(lambda t, x, xd: [-float(xd[0, 0])])
     assert RungeKuttaDDE(listed, 1.0, 0.0, 2.0, DP5).engine == "arrays"
