@@ -336,6 +336,9 @@ try:
     from harness import Case
 except ImportError:  # run as a script: CASES unused
     Case = None
+#: per jitcdde tolerance, the loosest tolerance of the FloatKernel route on the long
+#: version's grid whose error at t = 600 is not above jitcdde's (the summaries show both)
+MATCHED_RTOL = {1e-8: 2e-8, 1e-9: 2e-9}
 if Case is not None:
     CASES = []
     for _rtol in (1e-8, 1e-9):
@@ -349,6 +352,10 @@ if Case is not None:
                   Case(_group, "DOP853, right-hand side as a FloatKernel",
                        _case("DOP853", _rtol, pendulum_kernel_system), summary=_summary),
                   Case(_group, "DOP853, array engine", _case("DOP853", _rtol, engine="arrays"),
+                       summary=_summary),
+                  Case(_group, f"DOP853, FloatKernel at rtol {MATCHED_RTOL[_rtol]:g} (error "
+                               f"not above jitcdde's)",
+                       _case("DOP853", MATCHED_RTOL[_rtol], pendulum_kernel_system),
                        summary=_summary),
                   Case(_group, f"DOP853 ensemble: {MEMBERS} runs in one integration (time for all)",
                        functools.partial(ensemble_run, T_CASE, _rtol, GRID_CASE),
