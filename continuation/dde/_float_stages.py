@@ -69,9 +69,11 @@ def _source(tab: ButcherTableau, n: int, floats: bool) -> str:
         lines.append(f"    a = abs(y_{c}); b = abs(yn_{c})")
         lines.append(f"    sc = atol + rtol*(a if a > b else b)")
         # sc = 0 (atol = 0 at an exact zero): not finite, as the array engine's 0/0 is.
-        lines.append(f"    e_{c} = ({_linear(tab.error_weights[:main], [f'k{j}_{c}' for j in range(main)])})/sc if sc else _nan")
+        names = [f"k{j}_{c}" for j in range(main)]
+        lines.append(f"    e_{c} = ({_linear(tab.error_weights[:main], names)})/sc if sc else _nan")
         if tab.error_weights_low is not None:
-            lines.append(f"    l_{c} = ({_linear(tab.error_weights_low[:main], [f'k{j}_{c}' for j in range(main)])})/sc if sc else _nan")
+            low = _linear(tab.error_weights_low[:main], names)
+            lines.append(f"    l_{c} = ({low})/sc if sc else _nan")
     err2 = " + ".join(f"e_{c}*e_{c}" for c in range(n))
     lines.append(f"    err2 = {err2}")
     if tab.error_weights_low is None:
