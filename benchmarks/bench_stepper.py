@@ -44,7 +44,7 @@ from continuation.dde import ButcherTableau, dop853, solve_dde  # noqa: E402
 Y, TAU1, TAU2, BETA = 0.995, 1.0, 0.01, 0.8
 # Our tolerances per route; DOP853 runs tighter so that every jitcdde error level
 # (rtol 1e-8 .. 1e-10) has a run of ours at least as accurate (see ``matched_accuracy``).
-DOP853_RTOLS = (1e-6, 1e-7, 3e-8, 2e-8, 1.5e-8, 1e-8, 3e-9, 1e-9, 1e-10)
+DOP853_RTOLS = (1e-6, 1e-7, 5e-8, 3e-8, 2e-8, 1.5e-8, 1e-8, 5e-9, 3e-9, 2e-9, 1e-9, 1e-10)
 #: route -> (method, system builder, engine, tolerances)
 ROUTES = {"DP5": ("DP5", pendulum_system, "auto", (1e-6, 1e-7, 1e-8)),
           "DOP853": ("DOP853", pendulum_system, "auto", DOP853_RTOLS),
