@@ -36,40 +36,59 @@ def _cached(kind: str, id: str, quick: bool, compute):
     return data, False
 
 
+def _figure_ids(only) -> list[str]:
+    ids = EXPECTED_FIGURES + tuple(sorted(set(FIGURES) - set(EXPECTED_FIGURES)))
+    return [fid for fid in ids if not only or fid in only]
+
+
 def build_figures(folder: Path, quick: bool, only) -> list[dict]:
+    """Build the figures one after the other in this process (rows in registry order)."""
+    return [build_figure(folder, quick, fid) for fid in _figure_ids(only)]
+
+
+def build_figure(folder: Path, quick: bool, fid: str) -> dict:
+    """One figure into ``folder``: its data (cached), PNG and SVG (cached with the data: the
+    drawing is a function of the data and of the code in the key) and the data as JSON."""
+    spec = FIGURES.get(fid)
+    if spec is None:
+        return {"id": fid, "status": "missing", "seconds": 0.0}
+    start = time.perf_counter()
+    _progress(f"{fid}: {spec.title}")
+    try:
+        data, hit = _cached("figure", fid, quick, lambda: spec.compute(quick))
+        drawn = [cache.load_bytes("figure", fid, quick, f".{kind}") for kind in IMAGE_KINDS] if hit else [None]
+        if any(raw is None for raw in drawn):
+            _draw_and_store(spec, data, folder, quick)
+        else:
+            for kind, raw in zip(IMAGE_KINDS, drawn):
+                (folder / f"{fid}.{kind}").write_bytes(raw)
+        (folder / f"{fid}.json").write_text(json.dumps(data, default=_jsonable))
+        return {"id": fid, "status": "built", "title": spec.title, "caption": spec.caption_for(data),
+                "method": spec.method, "cached": hit, "seconds": round(time.perf_counter() - start, 3)}
+    except OSError:  # the disk, not the builder: the whole build stops, the old report stays
+        raise
+    except Exception as exc:  # a failed builder is reported, never hidden
+        _progress(f"{fid}: FAILED {type(exc).__name__}: {exc}")
+        return {"id": fid, "status": "failed", "title": spec.title, "error": f"{type(exc).__name__}: {exc}",
+                "traceback": traceback.format_exc(limit=5), "seconds": round(time.perf_counter() - start, 3)}
+
+
+#: the drawn forms of a figure, written beside its JSON data
+IMAGE_KINDS = ("png", "svg")
+
+
+def _draw_and_store(spec, data, folder: Path, quick: bool) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    rows = []
-    for fid in EXPECTED_FIGURES + tuple(sorted(set(FIGURES) - set(EXPECTED_FIGURES))):
-        if only and fid not in only:
-            continue
-        spec = FIGURES.get(fid)
-        if spec is None:
-            rows.append({"id": fid, "status": "missing", "seconds": 0.0})
-            continue
-        start = time.perf_counter()
-        _progress(f"{fid}: {spec.title}")
-        try:
-            data, hit = _cached("figure", fid, quick, lambda: spec.compute(quick))
-            from continuation.plotting import style
-            with style():   # colours named "C0", "C1", ... resolve when the figure is written
-                fig = spec.plot(data)
-                fig.savefig(folder / f"{fid}.png", dpi=110, bbox_inches="tight")
-                fig.savefig(folder / f"{fid}.svg", bbox_inches="tight")
-            plt.close(fig)
-            (folder / f"{fid}.json").write_text(json.dumps(data, default=_jsonable))
-            rows.append({"id": fid, "status": "built", "title": spec.title, "caption": spec.caption_for(data),
-                         "method": spec.method, "cached": hit,
-                         "seconds": round(time.perf_counter() - start, 3)})
-        except OSError:  # the disk, not the builder: the whole build stops, the old report stays
-            raise
-        except Exception as exc:  # a failed builder is reported, never hidden
-            rows.append({"id": fid, "status": "failed", "title": spec.title, "error": f"{type(exc).__name__}: {exc}",
-                         "traceback": traceback.format_exc(limit=5),
-                         "seconds": round(time.perf_counter() - start, 3)})
-            _progress(f"{fid}: FAILED {type(exc).__name__}: {exc}")
-    return rows
+    from continuation.plotting import style
+    with style():   # colours named "C0", "C1", ... resolve when the figure is written
+        fig = spec.plot(data)
+        fig.savefig(folder / f"{spec.id}.png", dpi=110, bbox_inches="tight")
+        fig.savefig(folder / f"{spec.id}.svg", bbox_inches="tight")
+    plt.close(fig)
+    for kind in IMAGE_KINDS:
+        cache.store_bytes("figure", spec.id, quick, (folder / f"{spec.id}.{kind}").read_bytes(), f".{kind}")
 
 
 def draw(spec, data):
@@ -81,38 +100,125 @@ def draw(spec, data):
 
 
 def build_values(quick: bool, only) -> list[dict]:
-    rows = []
-    for vid, spec in VALUES.items():
-        if only and vid not in only:
-            continue
-        start = time.perf_counter()
-        _progress(f"value {vid}")
-        try:
-            data, hit = _cached("value", vid, quick, lambda: _computed_json(spec.compute(quick)))
-            computed = data["value"] / spec.scale
-            published = float(spec.published)
-            tolerance = spec.implied_tolerance()
-            agrees = bool(math.isfinite(computed) and abs(computed - published) <= tolerance)
-            second = data.get("second_value")
-            rows.append({"id": vid, "status": "computed", "description": spec.description,
-                         "published": spec.published, **_reference_columns(spec),
-                         "computed": computed, "unit": spec.unit, "tolerance": tolerance,
-                         "agrees": agrees, "reference": spec.reference, "method": data["method"],
-                         "second_value": None if second is None else second / spec.scale,
-                         "second_method": data.get("second_method", ""), "note": data.get("note", ""),
-                         "reason": spec.reason if not agrees else "", "cached": hit,
-                         "seconds": round(time.perf_counter() - start, 3)})
-        except OSError:
-            raise
-        except Exception as exc:
-            rows.append({"id": vid, "status": "failed", "description": spec.description,
-                         "published": spec.published, **_reference_columns(spec),
-                         "computed": None, "unit": spec.unit, "tolerance": spec.implied_tolerance(),
-                         "agrees": False, "reference": spec.reference, "method": "", "reason": "",
-                         "error": f"{type(exc).__name__}: {exc}",
-                         "seconds": round(time.perf_counter() - start, 3)})
-            _progress(f"value {vid}: FAILED {exc}")
-    return rows
+    """Compute the values one after the other in this process (rows in registry order)."""
+    return [build_value(quick, vid) for vid in VALUES if not only or vid in only]
+
+
+def build_value(quick: bool, vid: str) -> dict:
+    """One published value, computed (or cached) and compared with its reference."""
+    spec = VALUES[vid]
+    start = time.perf_counter()
+    _progress(f"value {vid}")
+    try:
+        data, hit = _cached("value", vid, quick, lambda: _computed_json(spec.compute(quick)))
+        computed = data["value"] / spec.scale
+        published = float(spec.published)
+        tolerance = spec.implied_tolerance()
+        agrees = bool(math.isfinite(computed) and abs(computed - published) <= tolerance)
+        second = data.get("second_value")
+        return {"id": vid, "status": "computed", "description": spec.description,
+                "published": spec.published, **_reference_columns(spec),
+                "computed": computed, "unit": spec.unit, "tolerance": tolerance,
+                "agrees": agrees, "reference": spec.reference, "method": data["method"],
+                "second_value": None if second is None else second / spec.scale,
+                "second_method": data.get("second_method", ""), "note": data.get("note", ""),
+                "reason": spec.reason if not agrees else "", "cached": hit,
+                "seconds": round(time.perf_counter() - start, 3)}
+    except OSError:
+        raise
+    except Exception as exc:
+        _progress(f"value {vid}: FAILED {exc}")
+        return _failed_value(spec, f"{type(exc).__name__}: {exc}", round(time.perf_counter() - start, 3))
+
+
+def _failed_value(spec, error: str, seconds: float) -> dict:
+    """The row of a value that could not be computed (it fails the build)."""
+    return {"id": spec.id, "status": "failed", "description": spec.description,
+            "published": spec.published, **_reference_columns(spec),
+            "computed": None, "unit": spec.unit, "tolerance": spec.implied_tolerance(),
+            "agrees": False, "reference": spec.reference, "method": "", "reason": "",
+            "error": error, "seconds": seconds}
+
+
+def build_items(folder: Path, quick: bool, only, jobs: int | None = None):
+    """(figure rows, value rows, derivation-check rows), each in registry order.
+
+    Items whose results are all in the cache are copied here; the others are computed in
+    ``jobs`` worker processes, the longest first (:func:`reports.parallel.run_longest_first`),
+    by the seconds they took when last computed, else their registry ``cost``.
+    """
+    from reports.parallel import default_jobs, run_longest_first
+    jobs = default_jobs() if jobs is None else int(jobs)
+    if jobs < 1:
+        raise ValueError(f"jobs must be >= 1; got {jobs}")
+    figure_ids = _figure_ids(only)
+    value_ids = [vid for vid in VALUES if not only or vid in only]
+    measured = cache.timings()
+
+    def cost(kind: str, id: str, hint: float) -> float:
+        return measured.get(cache.timing_key(kind, id, quick), hint)
+
+    # a task names its function (looked up in the worker, where a test's stand-in is the one seen)
+    tasks = [(cost("figure", fid, getattr(FIGURES.get(fid), "cost", 0.0)), _task, ("build_figure", (folder, quick, fid)))
+             for fid in figure_ids]
+    tasks += [(cost("value", vid, 0.5), _task, ("build_value", (quick, vid))) for vid in value_ids]
+    if not only:
+        tasks.append((cost("checks", "all", 5.0), _task, ("build_checks", ())))
+    fresh = [k for k, t in enumerate(tasks) if not _all_cached(*t[2])]
+    results = {k: _task(*t[2]) for k, t in enumerate(tasks) if k not in set(fresh)}
+    started = time.perf_counter()
+    computed = run_longest_first([tasks[k] for k in fresh], jobs, lambda args, exc: _died(*args, exc))
+    results.update(zip(fresh, computed))
+    _progress(f"computed {len(fresh)} items in {time.perf_counter() - started:.1f} s "
+              f"({min(jobs, max(1, len(fresh)))} processes); {len(tasks) - len(fresh)} from the cache")
+    rows = [results[k] for k in range(len(tasks))]
+    figures = rows[:len(figure_ids)]
+    values = rows[len(figure_ids):len(figure_ids) + len(value_ids)]
+    checks = rows[-1] if not only else []
+    times = {cache.timing_key("figure", r["id"], quick): r["seconds"] for r in figures
+             if r["status"] == "built" and not r.get("cached")}
+    times.update({cache.timing_key("value", r["id"], quick): r["seconds"] for r in values
+                  if r["status"] == "computed" and not r.get("cached")})
+    if len(tasks) - 1 in fresh and not only:
+        by_model = {}
+        for row in checks:   # a model's rows carry the seconds from its start to that check
+            by_model[row["model"]] = max(by_model.get(row["model"], 0.0), float(row.get("seconds", 0.0)))
+        times[cache.timing_key("checks", "all", quick)] = round(sum(by_model.values()), 3)
+    cache.store_timings(times)
+    return figures, values, checks
+
+
+def _task(name: str, args: tuple):
+    """Run the build step ``name`` of this module (in a worker or here)."""
+    return globals()[name](*args)
+
+
+def _died(name: str, args: tuple, exc: BaseException):
+    """The row of a task whose worker process died (the build reports it, exit 3)."""
+    error = f"worker process died: {exc}"
+    if name == "build_checks":
+        _progress(f"derivation checks: FAILED, {error}")
+        return [{"model": "all", "name": "derivation_checks()", "identity": "", "passed": False,
+                 "detail": error, "reference": ""}]
+    item = args[-1]
+    _progress(f"{item}: FAILED, {error}")
+    if name == "build_figure":
+        return {"id": item, "status": "failed", "title": FIGURES[item].title, "error": error, "seconds": 0.0}
+    return _failed_value(VALUES[item], error, 0.0)
+
+
+def _all_cached(name: str, args: tuple) -> bool:
+    """Whether everything the task produces is in the cache already (then it is copied in
+    this process, not handed to a worker)."""
+    if name == "build_figure":
+        _, quick, fid = args
+        return fid in FIGURES and all(cache.entry("figure", fid, quick, suffix).exists()
+                                      for suffix in (".json",) + tuple(f".{k}" for k in IMAGE_KINDS))
+    if name == "build_value":
+        quick, vid = args
+        return cache.entry("value", vid, quick).exists()
+    from models.registry import all_models
+    return all(cache.entry("checks", model, False).exists() for model in all_models())
 
 
 def _reference_columns(spec) -> dict:
@@ -128,21 +234,29 @@ def _computed_json(c) -> dict:
 
 
 def build_checks() -> list[dict]:
+    """Every model's derivation checks (each model's rows cached: sympy is not rerun on an
+    unchanged build)."""
     from models.registry import all_models
     rows = []
     for name, cls in sorted(all_models().items()):
         start = time.perf_counter()
         _progress(f"derivation checks: {name}")
+        cached = cache.load("checks", name, False)
+        if cached is not None:
+            rows.extend(cached)
+            continue
         try:
             checks = cls().derivation_checks()
-        except Exception as exc:
+        except Exception as exc:   # not cached: a failure is retried on the next build
             rows.append({"model": name, "name": "derivation_checks()", "identity": "", "passed": False,
                          "detail": f"{type(exc).__name__}: {exc}", "reference": ""})
             continue
-        for c in checks:
-            rows.append({"model": name, "name": c.name, "identity": c.identity, "passed": c.passed,
-                         "detail": c.detail, "reference": c.reference,
-                         "seconds": round(time.perf_counter() - start, 3)})
+        model_rows = json.loads(json.dumps([
+            {"model": name, "name": c.name, "identity": c.identity, "passed": c.passed,
+             "detail": c.detail, "reference": c.reference, "seconds": round(time.perf_counter() - start, 3)}
+            for c in checks], default=_jsonable))
+        cache.store("checks", name, False, model_rows)
+        rows.extend(model_rows)
     return rows
 
 
@@ -182,8 +296,11 @@ def check_only(only) -> None:
         raise ValueError(f"--only: unknown id {', '.join(unknown)}; valid: {', '.join(sorted(valid))}")
 
 
-def build_report(out: str, quick: bool = False, only=()) -> int:
+def build_report(out: str, quick: bool = False, only=(), jobs: int | None = None) -> int:
     """Build into ``out`` and publish atomically.
+
+    The items are computed in ``jobs`` worker processes (default: one per core, at most 4;
+    :mod:`reports.parallel`), the most expensive first; ``jobs=1`` builds in this process.
 
     Returns 0 when complete and consistent; 3 when a figure or value could not be computed
     (its error is in the report, and the build does not pass); 1 when a value disagrees
@@ -208,9 +325,7 @@ def build_report(out: str, quick: bool = False, only=()) -> int:
                                  f"rebuild items in the same mode, or rebuild it whole")
             if merge:
                 _carry_over(target.current(), build)
-            figures = build_figures(build, quick, set(only))
-            values = build_values(quick, set(only))
-            checks = build_checks() if not only else []
+            figures, values, checks = build_items(build, quick, set(only), jobs)
             if merge:
                 figures, values, checks = _merged(target.current(), figures, values)
             summary = {"quick": quick, "seconds": round(time.perf_counter() - started, 2),

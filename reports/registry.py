@@ -32,6 +32,9 @@ class FigureSpec:
     #: the thesis chapter whose models the figure shows (figures beyond the thesis' own, whose
     #: ids do not say it: ``figN_M`` is chapter N)
     chapter: int | None = None
+    #: rough seconds of ``compute`` + drawing on an idle core, for the build's schedule only
+    #: (longest first) until the cache has measured it; never part of a result
+    cost: float = 1.0
 
     def caption_for(self, data: dict) -> str:
         """The caption, with the numbers it quotes taken from ``data``."""
@@ -91,11 +94,11 @@ VALUES: dict[str, ValueSpec] = {}
 
 
 def figure(id: str, title: str, caption: str | Callable[[dict], str], plot: Callable[[dict], object], method: str = "",
-           chapter: int | None = None):
+           chapter: int | None = None, cost: float = 1.0):
     def wrap(compute):
         if chapter is None and not re.match(r"fig\d+_", id):
             raise ValueError(f"figure {id!r}: an id that is not figN_M needs its chapter")
-        FIGURES[id] = FigureSpec(id, title, caption, compute, plot, method, chapter)
+        FIGURES[id] = FigureSpec(id, title, caption, compute, plot, method, chapter, cost)
         return compute
     return wrap
 

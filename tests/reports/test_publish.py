@@ -144,16 +144,23 @@ def test_a_second_build_of_the_same_folder_is_refused_while_one_runs(stand_in):
             build.build_report(str(out), quick=True)
 
 
-def test_a_disk_error_while_writing_ends_the_build_and_keeps_the_report(stand_in, monkeypatch):
-    """A full disk turned every figure into a "failed" row and swapped a 3-file report in."""
+@pytest.mark.parametrize("drawn", ["drawn again", "copied from the cache"])
+def test_a_disk_error_while_writing_ends_the_build_and_keeps_the_report(stand_in, monkeypatch, drawn):
+    """A full disk turned every figure into a "failed" row and swapped a 3-file report in
+    (whether the figures are drawn or their cached drawings copied)."""
     out = stand_in / "report"
     build.build_report(str(out), quick=True)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
+    if drawn == "drawn again":
+        monkeypatch.setenv("MOTILITY_CACHE", str(stand_in / "another-cache"))
 
     def full(*args, **kwargs):
         raise OSError(28, "No space left on device")
+    import pathlib
+
     import matplotlib.figure
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", full)
+    monkeypatch.setattr(pathlib.Path, "write_bytes", full)
     with pytest.raises(OSError, match="No space left"):
         build.build_report(str(out), quick=True)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
