@@ -155,17 +155,22 @@ def build_items(folder: Path, quick: bool, only, jobs: int | None = None):
     value_ids = [vid for vid in VALUES if not only or vid in only]
     measured = cache.timings()
 
-    def cost(kind: str, id: str, hint: float) -> float:
-        return measured.get(cache.timing_key(kind, id, quick), hint)
+    def cost(kind: str, id: str, hint: float, mode: bool = quick) -> float:
+        return measured.get(cache.timing_key(kind, id, mode), hint)
 
     # a task names its function (looked up in the worker, where a test's stand-in is the one seen)
     tasks = [(cost("figure", fid, getattr(FIGURES.get(fid), "cost", 0.0)), _task, ("build_figure", (folder, quick, fid)))
              for fid in figure_ids]
     tasks += [(cost("value", vid, 0.5), _task, ("build_value", (quick, vid))) for vid in value_ids]
+    checks_from = len(tasks)
     if not only:
-        tasks.append((cost("checks", "all", 5.0), _task, ("build_checks", ())))
+        if build_checks is _OWN_BUILD_CHECKS:   # a task per model, so that they spread over the workers
+            tasks += [(cost("checks", name, 1.0, False), _task, ("build_model_checks", (name,)))
+                      for name in _model_names()]
+        else:                                   # a replaced build_checks (a test's stand-in) runs whole
+            tasks.append((0.0, _task, ("build_checks", ())))
     fresh = [k for k, t in enumerate(tasks) if not _all_cached(*t[2])]
-    results = {k: _task(*t[2]) for k, t in enumerate(tasks) if k not in set(fresh)}
+    results = {k: _task(*t[2]) for k, t in enumerate(tasks) if k not in frozenset(fresh)}
     started = time.perf_counter()
     computed = run_longest_first([tasks[k] for k in fresh], jobs, lambda args, exc: _died(*args, exc))
     results.update(zip(fresh, computed))
@@ -174,16 +179,16 @@ def build_items(folder: Path, quick: bool, only, jobs: int | None = None):
     rows = [results[k] for k in range(len(tasks))]
     figures = rows[:len(figure_ids)]
     values = rows[len(figure_ids):len(figure_ids) + len(value_ids)]
-    checks = rows[-1] if not only else []
+    checks = [row for rows_of_model in rows[checks_from:] for row in rows_of_model]
     times = {cache.timing_key("figure", r["id"], quick): r["seconds"] for r in figures
              if r["status"] == "built" and not r.get("cached")}
     times.update({cache.timing_key("value", r["id"], quick): r["seconds"] for r in values
                   if r["status"] == "computed" and not r.get("cached")})
-    if len(tasks) - 1 in fresh and not only:
-        by_model = {}
-        for row in checks:   # a model's rows carry the seconds from its start to that check
-            by_model[row["model"]] = max(by_model.get(row["model"], 0.0), float(row.get("seconds", 0.0)))
-        times[cache.timing_key("checks", "all", quick)] = round(sum(by_model.values()), 3)
+    for k in fresh:
+        model_rows = results[k]
+        if tasks[k][2][0] == "build_model_checks" and model_rows:   # rows carry the seconds since the model's start
+            times[cache.timing_key("checks", model_rows[0]["model"], False)] = max(
+                float(row.get("seconds", 0.0)) for row in model_rows)
     cache.store_timings(times)
     return figures, values, checks
 
@@ -196,9 +201,10 @@ def _task(name: str, args: tuple):
 def _died(name: str, args: tuple, exc: BaseException):
     """The row of a task whose worker process died (the build reports it, exit 3)."""
     error = f"worker process died: {exc}"
-    if name == "build_checks":
-        _progress(f"derivation checks: FAILED, {error}")
-        return [{"model": "all", "name": "derivation_checks()", "identity": "", "passed": False,
+    if name in ("build_checks", "build_model_checks"):
+        model = args[0] if args else "all"
+        _progress(f"derivation checks: {model}: FAILED, {error}")
+        return [{"model": model, "name": "derivation_checks()", "identity": "", "passed": False,
                  "detail": error, "reference": ""}]
     item = args[-1]
     _progress(f"{item}: FAILED, {error}")
@@ -217,8 +223,9 @@ def _all_cached(name: str, args: tuple) -> bool:
     if name == "build_value":
         quick, vid = args
         return cache.entry("value", vid, quick).exists()
-    from models.registry import all_models
-    return all(cache.entry("checks", model, False).exists() for model in all_models())
+    if name == "build_model_checks":
+        return cache.entry("checks", args[0], False).exists()
+    return False
 
 
 def _reference_columns(spec) -> dict:
@@ -234,30 +241,38 @@ def _computed_json(c) -> dict:
 
 
 def build_checks() -> list[dict]:
-    """Every model's derivation checks (each model's rows cached: sympy is not rerun on an
-    unchanged build)."""
+    """Every model's derivation checks, one model after the other in this process."""
+    return [row for name in _model_names() for row in build_model_checks(name)]
+
+
+def _model_names() -> list[str]:
     from models.registry import all_models
-    rows = []
-    for name, cls in sorted(all_models().items()):
-        start = time.perf_counter()
-        _progress(f"derivation checks: {name}")
-        cached = cache.load("checks", name, False)
-        if cached is not None:
-            rows.extend(cached)
-            continue
-        try:
-            checks = cls().derivation_checks()
-        except Exception as exc:   # not cached: a failure is retried on the next build
-            rows.append({"model": name, "name": "derivation_checks()", "identity": "", "passed": False,
-                         "detail": f"{type(exc).__name__}: {exc}", "reference": ""})
-            continue
-        model_rows = json.loads(json.dumps([
-            {"model": name, "name": c.name, "identity": c.identity, "passed": c.passed,
-             "detail": c.detail, "reference": c.reference, "seconds": round(time.perf_counter() - start, 3)}
-            for c in checks], default=_jsonable))
-        cache.store("checks", name, False, model_rows)
-        rows.extend(model_rows)
+    return sorted(all_models())
+
+
+def build_model_checks(name: str) -> list[dict]:
+    """One model's derivation checks (cached: sympy is not rerun on an unchanged build)."""
+    from models.registry import all_models
+    start = time.perf_counter()
+    _progress(f"derivation checks: {name}")
+    cached = cache.load("checks", name, False)
+    if cached is not None:
+        return cached
+    try:
+        checks = all_models()[name]().derivation_checks()
+    except Exception as exc:   # not cached: a failure is retried on the next build
+        return [{"model": name, "name": "derivation_checks()", "identity": "", "passed": False,
+                 "detail": f"{type(exc).__name__}: {exc}", "reference": ""}]
+    rows = json.loads(json.dumps([
+        {"model": name, "name": c.name, "identity": c.identity, "passed": c.passed,
+         "detail": c.detail, "reference": c.reference, "seconds": round(time.perf_counter() - start, 3)}
+        for c in checks], default=_jsonable))
+    cache.store("checks", name, False, rows)
     return rows
+
+
+#: the module's own build_checks (a replaced one, e.g. a test's stand-in, is called whole)
+_OWN_BUILD_CHECKS = build_checks
 
 
 def _jsonable(obj):
