@@ -48,16 +48,22 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
     rod = QuasiStaticPlanarRod(groups["y"], n_nodes)
     n = n_nodes
     gain = beta * mu * tau2 / tau1
-    cache = {"theta": np.zeros(n)}
+    # the last delayed κ (as bytes) and sin θ of its shape: the shape is a function of the
+    # delayed κ alone, and the collocation's difference quotients perturb the other 3n
+    # arguments one at a time, so most calls meet the κ of the call before (exactly)
+    cache = {"theta": np.zeros(n), "kappa": None, "sin_theta": None}
     sin = np.sin
 
     def rhs(t, x, x_delayed):
-        theta_d = rod.solve(x_delayed[0, :n], cache["theta"])
-        cache["theta"] = theta_d
+        kappa_d = x_delayed[0, :n]
+        key = kappa_d.tobytes()
+        if key != cache["kappa"]:
+            theta_d = rod.solve(kappa_d, cache["theta"])
+            cache.update(theta=theta_d, kappa=key, sin_theta=sin(theta_d))
         w = x[n:]
         out = np.empty(2 * n)
         out[:n] = -gain * w
-        out[n:] = tau1 * (sin(theta_d) - w)
+        out[n:] = tau1 * (cache["sin_theta"] - w)
         return out
 
     names = tuple(f"kappa_{j}" for j in range(n)) + tuple(f"w_g_{j}" for j in range(n))

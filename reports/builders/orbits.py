@@ -123,8 +123,9 @@ def _rod_branch(quick: bool) -> dict:
     def family(value):
         return planar_rod_system(value, n_nodes=nodes)[0]
     options = CollocationOptions(intervals=12 if quick else 20, degree=4)
+    # the seed's multiplier errors are not shown (the branch's orbits carry their multipliers)
     orbit = solve_orbit(family, start, lambda t: run.result.sample(t_last - 2 * period + t), period,
-                        options, parameter="ell_over_ell_c")
+                        options, parameter="ell_over_ell_c", errors=False)
     branch = orbits_from_orbit(family, orbit, BranchOptions(collocation=options, step=0.1,
                                                             max_step=0.3 if quick else 0.6,
                                                             max_points=1 if quick else 40,

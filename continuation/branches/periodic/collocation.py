@@ -506,7 +506,7 @@ def orbit_from_solution(family: SystemFamily, value, mesh, U, T, lin, iterations
 
 def solve_orbit(system_at: Callable[[float], DelaySystem] | SystemFamily, value: float, profile_at,
                 period: float, options: CollocationOptions = CollocationOptions(), *,
-                parameter: str = "p", floquet: bool = True) -> Orbit:
+                parameter: str = "p", floquet: bool = True, errors: bool = True) -> Orbit:
     """A periodic orbit at a fixed parameter value, from a guess.
 
     Parameters
@@ -523,6 +523,9 @@ def solve_orbit(system_at: Callable[[float], DelaySystem] | SystemFamily, value:
     options : CollocationOptions
     floquet : bool
         Compute the Floquet multipliers and the stability verdict.
+    errors : bool
+        Estimate the multipliers' errors (the orbit solved again on the halved mesh, about
+        doubling the cost; see :func:`.floquet.multiplier_errors`).
     """
     family = system_at if isinstance(system_at, SystemFamily) else SystemFamily(system_at, parameter)
     if not (period > 0 and math.isfinite(period)):
@@ -536,7 +539,8 @@ def solve_orbit(system_at: Callable[[float], DelaySystem] | SystemFamily, value:
     if options.adapt:
         mesh, U = remesh(mesh, U)
         U, T, lin, its = correct_orbit(family, value, mesh, U, T, options)
-    return orbit_from_solution(family, value, mesh, U, T, lin, its, floquet=floquet, options=options)
+    return orbit_from_solution(family, value, mesh, U, T, lin, its, floquet=floquet, errors=errors,
+                               options=options)
 
 
 def remesh(mesh: Mesh, profile: np.ndarray, intervals: int | None = None) -> tuple[Mesh, np.ndarray]:
