@@ -32,6 +32,70 @@ from models.rods.quasistatic3d import QuasiStatic3DRod
 BASE_QUATERNION = (1.0, 0.0, 0.0, 0.0)
 
 
+def _quadratic_rows() -> np.ndarray:
+    """(7, 16): rows times the products q_i q_j (i, j over a, b, c, d; flattened 4i + j) give
+    |q|² and |q|² × (−R00, −R02, d3x, −d3z, R22, R20) of R = R̃(q)/(q·q) (d3 = R e2,
+    d1 = −R e3, d2 = −R e1; R_kl = e_k·R e_l)."""
+    a, b, c, d = range(4)
+    entries = [
+        {(a, a): 1, (b, b): 1, (c, c): 1, (d, d): 1},                  # q·q
+        {(a, a): -1, (b, b): -1, (c, c): 1, (d, d): 1},                # −R00
+        {(b, d): -2, (a, c): -2},                                      # −R02
+        {(b, c): 2, (a, d): -2},                                       # d3x = R01
+        {(c, d): -2, (a, b): -2},                                      # −d3z = −R21
+        {(a, a): 1, (b, b): -1, (c, c): -1, (d, d): 1},                # R22
+        {(b, d): 2, (a, c): -2},                                       # R20
+    ]
+    rows = np.zeros((7, 16))
+    for r, entry in enumerate(entries):
+        for (i, j), value in entry.items():
+            rows[r, 4 * i + j] = value
+    return rows
+
+
+def _product_table() -> np.ndarray:
+    """(4, 12): q' = ½ q ⊗ (0, w) with w = λ(−U2, U3, −U1), as rows times the products
+    (½λ U'_m) q_k of U' = (U3, U1, U2) (flattened 4m + k)."""
+    a, b, c, d = range(4)
+    u3, u1, u2 = range(3)
+    entries = [
+        {(u2, b): 1, (u3, c): -1, (u1, d): 1},     # a' = −(b wx + c wy + d wz)
+        {(u2, a): -1, (u1, c): -1, (u3, d): -1},   # b' = a wx + c wz − d wy
+        {(u3, a): 1, (u2, d): -1, (u1, b): 1},     # c' = a wy + d wx − b wz
+        {(u1, a): -1, (u3, b): 1, (u2, c): 1},     # d' = a wz + b wy − c wx
+    ]
+    table = np.zeros((4, 12))
+    for r, entry in enumerate(entries):
+        for (m, k), value in entry.items():
+            table[r, 4 * m + k] = value
+    return table
+
+
+def _director_rows() -> np.ndarray:
+    """(10, 16): rows times the products q_i q_j give |q|² and |q|² × (d1, d2, d3) =
+    |q|² × (−R e3, −R e1, R e2), as :func:`quaternion_directors` writes them."""
+    a, b, c, d = range(4)
+    entries = [
+        {(a, a): 1, (b, b): 1, (c, c): 1, (d, d): 1},                              # q·q
+        {(b, d): -2, (a, c): -2}, {(c, d): -2, (a, b): 2},                         # d1 = −R e3
+        {(a, a): -1, (b, b): 1, (c, c): 1, (d, d): -1},
+        {(a, a): -1, (b, b): -1, (c, c): 1, (d, d): 1},                            # d2 = −R e1
+        {(b, c): -2, (a, d): -2}, {(b, d): -2, (a, c): 2},
+        {(b, c): 2, (a, d): -2}, {(a, a): 1, (b, b): -1, (c, c): 1, (d, d): -1},   # d3 = R e2
+        {(c, d): 2, (a, b): 2},
+    ]
+    rows = np.zeros((10, 16))
+    for r, entry in enumerate(entries):
+        for (i, j), value in entry.items():
+            rows[r, 4 * i + j] = value
+    return rows
+
+
+_FRAME_ROWS = _quadratic_rows()
+_DIRECTOR_ROWS = _director_rows()
+_PRODUCT = _product_table()
+
+
 def quaternion_directors(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """d1, d2, d3 from quaternions (..., 4, N) = (a, b, c, d); each (..., N, 3).
 
@@ -61,7 +125,13 @@ class QuaternionRod(QuasiStatic3DRod):
 
     def directors(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """d1, d2, d3 at the nodes, each (N, 3), of a solved shape (4, N)."""
-        return quaternion_directors(state)
+        q = np.asarray(state)
+        if q.ndim != 2 or q.dtype != np.float64:
+            return quaternion_directors(q)
+        # one shape (every right-hand side asks for it): the frame as quadratic forms of q
+        rows = _DIRECTOR_ROWS @ (q[:, None, :] * q[None, :, :]).reshape(16, -1)
+        frame = (rows[1:] / rows[0]).T                        # (N, 9): d1, d2, d3 side by side
+        return frame[:, 0:3], frame[:, 3:6], frame[:, 6:9]
 
     def _rates(self, q, kappa1, kappa2, load, stretch, inv_stiff):
         """∂q/∂σ (..., 4, N) and (U1, U2, U3) for quaternions (..., 4, N)."""
@@ -80,30 +150,29 @@ class QuaternionRod(QuasiStatic3DRod):
         return rates, (u1, u2, u3)
 
     def _rates_real(self, q, kappa1, kappa2, load, stretch, inv_stiff):
-        """:meth:`_rates` for one real shape (4, N), component by component (the chord
-        iterations and the right-hand sides call this; no stacking)."""
-        a, b, c, d = q
-        inv = 1.0 / (a * a + b * b + c * c + d * d)
-        d3x, d3z = 2 * (b * c - a * d) * inv, 2 * (c * d + a * b) * inv
-        mx = load @ d3z
-        mz = -(load @ d3x)
-        # m̂·d1 = −(mx R02 + mz R22),  m̂·d2 = −(mx R00 + mz R20),  m̂·d3 = mx d3x + mz d3z
-        m_d1 = -(mx * 2 * (b * d + a * c) + mz * (a * a - b * b - c * c + d * d)) * inv
-        m_d2 = -(mx * (a * a + b * b - c * c - d * d) + mz * 2 * (b * d - a * c)) * inv
-        u1 = kappa1 + m_d1 * inv_stiff
-        u2 = kappa2 + m_d2 * inv_stiff
-        u3 = (mx * d3x + mz * d3z) * (inv_stiff * self.inv_gamma)
-        wx, wy, wz = -0.5 * stretch * u2, 0.5 * stretch * u3, -0.5 * stretch * u1
-        rates = np.empty((4, len(a)))
-        rates[0] = -(b * wx + c * wy + d * wz)
-        rates[1] = a * wx + c * wz - d * wy
-        rates[2] = a * wy + d * wx - b * wz
-        rates[3] = a * wz + b * wy - c * wx
-        return rates, (u1, u2, u3)
+        """:meth:`_rates` for one real shape (4, N), in few array operations (the chord
+        iterations and the right-hand sides call this hundreds of thousands of times a run,
+        on arrays of a dozen nodes, where each numpy call costs more than its arithmetic).
+
+        The frame entries are quadratic forms of q: one product table q_i q_j and one matrix
+        (:data:`_FRAME_ROWS`) give them all; the moment components m̂·d_k follow from the two
+        load integrals; q' = ½ q ⊗ (0, w) is one bilinear table (:data:`_PRODUCT`)."""
+        table = (q[:, None, :] * q[None, :, :]).reshape(16, -1)
+        rows = _FRAME_ROWS @ table                            # (7, N), times |q|²
+        frame = rows[1:] / rows[0]                            # (−R00, −R02, d3x, −d3z, R22, R20)
+        loads = frame[2:4] @ load.T                           # (M d3x, −M d3z) = (−mz, −mx)
+        u = (loads[0] * frame[3:6] - loads[1] * frame[2::-1]) * inv_stiff   # (m̂·d3, m̂·d1, m̂·d2)/e
+        u[0] *= self.inv_gamma
+        u[1] += kappa1
+        u[2] += kappa2
+        half = u * (0.5 * stretch)
+        rates = _PRODUCT @ (half[:, None, :] * q[None, :, :]).reshape(12, -1)
+        return rates, (u[1], u[2], u[0])
 
     def _admissible(self, x) -> bool:
-        """The only singular point is q = 0; |q| stays ≈ 1 on a converged shape."""
-        return float(np.min(np.sum(x * x, axis=0))) > 0.25
+        """The only singular point is q = 0; |q| stays ≈ 1 on a converged shape.  (Checked
+        at every Newton iteration: ufunc reductions, not the numpy wrappers, keep it cheap.)"""
+        return bool(np.minimum.reduce(np.add.reduce(x * x, 0)) > 0.25)
 
     def _chart_note(self, x) -> str:
         return ""
