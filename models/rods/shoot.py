@@ -46,7 +46,7 @@ from models.growth.lignification import young_modulus_material
 from models.growth.motion import exit_time, shoot_length
 from models.rods import parameters as P
 from models.rods.quasistatic3d import NU, QuasiStatic3DRod
-from models.rods.quaternion_rod import shape_solver
+from models.rods.quaternion_rod import ShapePredictor, shape_solver
 from continuation.validation import check_real
 
 MINUTE, HOUR, DAY = 60.0, 3600.0, 86400.0
@@ -151,7 +151,8 @@ def shoot_system(ell_0: float = 0.068, ell_g: float = 0.07, *, n_nodes: int = 12
     if abs(delay_p - 1.0) > 1e-14:
         raise ValueError(f"shoot: tau_rp must equal tau_r (one delayed shape per step); "
                          f"got tau_rp = {tau_rp}, tau_r = {tau_r}")
-    cache = {"now": None, "past": None, "geo": {}}
+    cache = {"geo": {}}
+    warm_now, warm_past = ShapePredictor(), ShapePredictor()
 
     def geo(t_hat):
         key = max(t_hat, 0.0)
@@ -167,15 +168,15 @@ def shoot_system(ell_0: float = 0.068, ell_g: float = 0.07, *, n_nodes: int = 12
         lam, grow, stiff, _ = geo(t)
         xd = x_delayed[0]
         lam_d, _, stiff_d, _ = geo(t - 1.0)
-        past = rod_past.solve(xd[:n], xd[n:2 * n], cache["past"], stretch=lam_d,
+        past = rod_past.solve(xd[:n], xd[n:2 * n], warm_past.guess(t), stretch=lam_d,
                               stiffness=stiff_d)
-        cache["past"] = past
+        warm_past.add(t, past)
         u1, u2, _ = rod_past.curvatures(past, xd[:n], xd[n:2 * n], stretch=lam_d,
                                         stiffness=stiff_d)
         wg1, wg2, wp1, wp2 = (x[k * n:(k + 1) * n] for k in range(2, 6))
         if statoliths:
-            now = rod_now.solve(x[:n], x[n:2 * n], cache["now"], stretch=lam, stiffness=stiff)
-            cache["now"] = now
+            now = rod_now.solve(x[:n], x[n:2 * n], warm_now.guess(t), stretch=lam, stiffness=stiff)
+            warm_now.add(t, now)
             d = rod_now.directors(now)
             h = x[6 * n:9 * n].reshape(3, n)
             dj2 = np.stack([d[0][:, 1], d[1][:, 1], d[2][:, 1]])
@@ -299,10 +300,11 @@ def simulate_shoot(t_end: float, *, window: float = 4 * HOUR, samples_per_unit: 
     stretch = np.empty((m, n))
     stiffness = np.empty((m, n))
     length = np.empty(m)
-    guess = None
+    warm = ShapePredictor()
     for i, (th, x) in enumerate(zip(t_hat, states)):
         lam, _, stiff, ell = geometry.at(th * tau_r)
-        guess = rod_now.solve(x[:n], x[n:2 * n], guess, stretch=lam, stiffness=stiff)
+        guess = rod_now.solve(x[:n], x[n:2 * n], warm.guess(th), stretch=lam, stiffness=stiff)
+        warm.add(th, guess)
         frames[i], stretch[i], stiffness[i], length[i] = guess, lam, stiff, ell
         tip[i] = rod_now.tip_position(guess, lam) * geometry.ell_0
     length_check = stretch @ rod_now.weights * geometry.ell_0
