@@ -22,9 +22,23 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Callable, Sequence
 
 
+#: environment variable that sets the number of worker processes (1: build in one process)
+JOBS_VARIABLE = "MOTILITY_REPORT_JOBS"
+
+
 def default_jobs() -> int:
-    """Worker processes when the caller gives none: one per core, at most 4 (the items are
-    few, and each worker holds a copy of the parent's memory)."""
+    """Worker processes when the caller gives none: ``MOTILITY_REPORT_JOBS`` when set, else
+    one per core, at most 4 (the items are few, and each worker holds a copy of the parent's
+    memory)."""
+    text = os.environ.get(JOBS_VARIABLE, "").strip()
+    if text:
+        try:
+            jobs = int(text)
+        except ValueError:
+            jobs = 0
+        if jobs < 1:
+            raise ValueError(f"{JOBS_VARIABLE} must be an integer >= 1; got {text!r}")
+        return jobs
     return max(1, min(4, os.cpu_count() or 1))
 
 
