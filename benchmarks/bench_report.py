@@ -4,10 +4,10 @@
     .venv/bin/python benchmarks/bench_report.py          # one timed run of each case
 
 Cases (targets on an idle 2-core machine): the full build into a temporary folder with an
-empty cache, in worker processes (target 30 s; the baseline) and in one process
-(``MOTILITY_REPORT_JOBS=1``, the sequential build); ``--quick`` with an empty cache (target
-10 s); and an unchanged rebuild over a warm cache (target 3 s; its untimed warm-up run
-fills the cache).  Summaries count the figures built, the values that agree and the
+empty cache, in worker processes (target 30 s; the baseline); ``--quick`` with an empty cache
+(target 10 s); and an unchanged rebuild over the cache the full build left (target 3 s).
+With ``BENCH_REPORT_SEQUENTIAL=1`` also the full build in one process
+(``MOTILITY_REPORT_JOBS=1``), which doubles the benchmark's cost.  Summaries count the figures built, the values that agree and the
 derivation checks that pass, from the report the run wrote, so a fast incomplete build shows.
 """
 from __future__ import annotations
@@ -53,8 +53,15 @@ _WARM = Path(tempfile.gettempdir()) / f"bench-report-cache-{os.getpid()}"
 atexit.register(shutil.rmtree, _WARM, True)
 
 
+def full() -> dict:
+    """The full build with an empty cache, which it leaves filled for :func:`rebuild`."""
+    shutil.rmtree(_WARM, ignore_errors=True)
+    return build(cache=_WARM)
+
+
 def rebuild() -> dict:
-    """The full build again over the same cache (the first call fills it)."""
+    """The full build again over the cache of the last :func:`full` (the first call fills it
+    when there is none)."""
     return build(cache=_WARM)
 
 
@@ -72,18 +79,21 @@ except ImportError:  # run as a script
         Case = None
 if Case is not None:
     GROUP = "motility report, fresh process"
-    CASES = [Case(GROUP, "full, empty cache, worker processes", build, baseline=True, summary=_summary,
-                  repeats=1, target=30.0),
-             Case(GROUP, "full, empty cache, one process", lambda: build(jobs=1), summary=_summary,
-                  repeats=1),
-             Case(GROUP, "--quick, empty cache", lambda: build(quick=True), summary=_summary, target=10.0),
-             Case(GROUP, "full, unchanged rebuild", rebuild, summary=_summary, target=3.0)]
+    # a build is a fresh process: nothing to warm up, except the rebuild's cache (filled by
+    # the full case before it, else by its warm-up run)
+    CASES = [Case(GROUP, "full, empty cache, worker processes", full, baseline=True, summary=_summary,
+                  repeats=1, target=30.0, warmup=0),
+             Case(GROUP, "--quick, empty cache", lambda: build(quick=True), summary=_summary,
+                  target=10.0, warmup=0),
+             Case(GROUP, "full, unchanged rebuild", rebuild, summary=_summary, target=3.0, warmup=1)]
+    if os.environ.get("BENCH_REPORT_SEQUENTIAL"):   # the one-process build beside them (slow)
+        CASES.insert(1, Case(GROUP, "full, empty cache, one process", lambda: build(jobs=1),
+                             summary=_summary, repeats=1, warmup=0))
 
 
 if __name__ == "__main__":
-    for name, fn in (("full", build), ("full, one process", lambda: build(jobs=1)),
-                     ("quick", lambda: build(quick=True)), ("fill the cache", rebuild),
-                     ("unchanged rebuild", rebuild)):
+    for name, fn in (("full", full), ("full, one process", lambda: build(jobs=1)),
+                     ("quick", lambda: build(quick=True)), ("unchanged rebuild", rebuild)):
         start = time.perf_counter()
         counts = fn()
         print(f"{name:18s} {time.perf_counter() - start:7.2f} s   {_summary(counts)}")

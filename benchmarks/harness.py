@@ -60,6 +60,9 @@ class Case:
         Overrides the command-line repeat count (for slow baselines).
     target : float or None
         Target median in seconds (shown, never asserted).
+    warmup : int or None
+        Overrides the untimed warm-up runs (e.g. 0 for a case that starts a fresh process
+        each time, where a warm-up warms nothing and doubles the cost).
     source : str
         The benchmark file's short name (``fig37`` for ``bench_fig37.py``), set on loading.
     """
@@ -71,6 +74,7 @@ class Case:
     summary: Callable[[Any], str] | None = None
     repeats: int | None = None
     target: float | None = None
+    warmup: int | None = None
     source: str = ""
 
     @property
@@ -93,7 +97,7 @@ class Result:
 def time_case(case: Case, repeats: int, warmup: int = 1) -> Result:
     """Run ``case`` ``warmup`` times untimed, then ``repeats`` times timed."""
     value = None
-    for _ in range(warmup):
+    for _ in range(warmup if case.warmup is None else case.warmup):
         value = case.run()
     times = []
     for _ in range(case.repeats or repeats):

@@ -4,6 +4,10 @@ Each build is written into a folder of its own and published in one atomic step
 (:mod:`reports.publish`), so a build killed at any moment, or ended by a full or read-only
 disk, leaves the previous report whole.  ``--only`` rebuilds some items of the current report
 (the others are carried over), so a partial build never replaces a complete report.
+
+The items (figures, values, each model's derivation checks) are independent: those the cache
+holds (:mod:`reports.cache`, drawings included) are copied, the others computed in worker
+processes, the longest first (:mod:`reports.parallel`); rows keep the registry's order.
 """
 from __future__ import annotations
 
