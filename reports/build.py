@@ -56,7 +56,7 @@ def build_figure(folder: Path, quick: bool, fid: str) -> dict:
     spec = FIGURES.get(fid)
     if spec is None:
         return {"id": fid, "status": "missing", "seconds": 0.0}
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()   # wall and this process's CPU (the load shows)
     _progress(f"{fid}: {spec.title}")
     try:
         data, hit = _cached("figure", fid, quick, lambda: spec.compute(quick))
@@ -68,7 +68,8 @@ def build_figure(folder: Path, quick: bool, fid: str) -> dict:
                 (folder / f"{fid}.{kind}").write_bytes(raw)
         (folder / f"{fid}.json").write_text(json.dumps(data, default=_jsonable))
         return {"id": fid, "status": "built", "title": spec.title, "caption": spec.caption_for(data),
-                "method": spec.method, "cached": hit, "seconds": round(time.perf_counter() - start, 3)}
+                "method": spec.method, "cached": hit, "seconds": round(time.perf_counter() - start, 3),
+                "cpu_seconds": round(time.process_time() - cpu, 3)}
     except OSError:  # the disk, not the builder: the whole build stops, the old report stays
         raise
     except Exception as exc:  # a failed builder is reported, never hidden
@@ -111,7 +112,7 @@ def build_values(quick: bool, only) -> list[dict]:
 def build_value(quick: bool, vid: str) -> dict:
     """One published value, computed (or cached) and compared with its reference."""
     spec = VALUES[vid]
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     _progress(f"value {vid}")
     try:
         data, hit = _cached("value", vid, quick, lambda: _computed_json(spec.compute(quick)))
@@ -127,7 +128,7 @@ def build_value(quick: bool, vid: str) -> dict:
                 "second_value": None if second is None else second / spec.scale,
                 "second_method": data.get("second_method", ""), "note": data.get("note", ""),
                 "reason": spec.reason if not agrees else "", "cached": hit,
-                "seconds": round(time.perf_counter() - start, 3)}
+                "seconds": round(time.perf_counter() - start, 3), "cpu_seconds": round(time.process_time() - cpu, 3)}
     except OSError:
         raise
     except Exception as exc:
@@ -348,6 +349,7 @@ def build_report(out: str, quick: bool = False, only=(), jobs: int | None = None
             if merge:
                 figures, values, checks = _merged(target.current(), figures, values)
             summary = {"quick": quick, "seconds": round(time.perf_counter() - started, 2),
+                       "cpu_seconds": _cpu_seconds(), "load_average": _load_average(),
                        "environment": environment(), "figures": figures, "values": values,
                        "derivation_checks": checks}
             (build / "values.json").write_text(json.dumps({"values": values, "derivation_checks": checks},
@@ -378,6 +380,21 @@ def build_report(out: str, quick: bool = False, only=(), jobs: int | None = None
     if failed:
         return 3
     return 0 if not (missing or disagree or failed_checks) else 1
+
+
+def _cpu_seconds() -> float:
+    """CPU seconds of this process and its finished workers so far (the wall-clock seconds
+    of a build on a shared machine say more about the other jobs than about the build)."""
+    import resource
+    own, workers = (resource.getrusage(who) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
+    return round(own.ru_utime + own.ru_stime + workers.ru_utime + workers.ru_stime, 2)
+
+
+def _load_average() -> list[float] | None:
+    try:
+        return [round(v, 2) for v in os.getloadavg()]
+    except OSError:
+        return None
 
 
 def _carry_over(current: Path, build: Path) -> None:

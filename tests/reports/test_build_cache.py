@@ -125,7 +125,7 @@ def test_worker_processes_build_the_same_report(stand_in):
     a, b = _files(one), _files(two)   # the drawings carry their time of drawing: compare the data
     assert sorted(a) == sorted(b) and all(a[k] == b[k] for k in a if k.endswith(".json"))
     rows = [json.loads((d / "report.json").read_text()) for d in (one, two)]
-    strip = ("seconds", "cached")
+    strip = ("seconds", "cpu_seconds", "cached")
     for key in ("figures", "values", "derivation_checks"):
         assert ([{k: v for k, v in r.items() if k not in strip} for r in rows[0][key]]
                 == [{k: v for k, v in r.items() if k not in strip} for r in rows[1][key]])
