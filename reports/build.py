@@ -145,12 +145,13 @@ def _failed_value(spec, error: str, seconds: float) -> dict:
             "error": error, "seconds": seconds}
 
 
-def build_items(folder: Path, quick: bool, only, jobs: int | None = None):
+def build_items(folder: Path, quick: bool, only, jobs: int | None = None, inherited=()):
     """(figure rows, value rows, derivation-check rows), each in registry order.
 
     Items whose results are all in the cache are copied here; the others are computed in
     ``jobs`` worker processes, the longest first (:func:`reports.parallel.run_longest_first`),
-    by the seconds they took when last computed, else their registry ``cost``.
+    by the seconds they took when last computed, else their registry ``cost``; the workers
+    close the descriptors ``inherited`` (the build lock).
     """
     from reports.parallel import default_jobs, run_longest_first
     jobs = default_jobs() if jobs is None else int(jobs)
@@ -177,7 +178,8 @@ def build_items(folder: Path, quick: bool, only, jobs: int | None = None):
     fresh = [k for k, t in enumerate(tasks) if not _all_cached(*t[2])]
     results = {k: _task(*t[2]) for k, t in enumerate(tasks) if k not in frozenset(fresh)}
     started = time.perf_counter()
-    computed = run_longest_first([tasks[k] for k in fresh], jobs, lambda args, exc: _died(*args, exc))
+    computed = run_longest_first([tasks[k] for k in fresh], jobs, lambda args, exc: _died(*args, exc),
+                                 inherited=[fd for fd in inherited if fd is not None])
     results.update(zip(fresh, computed))
     _progress(f"computed {len(fresh)} items in {time.perf_counter() - started:.1f} s "
               f"({min(jobs, max(1, len(fresh)))} processes); {len(tasks) - len(fresh)} from the cache")
@@ -345,7 +347,8 @@ def build_report(out: str, quick: bool = False, only=(), jobs: int | None = None
                                  f"rebuild items in the same mode, or rebuild it whole")
             if merge:
                 _carry_over(target.current(), build)
-            figures, values, checks = build_items(build, quick, set(only), jobs)
+            figures, values, checks = build_items(build, quick, set(only), jobs,
+                                                  inherited=(target.lock_descriptor,))
             if merge:
                 figures, values, checks = _merged(target.current(), figures, values)
             summary = {"quick": quick, "seconds": round(time.perf_counter() - started, 2),

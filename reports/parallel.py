@@ -17,7 +17,7 @@ import ctypes
 import multiprocessing
 import os
 import signal
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Callable, Sequence
 
@@ -64,41 +64,66 @@ def _one_blas_thread() -> None:
                 break
 
 
-def _worker_start() -> None:
+def _worker_start(inherited: tuple[int, ...]) -> None:
     try:   # end with the parent: a killed build leaves no worker computing into a removed folder
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+    for fd in inherited:   # e.g. the build lock: the parent's copy alone must hold it
+        try:
+            os.close(fd)
+        except OSError:
+            pass
     _one_blas_thread()
 
 
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """End the workers now (the build has failed or was interrupted: their tasks' results
+    are not wanted, and they must not write after the parent has reported)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())   # shutdown forgets them
+    for process in processes:
+        try:
+            process.terminate()
+        except (OSError, ValueError, AttributeError):
+            pass
+    for process in processes:
+        try:
+            process.join(timeout=5)
+        except (OSError, ValueError, AttributeError, AssertionError):
+            pass
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
 def run_longest_first(tasks: Sequence[tuple[float, Callable, tuple]], jobs: int,
-                      failed: Callable[[tuple, BaseException], object]) -> list:
+                      failed: Callable[[tuple, BaseException], object],
+                      inherited: Sequence[int] = ()) -> list:
     """Results of ``function(*args)`` for ``tasks`` = [(expected seconds, function, args)], in
     the order given.
 
+    ``inherited``: open descriptors of this process the workers close on starting (a lock).
     With ``jobs`` ≤ 1 or a single task they run here, in order.  Otherwise in ``jobs`` forked
     workers, submitted in decreasing expected cost.  A worker that dies takes its task with it:
     ``failed(args, exc)`` gives that task's result instead (the build reports it); an OSError
-    raised by a task (the disk) is raised here.
+    raised by a task (the disk) is raised here, after the other workers are stopped.
     """
     if jobs <= 1 or len(tasks) <= 1 or "fork" not in multiprocessing.get_all_start_methods():
         return [function(*args) for _, function, args in tasks]
     order = sorted(range(len(tasks)), key=lambda i: -tasks[i][0])
     context = multiprocessing.get_context("fork")
     pool = ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=context,
-                               initializer=_worker_start)
+                               initializer=_worker_start, initargs=(tuple(inherited),))
     results: list = [None] * len(tasks)
     try:
-        futures = {i: pool.submit(tasks[i][1], *tasks[i][2]) for i in order}
-        for i in order:
+        futures = {pool.submit(tasks[i][1], *tasks[i][2]): i for i in order}
+        for future in as_completed(futures):   # as they finish: a disk error stops the rest at once
+            i = futures[future]
             try:
-                results[i] = futures[i].result()
+                results[i] = future.result()
             except BrokenProcessPool as exc:
                 results[i] = failed(tasks[i][2], exc)
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
+        _stop(pool)
         raise
     pool.shutdown(wait=True)
     return results

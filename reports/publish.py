@@ -80,6 +80,13 @@ class ReportTarget:
             os.close(self._lock_fd)
             self._lock_fd = None
 
+    @property
+    def lock_descriptor(self) -> int | None:
+        """The open descriptor holding the build lock (a forked worker must close its copy:
+        an ``flock`` lasts while any copy is open, so a worker outliving a killed build would
+        keep the next build out)."""
+        return self._lock_fd
+
     def current(self) -> Path | None:
         """The folder ``out`` shows now (a build, or a report of the older layout)."""
         if self.out.is_symlink():

@@ -153,11 +153,29 @@ def test_measured_seconds_are_kept_for_the_next_schedule(stand_in):
 def _started(folder: str, name: str, seconds: float) -> str:
     Path(folder, name).write_text(repr(time.time()))
     time.sleep(seconds)
+    Path(folder, f"{name}.done").write_text("")
     return name
 
 
 def _dies(folder: str, name: str, seconds: float) -> str:
     os._exit(1)
+
+
+def _disk_full(folder: str, name: str, seconds: float) -> str:
+    time.sleep(seconds)
+    raise OSError(28, "No space left on device")
+
+
+def test_a_disk_error_stops_the_other_workers_before_it_is_reported(tmp_path):
+    """A full disk in one item: the build ended with the error, but the other worker went on
+    and printed its progress after the error line (and wrote into the discarded build)."""
+    tasks = [(5.0, _started, (str(tmp_path), "late", 1.5)), (1.0, _disk_full, (str(tmp_path), "full", 0.2))]
+    start = time.perf_counter()
+    with pytest.raises(OSError, match="No space left"):
+        parallel.run_longest_first(tasks, 2, lambda args, exc: None)
+    assert time.perf_counter() - start < 1.4            # not after the long task ended
+    time.sleep(1.6)
+    assert (tmp_path / "late").exists() and not (tmp_path / "late.done").exists()   # started, stopped
 
 
 def test_the_longest_tasks_start_first_and_results_keep_their_order(tmp_path):
@@ -167,6 +185,7 @@ def test_the_longest_tasks_start_first_and_results_keep_their_order(tmp_path):
     results = parallel.run_longest_first(tasks, 2, lambda args, exc: None)
     assert results == list(costs)
     start = {name: float((tmp_path / name).read_text()) for name in costs}
+    assert all((tmp_path / f"{name}.done").exists() for name in costs)
     assert max(start["long1"], start["long2"]) < min(start["a"], start["b"], start["c"])
 
 
