@@ -7,8 +7,10 @@ Cases (targets on an idle 2-core machine): the full build into a temporary folde
 empty cache, in worker processes (target 30 s; the baseline); ``--quick`` with an empty cache
 (target 10 s); and an unchanged rebuild over the cache the full build left (target 3 s).
 With ``BENCH_REPORT_SEQUENTIAL=1`` also the full build in one process
-(``MOTILITY_REPORT_JOBS=1``), which doubles the benchmark's cost.  Summaries count the figures built, the values that agree and the
-derivation checks that pass, from the report the run wrote, so a fast incomplete build shows.
+(``MOTILITY_REPORT_JOBS=1``), which doubles the benchmark's cost.  Summaries count the
+figures built, the values that agree and the derivation checks that pass, from the report
+the run wrote, so a fast incomplete build shows, and give the CPU seconds of the build's
+processes (on a shared machine the wall clock measures the other jobs too).
 """
 from __future__ import annotations
 
@@ -46,7 +48,8 @@ def build(quick: bool = False, jobs: int | None = None, cache: Path | None = Non
     return {"figures": (sum(f["status"] == "built" for f in figures), len(figures)),
             "values": (sum(bool(v["agrees"]) for v in values), len(values)),
             "checks": (sum(bool(c["passed"]) for c in checks), len(checks)),
-            "cached": sum(bool(f.get("cached")) for f in figures)}
+            "cached": sum(bool(f.get("cached")) for f in figures),
+            "cpu_seconds": summary.get("cpu_seconds"), "load_average": (summary.get("load_average") or [None])[0]}
 
 
 _WARM = Path(tempfile.gettempdir()) / f"bench-report-cache-{os.getpid()}"
@@ -67,7 +70,8 @@ def rebuild() -> dict:
 
 def _summary(counts: dict) -> str:
     (f, nf), (v, nv), (c, nc) = counts["figures"], counts["values"], counts["checks"]
-    return f"{f}/{nf} figures, {v}/{nv} values agree, {c}/{nc} checks pass, {counts['cached']} figures cached"
+    return (f"{f}/{nf} figures, {v}/{nv} values agree, {c}/{nc} checks pass, {counts['cached']} figures cached; "
+            f"{counts['cpu_seconds']} CPU s in all processes, load {counts['load_average']} at its end")
 
 
 try:
