@@ -4,6 +4,10 @@ Each build is written into a folder of its own and published in one atomic step
 (:mod:`reports.publish`), so a build killed at any moment, or ended by a full or read-only
 disk, leaves the previous report whole.  ``--only`` rebuilds some items of the current report
 (the others are carried over), so a partial build never replaces a complete report.
+
+The items (figures, values, each model's derivation checks) are independent: those the cache
+holds (:mod:`reports.cache`, drawings included) are copied, the others computed in worker
+processes, the longest first (:mod:`reports.parallel`); rows keep the registry's order.
 """
 from __future__ import annotations
 
@@ -36,40 +40,60 @@ def _cached(kind: str, id: str, quick: bool, compute):
     return data, False
 
 
+def _figure_ids(only) -> list[str]:
+    ids = EXPECTED_FIGURES + tuple(sorted(set(FIGURES) - set(EXPECTED_FIGURES)))
+    return [fid for fid in ids if not only or fid in only]
+
+
 def build_figures(folder: Path, quick: bool, only) -> list[dict]:
+    """Build the figures one after the other in this process (rows in registry order)."""
+    return [build_figure(folder, quick, fid) for fid in _figure_ids(only)]
+
+
+def build_figure(folder: Path, quick: bool, fid: str) -> dict:
+    """One figure into ``folder``: its data (cached), PNG and SVG (cached with the data: the
+    drawing is a function of the data and of the code in the key) and the data as JSON."""
+    spec = FIGURES.get(fid)
+    if spec is None:
+        return {"id": fid, "status": "missing", "seconds": 0.0}
+    start, cpu = time.perf_counter(), time.process_time()   # wall and this process's CPU (the load shows)
+    _progress(f"{fid}: {spec.title}")
+    try:
+        data, hit = _cached("figure", fid, quick, lambda: spec.compute(quick))
+        drawn = [cache.load_bytes("figure", fid, quick, f".{kind}") for kind in IMAGE_KINDS] if hit else [None]
+        if any(raw is None for raw in drawn):
+            _draw_and_store(spec, data, folder, quick)
+        else:
+            for kind, raw in zip(IMAGE_KINDS, drawn):
+                (folder / f"{fid}.{kind}").write_bytes(raw)
+        (folder / f"{fid}.json").write_text(json.dumps(data, default=_jsonable))
+        return {"id": fid, "status": "built", "title": spec.title, "caption": spec.caption_for(data),
+                "method": spec.method, "cached": hit, "seconds": round(time.perf_counter() - start, 3),
+                "cpu_seconds": round(time.process_time() - cpu, 3)}
+    except OSError:  # the disk, not the builder: the whole build stops, the old report stays
+        raise
+    except Exception as exc:  # a failed builder is reported, never hidden
+        _progress(f"{fid}: FAILED {type(exc).__name__}: {exc}")
+        return {"id": fid, "status": "failed", "title": spec.title, "error": f"{type(exc).__name__}: {exc}",
+                "traceback": traceback.format_exc(limit=5), "seconds": round(time.perf_counter() - start, 3)}
+
+
+#: the drawn forms of a figure, written beside its JSON data
+IMAGE_KINDS = ("png", "svg")
+
+
+def _draw_and_store(spec, data, folder: Path, quick: bool) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    rows = []
-    for fid in EXPECTED_FIGURES + tuple(sorted(set(FIGURES) - set(EXPECTED_FIGURES))):
-        if only and fid not in only:
-            continue
-        spec = FIGURES.get(fid)
-        if spec is None:
-            rows.append({"id": fid, "status": "missing", "seconds": 0.0})
-            continue
-        start = time.perf_counter()
-        _progress(f"{fid}: {spec.title}")
-        try:
-            data, hit = _cached("figure", fid, quick, lambda: spec.compute(quick))
-            from continuation.plotting import style
-            with style():   # colours named "C0", "C1", ... resolve when the figure is written
-                fig = spec.plot(data)
-                fig.savefig(folder / f"{fid}.png", dpi=110, bbox_inches="tight")
-                fig.savefig(folder / f"{fid}.svg", bbox_inches="tight")
-            plt.close(fig)
-            (folder / f"{fid}.json").write_text(json.dumps(data, default=_jsonable))
-            rows.append({"id": fid, "status": "built", "title": spec.title, "caption": spec.caption_for(data),
-                         "method": spec.method, "cached": hit,
-                         "seconds": round(time.perf_counter() - start, 3)})
-        except OSError:  # the disk, not the builder: the whole build stops, the old report stays
-            raise
-        except Exception as exc:  # a failed builder is reported, never hidden
-            rows.append({"id": fid, "status": "failed", "title": spec.title, "error": f"{type(exc).__name__}: {exc}",
-                         "traceback": traceback.format_exc(limit=5),
-                         "seconds": round(time.perf_counter() - start, 3)})
-            _progress(f"{fid}: FAILED {type(exc).__name__}: {exc}")
-    return rows
+    from continuation.plotting import style
+    with style():   # colours named "C0", "C1", ... resolve when the figure is written
+        fig = spec.plot(data)
+        fig.savefig(folder / f"{spec.id}.png", dpi=110, bbox_inches="tight")
+        fig.savefig(folder / f"{spec.id}.svg", bbox_inches="tight")
+    plt.close(fig)
+    for kind in IMAGE_KINDS:
+        cache.store_bytes("figure", spec.id, quick, (folder / f"{spec.id}.{kind}").read_bytes(), f".{kind}")
 
 
 def draw(spec, data):
@@ -81,38 +105,134 @@ def draw(spec, data):
 
 
 def build_values(quick: bool, only) -> list[dict]:
-    rows = []
-    for vid, spec in VALUES.items():
-        if only and vid not in only:
-            continue
-        start = time.perf_counter()
-        _progress(f"value {vid}")
-        try:
-            data, hit = _cached("value", vid, quick, lambda: _computed_json(spec.compute(quick)))
-            computed = data["value"] / spec.scale
-            published = float(spec.published)
-            tolerance = spec.implied_tolerance()
-            agrees = bool(math.isfinite(computed) and abs(computed - published) <= tolerance)
-            second = data.get("second_value")
-            rows.append({"id": vid, "status": "computed", "description": spec.description,
-                         "published": spec.published, **_reference_columns(spec),
-                         "computed": computed, "unit": spec.unit, "tolerance": tolerance,
-                         "agrees": agrees, "reference": spec.reference, "method": data["method"],
-                         "second_value": None if second is None else second / spec.scale,
-                         "second_method": data.get("second_method", ""), "note": data.get("note", ""),
-                         "reason": spec.reason if not agrees else "", "cached": hit,
-                         "seconds": round(time.perf_counter() - start, 3)})
-        except OSError:
-            raise
-        except Exception as exc:
-            rows.append({"id": vid, "status": "failed", "description": spec.description,
-                         "published": spec.published, **_reference_columns(spec),
-                         "computed": None, "unit": spec.unit, "tolerance": spec.implied_tolerance(),
-                         "agrees": False, "reference": spec.reference, "method": "", "reason": "",
-                         "error": f"{type(exc).__name__}: {exc}",
-                         "seconds": round(time.perf_counter() - start, 3)})
-            _progress(f"value {vid}: FAILED {exc}")
-    return rows
+    """Compute the values one after the other in this process (rows in registry order)."""
+    return [build_value(quick, vid) for vid in VALUES if not only or vid in only]
+
+
+def build_value(quick: bool, vid: str) -> dict:
+    """One published value, computed (or cached) and compared with its reference."""
+    spec = VALUES[vid]
+    start, cpu = time.perf_counter(), time.process_time()
+    _progress(f"value {vid}")
+    try:
+        data, hit = _cached("value", vid, quick, lambda: _computed_json(spec.compute(quick)))
+        computed = data["value"] / spec.scale
+        published = float(spec.published)
+        tolerance = spec.implied_tolerance()
+        agrees = bool(math.isfinite(computed) and abs(computed - published) <= tolerance)
+        second = data.get("second_value")
+        return {"id": vid, "status": "computed", "description": spec.description,
+                "published": spec.published, **_reference_columns(spec),
+                "computed": computed, "unit": spec.unit, "tolerance": tolerance,
+                "agrees": agrees, "reference": spec.reference, "method": data["method"],
+                "second_value": None if second is None else second / spec.scale,
+                "second_method": data.get("second_method", ""), "note": data.get("note", ""),
+                "reason": spec.reason if not agrees else "", "cached": hit,
+                "seconds": round(time.perf_counter() - start, 3), "cpu_seconds": round(time.process_time() - cpu, 3)}
+    except OSError:
+        raise
+    except Exception as exc:
+        _progress(f"value {vid}: FAILED {exc}")
+        return _failed_value(spec, f"{type(exc).__name__}: {exc}", round(time.perf_counter() - start, 3))
+
+
+def _failed_value(spec, error: str, seconds: float) -> dict:
+    """The row of a value that could not be computed (it fails the build)."""
+    return {"id": spec.id, "status": "failed", "description": spec.description,
+            "published": spec.published, **_reference_columns(spec),
+            "computed": None, "unit": spec.unit, "tolerance": spec.implied_tolerance(),
+            "agrees": False, "reference": spec.reference, "method": "", "reason": "",
+            "error": error, "seconds": seconds}
+
+
+def build_items(folder: Path, quick: bool, only, jobs: int | None = None, inherited=()):
+    """(figure rows, value rows, derivation-check rows), each in registry order.
+
+    Items whose results are all in the cache are copied here; the others are computed in
+    ``jobs`` worker processes, the longest first (:func:`reports.parallel.run_longest_first`),
+    by the seconds they took when last computed, else their registry ``cost``; the workers
+    close the descriptors ``inherited`` (the build lock).
+    """
+    from reports.parallel import default_jobs, run_longest_first
+    jobs = default_jobs() if jobs is None else int(jobs)
+    if jobs < 1:
+        raise ValueError(f"jobs must be >= 1; got {jobs}")
+    figure_ids = _figure_ids(only)
+    value_ids = [vid for vid in VALUES if not only or vid in only]
+    measured = cache.timings()
+
+    def cost(kind: str, id: str, hint: float, mode: bool = quick) -> float:
+        return measured.get(cache.timing_key(kind, id, mode), hint)
+
+    # a task names its function (looked up in the worker, where a test's stand-in is the one seen)
+    tasks = [(cost("figure", fid, getattr(FIGURES.get(fid), "cost", 0.0)), _task, ("build_figure", (folder, quick, fid)))
+             for fid in figure_ids]
+    tasks += [(cost("value", vid, 0.5), _task, ("build_value", (quick, vid))) for vid in value_ids]
+    checks_from = len(tasks)
+    if not only:
+        if build_checks is _OWN_BUILD_CHECKS:   # a task per model, so that they spread over the workers
+            tasks += [(cost("checks", name, 1.0, False), _task, ("build_model_checks", (name,)))
+                      for name in _model_names()]
+        else:                                   # a replaced build_checks (a test's stand-in) runs whole
+            tasks.append((0.0, _task, ("build_checks", ())))
+    fresh = [k for k, t in enumerate(tasks) if not _all_cached(*t[2])]
+    results = {k: _task(*t[2]) for k, t in enumerate(tasks) if k not in frozenset(fresh)}
+    started = time.perf_counter()
+    computed = run_longest_first([tasks[k] for k in fresh], jobs, lambda args, exc: _died(*args, exc),
+                                 inherited=[fd for fd in inherited if fd is not None])
+    results.update(zip(fresh, computed))
+    _progress(f"computed {len(fresh)} items in {time.perf_counter() - started:.1f} s "
+              f"({min(jobs, max(1, len(fresh)))} processes); {len(tasks) - len(fresh)} from the cache")
+    rows = [results[k] for k in range(len(tasks))]
+    figures = rows[:len(figure_ids)]
+    values = rows[len(figure_ids):len(figure_ids) + len(value_ids)]
+    checks = [row for rows_of_model in rows[checks_from:] for row in rows_of_model]
+    times = {cache.timing_key("figure", r["id"], quick): r["seconds"] for r in figures
+             if r["status"] == "built" and not r.get("cached")}
+    times.update({cache.timing_key("value", r["id"], quick): r["seconds"] for r in values
+                  if r["status"] == "computed" and not r.get("cached")})
+    for k in fresh:
+        model_rows = results[k]
+        if tasks[k][2][0] == "build_model_checks" and model_rows:   # rows carry the seconds since the model's start
+            times[cache.timing_key("checks", model_rows[0]["model"], False)] = max(
+                float(row.get("seconds", 0.0)) for row in model_rows)
+    cache.store_timings(times)
+    return figures, values, checks
+
+
+def _task(name: str, args: tuple):
+    """Run the build step ``name`` of this module (in a worker or here)."""
+    return globals()[name](*args)
+
+
+def _died(name: str, args: tuple, exc: BaseException):
+    """The row of a task whose worker process died (the build reports it, exit 3)."""
+    error = f"worker process died: {exc}"
+    if name in ("build_checks", "build_model_checks"):
+        model = args[0] if args else "all"
+        _progress(f"derivation checks: {model}: FAILED, {error}")
+        return [{"model": model, "name": "derivation_checks()", "identity": "", "passed": False,
+                 "detail": error, "reference": ""}]
+    item = args[-1]
+    _progress(f"{item}: FAILED, {error}")
+    if name == "build_figure":
+        return {"id": item, "status": "failed", "title": FIGURES[item].title, "error": error, "seconds": 0.0}
+    return _failed_value(VALUES[item], error, 0.0)
+
+
+def _all_cached(name: str, args: tuple) -> bool:
+    """Whether everything the task produces is in the cache already (then it is copied in
+    this process, not handed to a worker)."""
+    if name == "build_figure":
+        _, quick, fid = args
+        return fid in FIGURES and all(cache.entry("figure", fid, quick, suffix).exists()
+                                      for suffix in (".json",) + tuple(f".{k}" for k in IMAGE_KINDS))
+    if name == "build_value":
+        quick, vid = args
+        return cache.entry("value", vid, quick).exists()
+    if name == "build_model_checks":
+        return cache.entry("checks", args[0], False).exists()
+    return False
 
 
 def _reference_columns(spec) -> dict:
@@ -128,22 +248,38 @@ def _computed_json(c) -> dict:
 
 
 def build_checks() -> list[dict]:
+    """Every model's derivation checks, one model after the other in this process."""
+    return [row for name in _model_names() for row in build_model_checks(name)]
+
+
+def _model_names() -> list[str]:
     from models.registry import all_models
-    rows = []
-    for name, cls in sorted(all_models().items()):
-        start = time.perf_counter()
-        _progress(f"derivation checks: {name}")
-        try:
-            checks = cls().derivation_checks()
-        except Exception as exc:
-            rows.append({"model": name, "name": "derivation_checks()", "identity": "", "passed": False,
-                         "detail": f"{type(exc).__name__}: {exc}", "reference": ""})
-            continue
-        for c in checks:
-            rows.append({"model": name, "name": c.name, "identity": c.identity, "passed": c.passed,
-                         "detail": c.detail, "reference": c.reference,
-                         "seconds": round(time.perf_counter() - start, 3)})
+    return sorted(all_models())
+
+
+def build_model_checks(name: str) -> list[dict]:
+    """One model's derivation checks (cached: sympy is not rerun on an unchanged build)."""
+    from models.registry import all_models
+    start = time.perf_counter()
+    _progress(f"derivation checks: {name}")
+    cached = cache.load("checks", name, False)
+    if cached is not None:
+        return cached
+    try:
+        checks = all_models()[name]().derivation_checks()
+    except Exception as exc:   # not cached: a failure is retried on the next build
+        return [{"model": name, "name": "derivation_checks()", "identity": "", "passed": False,
+                 "detail": f"{type(exc).__name__}: {exc}", "reference": ""}]
+    rows = json.loads(json.dumps([
+        {"model": name, "name": c.name, "identity": c.identity, "passed": c.passed,
+         "detail": c.detail, "reference": c.reference, "seconds": round(time.perf_counter() - start, 3)}
+        for c in checks], default=_jsonable))
+    cache.store("checks", name, False, rows)
     return rows
+
+
+#: the module's own build_checks (a replaced one, e.g. a test's stand-in, is called whole)
+_OWN_BUILD_CHECKS = build_checks
 
 
 def _jsonable(obj):
@@ -182,8 +318,11 @@ def check_only(only) -> None:
         raise ValueError(f"--only: unknown id {', '.join(unknown)}; valid: {', '.join(sorted(valid))}")
 
 
-def build_report(out: str, quick: bool = False, only=()) -> int:
+def build_report(out: str, quick: bool = False, only=(), jobs: int | None = None) -> int:
     """Build into ``out`` and publish atomically.
+
+    The items are computed in ``jobs`` worker processes (default: one per core, at most 4;
+    :mod:`reports.parallel`), the most expensive first; ``jobs=1`` builds in this process.
 
     Returns 0 when complete and consistent; 3 when a figure or value could not be computed
     (its error is in the report, and the build does not pass); 1 when a value disagrees
@@ -208,12 +347,12 @@ def build_report(out: str, quick: bool = False, only=()) -> int:
                                  f"rebuild items in the same mode, or rebuild it whole")
             if merge:
                 _carry_over(target.current(), build)
-            figures = build_figures(build, quick, set(only))
-            values = build_values(quick, set(only))
-            checks = build_checks() if not only else []
+            figures, values, checks = build_items(build, quick, set(only), jobs,
+                                                  inherited=(target.lock_descriptor,))
             if merge:
                 figures, values, checks = _merged(target.current(), figures, values)
             summary = {"quick": quick, "seconds": round(time.perf_counter() - started, 2),
+                       "cpu_seconds": _cpu_seconds(), "load_average": _load_average(),
                        "environment": environment(), "figures": figures, "values": values,
                        "derivation_checks": checks}
             (build / "values.json").write_text(json.dumps({"values": values, "derivation_checks": checks},
@@ -244,6 +383,21 @@ def build_report(out: str, quick: bool = False, only=()) -> int:
     if failed:
         return 3
     return 0 if not (missing or disagree or failed_checks) else 1
+
+
+def _cpu_seconds() -> float:
+    """CPU seconds of this process and its finished workers so far (the wall-clock seconds
+    of a build on a shared machine say more about the other jobs than about the build)."""
+    import resource
+    own, workers = (resource.getrusage(who) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
+    return round(own.ru_utime + own.ru_stime + workers.ru_utime + workers.ru_stime, 2)
+
+
+def _load_average() -> list[float] | None:
+    try:
+        return [round(v, 2) for v in os.getloadavg()]
+    except OSError:
+        return None
 
 
 def _carry_over(current: Path, build: Path) -> None:

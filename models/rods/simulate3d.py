@@ -31,7 +31,7 @@ from continuation.dde.limit_cycle import LimitCycleAnalysis, analyse_time_series
 from continuation.validation import check_real
 from models.rods import parameters as P
 from models.rods.quasistatic3d import NU, QuasiStatic3DRod
-from models.rods.quaternion_rod import shape_solver
+from models.rods.quaternion_rod import ShapePredictor, shape_solver
 
 MINUTE, HOUR = 60.0, 3600.0
 BLOCKS = ("kappa1", "kappa2", "w_g1", "w_g2", "w_p1", "w_p2")
@@ -90,24 +90,24 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
     else:
         delays = (1.0,)
         index_p = 0
-    cache = [None] * len(delays)
+    predictors = [ShapePredictor() for _ in delays]
 
-    def shape(j, kappa):
-        frames = rod.solve(kappa[:n], kappa[n:2 * n], cache[j])
-        cache[j] = frames
+    def shape(j, t, kappa):
+        frames = rod.solve(kappa[:n], kappa[n:2 * n], predictors[j].guess(t))
+        predictors[j].add(t, frames)
         return frames
 
     def rhs(t, x, x_delayed):
         wg1, wg2, wp1, wp2 = x[2 * n:3 * n], x[3 * n:4 * n], x[4 * n:5 * n], x[5 * n:]
         out = np.empty(6 * n)
-        frames = shape(0, x_delayed[0])
+        frames = shape(0, t, x_delayed[0])
         d1, d2, _ = rod.directors(frames)
         out[2 * n:3 * n] = rate_g * (d2[:, 1] - wg1)
         out[3 * n:4 * n] = rate_g * (d1[:, 1] - wg2)
         if proprio:
             xp = x_delayed[index_p]
             if index_p:
-                frames = shape(index_p, xp)
+                frames = shape(index_p, t, xp)
             u1, u2, _ = rod.curvatures(frames, xp[:n], xp[n:2 * n])
             out[4 * n:5 * n] = rate_p * (u1 - wp1)
             out[5 * n:] = rate_p * (u2 - wp2)
@@ -194,10 +194,11 @@ def sample_run(result: DDEResult, rod: QuasiStatic3DRod, ell: float, t_hat: np.n
     states = result.sample(t_hat)
     tip = np.empty((len(t_hat), 3))
     frames = np.empty((len(t_hat),) + rod.base.shape)
-    guess = None
+    predictor = ShapePredictor()
     bend = twist = 0.0
     for i, x in enumerate(states):
-        guess = rod.solve(x[:n], x[n:2 * n], guess)
+        guess = rod.solve(x[:n], x[n:2 * n], predictor.guess(t_hat[i]))
+        predictor.add(t_hat[i], guess)
         frames[i] = guess
         tip[i] = rod.tip_position(guess) * ell
         u1, u2, u3 = rod.curvatures(guess, x[:n], x[n:2 * n])

@@ -82,7 +82,7 @@ def orbits_pendulum_plot(data):
         "non-trivial Floquet multiplier along the branch.", orbits_pendulum_plot,
         method="orthogonal collocation (degree 4, Gauss points) with pseudo-arclength continuation from the "
                "Hopf point; multipliers from the collocated monodromy operator; second route: DP5 time "
-               "stepper from θ = 0.2", chapter=3)
+               "stepper from θ = 0.2", chapter=3, cost=6.0)
 def orbits_pendulum(quick: bool) -> dict:
     model, hopf, nf, branch, top = _branch(quick)
     if not branch.orbits:
@@ -123,8 +123,9 @@ def _rod_branch(quick: bool) -> dict:
     def family(value):
         return planar_rod_system(value, n_nodes=nodes)[0]
     options = CollocationOptions(intervals=12 if quick else 20, degree=4)
+    # the seed's multiplier errors are not shown (the branch's orbits carry their multipliers)
     orbit = solve_orbit(family, start, lambda t: run.result.sample(t_last - 2 * period + t), period,
-                        options, parameter="ell_over_ell_c")
+                        options, parameter="ell_over_ell_c", errors=False)
     branch = orbits_from_orbit(family, orbit, BranchOptions(collocation=options, step=0.1,
                                                             max_step=0.3 if quick else 0.6,
                                                             max_points=1 if quick else 40,
@@ -174,6 +175,6 @@ def orbits_rod_plot(data):
         "(≈ 88 min at 0.91 ℓc, as in the thesis); the square is the time stepper's limit cycle.",
         orbits_rod_plot,
         method="time-stepper run → collocation (degree 4) → pseudo-arclength continuation; the one "
-               "combination of nodal curvatures the shape ignores is pinned by an integral condition", chapter=3)
+               "combination of nodal curvatures the shape ignores is pinned by an integral condition", chapter=3, cost=10.0)
 def orbits_rod_flutter(quick: bool) -> dict:
     return _rod_branch(quick)
