@@ -152,7 +152,10 @@ def shoot_system(ell_0: float = 0.068, ell_g: float = 0.07, *, n_nodes: int = 12
         raise ValueError(f"shoot: tau_rp must equal tau_r (one delayed shape per step); "
                          f"got tau_rp = {tau_rp}, tau_r = {tau_r}")
     cache = {"geo": {}}
-    warm_now, warm_past = ShapePredictor(), ShapePredictor()
+    # Euler angles: the last shape as the guess (an extrapolated one can cross the chart's
+    # pole and stop the run before the tangent is horizontal)
+    reach = 8.0 if representation == "quaternion" else 0.0
+    warm_now, warm_past = ShapePredictor(reach), ShapePredictor(reach)
 
     def geo(t_hat):
         key = max(t_hat, 0.0)
@@ -300,7 +303,8 @@ def simulate_shoot(t_end: float, *, window: float = 4 * HOUR, samples_per_unit: 
     stretch = np.empty((m, n))
     stiffness = np.empty((m, n))
     length = np.empty(m)
-    warm = ShapePredictor()
+    warm = ShapePredictor(8.0 if parameters.get("representation", "quaternion") == "quaternion"
+                          else 0.0)
     for i, (th, x) in enumerate(zip(t_hat, states)):
         lam, _, stiff, ell = geometry.at(th * tau_r)
         guess = rod_now.solve(x[:n], x[n:2 * n], warm.guess(th), stretch=lam, stiffness=stiff)

@@ -93,11 +93,15 @@ def _mp_route(fn):
 
 
 def _check_against_mp(tau_g, ell):
+    """The winding of the count that excludes a 0.25 notch (the route taken where no proof is
+    reached), in log arithmetic, against the same winding from the mpmath evaluator."""
+    from continuation.certificates.certify import notched_count
     fn = RodGravi().characteristic().bind(tau_g=tau_g, ell_over_ell_c=ell)
-    cert = certify(fn)
+    radius = fn.radius_estimate()
+    cert = notched_count(fn, radius, centres=(0j,))
     assert cert.evidence["evaluation"].startswith("log")
     log_f, dlog_f = _mp_route(fn)
-    wind = winding_number(None, notched_contour(fn.unstable_radius(), 0.25), log_f=log_f,
+    wind = winding_number(None, notched_contour(radius, 0.25), log_f=log_f,
                           dlog_f=dlog_f)
     assert wind.count == cert.evidence["contour_count"]
     return cert.evidence["contour_count"]
