@@ -11,8 +11,11 @@ has the same zeros as Δ there:
 - ``radius()``: no root with Re ω ≥ 0 outside |ω| < R (with ``radius`` = R);
 - ``preconditions()``: what makes the zeros of D and Δ the same inside the contour (e.g. a
   certified count of the zeros of a factor);
-- D itself: ``log_d`` and ``dlog_d`` (double precision, logarithmic mode of the winding) and
-  ``d_acb`` (an enclosure of D over a ball, for the ball-arithmetic winding).
+- optionally ``ball_refusal()``: why the ball-arithmetic winding would take too long here
+  (None when it is attempted); the count is then returned in double precision, not proven;
+- D itself: ``log_d`` and ``dlog_d`` (double precision, logarithmic mode of the winding;
+  optionally ``log_d_and_dlog_many``, both on an array) and ``d_acb`` (an enclosure of D over
+  a ball, for the ball-arithmetic winding).
 
 Each claim raises :class:`NumericalFailure` with the reason when it is not proven; the caller
 (:func:`continuation.certificates.certify.certify`) then falls back to a count that says it is
@@ -66,7 +69,9 @@ def proven_count(fn, proofs: SingularProofs, *, exact: bool = False) -> Certific
         raise NumericalFailure(f"{fn.equation.name}: the proven notch {notch.delta:g} is not "
                                f"inside the proven radius {radius.radius:g}")
     contour = notched_contour(radius.radius, notch.delta, (0j,))
-    wind = winding_number(None, contour, log_f=proofs.log_d, dlog_f=proofs.dlog_d, what="D")
+    many = getattr(proofs, "log_d_and_dlog_many", None)
+    wind = winding_number(None, contour, log_f=proofs.log_d, dlog_f=proofs.dlog_d, what="D",
+                          log_f_and_dlog=many)
     if wind.count < 0:
         raise NumericalFailure(f"{fn.equation.name}: the winding of D is negative ({wind.count})")
     evidence = {"contour": f"[0, R] x [-R, R] without [0, δ] x [-δ, δ], R = {radius.radius:.6g}, "
@@ -77,9 +82,11 @@ def proven_count(fn, proofs: SingularProofs, *, exact: bool = False) -> Certific
                 "preconditions": pre, "winding": wind.raw, "segments": len(wind.points) - 1,
                 "log_min_abs": wind.log_min_abs, "notch_proven_empty": True,
                 "count_is_lower_bound": False}
-    if not exact:
+    refusal = getattr(proofs, "ball_refusal", lambda: None)() if exact else None
+    if not exact or refusal:
         evidence["not_proven"] = ("the winding is taken in double precision (rounding and the "
-                                  "segment test are not enclosed); the exact count proves it")
+                                  "segment test are not enclosed); the exact count proves it"
+                                  if not exact else f"ball winding not attempted: {refusal}")
         return Certificate(wind.count, "argument-principle (reduced determinant, proven notch "
                                        "and radius)", False, evidence)
     from continuation.certificates.ball import ball_winding

@@ -64,9 +64,12 @@ Q_MAX = 1.25
 TAYLOR_ORDER = 12
 #: the notch about ω̂ = 0 is at most this wide (the contour's default, the thesis' scale)
 NOTCH_MAX = 0.25
-#: a proof is not attempted when more members of the near-zero family than this lie between
-#: the notch and the flutter pair (the ball winding costs ~0.3 s a member, and more at small δ)
-MAX_FAMILY_MEMBERS = 30
+#: the count is not attempted when more members of the near-zero family than this lie between
+#: the notch and the flutter pair (the double-precision winding passes each: ~1 s for 130)
+MAX_FAMILY_MEMBERS = 400
+#: nor the ball-arithmetic winding beyond this many (~0.3 s a member at δ ≈ 0.02, minutes for
+#: 30 members at δ ≈ 0.008): the count then stays complete but not proven
+MAX_FAMILY_MEMBERS_BALL = 30
 #: below this half-width the notch is not tried: between it and the flutter pair lies the
 #: near-zero family (hundreds of members at |ω̂| ≳ 1e-3), which a proof would have to wind past
 NOTCH_MIN = 1e-3
@@ -255,6 +258,18 @@ class RodProofs:
         dbeta = (db * a - b * da) / (a * a)
         return self._log_f()[1](omega, *self.params) - 0.5 * dbeta - da / a
 
+    def log_d_and_dlog_many(self, omegas):
+        """(log D, D'/D) on an array of ω (the model's array form of log Δ, Δ'/Δ)."""
+        import numpy as np
+        log_f = self._log_f()[0]
+        z = np.asarray(omegas, dtype=complex)
+        log_delta, dlog_delta = log_f.many(z, *self.params)
+        a, b, _, da, db, _ = self._coefficients(z)
+        a, b = a + 0 * z, b + 0 * z          # constants (rod-gravi's a = 1) as arrays
+        da, db = da + 0 * z, db + 0 * z
+        dbeta = (db * a - b * da) / (a * a)
+        return log_delta - 0.5 * b / a - np.log(a), dlog_delta - 0.5 * dbeta - da / a
+
     def d_acb(self, omega):
         """An enclosure of D over the ball ``omega``.
 
@@ -315,7 +330,7 @@ class RodProofs:
             raise NumericalFailure(
                 f"not attempted: about {members:.0f} members of the near-zero family lie between "
                 f"the proven root-free notch (half-width {delta:.3g}) and the flutter pair, "
-                f"more than the {MAX_FAMILY_MEMBERS} a proof winds past in seconds")
+                f"more than the {MAX_FAMILY_MEMBERS} a count winds past in seconds")
         eps = gravi_half_disc_excess(delta * math.sqrt(2.0), self.params)
         return ProvenNotch(delta, float(eps.mid() + eps.rad()),
                            f"Volterra bound on the half-disc |ω̂| ≤ {delta * math.sqrt(2):.6g}, "
@@ -339,6 +354,17 @@ class RodProofs:
             delta /= 2
         raise NumericalFailure("the Volterra bound does not exclude a root next to ω̂ = 0 on "
                                f"any square of half-width ≥ {NOTCH_MIN:g}")
+
+    def ball_refusal(self) -> str | None:
+        """Why the ball-arithmetic winding is not attempted at these parameters, or None."""
+        if self.kind != "gravi":
+            return None
+        members = self._members_passed(self.notch().delta)
+        if members > MAX_FAMILY_MEMBERS_BALL:
+            return (f"about {members:.0f} members of the near-zero family lie between the proven "
+                    f"notch and the flutter pair, more than the {MAX_FAMILY_MEMBERS_BALL} a ball "
+                    "winding passes in seconds")
+        return None
 
     def _members_passed(self, delta: float) -> float:
         """About how many members of rod-gravi's near-zero family have δ ≤ Im ω̂ ≤ 0.7 (the

@@ -165,3 +165,18 @@ def test_proven_count_matches_the_box_search_away_from_the_defaults(model, tau_g
     upper = [w for w in roots_in_box(fn, (0.0, radius, delta, radius)).omegas if w.real > 0]
     side = [w for w in roots_in_box(fn, (delta, radius, -delta, delta)).omegas if w.real > 0]
     assert 2 * len(upper) + len(side) == cert.unstable_roots
+
+
+def test_one_hour_short_rod_count_is_complete_but_not_a_proof():
+    """τg = 1 h, ℓ/ℓc = 0.3: the notch (half-width ~0.004) and the radius are proven, so the
+    double-precision count is complete (the box search outside the notch finds the same 26
+    roots); the ball winding would pass ~100 members of the family and is declined, saying so."""
+    from continuation.roots.box import roots_in_box
+    fn = RodGravi(tau_g=HOUR, ell_over_ell_c=0.3).characteristic().bind()
+    cert = certify(fn, exact=True)
+    assert not cert.proof and not cert.evidence["count_is_lower_bound"]
+    assert cert.evidence["not_proven"].startswith("ball winding not attempted")
+    delta, radius = cert.evidence["notch"], cert.evidence["radius"]
+    upper = [w for w in roots_in_box(fn, (0.0, radius, delta, radius)).omegas if w.real > 0]
+    side = [w for w in roots_in_box(fn, (delta, radius, -delta, delta)).omegas if w.real > 0]
+    assert 2 * len(upper) + len(side) == cert.unstable_roots == 26
