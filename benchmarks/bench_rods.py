@@ -15,8 +15,8 @@ Groups (``.venv/bin/python benchmarks/harness.py rods -n 7``):
 - ``certified count <model> tau_g = T h`` (ℓ = 0.757 ℓc, the thesis' 6 cm): the count with the
   proven notch and radius in double precision (target ≤ 0.3 s) and in ball arithmetic (a
   proof, target ≤ 1 s), against the count that excludes a 0.25 notch and says it is a lower
-  bound (the baseline).  ``tau_g = 1 h``: no proof is reached; the lower-bound count in ball
-  arithmetic (target ≤ 5 s).
+  bound (the baseline), each run at a τg not seen before (the evaluators remember values).
+  ``tau_g = 1 h``: no proof is reached; the lower-bound count in ball arithmetic (target ≤ 5 s).
 
 Run this file directly for the same table plus the per-point µs listing of the old script.
 """
@@ -115,19 +115,32 @@ def _lower_bound_route(fn):
     return notched_count(fn, fn.radius_estimate(), centres=(0j,))
 
 
+class _Fresh:
+    """A bound function at τg (1 + k·1e-12) for the k-th call: the rod evaluators remember
+    values by (ω, parameters), so every timed run counts a function not seen before."""
+
+    def __init__(self, name, tau_g_h):
+        self.name, self.tau_g_h, self.calls = name, tau_g_h, 0
+
+    def __call__(self):
+        self.calls += 1
+        return _at(self.name, self.tau_g_h * (1 + 1e-12 * self.calls))
+
+
 def _proof_cases():
     cases = []
     for name, tau_g_h in (("rod-gravi", 20.0), ("rod-gravi", 10.0), ("rod-pg", 20.0)):
-        fn = _at(name, tau_g_h)
+        fresh = _Fresh(name, tau_g_h)
         group = f"certified count {name} tau_g = {tau_g_h:g} h"
         cases += [
-            Case(group, "lower-bound notched count (double)", lambda fn=fn: _lower_bound_route(fn),
-                 baseline=True, summary=_cert_summary),
-            Case(group, "certify (double; notch and radius proven)", lambda fn=fn: certify(fn),
-                 summary=_cert_summary, target=0.3),
+            Case(group, "lower-bound notched count (double)",
+                 lambda fresh=fresh: _lower_bound_route(fresh()), baseline=True,
+                 summary=_cert_summary),
+            Case(group, "certify (double; notch and radius proven)",
+                 lambda fresh=fresh: certify(fresh()), summary=_cert_summary, target=0.3),
             Case(group, "certify(exact=True) (ball arithmetic: a proof)",
-                 lambda fn=fn: certify(fn, exact=True), summary=_cert_summary, target=1.0,
-                 repeats=3),
+                 lambda fresh=fresh: certify(fresh(), exact=True), summary=_cert_summary,
+                 target=1.0, repeats=3),
         ]
     one_hour = _at("rod-gravi", 1.0)
     cases.append(Case("rod-gravi tau_g = 1 h (no proof reached)", "certify(exact=True), lower bound",
