@@ -172,6 +172,7 @@ class RungeKuttaDDE:
         # Delayed values of all stages are written into one buffer per attempt; the stages
         # get fixed views x_delayed[i] of shape (k, n) (no per-stage indexing).
         self._delayed_buffer = np.empty((s * k, 1, self.n))
+        self._times_buffer = np.empty(s * k)
         stacked = self._delayed_buffer.reshape(s, k, self.n)
         self._delayed_views = [stacked[i] for i in range(s)]
         self._rhs = system.rhs
@@ -240,7 +241,6 @@ class RungeKuttaDDE:
         self._k0 = tuple(self.K[0].tolist())   # a kernel's output was checked by its call
         k = len(self.delays)
         self._delayed_stacked = self._delayed_buffer.reshape(self._n_stages, k, self.n)
-        self._times_buffer = np.empty(self._n_stages * k)
         self._stages_flat = np.empty(self._n_stages * self.n)
         self._stages_matrix = self._stages_flat.reshape(self._n_stages, self.n)
         self._no_delays = None
@@ -323,7 +323,7 @@ class RungeKuttaDDE:
         """x(t + c_i h − τ_j) for all stages i and delays j, one batched lookup: a list of
         (k, n) views, one per stage, of a buffer that the next lookup overwrites."""
         sol = self.solution
-        times = self._c_flat * h
+        times = np.multiply(self._c_flat, h, out=self._times_buffer)
         if self._single_delay is not None:
             times += t + self._single_delay
         else:
@@ -453,18 +453,8 @@ class RungeKuttaDDE:
         if self._no_delays is not None:
             d = self._no_delays
         else:
-            sol = self.solution
-            times = np.multiply(self._c_flat, h, out=self._times_buffer)
-            if self._single_delay is not None:
-                times += t + self._single_delay
-            else:
-                times += t
-                times += self._minus_delays_flat
-            if sol._m and t - self._max_delay >= sol.t0:
-                sol.values_after_start(times, out=self._delayed_buffer)
-            else:
-                self._delayed_buffer[:, 0, :] = sol.values(times)
-            d = self._delayed_stacked.tolist() if self._float_kernel else self._delayed_views
+            views = self._delayed_stages(t, h)   # fills the buffer _delayed_stacked views
+            d = self._delayed_stacked.tolist() if self._float_kernel else views
         norm, y_new, stages = self._float_attempt(self._float_rhs, t, h, self._y_list,
                                                   self._k0, d, self.atol, self.rtol)
         self.nfev += self._main_stages - 1

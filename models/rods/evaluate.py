@@ -81,6 +81,20 @@ _ROTATIONS = (1.0, cmath.exp(2j * math.pi / 3), cmath.exp(-2j * math.pi / 3))
 _ATTEMPTS = tuple((exact, branch) for exact in (False, True) for branch in (0, 1, 2))
 
 
+def bracket_partials(psi, dpsi, psi_0, dpsi_0, x1, p, pk, k):
+    """(∂G/∂p, ∂G/∂g) of the bracket G = pk Ψ(x1) + Ψ'(x1) (F = π a G), with x1 = p²/k²,
+    x0 = x1 − k, k³ = g, from Ψ, Ψ' and their x0-derivatives ``psi_0``, ``dpsi_0``
+    (∂Ψ'/∂x1 = x1 Ψ by the Airy equation).  Elementwise: the same formula serves complex
+    numbers, numpy arrays, mpmath and arb balls."""
+    dpsi_1 = x1 * psi
+    x_p = 2 * p / (k * k)                           # ∂x1/∂p = ∂x0/∂p
+    x1_k = -2 * p * p / (k * k * k)
+    x0_k = x1_k - 1
+    G_p = psi / k + pk * (psi_0 + dpsi) * x_p + (dpsi_0 + dpsi_1) * x_p
+    G_k = -pk / k * psi + pk * (psi_0 * x0_k + dpsi * x1_k) + dpsi_0 * x0_k + dpsi_1 * x1_k
+    return G_p, G_k / (3 * k * k)
+
+
 def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = True,
                      branch: int = 0, exact_exponents: bool | None = None):
     """F(a, b, c) of the module docstring in double precision, with partials and error.
@@ -226,14 +240,7 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
         return m, F, None, None, None, err
     psi_0 = (aip0 * bi1 * t1 - bip0 * ai1 * t2)       # ∂Ψ/∂x0
     dpsi_0 = (aip0 * bip1 * t1 - bip0 * aip1 * t2)    # ∂Ψ'/∂x0
-    dpsi_1 = x1 * psi                                 # ∂Ψ'/∂x1 (Airy equation)
-    x_p = 2.0 * p / (k * k)                           # ∂x1/∂p = ∂x0/∂p
-    x1_k = -2.0 * p * p / (k * k * k)
-    x0_k = x1_k - 1.0
-    G_p = psi / k + pk * (psi_0 + dpsi) * x_p + (dpsi_0 + dpsi_1) * x_p
-    G_k = (-pk / k * psi + pk * (psi_0 * x0_k + dpsi * x1_k)
-           + dpsi_0 * x0_k + dpsi_1 * x1_k)
-    G_g = G_k / (3.0 * k * k)
+    G_p, G_g = bracket_partials(psi, dpsi, psi_0, dpsi_0, x1, p, pk, k)
     F_b = 0.5 * PI * G_p
     F_c = PI * G_g
     F_a = PI * (G - p * G_p - g * G_g)
@@ -478,13 +485,7 @@ def _airy_determinant_acb(flint, a, b, c, derivatives, branch):
         return (F, None, None, None), magnitude
     psi_0 = aip0 * bi1 - bip0 * ai1
     dpsi_0 = aip0 * bip1 - bip0 * aip1
-    dpsi_1 = x1 * psi
-    x_p = 2 * p / (k * k)
-    x1_k = -2 * p * p / (k * k * k)
-    x0_k = x1_k - 1
-    G_p = psi / k + pk * (psi_0 + dpsi) * x_p + (dpsi_0 + dpsi_1) * x_p
-    G_k = -pk / k * psi + pk * (psi_0 * x0_k + dpsi * x1_k) + dpsi_0 * x0_k + dpsi_1 * x1_k
-    G_g = G_k / (3 * k * k)
+    G_p, G_g = bracket_partials(psi, dpsi, psi_0, dpsi_0, x1, p, pk, k)
     return (F, pi * (G - p * G_p - g * G_g), pi * G_p / 2, pi * G_g), magnitude
 
 
@@ -606,13 +607,7 @@ def _airy_determinant_mp(a, b, c, derivatives, branch=0):
     aip0, bip0 = mpmath.airyai(x0, derivative=1), mpmath.airybi(x0, derivative=1)
     psi_0 = aip0 * bi1 - bip0 * ai1
     dpsi_0 = aip0 * bip1 - bip0 * aip1
-    dpsi_1 = x1 * psi
-    x_p = 2 * p / (k * k)
-    x1_k = -2 * p * p / (k * k * k)
-    x0_k = x1_k - 1
-    G_p = psi / k + pk * (psi_0 + dpsi) * x_p + (dpsi_0 + dpsi_1) * x_p
-    G_k = -pk / k * psi + pk * (psi_0 * x0_k + dpsi * x1_k) + dpsi_0 * x0_k + dpsi_1 * x1_k
-    G_g = G_k / (3 * k * k)
+    G_p, G_g = bracket_partials(psi, dpsi, psi_0, dpsi_0, x1, p, pk, k)
     return (F, mpmath.pi * (G - p * G_p - g * G_g), mpmath.pi * G_p / 2,
             mpmath.pi * G_g), magnitude
 

@@ -177,14 +177,7 @@ def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False):
                + common_rel * np.abs(F))
         psi_0 = aip0 * bi1 * t1 - bip0 * ai1 * t2
         dpsi_0 = aip0 * bip1 * t1 - bip0 * aip1 * t2
-        dpsi_1 = x1 * psi
-        x_p = 2.0 * p / (k * k)
-        x1_k = -2.0 * p * p / (k * k * k)
-        x0_k = x1_k - 1.0
-        G_p = psi / k + pk * (psi_0 + dpsi) * x_p + (dpsi_0 + dpsi_1) * x_p
-        G_k = (-pk / k * psi + pk * (psi_0 * x0_k + dpsi * x1_k)
-               + dpsi_0 * x0_k + dpsi_1 * x1_k)
-        G_g = G_k / (3.0 * k * k)
+        G_p, G_g = scalar.bracket_partials(psi, dpsi, psi_0, dpsi_0, x1, p, pk, k)
         F_b = 0.5 * PI * G_p
         F_c = PI * G_g
         F_a = PI * (G - p * G_p - g * G_g)
