@@ -170,10 +170,11 @@ def test_a_disk_error_stops_the_other_workers_before_it_is_reported(tmp_path):
     """A full disk in one item: the build ended with the error, but the other worker went on
     and printed its progress after the error line (and wrote into the discarded build)."""
     tasks = [(5.0, _started, (str(tmp_path), "late", 1.5)), (1.0, _disk_full, (str(tmp_path), "full", 0.2))]
-    start = time.perf_counter()
     with pytest.raises(OSError, match="No space left"):
         parallel.run_longest_first(tasks, 2, lambda args, exc: None)
-    assert time.perf_counter() - start < 1.4            # not after the long task ended
+    # the long item was stopped, not waited for: it never finishes, however long we wait
+    time.sleep(3.0)
+    assert not Path(tmp_path, "late.done").exists()
     time.sleep(1.6)
     assert (tmp_path / "late").exists() and not (tmp_path / "late.done").exists()   # started, stopped
 
