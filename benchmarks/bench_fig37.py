@@ -24,6 +24,8 @@ from __future__ import annotations
 import sys
 
 import mpmath
+
+from continuation.errors import NumericalFailure
 import numpy as np
 
 try:
@@ -111,9 +113,13 @@ class _Counted:
             self.calls += 1
             return bound.f_mp(w)
         try:
-            return mpmath.findroot(f, guess)
-        except ValueError:  # the secant stalled: Muller's method from the same start
-            return mpmath.findroot(f, (guess, guess * (1 + 1e-4), guess * (1 - 1e-4)), solver="muller")
+            try:
+                return mpmath.findroot(f, guess)
+            except ValueError:  # the secant stalled: Muller's method from the same start
+                return mpmath.findroot(f, (guess, guess * (1 + 1e-4), guess * (1 - 1e-4)),
+                                       solver="muller")
+        except NumericalFailure as exc:   # an iterate ran off where Δ cannot be evaluated
+            raise ValueError(f"findroot lost the root: {exc}") from None
 
 
 def mpmath_ell_star(name: str, tau_g: float, guess, step: float = 0.02, tol: float = 1e-6):
@@ -176,7 +182,10 @@ def mpmath_baseline(name: str):
     guess = 0.86j - 0.05
     out = []
     for tau in sorted(_subset_tau_g(_curve(name))):
-        ell, guess, calls = mpmath_ell_star(name, tau, guess)
+        try:
+            ell, guess, calls = mpmath_ell_star(name, tau, guess)
+        except ValueError:   # findroot lost the root at every step: this τg is left out
+            continue         # (the summary says how many of the subset were found)
         out.append((tau, ell, calls))
     return out
 
@@ -191,7 +200,7 @@ def agreement(name: str, rows) -> float:
 def baseline_summary(name):
     def summary(rows) -> str:
         calls = sum(c for *_, c in rows) / len(rows)
-        return (f"{len(rows)} of 100 tau_g: {calls:.0f} f_mp calls/point; max |dl*| vs tracer "
+        return (f"{len(rows)} of the {SUBSET} tau_g tried (of the curve's 100): {calls:.0f} f_mp calls/point; max |dl*| vs tracer "
                 f"{agreement(name, rows):.1e}")
     return summary
 

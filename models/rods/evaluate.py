@@ -396,7 +396,11 @@ def _airy_determinant_mp_bits(a, b, c, derivatives: bool = True, max_tries: int 
     extra = extra_bits
     for _ in range(max_tries):
         with mpmath.extraprec(extra):
-            values, magnitude = _airy_determinant_mp(a, b, c, derivatives, branch)
+            try:
+                values, magnitude = _airy_determinant_mp(a, b, c, derivatives, branch)
+            except OverflowError as exc:   # an argument beyond any exponent mpmath can size
+                raise NumericalFailure(f"Airy determinant (mpmath): argument out of range "
+                                       f"({exc})") from None
             F = values[0]
             loss = (mpmath.log(magnitude / abs(F), 2) if F != 0 else mpmath.inf)
             if loss + 10 <= extra:
