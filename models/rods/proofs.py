@@ -52,6 +52,7 @@ e^{β/2}, and on segments where fact 1 holds its enclosure is the disc |D − 1|
 from __future__ import annotations
 
 import cmath
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -96,6 +97,11 @@ def volterra_excess(beta, gamma):
         return None
     if q == 0:
         return arb(0)
+    return _first_order_excess(q)
+
+
+def _first_order_excess(q):
+    """ε(q) = (e^q − 1 − q)/q of fact 1, an arb upper bound (q > 0)."""
     return ((q.exp() - 1 - q) / q).upper()
 
 
@@ -170,7 +176,7 @@ def gravi_half_disc_excess(rho: float, params):
     # the first form
     q = y * (1 + beta_plus.exp()) / b_lower
     if q < Q_MAX:
-        first = ((q.exp() - 1 - q) / q).upper()
+        first = _first_order_excess(q)
         if best is None or first < best:
             best = first
     return best
@@ -399,7 +405,11 @@ class RodProofs:
 
     def radius(self) -> ProvenRadius:
         """A proven radius (fact 3): F(1, β, γ) ≠ 0 on a ball about (0, y), proven by one ball
-        evaluation, and the |ω̂| beyond which (β, γ) stays in that ball."""
+        evaluation, and the |ω̂| beyond which (β, γ) stays in that ball (computed once per
+        parameters: the equation's ``unstable_radius`` and the count both ask)."""
+        return _radius(self.kind, self.params)
+
+    def _prove_radius(self) -> ProvenRadius:
         flint = _flint()
         acb, arb = flint.acb, flint.arb
         y, mu = ball._groups(flint, self.params[0], *self.params[-4:])
@@ -445,6 +455,11 @@ def gravi_proofs(*params) -> RodProofs:
 
 def pg_proofs(*params) -> RodProofs:
     return RodProofs("pg", tuple(float(p) for p in params))
+
+
+@functools.lru_cache(maxsize=256)
+def _radius(kind: str, params: tuple) -> ProvenRadius:
+    return RodProofs(kind, params)._prove_radius()
 
 
 def _proven_radius(kind: str, params) -> float | None:
