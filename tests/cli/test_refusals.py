@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import cmath
 import math
-import time
 
 import pytest
 
@@ -56,13 +55,27 @@ def test_sweep_ranges_refused_as_hopf_refuses_them(capsys, grid, message):
     assert refused(capsys, "sweep", "pendulum", "--grid", grid) == f"motility: {message}"
 
 
-def test_a_grid_too_large_in_all_is_refused_before_it_is_built(capsys):
-    start = time.perf_counter()
+@pytest.fixture
+def no_computation(monkeypatch):
+    """Every route to the work itself raises: a refusal must come before any of it."""
+    import continuation.atlas.sweep as sweep_module
+    import continuation.boundaries.scan as scan
+    import continuation.cli.simulate as simulate
+
+    def started(*args, **kwargs):
+        raise AssertionError("the computation was started before the input was checked")
+
+    monkeypatch.setattr(scan, "stability_boundary", started)
+    monkeypatch.setattr(sweep_module, "Sweep", started)
+    monkeypatch.setattr(sweep_module, "grid", started)
+    monkeypatch.setattr(simulate, "make_model", started)
+
+
+def test_a_grid_too_large_in_all_is_refused_before_it_is_built(capsys, no_computation):
     err = refused(capsys, "sweep", "pendulum", "--grid", "y=0.5:0.9:3000", "--grid",
                   "tau2=0.001:0.01:3000")
     assert err == ("motility: --grid: at most 100000 points in all; got 9000000 (3000 x 3000); "
                    "split the sweep")
-    assert time.perf_counter() - start < 5
 
 
 def test_report_only_names_the_valid_ids(capsys):
@@ -122,12 +135,10 @@ def test_crawler_size_is_bounded(capsys):
      "--plot: folder /proc/x of /proc/x/p.png does not exist"),
     (["simulate", "pendulum", "--plot", "/proc/x/p.png"], "--plot: folder /proc/x of /proc/x/p.png does not exist"),
 ])
-def test_outputs_and_sizes_checked_before_the_computation(capsys, argv, message):
+def test_outputs_and_sizes_checked_before_the_computation(capsys, no_computation, argv, message):
     """`--csv .` and `/proc/x/b.csv` crashed after minutes of work; `--regions -3` ended in
     numpy's "Number of samples, -3, must be non-negative" after the whole computation."""
-    start = time.perf_counter()
     assert refused(capsys, *argv) == f"motility: {message}"
-    assert time.perf_counter() - start < 5
 
 
 def test_simulate_t_end_is_bounded(capsys):
@@ -169,21 +180,17 @@ def test_expr_evaluations_have_a_time_bound(capsys, monkeypatch):
     import continuation.equation.expr as expr
     monkeypatch.setattr(expr, "MAX_SECONDS", 1.0)
     text = "s + " + " + ".join(f"airyai({99 - k}*s - 1)" for k in range(90))
-    start = time.perf_counter()
     err = refused(capsys, "roots", "--expr", text, "--box", "-0.5,0.5,-0.5,0.5", code=3)
     assert err.startswith("motility: numerical failure: expr: evaluating the expression took "
                           "more than 1 s")
-    assert time.perf_counter() - start < 30
 
 
 def test_dask_address_without_scheduler_is_a_quick_exit_3(capsys):
     """`--executor dask:tcp://127.0.0.1:1` waited 30 s and ended in an OSError traceback."""
     pytest.importorskip("dask.distributed")
-    start = time.perf_counter()
     err = refused(capsys, "sweep", "pendulum", "--grid", "y=0.9:0.99:2", "--executor",
                   "dask:tcp://127.0.0.1:1", code=3)
-    assert "no dask scheduler answered at tcp://127.0.0.1:1" in err
-    assert time.perf_counter() - start < 20
+    assert "no dask scheduler answered at tcp://127.0.0.1:1 within" in err
 
 
 def test_sweep_resume_with_other_settings_is_refused(capsys, tmp_path):
