@@ -302,11 +302,7 @@ def delay_system_from_forms(stepper: Mapping, derivatives: Mapping | None, param
     """
     p = list(parameter_values)
     lag_values = [float(f(*p)) for f in stepper["lags"]]
-    rhs_numeric = stepper["rhs"]
-
-    def rhs(time, x, x_delayed):
-        return np.array(rhs_numeric(*x, *np.ravel(x_delayed), *p), dtype=float)
-
+    rhs = float_kernel(stepper["rhs"], len(stepper["names"]), len(lag_values), p)
     equilibrium = [float(v) for v in stepper["equilibrium"](*p)]
     jac = second = third = None
     if derivatives is not None:
@@ -314,6 +310,39 @@ def delay_system_from_forms(stepper: Mapping, derivatives: Mapping | None, param
     return DelaySystem(name=name, state_names=stepper["names"], delays=tuple(lag_values), rhs=rhs,
                        equilibrium=np.array(equilibrium), time_unit=time_unit,
                        jacobians=jac, second=second, third=third)
+
+
+def float_kernel(rhs_numeric: Callable, n: int, k: int, parameter_values):
+    """The generated right-hand side ``rhs_numeric(*x, *x(t − τ_1), ..., *p)`` (``math``
+    functions on floats) as a :class:`~continuation.dde.kernel.FloatKernel` with the
+    parameters bound: the stepper calls it on Python floats from its stage code (a few
+    hundred ns a call, where packing and unpacking ndarrays cost a microsecond or more), and
+    every other consumer through the ndarray contract.
+
+    Parameters
+    ----------
+    rhs_numeric : callable
+        The lambdified right-hand side, n states at each of the k + 1 lags, then parameters.
+    n, k : int
+        Number of states, number of delays.
+    parameter_values : sequence of float
+    """
+    from continuation.dde.kernel import FloatKernel   # the stepper's package: only when used
+    p = tuple(float(v) for v in parameter_values)
+    # one closure per common number of delays: no flattening loop in the call
+    if k == 0:
+        def kernel(t, x, x_delayed):
+            return rhs_numeric(*x, *p)
+    elif k == 1:
+        def kernel(t, x, x_delayed):
+            return rhs_numeric(*x, *x_delayed[0], *p)
+    elif k == 2:
+        def kernel(t, x, x_delayed):
+            return rhs_numeric(*x, *x_delayed[0], *x_delayed[1], *p)
+    else:
+        def kernel(t, x, x_delayed):
+            return rhs_numeric(*x, *[v for row in x_delayed for v in row], *p)
+    return FloatKernel(kernel, n)
 
 
 def _evaluate(derivatives: Mapping, which: str, args, symbolic: Callable):

@@ -7,6 +7,10 @@ hundred nanoseconds.  :class:`FloatKernel` wraps such a function so that it stil
 :class:`~continuation.equation.delay_system.DelaySystem` contract (ndarrays in, an ndarray
 out) for every other consumer, while :class:`~continuation.dde.stepper.RungeKuttaDDE` calls the
 float function directly from its generated stage code (:mod:`._float_stages`).
+
+Float arithmetic raises where numpy's returns inf or NaN (``1.0/0.0``, ``math.exp(1000.0)``);
+:data:`NON_FINITE` lists those exceptions, which the stepper and :meth:`FloatKernel.__call__`
+read as a non-finite value, as they read an ndarray right-hand side's inf or NaN.
 """
 from __future__ import annotations
 
@@ -16,6 +20,8 @@ import numpy as np
 
 #: ``kernel(t, x, x_delayed) -> sequence of n floats``; x: list of n floats, x_delayed: k lists
 FloatRHS = Callable[[float, list, list], Sequence[float]]
+#: what float arithmetic raises where numpy's gives a non-finite value
+NON_FINITE = (ZeroDivisionError, OverflowError)
 
 
 class FloatKernel:
@@ -31,7 +37,9 @@ class FloatKernel:
         n, the number of components.
 
     Calling the object, ``kernel_rhs(t, x, x_delayed)``, takes an ndarray (n,) and an
-    ndarray (k, n) and returns an ndarray (n,) (the DelaySystem contract).
+    ndarray (k, n) and returns an ndarray (n,) (the DelaySystem contract); where the kernel
+    raises one of :data:`NON_FINITE` (a division by zero, an overflow) that ndarray is NaN,
+    as numpy's arithmetic would have made it non-finite.
     """
 
     __slots__ = ("kernel", "dimension")
@@ -45,8 +53,11 @@ class FloatKernel:
         self.dimension = dimension
 
     def __call__(self, t, x, x_delayed) -> np.ndarray:
-        out = np.array(self.kernel(float(t), np.asarray(x, dtype=float).tolist(),
-                                   np.asarray(x_delayed, dtype=float).tolist()), dtype=float)
+        try:
+            out = np.array(self.kernel(float(t), np.asarray(x, dtype=float).tolist(),
+                                       np.asarray(x_delayed, dtype=float).tolist()), dtype=float)
+        except NON_FINITE:
+            return np.full(self.dimension, np.nan)
         if out.shape != (self.dimension,):
             raise ValueError(f"kernel must return {self.dimension} values; got shape {out.shape}")
         return out

@@ -205,15 +205,16 @@ class Solution:
         written into ``out`` of shape (len, 1, n) and returned.
 
         The stepper's fast path, without the history branch; the caller guarantees the range
-        (the body of :meth:`_evaluate` inlined: this runs once per step attempt)."""
+        (the body of :meth:`_evaluate` inlined: this runs once per step attempt, and its cost
+        is numpy's per-call overhead, hence ``take`` for every gather)."""
         starts = self._t_start
         idx = starts[1: self._m].searchsorted(times, side="right")
-        theta = times - starts[idx]
-        theta *= self._inv_h[idx]
-        powers = (theta[:, None] ** self._powers0)[:, None, :]
+        theta = times - starts.take(idx)
+        theta *= self._inv_h.take(idx)
+        powers = np.power(theta[:, None], self._powers0)[:, None, :]
         if out is None:
-            return np.matmul(powers, self._coef[idx])[:, 0, :]
-        return np.matmul(powers, self._coef[idx], out=out)
+            return np.matmul(powers, self._coef.take(idx, axis=0))[:, 0, :]
+        return np.matmul(powers, self._coef.take(idx, axis=0), out=out)
 
     def __call__(self, t):
         """x(t): shape (n,) for scalar t, (n, len(t)) for an array (scipy's convention)."""

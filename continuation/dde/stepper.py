@@ -40,7 +40,7 @@ import numpy as np
 from continuation.equation.delay_system import DelaySystem
 from continuation.dde._float_stages import float_stages
 from continuation.dde.discontinuities import discontinuity_points
-from continuation.dde.kernel import FloatKernel
+from continuation.dde.kernel import NON_FINITE, FloatKernel
 from continuation.dde.solution import DenseOutput, Solution
 from continuation.dde.tableau import TABLEAUX, ButcherTableau
 from continuation.errors import NumericalFailure
@@ -455,16 +455,24 @@ class RungeKuttaDDE:
         else:
             views = self._delayed_stages(t, h)   # fills the buffer _delayed_stacked views
             d = self._delayed_stacked.tolist() if self._float_kernel else views
-        norm, y_new, stages = self._float_attempt(self._float_rhs, t, h, self._y_list,
-                                                  self._k0, d, self.atol, self.rtol)
         self.nfev += self._main_stages - 1
+        try:
+            norm, y_new, stages = self._float_attempt(self._float_rhs, t, h, self._y_list,
+                                                      self._k0, d, self.atol, self.rtol)
+        except NON_FINITE:   # a kernel's 1/0 or overflow: a non-finite stage, as with ndarrays
+            return math.nan, [math.nan] * self.n
         self._pending = (stages, d)
         return norm, y_new
 
     def _accept_floats(self, t: float, h: float, t_new: float, y_new: list) -> None:
         """:meth:`_accept_arrays` for the float engine (every pair it takes is FSAL)."""
         stages, d = self._pending
-        self._stages_flat[:] = self._float_finish(self._float_rhs, t, h, self._y_list, stages, d)
+        try:
+            self._stages_flat[:] = self._float_finish(self._float_rhs, t, h, self._y_list,
+                                                      stages, d)
+        except NON_FINITE as exc:
+            raise NumericalFailure(f"the right-hand side is not finite in the dense-output "
+                                   f"stages of the step [{t:.6g}, {t_new:.6g}] ({exc})") from exc
         self.nfev += self._n_stages - self._main_stages
         self.solution.append_stages(t, h, self._y_list, self._stages_matrix, self._dense_T)
         self._k0 = self._stages_matrix[self._main_stages - 1].tolist()

@@ -159,3 +159,19 @@ def test_non_finite_kernel_output_fails_as_data():
     for r in runs:
         assert r.status == "failed" and "fell below the resolution" in r.message
         assert abs(r.t[-1] - 1.0) < 1e-6 and np.all(np.isfinite(r.y)) and r.y[-1, 0] > 1e6
+
+
+def test_kernel_division_by_zero_fails_as_data():
+    """x' = 1/(1 − t) (x = −log(1 − t)): the step that lands on the discontinuity point t = 1
+    divides by zero.  Float arithmetic raises ZeroDivisionError where numpy's gives inf; the
+    float engine reads it as a non-finite stage (shrink, then give up with a message), as the
+    array engine reads numpy's inf, instead of letting the exception out."""
+    runs = [solve_dde(_linear(rhs), 0.0, (0.0, 2.0), rtol=1e-8, atol=1e-10, engine=engine)
+            for rhs, engine in ((FloatKernel(lambda t, x, xd: (1.0 / (1.0 - t),), 1), "floats"),
+                                (lambda t, x, xd: np.array([np.divide(1.0, 1.0 - t)]),
+                                 "arrays"))]
+    for r in runs:
+        assert r.status == "failed" and "fell below the resolution" in r.message
+        assert 1.0 - 1e-6 < r.t[-1] < 1.0 and np.all(np.isfinite(r.y))
+        tt = np.linspace(0.0, 0.999, 500)
+        assert np.max(np.abs(r.sample(tt)[:, 0] + np.log1p(-tt))) < 1e-6
