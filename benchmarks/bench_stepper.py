@@ -42,6 +42,31 @@ from pendulum_fixture import pendulum_kernel_system, pendulum_system  # noqa: E4
 from continuation.dde import ButcherTableau, dop853, solve_dde  # noqa: E402
 
 Y, TAU1, TAU2, BETA = 0.995, 1.0, 0.01, 0.8
+
+
+@functools.lru_cache(maxsize=None)
+def _generated_equations():
+    """(3.6) written with models.delay.DelayEquations: the route of every model's
+    ``simulate`` (sympy, then generated ``math`` code bound to the parameters)."""
+    import sympy
+
+    from models.delay import DelayEquations, t
+    y, tau1, tau2, beta = sympy.symbols("y tau1 tau2 beta", positive=True)
+    theta, omega = sympy.Function("theta"), sympy.Function("omega")
+    forcing = y * omega(t) ** 2 * sympy.sin(theta(t)) + beta * tau2 * sympy.sin(theta(t - 1))
+    return DelayEquations(states=[theta, omega],
+                          rhs=[omega(t), -tau1 * omega(t) - forcing / (1 - y * sympy.cos(theta(t)))],
+                          parameters=[y, tau1, tau2, beta])
+
+
+def pendulum_generated_system(y, tau1=1.0, tau2=0.01, beta=0.8):
+    """:func:`pendulum_system` from the models' generated code (what ``motility simulate``
+    steps: a FloatKernel made by models.derived)."""
+    return _generated_equations().delay_system(
+        {"y": y, "tau1": tau1, "tau2": tau2, "beta": beta}, name="pendulum (3.6)",
+        derivatives=False)
+
+
 # Our tolerances per route; DOP853 runs tighter so that every jitcdde error level
 # (rtol 1e-8 .. 1e-10) has a run of ours at least as accurate (see ``matched_accuracy``).
 DOP853_RTOLS = (1e-6, 1e-7, 5e-8, 3e-8, 2e-8, 1.5e-8, 1e-8, 5e-9, 3e-9, 2e-9, 1e-9, 1e-10)
@@ -49,6 +74,7 @@ DOP853_RTOLS = (1e-6, 1e-7, 5e-8, 3e-8, 2e-8, 1.5e-8, 1e-8, 5e-9, 3e-9, 2e-9, 1e
 ROUTES = {"DP5": ("DP5", pendulum_system, "auto", (1e-6, 1e-7, 1e-8)),
           "DOP853": ("DOP853", pendulum_system, "auto", DOP853_RTOLS),
           "DOP853-kernel": ("DOP853", pendulum_kernel_system, "auto", DOP853_RTOLS),
+          "DOP853-generated": ("DOP853", pendulum_generated_system, "auto", DOP853_RTOLS),
           "DOP853-arrays": ("DOP853", pendulum_system, "arrays", (1e-8, 1e-9))}
 #: informational route (long version only, not in the overall match): DOP853 controlled by
 #: its 5th-order estimate alone instead of Hairer's combination with the 3rd-order one
@@ -58,6 +84,7 @@ FIFTH_ORDER_ESTIMATE = ButcherTableau(
 INFO_ROUTES = {"DOP853-kernel-E5": (FIFTH_ORDER_ESTIMATE, pendulum_kernel_system, "auto",
                                     (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8))}
 HAVE_JITCDDE = importlib.util.find_spec("jitcdde") is not None
+
 
 
 def ours_once(t_end, rtol, atol, method="DP5", system=pendulum_system, engine="auto"):
@@ -336,9 +363,51 @@ try:
     from harness import Case
 except ImportError:  # run as a script: CASES unused
     Case = None
-#: per jitcdde tolerance, the loosest tolerance of the FloatKernel route on the long
-#: version's grid whose error at t = 600 is not above jitcdde's (the summaries show both)
-MATCHED_RTOL = {1e-8: 2e-8, 1e-9: 2e-9}
+#: tolerances tried for the matched cases: multiples of the group's rtol
+MATCH_FACTORS = (1.0, 1.5, 2.0, 3.0, 5.0, 7.0, 10.0)
+
+
+@functools.lru_cache(maxsize=None)
+def _jitcdde_error(rtol):
+    return float(np.max(np.abs(jitc_once(T_CASE, rtol, rtol * 1e-2, GRID_CASE)
+                               - _reference_case())))
+
+
+@functools.lru_cache(maxsize=None)
+def matched_rtol(rtol):
+    """The loosest of ``rtol`` × MATCH_FACTORS at which our DOP853 (the FloatKernel route;
+    every route takes the same steps) has a max error on the case's grid not above jitcdde's
+    at ``rtol``, computed in this run: ``(our rtol, our error, jitcdde's error)``."""
+    target = _jitcdde_error(rtol)
+    best = None
+    for factor in MATCH_FACTORS:
+        ours_rtol = rtol * factor
+        _, theta = _case("DOP853", ours_rtol, pendulum_kernel_system)()
+        err = float(np.max(np.abs(theta - _reference_case())))
+        if err <= target:
+            best = (ours_rtol, err, target)
+    if best is None:
+        raise RuntimeError(f"no DOP853 run at rtol {rtol:g} x {MATCH_FACTORS} reaches "
+                           f"jitcdde's error {target:.3g}")
+    return best
+
+
+def _matched_case(rtol, system):
+    def run():
+        ours_rtol, _, _ = matched_rtol(rtol)
+        return ours_rtol, _case("DOP853", ours_rtol, system)()
+    return run
+
+
+def _matched_summary(rtol):
+    def summary(value):
+        ours_rtol, (steps, theta) = value
+        _, _, target = matched_rtol(rtol)
+        err = np.max(np.abs(theta - _reference_case()))
+        return f"rtol {ours_rtol:g}: {steps} steps, max err {err:.2e} (jitcdde's {target:.2e})"
+    return summary
+
+
 if Case is not None:
     CASES = []
     for _rtol in (1e-8, 1e-9):
@@ -351,15 +420,21 @@ if Case is not None:
                   Case(_group, "DOP853", _case("DOP853", _rtol), summary=_summary),
                   Case(_group, "DOP853, right-hand side as a FloatKernel",
                        _case("DOP853", _rtol, pendulum_kernel_system), summary=_summary),
+                  Case(_group, "DOP853, right-hand side generated by models (what simulate steps)",
+                       _case("DOP853", _rtol, pendulum_generated_system), summary=_summary),
                   Case(_group, "DOP853, array engine", _case("DOP853", _rtol, engine="arrays"),
-                       summary=_summary),
-                  Case(_group, f"DOP853, FloatKernel at rtol {MATCHED_RTOL[_rtol]:g} (error "
-                               f"not above jitcdde's)",
-                       _case("DOP853", MATCHED_RTOL[_rtol], pendulum_kernel_system),
-                       summary=_summary),
-                  Case(_group, f"DOP853 ensemble: {MEMBERS} runs in one integration (time for all)",
-                       functools.partial(ensemble_run, T_CASE, _rtol, GRID_CASE),
-                       summary=_ensemble_summary(T_CASE), repeats=5)]
+                       summary=_summary)]
+        if HAVE_JITCDDE:
+            for _label, _system in (("ndarray right-hand side", pendulum_system),
+                                    ("FloatKernel", pendulum_kernel_system),
+                                    ("generated right-hand side", pendulum_generated_system)):
+                CASES.append(Case(_group, f"DOP853, {_label}, at the loosest rtol whose error "
+                                          f"is not above jitcdde's (chosen in the run)",
+                                  _matched_case(_rtol, _system), summary=_matched_summary(_rtol)))
+        CASES.append(Case(_group, f"DOP853 ensemble: {MEMBERS} runs in one integration "
+                                  f"(time for all)",
+                          functools.partial(ensemble_run, T_CASE, _rtol, GRID_CASE),
+                          summary=_ensemble_summary(T_CASE), repeats=5))
 
 
 if __name__ == "__main__":

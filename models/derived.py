@@ -319,6 +319,11 @@ def float_kernel(rhs_numeric: Callable, n: int, k: int, parameter_values):
     hundred ns a call, where packing and unpacking ndarrays cost a microsecond or more), and
     every other consumer through the ndarray contract.
 
+    The kernel is the generated function's own body re-bound (:func:`_kernel_factory`): the
+    states unpacked from the lists the stepper passes and the parameters as closure
+    constants, which halves the cost of a call against forwarding ``n (k + 1) + len(p)``
+    arguments; a function whose source cannot be read is forwarded to instead.
+
     Parameters
     ----------
     rhs_numeric : callable
@@ -329,7 +334,10 @@ def float_kernel(rhs_numeric: Callable, n: int, k: int, parameter_values):
     """
     from continuation.dde.kernel import FloatKernel   # the stepper's package: only when used
     p = tuple(float(v) for v in parameter_values)
-    # one closure per common number of delays: no flattening loop in the call
+    factory = _kernel_factory(rhs_numeric, n, k, len(p))
+    if factory is not None:
+        return FloatKernel(factory(*p), n)
+    # forwarding, one closure per common number of delays: no flattening loop in the call
     if k == 0:
         def kernel(t, x, x_delayed):
             return rhs_numeric(*x, *p)
@@ -343,6 +351,50 @@ def float_kernel(rhs_numeric: Callable, n: int, k: int, parameter_values):
         def kernel(t, x, x_delayed):
             return rhs_numeric(*x, *[v for row in x_delayed for v in row], *p)
     return FloatKernel(kernel, n)
+
+
+_FACTORIES: dict = {}
+
+
+def _kernel_factory(rhs_numeric: Callable, n: int, k: int, n_parameters: int):
+    """``factory(*p) -> kernel(t, x, x_delayed)`` made from the source of ``rhs_numeric`` (a
+    lambdified ``def f(z_0_0, ..., y, ...): <body>``): the same body inside
+    ``def kernel(t, x, x_delayed)`` that first unpacks ``x`` and each ``x_delayed[j]`` into
+    the argument names, nested in ``def factory(<parameter names>)``.  The body is not
+    changed, so the kernel computes exactly what ``rhs_numeric`` does.  None when the source
+    is unavailable or not of that form.  Kept per function (built once per process)."""
+    import ast
+    import inspect
+    key = (id(rhs_numeric), n, k, n_parameters)
+    if key in _FACTORIES and _FACTORIES[key][0] is rhs_numeric:
+        return _FACTORIES[key][1]
+    factory = None
+    try:
+        entry = getattr(rhs_numeric, "_motility_entry", None)
+        source = entry["source"] if entry else inspect.getsource(rhs_numeric)
+        tree = ast.parse(source)
+        fn = tree.body[0] if len(tree.body) == 1 else None
+        args = fn.args if isinstance(fn, ast.FunctionDef) else None
+        if (args is not None and not (args.vararg or args.kwarg or args.kwonlyargs
+                                      or args.posonlyargs or args.defaults)
+                and len(args.args) == n * (k + 1) + n_parameters):
+            names = [a.arg for a in args.args]
+            lines = [f"def factory({', '.join(names[n * (k + 1):]) or ''}):",
+                     "    def kernel(t, x, x_delayed):",
+                     f"        {', '.join(names[:n])}, = x"]
+            for j in range(k):
+                lines.append(f"        {', '.join(names[n * (j + 1): n * (j + 2)])}, "
+                             f"= x_delayed[{j}]")
+            body = "\n".join("        " + line for stmt in fn.body
+                             for line in ast.unparse(stmt).splitlines())
+            text = "\n".join(lines) + "\n" + body + "\n    return kernel\n"
+            namespace = dict(rhs_numeric.__globals__)
+            exec(compile(text, "<generated kernel>", "exec"), namespace)  # noqa: S102
+            factory = namespace["factory"]
+    except (OSError, TypeError, SyntaxError, KeyError, IndexError):
+        factory = None
+    _FACTORIES[key] = (rhs_numeric, factory)
+    return factory
 
 
 def _evaluate(derivatives: Mapping, which: str, args, symbolic: Callable):

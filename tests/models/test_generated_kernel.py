@@ -12,7 +12,7 @@ from scipy.integrate import solve_ivp
 
 from continuation.dde import solve_dde
 from continuation.dde.kernel import FloatKernel
-from models.derived import float_kernel
+from models.derived import _kernel_factory, float_kernel
 from models.registry import get
 
 VALUES = {"y": 0.995, "tau1": 1.0, "tau2": 0.01, "beta": 0.8}
@@ -27,6 +27,8 @@ def _by_hand(x, x_delayed, y, tau1, tau2, beta):
 def test_pendulum_rhs_is_a_float_kernel_of_its_formula():
     system = get("pendulum", **VALUES).rhs()
     assert isinstance(system.rhs, FloatKernel) and system.rhs.dimension == 2
+    # the generated body re-bound (cached or fresh derivation), not the forwarding closure
+    assert system.rhs.kernel.__code__.co_filename == "<generated kernel>"
     rng = np.random.default_rng(3)
     for _ in range(20):
         x, xd = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, (1, 2))
@@ -67,6 +69,27 @@ def test_float_kernel_passes_every_lag_in_order(k):
     delayed = [[10.0 * (j + 1), 10.0 * (j + 1) + 1] for j in range(k)]
     kernel.kernel(0.0, x, delayed)
     assert seen[0] == (1.0, 2.0, *[v for row in delayed for v in row], 7.0, 8.0)
+
+
+@pytest.mark.parametrize("k", [0, 1, 2, 3])
+def test_rebound_kernel_computes_what_the_lambdified_function_does(k):
+    """The kernel re-binds the lambdified function's body (states unpacked from lists,
+    parameters as constants): the same values as calling the function with every argument."""
+    import sympy
+    n = 2
+    z = [[sympy.Symbol(f"z_{j}_{i}") for i in range(n)] for j in range(k + 1)]
+    a, b = sympy.symbols("a b", positive=True)
+    flat = [s for row in z for s in row]
+    exprs = [a * sympy.sin(z[0][0]) + sum(z[j][1] ** 2 for j in range(k + 1)) / (1 + b),
+             -b * z[0][1] + sum((j + 1) * sympy.cos(z[j][0]) for j in range(k + 1))]
+    fn = sympy.lambdify(flat + [a, b], exprs, modules="math")
+    assert _kernel_factory(fn, n, k, 2) is not None   # not the forwarding fallback
+    kernel = float_kernel(fn, n, k, [0.3, 0.7])
+    rng = np.random.default_rng(k)
+    for _ in range(10):
+        x, xd = rng.uniform(-1, 1, n).tolist(), rng.uniform(-1, 1, (k, n)).tolist()
+        expected = fn(*x, *[v for row in xd for v in row], 0.3, 0.7)
+        assert list(kernel.kernel(0.0, x, xd)) == expected
 
 
 def test_division_by_zero_is_a_non_finite_value():
