@@ -375,17 +375,21 @@ def _jitcdde_error(rtol):
 
 @functools.lru_cache(maxsize=None)
 def matched_rtol(rtol):
-    """The loosest of ``rtol`` × MATCH_FACTORS at which our DOP853 (the FloatKernel route;
+    """The loosest of ``rtol`` × MATCH_FACTORS up to which our DOP853 (the FloatKernel route;
     every route takes the same steps) has a max error on the case's grid not above jitcdde's
-    at ``rtol``, computed in this run: ``(our rtol, our error, jitcdde's error)``."""
+    at ``rtol``, computed in this run: ``(our rtol, our error, jitcdde's error)``.
+
+    The scan stops at the first tolerance that misses: the global error is not monotone in
+    rtol (a looser run can land closer by chance), and a lucky looser run is not taken."""
     target = _jitcdde_error(rtol)
     best = None
     for factor in MATCH_FACTORS:
         ours_rtol = rtol * factor
         _, theta = _case("DOP853", ours_rtol, pendulum_kernel_system)()
         err = float(np.max(np.abs(theta - _reference_case())))
-        if err <= target:
-            best = (ours_rtol, err, target)
+        if err > target:
+            break
+        best = (ours_rtol, err, target)
     if best is None:
         raise RuntimeError(f"no DOP853 run at rtol {rtol:g} x {MATCH_FACTORS} reaches "
                            f"jitcdde's error {target:.3g}")

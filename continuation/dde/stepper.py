@@ -343,6 +343,7 @@ class RungeKuttaDDE:
         attempt = self._attempt
         min_step = 10 * math.ulp(t)
         h = min(self.h, self.max_step)
+        rejected = False
         while True:
             if h < min_step:
                 return False, (f"step size {h:.3e} fell below the resolution at t={t:.6g}; "
@@ -362,6 +363,7 @@ class RungeKuttaDDE:
             elif not math.isfinite(norm):   # a non-finite estimate or state: shrink
                 h *= MIN_FACTOR
                 self.n_rejected += 1
+                rejected = True
                 continue
             elif norm < 1.0:
                 # PI control (Gustafsson; Hairer's DOPRI5 constants): fewer rejections.
@@ -373,8 +375,11 @@ class RungeKuttaDDE:
                 accept = False
                 factor = max(MIN_FACTOR, SAFETY * norm ** self._error_exponent)
             if accept:
+                if rejected:   # no growth right after a rejection (Hairer; scipy's RK)
+                    factor = min(factor, 1.0)
                 break
             self.n_rejected += 1
+            rejected = True
             h *= factor
         t_new = target if landing else t + h
         self._accept(t, h, t_new, y_new)

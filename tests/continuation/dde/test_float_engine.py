@@ -175,3 +175,21 @@ def test_kernel_division_by_zero_fails_as_data():
         assert 1.0 - 1e-6 < r.t[-1] < 1.0 and np.all(np.isfinite(r.y))
         tt = np.linspace(0.0, 0.999, 500)
         assert np.max(np.abs(r.sample(tt)[:, 0] + np.log1p(-tt))) < 1e-6
+
+
+@pytest.mark.parametrize("engine", ["floats", "arrays"])
+def test_no_step_growth_right_after_a_rejection(engine):
+    """After a rejected attempt the accepted step's successor is not larger than it (Hairer's
+    rule, also scipy's): the error estimate that just failed says the step is near its limit,
+    and growing again is what makes the next attempt fail (the pendulum (3.6) at y = 0.995,
+    where the estimate changes by 100x within a few steps near θ = 0)."""
+    solver = RungeKuttaDDE(pendulum_system(0.995), [0.01, 0.0], 0.0, 100.0, DOP853,
+                           rtol=1e-8, atol=1e-10, engine=engine)
+    checked = 0
+    while solver.status == "running":
+        t_before, rejected_before = solver.t, solver.n_rejected
+        solver.step()
+        if solver.n_rejected > rejected_before:
+            checked += 1
+            assert solver.h <= (solver.t - t_before) * (1 + 1e-12)
+    assert checked > 50   # the rule was exercised
