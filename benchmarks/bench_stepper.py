@@ -2,11 +2,17 @@
 
 Single runs (DP5, DOP853) and an ensemble: MEMBERS runs with y spread around 0.995 advanced as
 one vectorised integration (continuation.dde.ensemble), whose throughput is the time per run
-(the wall time over MEMBERS) at the accuracy of its members.  DOP853 runs by three routes:
+(the wall time over MEMBERS) at the accuracy of its members.  DOP853 runs by four routes:
 ``DOP853`` (the fixture's ndarray right-hand side; the stepper's default float engine),
-``DOP853-kernel`` (the same formula as a FloatKernel on Python floats) and ``DOP853-arrays``
+``DOP853-kernel`` (the same formula as a FloatKernel on Python floats),
+``DOP853-generated`` ((3.6) written as models.delay.DelayEquations: the generated code every
+model's ``simulate`` steps, a FloatKernel made by models.derived) and ``DOP853-arrays``
 (the ndarray right-hand side with the array engine: the route of every system too large for
-the float engine, on a few tolerances; same steps as ``DOP853``).
+the float engine, on a few tolerances); all four take the same steps.
+
+The harness CASES (t_end = 600) add, per jitcdde tolerance, the three float-engine routes at
+the loosest of rtol × ``MATCH_FACTORS`` whose error is not above jitcdde's, chosen in the run
+(:func:`matched_rtol`).
 
     .venv/bin/python benchmarks/bench_stepper.py [--quick] [--json] [--repeats N]
     .venv/bin/python benchmarks/harness.py stepper      # the CASES below (t_end = 600)

@@ -46,7 +46,11 @@ from continuation.dde.tableau import TABLEAUX, ButcherTableau
 from continuation.errors import NumericalFailure
 from continuation.validation import check_choice
 
-SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+#: Step-size control: h_new = h · SAFETY · (PI law), within [MIN_FACTOR, MAX_FACTOR] · h.
+#: SAFETY 0.8 rather than 0.9: at equal error against a tight reference, DOP853 takes 5-9%
+#: fewer evaluations on the pendulum (3.6) near its Hopf point, Mackey-Glass and Hutchinson's
+#: equation (fewer rejections outweigh the slightly shorter steps; rtol 1e-7 to 1e-10).
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.8, 0.2, 10.0
 ENGINES = ("auto", "floats", "arrays")
 #: "auto" takes the float engine for an ndarray right-hand side up to this dimension: the
 #: np.array / tolist around each call cost more than numpy's rows save from n = 4 on (DOP853,
