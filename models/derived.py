@@ -30,6 +30,7 @@ import importlib.util
 import json
 import random
 import sys
+import weakref
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -353,7 +354,9 @@ def float_kernel(rhs_numeric: Callable, n: int, k: int, parameter_values):
     return FloatKernel(kernel, n)
 
 
-_FACTORIES: dict = {}
+#: generated function -> {(n, k, number of parameters): factory or None}; weak, so that
+#: equations made and dropped in a loop do not accumulate
+_FACTORIES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def _kernel_factory(rhs_numeric: Callable, n: int, k: int, n_parameters: int):
@@ -365,9 +368,13 @@ def _kernel_factory(rhs_numeric: Callable, n: int, k: int, n_parameters: int):
     is unavailable or not of that form.  Kept per function (built once per process)."""
     import ast
     import inspect
-    key = (id(rhs_numeric), n, k, n_parameters)
-    if key in _FACTORIES and _FACTORIES[key][0] is rhs_numeric:
-        return _FACTORIES[key][1]
+    key = (n, k, n_parameters)
+    try:
+        known = _FACTORIES.setdefault(rhs_numeric, {})
+    except TypeError:   # not weak-referenceable: build afresh each time
+        known = {}
+    if key in known:
+        return known[key]
     factory = None
     try:
         entry = getattr(rhs_numeric, "_motility_entry", None)
@@ -393,7 +400,7 @@ def _kernel_factory(rhs_numeric: Callable, n: int, k: int, n_parameters: int):
             factory = namespace["factory"]
     except (OSError, TypeError, SyntaxError, KeyError, IndexError):
         factory = None
-    _FACTORIES[key] = (rhs_numeric, factory)
+    known[key] = factory
     return factory
 
 
