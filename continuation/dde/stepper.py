@@ -46,11 +46,15 @@ from continuation.dde.tableau import TABLEAUX, ButcherTableau
 from continuation.errors import NumericalFailure
 from continuation.validation import check_choice
 
-#: Step-size control: h_new = h · SAFETY · (PI law), within [MIN_FACTOR, MAX_FACTOR] · h.
-#: SAFETY 0.8 rather than 0.9: at equal error against a tight reference, DOP853 takes 5-9%
-#: fewer evaluations on the pendulum (3.6) near its Hopf point, Mackey-Glass and Hutchinson's
-#: equation (fewer rejections outweigh the slightly shorter steps; rtol 1e-7 to 1e-10).
-SAFETY, MIN_FACTOR, MAX_FACTOR = 0.8, 0.2, 10.0
+#: Step-size control: h_new = h · safety · (PI law), within [MIN_FACTOR, MAX_FACTOR] · h.
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+#: The safety factor of pairs with Hairer's combined 5th/3rd-order estimate (DOP853): that
+#: estimate jumps by up to 100x between neighbouring steps where its 3rd-order part passes
+#: through zero, and a wider margin pays: at equal error against a tight reference, 5-9% fewer
+#: evaluations on the pendulum (3.6) near its Hopf point, Mackey-Glass and Hutchinson's
+#: equation (rtol 1e-7 to 1e-10).  For DP5 the same change is mixed (-3% to +39%), so single
+#: estimates keep SAFETY.
+SAFETY_COMBINED_ESTIMATE = 0.8
 ENGINES = ("auto", "floats", "arrays")
 #: "auto" takes the float engine for an ndarray right-hand side up to this dimension: the
 #: np.array / tolist around each call cost more than numpy's rows save from n = 4 on (DOP853,
@@ -180,6 +184,7 @@ class RungeKuttaDDE:
         stacked = self._delayed_buffer.reshape(s, k, self.n)
         self._delayed_views = [stacked[i] for i in range(s)]
         self._rhs = system.rhs
+        self._safety = SAFETY if self._e_low is None else SAFETY_COMBINED_ESTIMATE
         self._error_exponent = -1.0 / (tableau.control_order + 1)
         self._pi_beta = 0.2 / (tableau.control_order + 1)
         self._pi_alpha = self._error_exponent + 0.75 * self._pi_beta
@@ -373,11 +378,12 @@ class RungeKuttaDDE:
                 # PI control (Gustafsson; Hairer's DOPRI5 constants): fewer rejections.
                 accept = True
                 factor = MAX_FACTOR if norm == 0 else min(
-                    MAX_FACTOR, SAFETY * norm ** self._pi_alpha * self._err_old ** self._pi_beta)
+                    MAX_FACTOR,
+                    self._safety * norm ** self._pi_alpha * self._err_old ** self._pi_beta)
                 self._err_old = max(norm, 1e-4)
             else:
                 accept = False
-                factor = max(MIN_FACTOR, SAFETY * norm ** self._error_exponent)
+                factor = max(MIN_FACTOR, self._safety * norm ** self._error_exponent)
             if accept:
                 if rejected:   # no growth right after a rejection (Hairer; scipy's RK)
                     factor = min(factor, 1.0)
