@@ -30,6 +30,7 @@ import importlib.util
 import json
 import random
 import sys
+import weakref
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -302,11 +303,7 @@ def delay_system_from_forms(stepper: Mapping, derivatives: Mapping | None, param
     """
     p = list(parameter_values)
     lag_values = [float(f(*p)) for f in stepper["lags"]]
-    rhs_numeric = stepper["rhs"]
-
-    def rhs(time, x, x_delayed):
-        return np.array(rhs_numeric(*x, *np.ravel(x_delayed), *p), dtype=float)
-
+    rhs = float_kernel(stepper["rhs"], len(stepper["names"]), len(lag_values), p)
     equilibrium = [float(v) for v in stepper["equilibrium"](*p)]
     jac = second = third = None
     if derivatives is not None:
@@ -314,6 +311,97 @@ def delay_system_from_forms(stepper: Mapping, derivatives: Mapping | None, param
     return DelaySystem(name=name, state_names=stepper["names"], delays=tuple(lag_values), rhs=rhs,
                        equilibrium=np.array(equilibrium), time_unit=time_unit,
                        jacobians=jac, second=second, third=third)
+
+
+def float_kernel(rhs_numeric: Callable, n: int, k: int, parameter_values):
+    """The generated right-hand side ``rhs_numeric(*x, *x(t − τ_1), ..., *p)`` (``math``
+    functions on floats) as a :class:`~continuation.dde.kernel.FloatKernel` with the
+    parameters bound: the stepper calls it on Python floats from its stage code (a few
+    hundred ns a call, where packing and unpacking ndarrays cost a microsecond or more), and
+    every other consumer through the ndarray contract.
+
+    The kernel is the generated function's own body re-bound (:func:`_kernel_factory`): the
+    states unpacked from the lists the stepper passes and the parameters as closure
+    constants, which halves the cost of a call against forwarding ``n (k + 1) + len(p)``
+    arguments; a function whose source cannot be read is forwarded to instead.
+
+    Parameters
+    ----------
+    rhs_numeric : callable
+        The lambdified right-hand side, n states at each of the k + 1 lags, then parameters.
+    n, k : int
+        Number of states, number of delays.
+    parameter_values : sequence of float
+    """
+    from continuation.dde.kernel import FloatKernel   # the stepper's package: only when used
+    p = tuple(float(v) for v in parameter_values)
+    factory = _kernel_factory(rhs_numeric, n, k, len(p))
+    if factory is not None:
+        return FloatKernel(factory(*p), n)
+    # forwarding, one closure per common number of delays: no flattening loop in the call
+    if k == 0:
+        def kernel(t, x, x_delayed):
+            return rhs_numeric(*x, *p)
+    elif k == 1:
+        def kernel(t, x, x_delayed):
+            return rhs_numeric(*x, *x_delayed[0], *p)
+    elif k == 2:
+        def kernel(t, x, x_delayed):
+            return rhs_numeric(*x, *x_delayed[0], *x_delayed[1], *p)
+    else:
+        def kernel(t, x, x_delayed):
+            return rhs_numeric(*x, *[v for row in x_delayed for v in row], *p)
+    return FloatKernel(kernel, n)
+
+
+#: generated function -> {(n, k, number of parameters): factory or None}; weak, so that
+#: equations made and dropped in a loop do not accumulate
+_FACTORIES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _kernel_factory(rhs_numeric: Callable, n: int, k: int, n_parameters: int):
+    """``factory(*p) -> kernel(t, x, x_delayed)`` made from the source of ``rhs_numeric`` (a
+    lambdified ``def f(z_0_0, ..., y, ...): <body>``): the same body inside
+    ``def kernel(t, x, x_delayed)`` that first unpacks ``x`` and each ``x_delayed[j]`` into
+    the argument names, nested in ``def factory(<parameter names>)``.  The body is not
+    changed, so the kernel computes exactly what ``rhs_numeric`` does.  None when the source
+    is unavailable or not of that form.  Kept per function (built once per process)."""
+    import ast
+    import inspect
+    key = (n, k, n_parameters)
+    try:
+        known = _FACTORIES.setdefault(rhs_numeric, {})
+    except TypeError:   # not weak-referenceable: build afresh each time
+        known = {}
+    if key in known:
+        return known[key]
+    factory = None
+    try:
+        entry = getattr(rhs_numeric, "_motility_entry", None)
+        source = entry["source"] if entry else inspect.getsource(rhs_numeric)
+        tree = ast.parse(source)
+        fn = tree.body[0] if len(tree.body) == 1 else None
+        args = fn.args if isinstance(fn, ast.FunctionDef) else None
+        if (args is not None and not (args.vararg or args.kwarg or args.kwonlyargs
+                                      or args.posonlyargs or args.defaults)
+                and len(args.args) == n * (k + 1) + n_parameters):
+            names = [a.arg for a in args.args]
+            lines = [f"def factory({', '.join(names[n * (k + 1):]) or ''}):",
+                     "    def kernel(t, x, x_delayed):",
+                     f"        {', '.join(names[:n])}, = x"]
+            for j in range(k):
+                lines.append(f"        {', '.join(names[n * (j + 1): n * (j + 2)])}, "
+                             f"= x_delayed[{j}]")
+            body = "\n".join("        " + line for stmt in fn.body
+                             for line in ast.unparse(stmt).splitlines())
+            text = "\n".join(lines) + "\n" + body + "\n    return kernel\n"
+            namespace = dict(rhs_numeric.__globals__)
+            exec(compile(text, "<generated kernel>", "exec"), namespace)  # noqa: S102
+            factory = namespace["factory"]
+    except (OSError, TypeError, SyntaxError, KeyError, IndexError):
+        factory = None
+    known[key] = factory
+    return factory
 
 
 def _evaluate(derivatives: Mapping, which: str, args, symbolic: Callable):

@@ -40,13 +40,21 @@ import numpy as np
 from continuation.equation.delay_system import DelaySystem
 from continuation.dde._float_stages import float_stages
 from continuation.dde.discontinuities import discontinuity_points
-from continuation.dde.kernel import FloatKernel
+from continuation.dde.kernel import NON_FINITE, FloatKernel
 from continuation.dde.solution import DenseOutput, Solution
 from continuation.dde.tableau import TABLEAUX, ButcherTableau
 from continuation.errors import NumericalFailure
 from continuation.validation import check_choice
 
+#: Step-size control: h_new = h · safety · (PI law), within [MIN_FACTOR, MAX_FACTOR] · h.
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+#: The safety factor of pairs with Hairer's combined 5th/3rd-order estimate (DOP853): that
+#: estimate jumps by up to 100x between neighbouring steps where its 3rd-order part passes
+#: through zero, and a wider margin pays: at equal error against a tight reference, 5-9% fewer
+#: evaluations on the pendulum (3.6) near its Hopf point, Mackey-Glass and Hutchinson's
+#: equation (rtol 1e-7 to 1e-10).  For DP5 the same change is mixed (-3% to +39%), so single
+#: estimates keep SAFETY.
+SAFETY_COMBINED_ESTIMATE = 0.8
 ENGINES = ("auto", "floats", "arrays")
 #: "auto" takes the float engine for an ndarray right-hand side up to this dimension: the
 #: np.array / tolist around each call cost more than numpy's rows save from n = 4 on (DOP853,
@@ -176,6 +184,7 @@ class RungeKuttaDDE:
         stacked = self._delayed_buffer.reshape(s, k, self.n)
         self._delayed_views = [stacked[i] for i in range(s)]
         self._rhs = system.rhs
+        self._safety = SAFETY if self._e_low is None else SAFETY_COMBINED_ESTIMATE
         self._error_exponent = -1.0 / (tableau.control_order + 1)
         self._pi_beta = 0.2 / (tableau.control_order + 1)
         self._pi_alpha = self._error_exponent + 0.75 * self._pi_beta
@@ -343,6 +352,7 @@ class RungeKuttaDDE:
         attempt = self._attempt
         min_step = 10 * math.ulp(t)
         h = min(self.h, self.max_step)
+        rejected = False
         while True:
             if h < min_step:
                 return False, (f"step size {h:.3e} fell below the resolution at t={t:.6g}; "
@@ -362,19 +372,24 @@ class RungeKuttaDDE:
             elif not math.isfinite(norm):   # a non-finite estimate or state: shrink
                 h *= MIN_FACTOR
                 self.n_rejected += 1
+                rejected = True
                 continue
             elif norm < 1.0:
                 # PI control (Gustafsson; Hairer's DOPRI5 constants): fewer rejections.
                 accept = True
                 factor = MAX_FACTOR if norm == 0 else min(
-                    MAX_FACTOR, SAFETY * norm ** self._pi_alpha * self._err_old ** self._pi_beta)
+                    MAX_FACTOR,
+                    self._safety * norm ** self._pi_alpha * self._err_old ** self._pi_beta)
                 self._err_old = max(norm, 1e-4)
             else:
                 accept = False
-                factor = max(MIN_FACTOR, SAFETY * norm ** self._error_exponent)
+                factor = max(MIN_FACTOR, self._safety * norm ** self._error_exponent)
             if accept:
+                if rejected:   # no growth right after a rejection (Hairer; scipy's RK)
+                    factor = min(factor, 1.0)
                 break
             self.n_rejected += 1
+            rejected = True
             h *= factor
         t_new = target if landing else t + h
         self._accept(t, h, t_new, y_new)
@@ -455,16 +470,24 @@ class RungeKuttaDDE:
         else:
             views = self._delayed_stages(t, h)   # fills the buffer _delayed_stacked views
             d = self._delayed_stacked.tolist() if self._float_kernel else views
-        norm, y_new, stages = self._float_attempt(self._float_rhs, t, h, self._y_list,
-                                                  self._k0, d, self.atol, self.rtol)
         self.nfev += self._main_stages - 1
+        try:
+            norm, y_new, stages = self._float_attempt(self._float_rhs, t, h, self._y_list,
+                                                      self._k0, d, self.atol, self.rtol)
+        except NON_FINITE:   # a kernel's 1/0 or overflow: a non-finite stage, as with ndarrays
+            return math.nan, [math.nan] * self.n
         self._pending = (stages, d)
         return norm, y_new
 
     def _accept_floats(self, t: float, h: float, t_new: float, y_new: list) -> None:
         """:meth:`_accept_arrays` for the float engine (every pair it takes is FSAL)."""
         stages, d = self._pending
-        self._stages_flat[:] = self._float_finish(self._float_rhs, t, h, self._y_list, stages, d)
+        try:
+            self._stages_flat[:] = self._float_finish(self._float_rhs, t, h, self._y_list,
+                                                      stages, d)
+        except NON_FINITE as exc:
+            raise NumericalFailure(f"the right-hand side is not finite in the dense-output "
+                                   f"stages of the step [{t:.6g}, {t_new:.6g}] ({exc})") from exc
         self.nfev += self._n_stages - self._main_stages
         self.solution.append_stages(t, h, self._y_list, self._stages_matrix, self._dense_T)
         self._k0 = self._stages_matrix[self._main_stages - 1].tolist()

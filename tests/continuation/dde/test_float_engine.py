@@ -55,8 +55,9 @@ def test_float_and_array_engines_take_the_same_steps(method):
     """Same pair, same control: the same accepted and rejected steps.  The float engine sums
     a few products in another order; the error norm (a difference of close stage sums)
     magnifies that rounding (1e-7 relative in the first step sizes, drifting to ~1e-5 over
-    800 steps), so step sizes agree closely and the states to far below
-    the tolerance."""
+    800 steps, and to ~1e-3 at a few steps where the landing rule on a discontinuity point
+    or an estimate near 1 tips one way), so step sizes agree closely and the states to a
+    hundredth of the tolerance (the local errors of steps that differ by 1e-3)."""
     runs = {engine: solve_dde(pendulum_system(0.995), [0.01, 0.0], (0.0, 60.0), rtol=1e-8,
                               atol=1e-10, method=method, engine=engine)
             for engine in ("arrays", "floats")}
@@ -66,9 +67,10 @@ def test_float_and_array_engines_take_the_same_steps(method):
     for r in (runs["floats"], kernel):
         assert (r.n_accepted, r.n_rejected) == (a.n_accepted, a.n_rejected)
         assert r.nfev == a.nfev
-        np.testing.assert_allclose(np.diff(r.t), np.diff(a.t), rtol=1e-3)
+        np.testing.assert_allclose(np.diff(r.t), np.diff(a.t), rtol=1e-2)
+        assert np.median(np.abs(np.diff(r.t) / np.diff(a.t) - 1)) < 1e-4
         tt = np.linspace(0.0, 60.0, 3001)
-        assert np.max(np.abs(r.sample(tt) - a.sample(tt))) < 1e-3 * 1e-8
+        assert np.max(np.abs(r.sample(tt) - a.sample(tt))) < 1e-2 * 1e-8
 
 
 def test_kernel_pendulum_against_method_of_steps():
@@ -159,3 +161,37 @@ def test_non_finite_kernel_output_fails_as_data():
     for r in runs:
         assert r.status == "failed" and "fell below the resolution" in r.message
         assert abs(r.t[-1] - 1.0) < 1e-6 and np.all(np.isfinite(r.y)) and r.y[-1, 0] > 1e6
+
+
+def test_kernel_division_by_zero_fails_as_data():
+    """x' = 1/(1 − t) (x = −log(1 − t)): the step that lands on the discontinuity point t = 1
+    divides by zero.  Float arithmetic raises ZeroDivisionError where numpy's gives inf; the
+    float engine reads it as a non-finite stage (shrink, then give up with a message), as the
+    array engine reads numpy's inf, instead of letting the exception out."""
+    runs = [solve_dde(_linear(rhs), 0.0, (0.0, 2.0), rtol=1e-8, atol=1e-10, engine=engine)
+            for rhs, engine in ((FloatKernel(lambda t, x, xd: (1.0 / (1.0 - t),), 1), "floats"),
+                                (lambda t, x, xd: np.array([np.divide(1.0, 1.0 - t)]),
+                                 "arrays"))]
+    for r in runs:
+        assert r.status == "failed" and "fell below the resolution" in r.message
+        assert 1.0 - 1e-6 < r.t[-1] < 1.0 and np.all(np.isfinite(r.y))
+        tt = np.linspace(0.0, 0.999, 500)
+        assert np.max(np.abs(r.sample(tt)[:, 0] + np.log1p(-tt))) < 1e-6
+
+
+@pytest.mark.parametrize("engine", ["floats", "arrays"])
+def test_no_step_growth_right_after_a_rejection(engine):
+    """After a rejected attempt the accepted step's successor is not larger than it (Hairer's
+    rule, also scipy's): the error estimate that just failed says the step is near its limit,
+    and growing again is what makes the next attempt fail (the pendulum (3.6) at y = 0.995,
+    where the estimate changes by 100x within a few steps near θ = 0)."""
+    solver = RungeKuttaDDE(pendulum_system(0.995), [0.01, 0.0], 0.0, 100.0, DOP853,
+                           rtol=1e-8, atol=1e-10, engine=engine)
+    checked = 0
+    while solver.status == "running":
+        t_before, rejected_before = solver.t, solver.n_rejected
+        solver.step()
+        if solver.n_rejected > rejected_before:
+            checked += 1
+            assert solver.h <= (solver.t - t_before) * (1 + 1e-12)
+    assert checked > 20   # the rule was exercised
