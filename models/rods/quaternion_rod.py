@@ -23,6 +23,8 @@ Where both apply they give the same shape (tests: directors and tips to 1e-11).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from continuation.errors import NumericalFailure
@@ -89,6 +91,11 @@ def _director_rows() -> np.ndarray:
         for (i, j), value in entry.items():
             rows[r, 4 * i + j] = value
     return rows
+
+
+def _kron_product(c0: np.ndarray) -> np.ndarray:
+    """(4N, 12N): P ⊗ C0, so that (P W C0ᵀ) flattened row by row is (P ⊗ C0) W flattened."""
+    return np.kron(_PRODUCT, c0)
 
 
 _FRAME_ROWS = _quadratic_rows()
@@ -168,6 +175,81 @@ class QuaternionRod(QuasiStatic3DRod):
         half = u * (0.5 * stretch)
         rates = _PRODUCT @ (half[:, None, :] * q[None, :, :]).reshape(12, -1)
         return rates, (u[1], u[2], u[0])
+
+    def solve(self, kappa1: np.ndarray, kappa2: np.ndarray, guess: np.ndarray | None = None, *,
+              stretch: np.ndarray | None = None, stiffness: np.ndarray | None = None) -> np.ndarray:
+        """Quaternions (4, N) for spontaneous curvatures κ1, κ2 (N,): the chord Newton of
+        :meth:`QuasiStatic3DRod.solve` (same iterates, refreshes, tolerance and fallback),
+        with each chord step written as one map of the quadratic forms of q.
+
+        A chord step is δ = J0⁻¹ (q − q0 − (P W(q)) C0ᵀ), with P the product table
+        (:data:`_PRODUCT`) and W(q) the products (½λ U'_m) q_k.  Flattened row by row,
+        (P W C0ᵀ) = (P ⊗ C0) W, so δ = J0⁻¹ q − J0⁻¹ q0 − K W with K = J0⁻¹ (P ⊗ C0) formed once
+        per inverse Jacobian: three array products a step instead of the rates, the
+        integration and the solve (the runs of Figs. 3.5, 3.8 and 3.9 spend most of their
+        time in these steps, on arrays of a dozen nodes, where each numpy call costs more
+        than its arithmetic).  The converged shape agrees with the plain iteration's to
+        rounding (the same tolerance on the same residual)."""
+        lam, load, inv_stiff = self._prepare(stretch, stiffness)
+        k1 = np.asarray(kappa1, float)
+        k2 = np.asarray(kappa2, float)
+        start = self.base.copy() if guess is None else np.array(guess, dtype=float)
+        self.solves += 1
+        x = start.copy()
+        n = self.n_nodes
+        flat = x.reshape(-1)                                   # a view: x changes with it
+        # U' = (U3, U1, U2) = scale · (m̂·d3, m̂·d1, m̂·d2) + (0, κ1, κ2), and ½λ folded in
+        half_lam = 0.5 * lam
+        scale = np.empty((3, n))
+        scale[0] = inv_stiff * (self.inv_gamma * half_lam)
+        scale[1] = inv_stiff * half_lam
+        scale[2] = scale[1]
+        offset = np.zeros((3, n))
+        offset[1] = k1 * half_lam
+        offset[2] = k2 * half_lam
+        load_t = load.T
+        lu = self._lu if (guess is not None and self.chord) else None
+        previous = math.inf
+        for _ in range(self.max_iter):
+            self.newton_iterations += 1
+            if lu is None:
+                self._check_singularity(x)
+                residual, jac = self._residual_and_jacobian(x, k1, k2, load, lam, inv_stiff)
+                lu = np.linalg.inv(jac)
+                self._lu = lu
+                self.jacobians += 1
+                delta = lu @ residual.ravel()
+                fresh = True
+            else:
+                rows = _FRAME_ROWS @ (x[:, None, :] * x[None, :, :]).reshape(16, n)
+                if not np.minimum.reduce(rows[0]) > 0.25:     # |q|² of every node (_admissible)
+                    self._check_singularity(x)
+                frame = rows[1:] / rows[0]
+                loads = frame[2:4] @ load_t
+                half = (loads[0] * frame[3:6] - loads[1] * frame[2::-1]) * scale + offset
+                kernel, shift = self._chord_operator(lu)
+                delta = lu @ flat - kernel @ (half[:, None, :] * x[None, :, :]).reshape(-1) - shift
+                fresh = False
+            size = float(np.abs(delta).max())
+            flat -= delta
+            if not size <= 1.0:                                # also NaN: x left the finite numbers
+                break
+            if size < self.tol:
+                return x
+            if not fresh and size > self.refresh * previous:
+                lu = None        # chord iteration contracts too slowly: refresh the Jacobian
+            previous = size
+        return self._damped_newton(start, k1, k2, load, lam, inv_stiff)
+
+    def _chord_operator(self, lu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(K, J0⁻¹ q0) of :meth:`solve` for the inverse Jacobian ``lu`` (kept while it is)."""
+        if self._chord_for is not lu:
+            self._chord_kernel = lu @ _kron_product(self.c0)
+            self._chord_shift = lu @ self.base.ravel()
+            self._chord_for = lu
+        return self._chord_kernel, self._chord_shift
+
+    _chord_for = None
 
     def _admissible(self, x) -> bool:
         """The only singular point is q = 0; |q| stays ≈ 1 on a converged shape.  (Checked
