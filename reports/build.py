@@ -7,7 +7,9 @@ disk, leaves the previous report whole.  ``--only`` rebuilds some items of the c
 
 The items (figures, values, each model's derivation checks) are independent: those the cache
 holds (:mod:`reports.cache`, drawings included) are copied, the others computed in worker
-processes, the longest first (:mod:`reports.parallel`); rows keep the registry's order.
+processes, the longest first (:mod:`reports.parallel`); items that share a computation (their
+spec's ``shares``: the three panels of Fig. 3.7, the planar rod's run) go to one worker together,
+so it runs once; rows keep the registry's order.
 """
 from __future__ import annotations
 
@@ -178,9 +180,12 @@ def build_items(folder: Path, quick: bool, only, jobs: int | None = None, inheri
     fresh = [k for k, t in enumerate(tasks) if not _all_cached(*t[2])]
     results = {k: _task(*t[2]) for k, t in enumerate(tasks) if k not in frozenset(fresh)}
     started = time.perf_counter()
-    computed = run_longest_first([tasks[k] for k in fresh], jobs, lambda args, exc: _died(*args, exc),
+    units = _together(tasks, fresh)
+    computed = run_longest_first([_unit_task(tasks, unit) for unit in units], jobs,
+                                 lambda args, exc: _died(*args, exc),
                                  inherited=[fd for fd in inherited if fd is not None])
-    results.update(zip(fresh, computed))
+    for unit, result in zip(units, computed):
+        results.update(zip(unit, result if len(unit) > 1 else [result]))
     _progress(f"computed {len(fresh)} items in {time.perf_counter() - started:.1f} s "
               f"({min(jobs, max(1, len(fresh)))} processes); {len(tasks) - len(fresh)} from the cache")
     rows = [results[k] for k in range(len(tasks))]
@@ -205,8 +210,48 @@ def _task(name: str, args: tuple):
     return globals()[name](*args)
 
 
+def _shares(name: str, args: tuple) -> str:
+    """The computation a task's item shares with others (its spec's ``shares``), or ""."""
+    spec = (FIGURES.get(args[-1]) if name == "build_figure" else
+            VALUES.get(args[-1]) if name == "build_value" else None)
+    return getattr(spec, "shares", "") or ""
+
+
+def _together(tasks: list, fresh: list[int]) -> list[list[int]]:
+    """The fresh tasks in units of work: the items that share a computation form one unit
+    (one worker builds them one after the other, so the computation runs once there), every
+    other task is a unit of its own; in the order of ``fresh``."""
+    units, by_name = [], {}
+    for k in fresh:
+        name = _shares(*tasks[k][2])
+        if not name:
+            units.append([k])
+        elif name in by_name:
+            by_name[name].append(k)
+        else:
+            by_name[name] = [k]
+            units.append(by_name[name])
+    return units
+
+
+def _unit_task(tasks: list, unit: list[int]) -> tuple:
+    """(expected seconds, function, args) of a unit: a single task as it is; several as one
+    ``build_together`` call, expected to take the sum of their times (the first member's
+    measured time holds the shared computation)."""
+    if len(unit) == 1:
+        return tasks[unit[0]]
+    return (sum(tasks[k][0] for k in unit), _task, ("build_together", (tuple(tasks[k][2] for k in unit),)))
+
+
+def build_together(members: tuple) -> list:
+    """The results of several build steps ``(name, args)``, one after the other here."""
+    return [_task(name, args) for name, args in members]
+
+
 def _died(name: str, args: tuple, exc: BaseException):
     """The row of a task whose worker process died (the build reports it, exit 3)."""
+    if name == "build_together":
+        return [_died(member, member_args, exc) for member, member_args in args[0]]
     error = f"worker process died: {exc}"
     if name in ("build_checks", "build_model_checks"):
         model = args[0] if args else "all"

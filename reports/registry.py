@@ -35,6 +35,9 @@ class FigureSpec:
     #: rough seconds of ``compute`` + drawing on an idle core, for the build's schedule only
     #: (longest first) until the cache has measured it; never part of a result
     cost: float = 1.0
+    #: name of a computation this item shares with others in one process (a cached function
+    #: of ``quick``): the build hands the items of one name to one worker, so it runs once
+    shares: str = ""
 
     def caption_for(self, data: dict) -> str:
         """The caption, with the numbers it quotes taken from ``data``."""
@@ -66,6 +69,7 @@ class ValueSpec:
     source: str = "printed"  # a key of SOURCES
     headline: str = ""       # short label: one of the thesis' key results, shown first in the report
     figure: str = ""         # id of the figure that shows the value
+    shares: str = ""         # as FigureSpec.shares
 
     def __post_init__(self):
         if self.source not in SOURCES:
@@ -94,21 +98,21 @@ VALUES: dict[str, ValueSpec] = {}
 
 
 def figure(id: str, title: str, caption: str | Callable[[dict], str], plot: Callable[[dict], object], method: str = "",
-           chapter: int | None = None, cost: float = 1.0):
+           chapter: int | None = None, cost: float = 1.0, shares: str = ""):
     def wrap(compute):
         if chapter is None and not re.match(r"fig\d+_", id):
             raise ValueError(f"figure {id!r}: an id that is not figN_M needs its chapter")
-        FIGURES[id] = FigureSpec(id, title, caption, compute, plot, method, chapter, cost)
+        FIGURES[id] = FigureSpec(id, title, caption, compute, plot, method, chapter, cost, shares)
         return compute
     return wrap
 
 
 def value(id: str, description: str, published: str, unit: str, reference: str, *, scale: float = 1.0,
           tolerance: float | None = None, reason: str = "", source: str = "printed", headline: str = "",
-          figure: str = ""):
+          figure: str = "", shares: str = ""):
     def wrap(compute):
         VALUES[id] = ValueSpec(id, description, published, unit, reference, compute, scale, tolerance, reason,
-                               source, headline, figure)
+                               source, headline, figure, shares)
         return compute
     return wrap
 

@@ -92,7 +92,7 @@ def fig3_3c_plot(data):
         f"period of the limit cycle (computed period {d['period_min']:.1f} min, verdict {d['verdict']}; "
         "the thesis prints ≈ 88 min).", fig3_3c_plot,
         method="Chebyshev collocation of the static balance + DP5 DDE stepper "
-               "(models.rods.simulate_planar)")
+               "(models.rods.simulate_planar)", shares="planar run")
 def fig3_3c(quick: bool) -> dict:
     run = planar_run(quick)
     a = run.analysis
@@ -121,7 +121,7 @@ def fig3_3d_plot(data):
 @figure("fig3_3d", "Planar rod at ℓ = 0.91 ℓc: tip displacement and phase portraits",
         "Transverse tip displacement against time and phase portraits of the tip angle and "
         "position: growth from the rest state onto the limit cycle.", fig3_3d_plot,
-        method="as fig3_3c; rates by centred differences of the sampled tip series")
+        method="as fig3_3c; rates by centred differences of the sampled tip series", shares="planar run")
 def fig3_3d(quick: bool) -> dict:
     run = planar_run(quick)
     t_min = run.t / MINUTE

@@ -12,6 +12,8 @@ refined by Newton; the real-root merger is the double real root F = F' = 0
 """
 from __future__ import annotations
 
+import functools
+import json
 import math
 
 import numpy as np
@@ -563,13 +565,20 @@ _METHOD_37 = ("continuation.boundaries.scan.stability_boundary in (τg, ℓ/ℓc
               "stated lower bound. The curves themselves are computed, not proven.")
 
 
+@functools.lru_cache(maxsize=2)
+def _boundaries_once(quick: bool) -> str:
+    """:func:`boundaries` as JSON text, computed once per mode in a process: the three panels
+    of Fig. 3.7 draw the same data (the build hands them to one worker, ``shares``)."""
+    return json.dumps(boundaries(quick))
+
+
 def _register_37(panel: str, solid: str):
     def compute(quick: bool) -> dict:
-        return boundaries(quick)
+        return json.loads(_boundaries_once(quick))    # a fresh copy for each panel
 
     figure(f"fig3_7{panel}", f"Stability boundaries in (τg, ℓ/ℓc), {LABELS[solid]} case solid",
            _caption_37(solid), lambda data: _fig3_7_plot(data, solid),
-           method=_METHOD_37)(compute)
+           method=_METHOD_37, shares="fig3_7 boundaries")(compute)
     return compute
 
 
@@ -654,7 +663,7 @@ def ell_star_pg_cm(quick: bool) -> Computed:
 
 @value("flutter_period", "rod-gravi flutter period: limit cycle of the planar rod at ℓ = 0.91 ℓc", "88", "min",
        "Section 3.3.1: '≈ 88 min, for a full cycle', Fig. 3.3c", scale=MINUTE,
-       headline="flutter period, rod-gravi at 0.91 ℓc", figure="fig3_3c")
+       headline="flutter period, rod-gravi at 0.91 ℓc", figure="fig3_3c", shares="planar run")
 def flutter_period_value(quick: bool) -> Computed:
     from reports.builders.rod_dynamics import planar_run
     run = planar_run(quick)
