@@ -111,12 +111,24 @@ def _family_roots(equation, fn) -> list[complex]:
     return list(roots_in_box(fn, family_window(equation, fn), WINDOW_OPTIONS).omegas)
 
 
+def _unstable_roots(equation, fn) -> list[complex]:
+    """The zeros in :func:`family_window` with Re ω̂ > 0: those of its right part alone.
+
+    The window reaches left into the family's dense members; a question about unstable
+    members needs only the box's part right of the imaginary axis, where there are few or no
+    zeros to count and polish (a fifth to a half of the window's cost, measured on the
+    stable-region witnesses and envelope checks of Figs. 3.7a and 3.7c)."""
+    re0, re1, im0, im1 = family_window(equation, fn)
+    if re1 <= 0:
+        return []
+    box = (max(re0, 0.0), re1, im0, im1)
+    return [w for w in roots_in_box(fn, box, WINDOW_OPTIONS).omegas if w.real > 0]
+
+
 def unstable_member(equation, fn) -> complex | None:
     """The rightmost root in :func:`family_window` when it has Re ω̂ > 0, else None (a
     witness of instability; None says nothing about stability)."""
-    found = _family_roots(equation, fn)
-    best = max(found, key=lambda w: w.real, default=None)
-    return best if best is not None and best.real > 0 else None
+    return max(_unstable_roots(equation, fn), key=lambda w: w.real, default=None)
 
 
 #: rounds of tracing the members found unstable above the envelope (rod-pg at ℓ = 0.3 ℓc needs
@@ -253,10 +265,9 @@ def _unstable_above(equation, problem, curves, checks: int, checked: dict) -> li
         key = (float(x_value), 1.02 * float(y_value))
         if key not in checked:
             try:
-                found = _family_roots(equation, problem.bind(*key))
+                checked[key] = _unstable_roots(equation, problem.bind(*key))
             except NumericalFailure:
                 continue
-            checked[key] = [w for w in found if w.real > 0]
         bad = checked[key]
         if bad:
             missed.append((float(x_value), 1.02 * float(y_value), max(bad, key=lambda w: w.real)))
