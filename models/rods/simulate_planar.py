@@ -12,6 +12,7 @@ nodes of :mod:`models.rods.quasistatic`; θ(·, t̂ − 1) is the quasi-static s
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -66,14 +67,41 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
         out[n:] = tau1 * (cache["sin_theta"] - w)
         return out
 
+    # the Jacobians: f = (−gain w, τ1 (sin θ(κ_d) − w)) is linear in the undelayed state, and
+    # θ(κ_d) solves θ − C0 κ_d − B sin θ = 0, so dθ/dκ_d = (I − B diag cos θ)⁻¹ C0
+    undelayed = np.zeros((2 * n, 2 * n))
+    undelayed[:n, n:] = -gain * np.eye(n)
+    undelayed[n:, n:] = -tau1 * np.eye(n)
+
+    def state_jacobians(t, x, x_delayed):
+        rhs(t, x, x_delayed)                    # θ of this delayed κ (cached when just solved)
+        theta = cache["theta"]
+        cos = np.cos(theta)
+        slope = np.linalg.solve(rod.eye - rod.b * cos[None, :], rod.c0)
+        out = np.zeros((2, 2 * n, 2 * n))
+        out[0] = undelayed
+        out[1, n:, :n] = tau1 * cos[:, None] * slope
+        return out
+
     names = tuple(f"kappa_{j}" for j in range(n)) + tuple(f"w_g_{j}" for j in range(n))
     observables = {
         "tip_angle": lambda x: float(rod.solve(x[:n])[-1]),
         "tip_x": lambda x: rod.tip_position(rod.solve(x[:n]))[0] * ell,
     }
-    system = DelaySystem(name="rod-gravi-planar", state_names=names, delays=(1.0,), rhs=rhs,
-                         equilibrium=np.zeros(2 * n), time_unit=tau_r, observables=observables)
+    system = PlanarRodSystem(name="rod-gravi-planar", state_names=names, delays=(1.0,), rhs=rhs,
+                             equilibrium=np.zeros(2 * n), time_unit=tau_r, observables=observables,
+                             state_jacobians=state_jacobians)
     return system, rod
+
+
+@dataclass(frozen=True)
+class PlanarRodSystem(DelaySystem):
+    """The planar rod's DelaySystem with its exact Jacobians along any state:
+    ``state_jacobians(t, x, x_delayed)`` -> (2, 2N, 2N), ∂f/∂x(t) and ∂f/∂x(t − 1) (the
+    collocation of its periodic orbits uses them instead of 8N + 1 right-hand sides a point,
+    4N of which solve a shape)."""
+
+    state_jacobians: Callable | None = None
 
 
 @dataclass(frozen=True, eq=False)

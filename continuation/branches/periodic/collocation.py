@@ -18,8 +18,11 @@ time-shift invariance.  Gauss quadrature on the collocation points evaluates it 
 The Jacobian is assembled in scipy.sparse: each collocation row touches the m + 1 nodes of its
 own interval and of the interval containing each delayed point; the period column is dense.
 The derivatives ∂f/∂x(t − τ_j) at the collocation points come from central differences of
-``rhs`` (the system's compiled right-hand side evaluates one point at a time); they enter only
-the Newton matrix and the monodromy operator, not the residual that decides convergence.
+``rhs`` (the system's compiled right-hand side evaluates one point at a time), or, when the
+system has them, from its ``state_jacobians(t, x, x_delayed)`` -> (k + 1, n, n) (a model whose
+right-hand side solves an equation, such as the quasi-static rods, differentiates it exactly
+for the cost of one of its 4kn + 1 difference quotients); they enter only the Newton matrix and
+the monodromy operator, not the residual that decides convergence.
 Autonomous systems only (``rhs`` must not depend on t).
 """
 from __future__ import annotations
@@ -285,7 +288,8 @@ class Linearisation:
 
 def linearise(system: DelaySystem, mesh: Mesh, profile: np.ndarray, period: float,
               jacobian: bool = True) -> Linearisation:
-    """Evaluate the collocation equations (and ∂f/∂x by central differences) at a profile."""
+    """Evaluate the collocation equations (and ∂f/∂x: the system's ``state_jacobians`` when
+    it has them, else central differences) at a profile."""
     if not (period > 0 and math.isfinite(period)):
         raise NumericalFailure(f"{system.name}: the period became {period!r} during Newton "
                                "(start closer to the orbit, or take smaller continuation steps)")
@@ -302,13 +306,16 @@ def linearise(system: DelaySystem, mesh: Mesh, profile: np.ndarray, period: floa
     X = np.einsum("jir,jirn->jin", values, gathered)
     dX = np.einsum("jir,jirn->jin", derivatives, gathered)
     rhs = system.rhs
+    exact = getattr(system, "state_jacobians", None)
     F = np.empty((M, n))
     A = np.empty((M, k1, n, n)) if jacobian else None
     for i in range(M):
         x = X[:, i, :].copy()
         t = points[i] * period
         F[i] = rhs(t, x[0], x[1:])
-        if jacobian:
+        if jacobian and exact is not None:
+            A[i] = exact(t, x[0], x[1:])
+        elif jacobian:
             for j in range(k1):
                 for b in range(n):
                     h = JACOBIAN_STEP * (1.0 + abs(x[j, b]))
