@@ -338,20 +338,20 @@ def _jsonable(obj):
 
 
 def environment() -> dict:
-    import matplotlib
-    import mpmath
-    import numpy
-    import scipy
-    import sympy
+    """Versions of Python, the platform and the numerical packages, read from the installed
+    distributions' metadata (importing sympy and matplotlib here only to read their versions
+    would cost the build's serial tail most of a second)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    def installed(name: str) -> str | None:
+        try:
+            return version(name)
+        except PackageNotFoundError:
+            return None
     env = {"python": platform.python_version(), "platform": platform.platform(),
-           "numpy": numpy.__version__, "scipy": scipy.__version__, "sympy": sympy.__version__,
-           "mpmath": mpmath.__version__, "matplotlib": matplotlib.__version__,
+           **{name: installed(name) for name in ("numpy", "scipy", "sympy", "mpmath", "matplotlib")},
            "cpus": os.cpu_count(), "code_version": cache.code_version()}
-    try:
-        import flint
-        env["python-flint"] = flint.__version__
-    except ImportError:
-        env["python-flint"] = None
+    env["python-flint"] = installed("python-flint")
     return env
 
 
