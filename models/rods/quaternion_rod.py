@@ -98,6 +98,8 @@ def _kron_product(c0: np.ndarray) -> np.ndarray:
     return np.kron(_PRODUCT, c0)
 
 
+#: the constant 1 that multiplies the shift column of the chord step
+_ONE = np.ones(1)
 _FRAME_ROWS = _quadratic_rows()
 _DIRECTOR_ROWS = _director_rows()
 _PRODUCT = _product_table()
@@ -198,17 +200,13 @@ class QuaternionRod(QuasiStatic3DRod):
         x = start.copy()
         n = self.n_nodes
         flat = x.reshape(-1)                                   # a view: x changes with it
-        # U' = (U3, U1, U2) = scale · (m̂·d3, m̂·d1, m̂·d2) + (0, κ1, κ2), and ½λ folded in
+        # U' = (U3, U1, U2) = scale · (m̂·d3, m̂·d1, m̂·d2) + (0, κ1, κ2), with ½λ folded in
         half_lam = 0.5 * lam
-        scale = np.empty((3, n))
-        scale[0] = inv_stiff * (self.inv_gamma * half_lam)
-        scale[1] = inv_stiff * half_lam
-        scale[2] = scale[1]
-        offset = np.zeros((3, n))
-        offset[1] = k1 * half_lam
-        offset[2] = k2 * half_lam
+        scale = self._scale(lam, inv_stiff, half_lam)
+        offset = np.array((self._ones * 0.0, k1, k2)) * half_lam
         load_t = load.T
         lu = self._lu if (guess is not None and self.chord) else None
+        step = None                                            # [J0⁻¹, −K, −J0⁻¹ q0] of this lu
         previous = math.inf
         for _ in range(self.max_iter):
             self.newton_iterations += 1
@@ -218,6 +216,7 @@ class QuaternionRod(QuasiStatic3DRod):
                 lu = np.linalg.inv(jac)
                 self._lu = lu
                 self.jacobians += 1
+                step = None
                 delta = lu @ residual.ravel()
                 fresh = True
             else:
@@ -227,8 +226,9 @@ class QuaternionRod(QuasiStatic3DRod):
                 frame = rows[1:] / rows[0]
                 loads = frame[2:4] @ load_t
                 half = (loads[0] * frame[3:6] - loads[1] * frame[2::-1]) * scale + offset
-                kernel, shift = self._chord_operator(lu)
-                delta = lu @ flat - kernel @ (half[:, None, :] * x[None, :, :]).reshape(-1) - shift
+                if step is None:
+                    step = self._chord_operator(lu)
+                delta = step @ np.concatenate((flat, (half[:, None, :] * x[None, :, :]).reshape(-1), _ONE))
                 fresh = False
             size = float(np.abs(delta).max())
             flat -= delta
@@ -241,13 +241,27 @@ class QuaternionRod(QuasiStatic3DRod):
             previous = size
         return self._damped_newton(start, k1, k2, load, lam, inv_stiff)
 
-    def _chord_operator(self, lu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(K, J0⁻¹ q0) of :meth:`solve` for the inverse Jacobian ``lu`` (kept while it is)."""
+    def _scale(self, lam, inv_stiff, half_lam) -> np.ndarray:
+        """(3, N): the factors of (m̂·d3, m̂·d1, m̂·d2) in ½λ U' (kept for a rod of fixed
+        length and uniform stiffness, whose solves all have the same)."""
+        uniform = lam is self._ones and inv_stiff is self._ones
+        if uniform and getattr(self, "_uniform_scale", None) is not None:
+            return self._uniform_scale
+        scale = np.empty((3, self.n_nodes))
+        scale[0] = inv_stiff * (self.inv_gamma * half_lam)
+        scale[1] = inv_stiff * half_lam
+        scale[2] = scale[1]
+        if uniform:
+            self._uniform_scale = scale
+        return scale
+
+    def _chord_operator(self, lu: np.ndarray) -> np.ndarray:
+        """[J0⁻¹, −K, −J0⁻¹ q0] of :meth:`solve` for the inverse Jacobian ``lu`` (kept while it
+        is the rod's): δ = this @ (q, W, 1)."""
         if self._chord_for is not lu:
-            self._chord_kernel = lu @ _kron_product(self.c0)
-            self._chord_shift = lu @ self.base.ravel()
+            self._chord_step = np.hstack([lu, -(lu @ _kron_product(self.c0)), -(lu @ self.base.ravel())[:, None]])
             self._chord_for = lu
-        return self._chord_kernel, self._chord_shift
+        return self._chord_step
 
     _chord_for = None
 
