@@ -186,9 +186,9 @@ class QuaternionRod(QuasiStatic3DRod):
 
         A chord step is δ = J0⁻¹ (q − q0 − (P W(q)) C0ᵀ), with P the product table
         (:data:`_PRODUCT`) and W(q) the products (½λ U'_m) q_k.  Flattened row by row,
-        (P W C0ᵀ) = (P ⊗ C0) W, so δ = J0⁻¹ q − J0⁻¹ q0 − K W with K = J0⁻¹ (P ⊗ C0) formed once
-        per inverse Jacobian: three array products a step instead of the rates, the
-        integration and the solve (the runs of Figs. 3.5, 3.8 and 3.9 spend most of their
+        (P W C0ᵀ) = (P ⊗ C0) W, so δ = J0⁻¹ q − K W − J0⁻¹ q0 with K = J0⁻¹ (P ⊗ C0): one matrix
+        [J0⁻¹, −K, −J0⁻¹ q0], formed once per inverse Jacobian, times (q, W, 1) instead of the
+        rates, the integration and the solve (the runs of Figs. 3.5, 3.8 and 3.9 spend most of their
         time in these steps, on arrays of a dozen nodes, where each numpy call costs more
         than its arithmetic).  The converged shape agrees with the plain iteration's to
         rounding (the same tolerance on the same residual)."""
