@@ -21,6 +21,7 @@ from continuation.equation.delay_system import DelaySystem
 from continuation.dde.limit_cycle import LimitCycleAnalysis, analyse_time_series
 from models.rods import parameters as P
 from models.rods.quasistatic import QuasiStaticPlanarRod
+from models.rods.quaternion_rod import ShapePredictor
 
 
 def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
@@ -52,14 +53,20 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
     # the last delayed κ (as bytes) and sin θ of its shape: the shape is a function of the
     # delayed κ alone, and the collocation's difference quotients perturb the other 3n
     # arguments one at a time, so most calls meet the κ of the call before (exactly)
+    # a new delayed κ is solved from the quadratic extrapolation of the last shapes in time
+    # (the stepper's stages and the collocation points come in time order): Newton then
+    # starts O(Δt³) from the shape instead of O(Δt), and needs one or two iterations fewer
     cache = {"theta": np.zeros(n), "kappa": None, "sin_theta": None}
+    predictor = ShapePredictor()
     sin = np.sin
 
     def rhs(t, x, x_delayed):
         kappa_d = x_delayed[0, :n]
         key = kappa_d.tobytes()
         if key != cache["kappa"]:
-            theta_d = rod.solve(kappa_d, cache["theta"])
+            guess = predictor.guess(t)
+            theta_d = rod.solve(kappa_d, cache["theta"] if guess is None else guess)
+            predictor.add(t, theta_d)
             cache.update(theta=theta_d, kappa=key, sin_theta=sin(theta_d))
         w = x[n:]
         out = np.empty(2 * n)
@@ -172,11 +179,13 @@ def simulate_planar_rod(ell_over_ell_c: float, t_end: float, *, n_nodes: int = 2
     states = result.sample(t_hat)
     theta = np.empty(len(t_hat))
     tip_x = np.empty(len(t_hat))
-    guess = theta0
+    predictor = ShapePredictor()
+    predictor.add(-1.0, theta0)
     for i, x in enumerate(states):
-        guess = rod.solve(x[:n], guess)
-        theta[i] = guess[-1]
-        tip_x[i] = rod.tip_position(guess)[0]
+        shape = rod.solve(x[:n], predictor.guess(t_hat[i]))
+        predictor.add(t_hat[i], shape)
+        theta[i] = shape[-1]
+        tip_x[i] = rod.tip_position(shape)[0]
     ell = ell_over_ell_c * P.critical_length(physical.get("E", P.YOUNG.default),
                                              physical.get("r", P.RADIUS.default),
                                              physical.get("rho", P.DENSITY.default),
