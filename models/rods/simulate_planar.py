@@ -12,6 +12,7 @@ nodes of :mod:`models.rods.quasistatic`; θ(·, t̂ − 1) is the quasi-static s
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -20,6 +21,7 @@ from continuation.equation.delay_system import DelaySystem
 from continuation.dde.limit_cycle import LimitCycleAnalysis, analyse_time_series
 from models.rods import parameters as P
 from models.rods.quasistatic import QuasiStaticPlanarRod
+from models.rods.quaternion_rod import ShapePredictor
 
 
 def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
@@ -51,14 +53,20 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
     # the last delayed κ (as bytes) and sin θ of its shape: the shape is a function of the
     # delayed κ alone, and the collocation's difference quotients perturb the other 3n
     # arguments one at a time, so most calls meet the κ of the call before (exactly)
+    # a new delayed κ is solved from the quadratic extrapolation of the last shapes in time
+    # (the stepper's stages and the collocation points come in time order): Newton then
+    # starts O(Δt³) from the shape instead of O(Δt), and needs one or two iterations fewer
     cache = {"theta": np.zeros(n), "kappa": None, "sin_theta": None}
+    predictor = ShapePredictor()
     sin = np.sin
 
     def rhs(t, x, x_delayed):
         kappa_d = x_delayed[0, :n]
         key = kappa_d.tobytes()
         if key != cache["kappa"]:
-            theta_d = rod.solve(kappa_d, cache["theta"])
+            guess = predictor.guess(t)
+            theta_d = rod.solve(kappa_d, cache["theta"] if guess is None else guess)
+            predictor.add(t, theta_d)
             cache.update(theta=theta_d, kappa=key, sin_theta=sin(theta_d))
         w = x[n:]
         out = np.empty(2 * n)
@@ -66,14 +74,41 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
         out[n:] = tau1 * (cache["sin_theta"] - w)
         return out
 
+    # the Jacobians: f = (−gain w, τ1 (sin θ(κ_d) − w)) is linear in the undelayed state, and
+    # θ(κ_d) solves θ − C0 κ_d − B sin θ = 0, so dθ/dκ_d = (I − B diag cos θ)⁻¹ C0
+    undelayed = np.zeros((2 * n, 2 * n))
+    undelayed[:n, n:] = -gain * np.eye(n)
+    undelayed[n:, n:] = -tau1 * np.eye(n)
+
+    def state_jacobians(t, x, x_delayed):
+        rhs(t, x, x_delayed)                    # θ of this delayed κ (cached when just solved)
+        theta = cache["theta"]
+        cos = np.cos(theta)
+        slope = np.linalg.solve(rod.eye - rod.b * cos[None, :], rod.c0)
+        out = np.zeros((2, 2 * n, 2 * n))
+        out[0] = undelayed
+        out[1, n:, :n] = tau1 * cos[:, None] * slope
+        return out
+
     names = tuple(f"kappa_{j}" for j in range(n)) + tuple(f"w_g_{j}" for j in range(n))
     observables = {
         "tip_angle": lambda x: float(rod.solve(x[:n])[-1]),
         "tip_x": lambda x: rod.tip_position(rod.solve(x[:n]))[0] * ell,
     }
-    system = DelaySystem(name="rod-gravi-planar", state_names=names, delays=(1.0,), rhs=rhs,
-                         equilibrium=np.zeros(2 * n), time_unit=tau_r, observables=observables)
+    system = PlanarRodSystem(name="rod-gravi-planar", state_names=names, delays=(1.0,), rhs=rhs,
+                             equilibrium=np.zeros(2 * n), time_unit=tau_r, observables=observables,
+                             state_jacobians=state_jacobians)
     return system, rod
+
+
+@dataclass(frozen=True)
+class PlanarRodSystem(DelaySystem):
+    """The planar rod's DelaySystem with its exact Jacobians along any state:
+    ``state_jacobians(t, x, x_delayed)`` -> (2, 2N, 2N), ∂f/∂x(t) and ∂f/∂x(t − 1) (the
+    collocation of its periodic orbits uses them instead of 8N + 1 right-hand sides a point,
+    4N of which solve a shape)."""
+
+    state_jacobians: Callable | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,11 +179,13 @@ def simulate_planar_rod(ell_over_ell_c: float, t_end: float, *, n_nodes: int = 2
     states = result.sample(t_hat)
     theta = np.empty(len(t_hat))
     tip_x = np.empty(len(t_hat))
-    guess = theta0
+    predictor = ShapePredictor()
+    predictor.add(-1.0, theta0)
     for i, x in enumerate(states):
-        guess = rod.solve(x[:n], guess)
-        theta[i] = guess[-1]
-        tip_x[i] = rod.tip_position(guess)[0]
+        shape = rod.solve(x[:n], predictor.guess(t_hat[i]))
+        predictor.add(t_hat[i], shape)
+        theta[i] = shape[-1]
+        tip_x[i] = rod.tip_position(shape)[0]
     ell = ell_over_ell_c * P.critical_length(physical.get("E", P.YOUNG.default),
                                              physical.get("r", P.RADIUS.default),
                                              physical.get("rho", P.DENSITY.default),
