@@ -11,6 +11,7 @@ smooth wave (1.16)-(1.21) and the square wave (1.22)-(1.29).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
@@ -164,7 +165,7 @@ class ContinuousCrawler:
 
     def _panels(self, t):
         edges = [0.0, *self.history.breakpoints(t), self.history.L]
-        x, w = np.polynomial.legendre.leggauss(self.nodes)
+        x, w = _gauss_legendre(self.nodes)
         S, W = [], []
         for a, b in zip(edges[:-1], edges[1:]):
             if b > a:
@@ -266,3 +267,13 @@ def square_wave_mean_velocity(delta: float, xi: float, c: float, p: float, L: fl
     A, B = square_wave_speeds(delta, xi, c, p, L)
     alpha, beta = (L - xi) / c, L / c
     return float((alpha * A + (beta - alpha) * B) / beta)
+
+
+@functools.lru_cache(maxsize=16)
+def _gauss_legendre(nodes: int):
+    """Gauss–Legendre nodes and weights on [−1, 1] (computed once per order: the velocity
+    quadrature asks for them at every time)."""
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    x.setflags(write=False)
+    w.setflags(write=False)
+    return x, w
