@@ -313,3 +313,17 @@ def count_unstable(fn=None, *, radius: float | None = None, quasi: QuasiPolynomi
         # with a supplied radius the proof is conditional on that bound (see evidence)
         return Certificate(count, "argument-principle-ball", True, evidence)
     return Certificate(wind.count, "argument-principle", quasi is not None, evidence)
+
+
+def log_arg_change(vertices: np.ndarray, *, log_f: Callable, dlog_f: Callable,
+                   log_f_and_dlog: Callable | None = None, initial_points: int = 64,
+                   max_points: int = 200_000, what: str = "Δ") -> tuple[float, np.ndarray]:
+    """The change of arg Δ along the *open* polyline ``vertices`` (logarithmic mode, the
+    segment test of :func:`winding_number`), and the accepted partition.
+
+    For a contour made of pieces some of which are followed by other means (a closed form,
+    e.g. :mod:`continuation.certificates.singular`)."""
+    test = LogLipschitzTest(_vectorised(log_f), dlog_f=_vectorised(dlog_f), lipschitz=None,
+                            what=f"log|{what}|", log_f_and_dlog=log_f_and_dlog)
+    part = _refine(partition(vertices, initial_points), test, max_points)
+    return float(part.total), np.array(part.points, dtype=complex)

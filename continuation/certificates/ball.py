@@ -142,22 +142,66 @@ class BallTest:
                 darg.append(None)
                 ok.append(False)
                 continue
-            darg.append((fb / fa).arg())
+            change = (fb / fa).arg()
+            if not change.rad() < 1:
+                # the image excludes 0 but the ratio straddles the cut of Arg: a shorter segment
+                self.bisections += 1
+                darg.append(None)
+                ok.append(False)
+                continue
+            darg.append(change)
             ok.append(True)
         return darg, ok
 
 
 def _wind(acb, arb, f_acb, points, max_segments):
+    total, detail = _arg_sum(acb, arb, f_acb, points, max_segments)
+    turns = total / (2 * arb.pi())
+    low = math.ceil(float(turns.lower()))
+    high = math.floor(float(turns.upper()))
+    if low != high:
+        return None
+    detail["turns"] = str(turns)
+    return low, detail
+
+
+def _arg_sum(acb, arb, f_acb, points, max_segments):
+    """The enclosed change of arg along the partition ``points``, refined until every
+    segment passes the ball test, and the evidence."""
     test = BallTest(acb, arb, f_acb, max_segments)
     # bisection is bounded by the test itself (segment length and max_segments)
     part = refine(points, test, max_rounds=10_000)
     total = arb(0)
     for value in part.darg:
         total += value
-    turns = total / (2 * arb.pi())
-    low = math.ceil(float(turns.lower()))
-    high = math.floor(float(turns.upper()))
-    if low != high:
-        return None
-    return low, {"segments": len(part.points) - 1, "bisections": test.bisections,
-                 "turns": str(turns)}
+    return total, {"segments": len(part.points) - 1, "bisections": test.bisections}
+
+
+def ball_arg_change(vertices, f_acb: Callable, *, start: np.ndarray | None = None,
+                    per_edge: int = 8, prec: int = 53, max_segments: int = 200_000):
+    """An ``arb`` enclosure of the change of arg f along the open polyline ``vertices``.
+
+    The same segment test as :func:`ball_winding` (each segment's box enclosure excludes 0,
+    the change is Arg f(z2)/f(z1)); ``start`` an initial partition (containing the
+    vertices), else ``per_edge`` points an edge; the working precision is raised (up to 8×)
+    where the enclosures are too wide.  Returns (change, evidence)."""
+    flint = _flint()
+    acb, arb, ctx = flint.acb, flint.arb, flint.ctx
+    vertices = np.asarray(vertices, dtype=complex)
+    if start is None:
+        start = np.concatenate([a + (b - a) * np.linspace(0, 1, per_edge, endpoint=False)
+                                for a, b in zip(vertices[:-1], vertices[1:])] + [vertices[-1:]])
+    old = ctx.prec
+    try:
+        for attempt_prec in (prec, 2 * prec, 4 * prec, 8 * prec):
+            ctx.prec = attempt_prec
+            try:
+                total, detail = _arg_sum(acb, arb, f_acb, list(start), max_segments)
+            except NumericalFailure:
+                if attempt_prec == 8 * prec:
+                    raise
+                continue
+            detail["prec_bits"] = attempt_prec
+            return total, detail
+    finally:
+        ctx.prec = old

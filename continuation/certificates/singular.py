@@ -23,10 +23,12 @@ a lower bound.
 """
 from __future__ import annotations
 
+import math
 from typing import Any, Protocol
 
 from continuation.errors import CertificateDisagreement, NumericalFailure
 from continuation.records import Certificate
+from continuation.roots.winding import winding_turns
 
 
 class SingularProofs(Protocol):
@@ -70,6 +72,9 @@ def proven_count(fn, proofs: SingularProofs, *, exact: bool = False) -> Certific
                                f"inside the proven radius {radius.radius:g}")
     contour = notched_contour(radius.radius, notch.delta, (0j,))
     many = getattr(proofs, "log_d_and_dlog_many", None)
+    axis = getattr(proofs, "axis_family", lambda exact: None)(exact)
+    if axis is not None:
+        return _count_with_axis_family(fn, proofs, notch, radius, pre, axis, exact)
     wind = winding_number(None, contour, log_f=proofs.log_d, dlog_f=proofs.dlog_d, what="D",
                           log_f_and_dlog=many)
     if wind.count < 0:
@@ -97,3 +102,62 @@ def proven_count(fn, proofs: SingularProofs, *, exact: bool = False) -> Certific
     evidence["ball"] = {k: str(v) for k, v in detail.items()}
     return Certificate(count, "argument-principle-ball (reduced determinant, proven notch and "
                               "radius)", True, evidence)
+
+
+def _count_with_axis_family(fn, proofs, notch, radius, pre, axis, exact: bool) -> Certificate:
+    """The count when the model follows D itself along the imaginary axis from iδ to i·top
+    (``axis.t_from``, ``axis.t_to``: a proven enclosure ``axis.turn()`` of the change of arg
+    D there, e.g. through a root family too dense to wind past).  D is real on the real axis
+    (``axis`` asserts the symmetry D(conj ω) = conj D(ω)), so the mirror piece from −iδ to
+    −i·top turns by the same amount as i·top → iδ; the rest of the contour is wound as usual,
+    as two open paths."""
+    from continuation.certificates.argument import log_arg_change
+    import numpy as np
+    r, d, top = radius.radius, notch.delta, axis.t_to
+    outer = np.array([-1j * top, -1j * r, r - 1j * r, r + 1j * r, 1j * r, 1j * top])
+    inner = np.array([1j * d, d + 1j * d, d - 1j * d, -1j * d])
+    route = {"log_f": proofs.log_d, "dlog_f": proofs.dlog_d,
+             "log_f_and_dlog": getattr(proofs, "log_d_and_dlog_many", None), "what": "D"}
+    turn = axis.turn()
+    pieces = [log_arg_change(path, **route) for path in (outer, inner)]
+    total = pieces[0][0] + pieces[1][0] - 2 * float(turn.total.mid())
+    try:
+        count, raw = winding_turns(total, 1e-6)
+    except ValueError:
+        raise NumericalFailure(f"{fn.equation.name}: the winding of D is "
+                               f"{total / (2 * math.pi):.9f}, not an integer") from None
+    evidence = {"contour": f"[0, R] x [-R, R] without [0, δ] x [-δ, δ], R = {r:.6g}, "
+                           f"δ = {d:.6g}; D followed along the axis for δ ≤ |Im ω| ≤ {top:.6g}",
+                "function": "reduced determinant D = Δ e^{-b/(2a)}/a (same zeros inside the contour)",
+                "radius": r, "radius_proof": radius.evidence(),
+                "notch": d, "notch_proof": notch.evidence(), "preconditions": pre,
+                "axis_family": turn.evidence(), "winding": raw,
+                "segments": len(pieces[0][1]) + len(pieces[1][1]) - 2,
+                "notch_proven_empty": True, "count_is_lower_bound": False}
+    refusal = getattr(proofs, "ball_refusal", lambda: None)() if exact else None
+    if not exact or refusal:
+        evidence["not_proven"] = ("the winding off the axis piece is taken in double precision "
+                                  "(rounding and the segment test are not enclosed); the exact "
+                                  "count proves it" if not exact
+                                  else f"ball winding not attempted: {refusal}")
+        return Certificate(count, "argument-principle (reduced determinant, proven notch, "
+                                  "radius and axis piece)", False, evidence)
+    from continuation.certificates.ball import _flint, ball_arg_change
+    flint_total = -2 * turn.total
+    details = []
+    for path, (_, points) in zip((outer, inner), pieces):
+        change, detail = ball_arg_change(path, proofs.d_acb, start=points)
+        flint_total += change
+        details.append(detail)
+    turns = flint_total / (2 * _flint().arb.pi())
+    low, high = math.ceil(float(turns.lower())), math.floor(float(turns.upper()))
+    if low != high:
+        raise NumericalFailure(f"{fn.equation.name}: the ball winding of D, {turns}, holds no "
+                               "unique integer")
+    if low != count:
+        raise CertificateDisagreement(f"{fn.equation.name}: ball arithmetic counts {low} unstable "
+                                      f"roots, double precision {count}")
+    evidence["ball"] = {"turns": str(turns), "outer": {k: str(v) for k, v in details[0].items()},
+                        "inner": {k: str(v) for k, v in details[1].items()}}
+    return Certificate(count, "argument-principle-ball (reduced determinant, proven notch, "
+                              "radius and axis piece)", True, evidence)

@@ -57,7 +57,7 @@ import math
 from dataclasses import dataclass, field
 
 from continuation.errors import NumericalFailure
-from models.rods import ball
+from models.rods import ball, liouville_green
 
 #: below this q the Volterra excess ε(q) is < 1 (ε(1.2564) = 1)
 Q_MAX = 1.25
@@ -71,9 +71,10 @@ MAX_FAMILY_MEMBERS = 400
 #: nor the ball-arithmetic winding beyond this many (~0.3 s a member at δ ≈ 0.02, minutes for
 #: 30 members at δ ≈ 0.008): the count then stays complete but not proven
 MAX_FAMILY_MEMBERS_BALL = 30
-#: below this half-width the notch is not tried: between it and the flutter pair lies the
-#: near-zero family (hundreds of members at |ω̂| ≳ 1e-3), which a proof would have to wind past
-NOTCH_MIN = 1e-3
+#: below this half-width the notch is not tried (rod-gravi: its bound is in closed form; rod-pg:
+#: its square is halved from NOTCH_MAX down to PG_NOTCH_MIN)
+NOTCH_MIN = 1e-9
+PG_NOTCH_MIN = 1e-3
 
 
 def _flint():
@@ -132,12 +133,14 @@ def _e2(lam):
 
 
 def enclosure(beta, gamma):
-    """An acb enclosure of D(β, γ) over the balls from fact 1 that excludes 0, or None."""
+    """An acb enclosure of D(β, γ) over the balls that excludes 0, or None: the
+    Liouville–Green form (:mod:`models.rods.liouville_green`), else fact 1."""
     flint = _flint()
     acb, arb = flint.acb, flint.arb
-    sharp = second_order_enclosure(beta, gamma)
-    if sharp is not None and sharp.is_finite() and not sharp.contains(0):
-        return sharp
+    for form in (liouville_green.enclosure, second_order_enclosure):
+        sharp = form(beta, gamma)
+        if sharp is not None and sharp.is_finite() and not sharp.contains(0):
+            return sharp
     eps = volterra_excess(beta, gamma)
     if eps is not None:
         return acb(arb(1, eps), arb(0, eps))
@@ -173,6 +176,10 @@ def gravi_half_disc_excess(rho: float, params):
     sharp = (y * j_star + 2 * y * y * j_star * _e2(lam) / b_lower).upper()
     if sharp < 1:
         best = sharp
+    # the Liouville–Green form (large |β|, the oscillation of e^{−β} not lost)
+    lg = liouville_green.excess_bound(b_lower, beta_plus, y)
+    if lg is not None and lg < 1 and (best is None or lg < best):
+        best = lg
     # the first form
     q = y * (1 + beta_plus.exp()) / b_lower
     if q < Q_MAX:
@@ -279,19 +286,35 @@ class RodProofs:
     def d_acb(self, omega):
         """An enclosure of D over the ball ``omega``.
 
-        A point: D from the Airy determinant (:func:`models.rods.ball.reduced_determinant`).
-        A box: the enclosure of fact 1 where it excludes 0 (:func:`enclosure`); else the Taylor form
+        A point: D from the Airy determinant (:func:`models.rods.ball.reduced_determinant`), or
+        the Liouville–Green enclosure where that is tighter.
+        A box: :func:`enclosure` where it excludes 0; else the Taylor form
         D(Z) ⊂ Σ_{j<n} D_j(ω0) h^j + D_n(Z) h^n (ω0 the centre, h = Z − ω0, D_j the Taylor
         coefficients, D_n enclosed over the whole box), whose width shrinks like |h|^n where
         the direct enclosure, a product of cancelling Airy factors, stays wide."""
         flint = _flint()
         acb, arb = flint.acb, flint.arb
         if omega.real.rad() == 0 and omega.imag.rad() == 0:
-            return ball.reduced_determinant(*self._ball_coefficients(omega))
+            return self._d_point(omega)
         a, b, c = self._ball_coefficients(omega)
         known = enclosure(b / a, c / a)
         if known is not None:
             return known
+        old = flint.ctx.prec
+        try:
+            # the Airy products cancel (more so at large |β|): more bits before a bisection
+            for prec in (old, 2 * old, 4 * old):
+                flint.ctx.prec = prec
+                value = self._taylor_form(omega)
+                if value.is_finite() and not value.contains(0):
+                    return value
+        finally:
+            flint.ctx.prec = old
+        return value
+
+    def _taylor_form(self, omega):
+        flint = _flint()
+        acb, arb = flint.acb, flint.arb
         n = TAYLOR_ORDER
         centre = acb(omega.real.mid(), omega.imag.mid())
         h = omega - centre
@@ -311,6 +334,28 @@ class RodProofs:
             power = power * h
         return total + (over_box[n] if n < len(over_box) else acb(0)) * power
 
+    def _d_point(self, omega):
+        """D at a point: the Airy determinant, or the Liouville–Green enclosure where that is
+        the tighter (|β| large: arb's bounds on Airy functions of argument ~β² are wide)."""
+        flint = _flint()
+        old = flint.ctx.prec
+        try:
+            # the Airy products cancel where |D| is small against e^{|Re β|/2}: more bits
+            for prec in (old, 2 * old, 4 * old, 8 * old):
+                flint.ctx.prec = prec
+                a, b, c = self._ball_coefficients(omega)
+                airy = ball.reduced_determinant(a, b, c)
+                if airy.is_finite() and airy.rad() < 1e-12 * abs(airy).mid():
+                    return airy
+        finally:
+            flint.ctx.prec = old
+        other = liouville_green.enclosure(b / a, c / a)
+        if other is None or not other.is_finite():
+            return airy
+        if not airy.is_finite() or other.rad() * abs(airy).mid() < airy.rad() * abs(other).mid():
+            return other
+        return airy
+
     def _ball_coefficients(self, omega):
         if self.kind == "gravi":
             return ball.gravi_coefficients(omega, *self.params)
@@ -329,14 +374,7 @@ class RodProofs:
         if delta < NOTCH_MIN:
             raise NumericalFailure(
                 f"the proven root-free half-disc about ω̂ = 0 has radius {rho:.3g} (below "
-                f"{NOTCH_MIN * math.sqrt(2):.2g}); between it and the contour lies the near-zero "
-                "family, whose members are not counted by a proof")
-        members = self._members_passed(delta)
-        if members > MAX_FAMILY_MEMBERS:
-            raise NumericalFailure(
-                f"not attempted: about {members:.0f} members of the near-zero family lie between "
-                f"the proven root-free notch (half-width {delta:.3g}) and the flutter pair, "
-                f"more than the {MAX_FAMILY_MEMBERS} a count winds past in seconds")
+                f"{NOTCH_MIN * math.sqrt(2):.2g})")
         eps = gravi_half_disc_excess(delta * math.sqrt(2.0), self.params)
         return ProvenNotch(delta, float(eps.mid() + eps.rad()),
                            f"Volterra bound on the half-disc |ω̂| ≤ {delta * math.sqrt(2):.6g}, "
@@ -346,7 +384,7 @@ class RodProofs:
         flint = _flint()
         acb, arb = flint.acb, flint.arb
         delta = NOTCH_MAX
-        while delta >= NOTCH_MIN:
+        while delta >= PG_NOTCH_MIN:
             square = acb(arb(delta / 2, delta / 2), arb(0, delta))
             a, b, c = self._ball_coefficients(square)
             if not abs(a).lower() > 0:
@@ -359,13 +397,41 @@ class RodProofs:
                                    "fact 1 with β = b/a, γ = c/a enclosed on the square")
             delta /= 2
         raise NumericalFailure("the Volterra bound does not exclude a root next to ω̂ = 0 on "
-                               f"any square of half-width ≥ {NOTCH_MIN:g}")
+                               f"any square of half-width ≥ {PG_NOTCH_MIN:g}")
+
+    def axis_family(self, exact: bool):
+        """For rod-gravi where the near-zero family is too dense to wind past: the piece
+        iδ … i·top of the imaginary axis along which D is followed by
+        :func:`models.rods.family_axis.axis_turn` (``top`` where |β| = 20 y, above which
+        about 20 y/(2π) members are left to the winding); None where the winding passes
+        them all (fewer than :data:`MAX_FAMILY_MEMBERS`, or
+        :data:`MAX_FAMILY_MEMBERS_BALL` for ``exact``)."""
+        if self.kind != "gravi":
+            return None
+        delta = self.notch().delta
+        limit = MAX_FAMILY_MEMBERS_BALL if exact else MAX_FAMILY_MEMBERS
+        if self._members_passed(delta) <= limit:
+            return None
+        top = self._axis_top()
+        if not top > 2 * delta:
+            return None
+        from models.rods.family_axis import AxisPiece
+        return AxisPiece(self, delta, top)
+
+    def _axis_top(self) -> float:
+        ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g = self.params
+        y, K, tau1 = (float(v.mid()) for v in _groups(self.params))
+        # t √(t² + τ1²) = K/(20 y), solved for t
+        w = K / (20 * y)
+        return math.sqrt(0.5 * (math.sqrt(tau1 ** 4 + 4 * w * w) - tau1 * tau1))
 
     def ball_refusal(self) -> str | None:
         """Why the ball-arithmetic winding is not attempted at these parameters, or None."""
         if self.kind != "gravi":
             return None
         members = self._members_passed(self.notch().delta)
+        if self.axis_family(True) is not None:
+            members = self._members_passed(self._axis_top())
         if members > MAX_FAMILY_MEMBERS_BALL:
             return (f"about {members:.0f} members of the near-zero family lie between the proven "
                     f"notch and the flutter pair, more than the {MAX_FAMILY_MEMBERS_BALL} a ball "

@@ -559,10 +559,13 @@ _METHOD_37 = ("continuation.boundaries.scan.stability_boundary in (τg, ℓ/ℓc
               "of its own; an unstable member of the family found in its window decides a set at "
               "small τg without a count. What is proven: where the counts' evidence says so "
               "(models.rods.proofs; certified with --exact), no root lies in the square about ω̂ = 0 "
-              "left out of the contour (a Volterra bound on the reduced determinant) and none "
-              "beyond the radius (a ball enclosure of the Airy determinant), so the count is "
-              "complete; at small τg, where the family comes within ~1e-3 of ω̂ = 0, it is a "
-              "stated lower bound. The curves themselves are computed, not proven.")
+              "left out of the contour (Volterra and Liouville–Green bounds on the reduced "
+              "determinant) and none beyond the radius (a ball enclosure of the Airy determinant), "
+              "so the count is complete; at small τg the family's members between the notch and "
+              "the flutter pair (thousands at τg = 2 h) are counted by following D along the "
+              "imaginary axis in closed form (models.rods.family_axis); where the family grazes "
+              "the axis (ℓ = 6 cm at τg = 1 h, members within ~1e-14 of it) the count is a stated "
+              "lower bound. The curves themselves are computed, not proven.")
 
 
 @functools.lru_cache(maxsize=2)

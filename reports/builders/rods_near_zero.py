@@ -116,7 +116,9 @@ figure("rods_near_zero", "The rods' near-zero root family and its asymptotic law
        method=("Roots by continuation.roots.box.roots_in_box in models.rods.near_zero.family_window "
                "(its lower edge moved down to the floor given), each confirmed in mpmath; the law "
                "by models.rods.near_zero.gravi_family_law (an estimate, not a bound).  The family's "
-               "boundary and the true stability region are in Figs. 3.7a and 3.7c.  At these τg "
-               "(1-3 h) the proven root-free disc about ω̂ = 0 (models.rods.proofs) is smaller "
-               "than the family's reach: the counts here are lower bounds."),
+               "boundary and the true stability region are in Figs. 3.7a and 3.7c.  The roots "
+               "drawn are those of the window; the proven counts of the whole family (motility "
+               "check --exact: 288 unstable roots at τg = 2 h, 32 at 3 h for ℓ = 6 cm) follow D "
+               "along the imaginary axis (models.rods.family_axis); at 1 h the family grazes the "
+               "axis and the count is a stated lower bound."),
        chapter=3)(near_zero)

@@ -74,6 +74,18 @@ def test_volterra_bounds_hold_where_they_claim():
     assert claimed > 10 and tried > 60
 
 
+def _axis_crossing(args) -> float:
+    """t with |2γ(e^{−β} − 1 + β)/β³| = 2 at ω̂ = it (bisection in log t)."""
+    def size(t):
+        _, b, c, *_ = gravi.coefficients(1j * t, *args)
+        return abs(2 * c * (cmath.exp(-b) - 1 + b) / b ** 3)
+    lo, hi = 1e-8, 1e-2
+    for _ in range(100):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if size(mid) < 2 else (lo, mid)
+    return lo
+
+
 def test_half_disc_next_to_zero_holds_no_root():
     """The proven root-free half-disc about ω̂ = 0 of (3.35): |D − 1| stays below the bound at
     sampled points of it (ODE), and the bound fails when ρ is doubled past the family."""
@@ -86,9 +98,12 @@ def test_half_disc_next_to_zero_holds_no_root():
             w = r * cmath.exp(1j * phase)
             a, b, c, *_ = gravi.coefficients(w, *fn.args)
             assert abs(reduced_by_ode(b, c) - 1) <= bound
-    # at τg = 1 h the members of the family come within 1e-4 of ω̂ = 0: no such disc there
+    # at τg = 1 h the family crosses the axis where |γ e^{−β}/β³| ≈ 1 (|T(it)| = 2, solved
+    # here in double precision), at t ≈ 3.5e-5: the proven disc stays inside, within a factor 3
     small = RodGravi(tau_g=HOUR).characteristic().bind()
-    assert proofs.gravi_zero_free_radius(small.args) < 1e-5
+    crossing = _axis_crossing(small.args)
+    assert 3.4e-5 < crossing < 3.6e-5
+    assert crossing / 3 < proofs.gravi_zero_free_radius(small.args) < crossing
 
 
 @pytest.mark.parametrize("tau_g_h", [20.0, 30.0])
@@ -144,11 +159,14 @@ def test_family_count_at_six_hours_is_proven_and_matches_the_box_search():
 
 
 @pytest.mark.slow
-def test_too_many_family_members_is_a_stated_refusal():
+def test_a_family_grazing_the_axis_is_a_stated_refusal():
+    """τg = 1 h, ℓ = 6 cm: the family crosses the axis at ω̂ ≈ 3.5e-5 i at an angle ~1e-5,
+    its members there within ~1e-14 of it: the count is a lower bound that says why."""
     fn = RodGravi(tau_g=1 * HOUR).characteristic().bind()
     cert = certify(fn)
     assert not cert.proof and cert.evidence["count_is_lower_bound"]
-    assert "near-zero family" in cert.evidence["proof_not_reached"]
+    assert "crosses the imaginary axis at ω̂ ≈ i·3.5" in cert.evidence["proof_not_reached"]
+    assert "not decided" in cert.evidence["proof_not_reached"]
 
 
 @pytest.mark.parametrize("model, tau_g_h, ell_over_ell_c", [
@@ -167,15 +185,15 @@ def test_proven_count_matches_the_box_search_away_from_the_defaults(model, tau_g
     assert 2 * len(upper) + len(side) == cert.unstable_roots
 
 
-def test_one_hour_short_rod_count_is_complete_but_not_a_proof():
-    """τg = 1 h, ℓ/ℓc = 0.3: the notch (half-width ~0.004) and the radius are proven, so the
-    double-precision count is complete (the box search outside the notch finds the same 26
-    roots); the ball winding would pass ~100 members of the family and is declined, saying so."""
+def test_one_hour_short_rod_count_is_a_proof_and_matches_the_box_search():
+    """τg = 1 h, ℓ/ℓc = 0.3: notch and radius proven, the ~100 members of the family between
+    them followed along the axis piece by piece; the box search outside the notch finds the
+    same 26 roots."""
     from continuation.roots.box import roots_in_box
     fn = RodGravi(tau_g=HOUR, ell_over_ell_c=0.3).characteristic().bind()
     cert = certify(fn, exact=True)
-    assert not cert.proof and not cert.evidence["count_is_lower_bound"]
-    assert cert.evidence["not_proven"].startswith("ball winding not attempted")
+    assert cert.proof and not cert.evidence["count_is_lower_bound"]
+    assert "axis_family" in cert.evidence
     delta, radius = cert.evidence["notch"], cert.evidence["radius"]
     upper = [w for w in roots_in_box(fn, (0.0, radius, delta, radius)).omegas if w.real > 0]
     side = [w for w in roots_in_box(fn, (delta, radius, -delta, delta)).omegas if w.real > 0]
