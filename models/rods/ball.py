@@ -9,6 +9,7 @@ F(a, b, c) = (π/(2k)) {b Ψ(x1) + 2 a k Ψ'(x1)},  p = b/(2a), k³ = c/a, x1 = 
 from __future__ import annotations
 
 import cmath
+import functools
 import math
 
 
@@ -21,9 +22,14 @@ def _flint():
 
 
 def _alpha0_ball(flint):
+    return flint.arb(_alpha0_digits(), 1e-30)
+
+
+@functools.lru_cache(maxsize=1)
+def _alpha0_digits() -> str:
+    """α0 to 40 digits (its Bessel closed form, evaluated once)."""
     from models.rods.greenhill import alpha0_bessel
-    value = alpha0_bessel(40)
-    return flint.arb(str(value), 1e-30)
+    return str(alpha0_bessel(40))
 
 
 def _groups(flint, ell_over_ell_c, r, E, rho, g):

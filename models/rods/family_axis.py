@@ -165,17 +165,13 @@ def axis_turn(proofs, t_from: float, t_to: float) -> AxisTurn:
     total, segments = arb(0), 0
     for piece in found:
         if piece.kind == "between":
+            if _grazes(piece, K, tau1, gamma):
+                raise _undecided(piece, K, tau1, "estimated before winding")
             try:
                 change, detail = ball_arg_change([1j * piece.t_lo, 1j * piece.t_hi],
                                                  proofs.d_acb, per_edge=8)
             except NumericalFailure as why:
-                members = float(K.mid()) / (2 * math.pi * float(tau1.mid())) * (
-                    1 / piece.t_lo - 1 / piece.t_hi)
-                raise NumericalFailure(
-                    f"the near-zero family crosses the imaginary axis at ω̂ ≈ i·{piece.t_lo:.4g} "
-                    f"at a grazing angle: about {members:.0f} members lie there closer to the "
-                    "axis than the enclosures of D resolve, so their side of it (the count of "
-                    f"unstable roots) is not decided ({why})") from None
+                raise _undecided(piece, K, tau1, str(why)) from None
             total += change
             segments += int(detail["segments"])
             continue
@@ -185,6 +181,32 @@ def axis_turn(proofs, t_from: float, t_to: float) -> AxisTurn:
         else:
             total += _t_arg(proofs, piece.t_hi, d_hi) - _t_arg(proofs, piece.t_lo, d_lo)
     return AxisTurn(total, found, segments)
+
+
+def _undecided(piece: Piece, K, tau1, why: str) -> NumericalFailure:
+    members = float(K.mid()) / (2 * math.pi * float(tau1.mid())) * (1 / piece.t_lo - 1 / piece.t_hi)
+    return NumericalFailure(
+        f"the near-zero family crosses the imaginary axis at ω̂ ≈ i·{piece.t_lo:.4g} at a "
+        f"grazing angle: about {max(members, 1):.0f} members lie there closer to the axis than "
+        f"the enclosures of D resolve, so their side of it (the count of unstable roots) is not "
+        f"decided ({why})")
+
+
+def _grazes(piece: Piece, K, tau1, gamma) -> bool:
+    """Whether the members next to the crossing lie far closer to the axis than the
+    Liouville–Green enclosures resolve (a winding would bisect to its floor and fail).
+
+    Estimates, used only to refuse early: along the family Re ω̂ ≈ t² (3/K) log(t/t_c)
+    (from −Re β = log(|β|³/γ), Re β ≈ K Re(1/ω̂) − K(1 + τ1)/τ1²), so its members, Δt =
+    2π t² τ1/K apart, lie about (3t/K)Δt/2 from the axis at t_c; D there is resolved at a
+    distance ~ε t/|β|, ε the enclosure's relative error (a few γ/(Re β/2)³ at the crossing)."""
+    k, t1, g = float(K.mid()), float(tau1.mid()), float(abs(gamma).mid())
+    t = piece.t_lo
+    rho = k * (1 + t1) / (2 * t1 * t1)
+    size = k / (t * math.sqrt(t * t + t1 * t1))
+    typical = (3 * t / k) * (2 * math.pi * t * t * t1 / k) / 2
+    resolved = (0.6 * g / rho ** 3 + 3 * g / size) * t / size
+    return typical < resolved / 10
 
 
 def _t_arg(proofs, t: float, d):

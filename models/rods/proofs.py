@@ -63,6 +63,9 @@ from models.rods import ball, liouville_green
 Q_MAX = 1.25
 #: order of the Taylor form of D over a segment's box (:meth:`RodProofs.d_acb`)
 TAYLOR_ORDER = 12
+#: beyond this |β| the Taylor form of the Airy determinant is not tried (its enclosures are
+#: wider than the Liouville–Green ones at any precision)
+LARGE_BETA = 1e4
 #: the notch about ω̂ = 0 is at most this wide (the contour's default, the thesis' scale)
 NOTCH_MAX = 0.25
 #: the count is not attempted when more members of the near-zero family than this lie between
@@ -300,6 +303,10 @@ class RodProofs:
         known = enclosure(b / a, c / a)
         if known is not None:
             return known
+        if abs(b / a).lower() > LARGE_BETA:
+            # arb's bounds on Airy functions of argument ~β²/4 are wider than the Liouville–Green
+            # form here at any precision: bisect instead
+            return acb(arb("nan"), arb("nan"))
         old = flint.ctx.prec
         try:
             # the Airy products cancel (more so at large |β|): more bits before a bisection
