@@ -93,7 +93,10 @@ def test_axis_pieces_are_what_they_claim(bits, tau_g_h, ell_over_ell_c):
             assert float(abs(off).mid()) < 1, (piece, t)
 
 
-@pytest.mark.parametrize("tau_g_h, ell_over_ell_c, expected", [(3, 0.757, 32), (2, 0.757, 288)])
+@pytest.mark.parametrize("tau_g_h, ell_over_ell_c, expected", [
+    (3, 0.757, 32), (2, 0.757, 288),
+    # the direct winding passes ~1500 members in ~80000 segments (~40 s); the proof takes 0.4 s
+    pytest.param(1, 0.5, 1496, marks=pytest.mark.slow)])
 def test_counts_through_the_family_are_proofs_and_match_the_direct_winding(
         monkeypatch, tau_g_h, ell_over_ell_c, expected):
     """The proof (axis piece followed, the rest wound in ball arithmetic) gives the count that
