@@ -119,12 +119,12 @@ class _Fresh:
     """A bound function at τg (1 + k·1e-12) for the k-th call: the rod evaluators remember
     values by (ω, parameters), so every timed run counts a function not seen before."""
 
-    def __init__(self, name, tau_g_h):
-        self.name, self.tau_g_h, self.calls = name, tau_g_h, 0
+    def __init__(self, name, tau_g_h, ell=0.757):
+        self.name, self.tau_g_h, self.ell, self.calls = name, tau_g_h, ell, 0
 
     def __call__(self):
         self.calls += 1
-        return _at(self.name, self.tau_g_h * (1 + 1e-12 * self.calls))
+        return _at(self.name, self.tau_g_h * (1 + 1e-12 * self.calls), self.ell)
 
 
 def _proof_cases():
@@ -142,10 +142,40 @@ def _proof_cases():
                  lambda fresh=fresh: certify(fresh(), exact=True), summary=_cert_summary,
                  target=1.0, repeats=3),
         ]
+    cases += _family_cases()
     one_hour = _at("rod-gravi", 1.0)
     cases.append(Case("rod-gravi tau_g = 1 h (no proof reached)", "certify(exact=True), lower bound",
                       lambda: certify(one_hour, exact=True), summary=_cert_summary, target=5.0,
                       repeats=1))
+    return cases
+
+
+def _direct_winding(fn):
+    """The double-precision count that winds past every member of the near-zero family (the
+    route before the family was followed along the axis): the baseline."""
+    from models.rods import proofs
+    limit = proofs.MAX_FAMILY_MEMBERS
+    proofs.MAX_FAMILY_MEMBERS = 10 ** 6
+    try:
+        return certify(fn)
+    finally:
+        proofs.MAX_FAMILY_MEMBERS = limit
+
+
+def _family_cases():
+    cases = []
+    for tau_g_h, ell in ((2.0, 0.757), (1.0, 0.3)):
+        fresh = _Fresh("rod-gravi", tau_g_h, ell)
+        group = f"certified count rod-gravi tau_g = {tau_g_h:g} h, l/lc = {ell:g} (family followed)"
+        cases += [
+            Case(group, "direct double winding past every member", lambda f=fresh: _direct_winding(f()),
+                 baseline=True, summary=_cert_summary, repeats=3),
+            Case(group, "certify (double; axis piece proven)", lambda f=fresh: certify(f()),
+                 summary=_cert_summary, repeats=3),
+            Case(group, "certify(exact=True) (ball arithmetic: a proof)",
+                 lambda f=fresh: certify(f(), exact=True), summary=_cert_summary, target=5.0,
+                 repeats=3),
+        ]
     return cases
 
 
