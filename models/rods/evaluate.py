@@ -31,7 +31,8 @@ with double exponents first, then with the exponents in 40 digits (:func:`_expon
 then mpmath with precision raised by the measured cancellation (the same formulas in Arb
 balls where python-flint is installed: a hundred times faster, the ball radius saying when
 the precision suffices).  On arrays of ω (the contours of the certified counts) the same
-attempts run element by element in numpy (:mod:`models.rods.evaluate_many`).
+attempts run element by element in numpy (:mod:`models.rods.evaluate_many`), with the
+tolerance a winding needs (``WINDING_TOL``, see :meth:`AiryEvaluators.log_f_and_dlog_many`).
 
 At small τg and ℓ/ℓc the principal branch's products reach e^{20000} near ω = 0 and cancel
 to |F| ~ e^{3} (on the notched contours of τg = 15 min … 1 h, max log|F| is 9.5 … 63): the
@@ -58,12 +59,23 @@ AIRY_EPS = 4e-15
 #: the double result is trusted if its estimated error moves a Newton step by less than this
 #: (relative to 1 + |ω|) or is below this fraction of |F|
 CANCELLATION_TOL = 1e-10
+#: the array route (:meth:`AiryEvaluators.log_f_and_dlog_many`, the samples of the windings)
+#: trusts a double value whose estimated error is below this fraction of |F|: arg F is then
+#: off by at most ~1e-6 rad, where a winding needs each sample's phase to ≪ π/4 (see there)
+WINDING_TOL = 1e-6
 #: digits of the mpmath fallback
 FALLBACK_DPS = 20
 _MAX_EXP = 700.0
 #: relative error of the computed exponents ζ = (2/3) x^{3/2} per unit of |ζ| (a few ulp): a
 #: product's phase and size carry an error of EXPONENT_ULPS·|ζ| once the exponents are large
 EXPONENT_ULPS = 4.4e-16
+#: relative error of scipy's scaled Airy values per unit of |ζ| at their argument: AMOS's
+#: argument reduction leaves the scaled Bi off by ~1.5e-16·|ζ| (measured against 40-digit
+#: mpmath for |x| = 10 … 1e6 in every direction; 3e-9 at |ζ| = 2e7), three times that here.
+#: Below the scalar route's CANCELLATION_TOL it hardly matters; the array route, which
+#: accepts errors up to WINDING_TOL, counts it (else, at ω = 0.011i for τg = 1 h, a branch
+#: whose products e^{1.7e7} cancel to e^{-6} would pass with a value e^{1.7e7} off)
+AIRY_ZETA_ULPS = 4.4e-16
 #: above this |ζ0| + |ζ1| the exponents are evaluated in 40 digits (:func:`_exponents_mp`)
 EXACT_EXPONENTS_ABOVE = 50.0
 
@@ -136,7 +148,8 @@ def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = Tru
 
 
 def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: bool = True,
-                            branch: int = 0, exact_exponents: bool | None = None):
+                            branch: int = 0, exact_exponents: bool | None = None,
+                            value_ulps: float = 0.0):
     """F(a, b, c) = e^m × (mantissa), with the real exponent m kept apart.
 
     The same computation as :func:`airy_determinant` (the normalised left-hand side of (3.35)
@@ -150,6 +163,9 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     correction of x0 (:func:`_exponents_mp`, ~0.5 ms), ``None`` (default) in 40 digits only
     when |ζ0| + |ζ1| > ``EXACT_EXPONENTS_ABOVE``.  The model evaluators take ``False`` first
     and the exact exponents only where the double estimate fails their cancellation test.
+    ``value_ulps`` adds the Airy values' own error, ``value_ulps``·(|ζ0| + |ζ1|) relative
+    (AIRY_ZETA_ULPS: what the array route of the windings counts; 0 in the scalar route,
+    whose tolerance is tight enough for it not to matter).
 
     Returns
     -------
@@ -158,7 +174,7 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
         (partials ``None`` unless ``derivatives``); ``err`` is the rounding estimate on the same
         scale: AIRY_EPS per Airy value plus the rounding of the exponents −ζ0 + |Re ζ1| and
         |Re ζ0| − ζ1 (a few ulp of |ζ|, which matter once |ζ| is large), times the sizes of
-        the cancelling products.
+        the cancelling products (and ``value_ulps``·|ζ| per Airy value).
 
     Raises
     ------
@@ -214,6 +230,7 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
         rel, common_rel = 2 * AIRY_EPS, 0.0
     else:
         m, t1, t2, rel, common_rel = _exponents_double(x0, x1, k + d0, zeta0, zeta1)
+    rel += value_ulps * size
     # Ψ, Ψ' (= ∂Ψ/∂x1) with the common scale e^m removed
     u1 = ai0 * bi1 * t1
     u2 = bi0 * ai1 * t2
@@ -871,7 +888,17 @@ class AiryEvaluators:
         double exponents, then with 40-digit ones) run on arrays
         (:func:`models.rods.evaluate_many.scaled_many`), each on the elements that no earlier
         attempt passed; the rest go to the working-precision evaluator (NumericalFailure
-        where that fails too).  Same values, to rounding, at a fraction of the cost."""
+        where that fails too).
+
+        The array form serves the windings of the certified counts (through
+        :func:`continuation.certificates.argument.log_route`), which need arg F of each
+        sample to far less than the π/4 a segment may turn (and the errors of the samples
+        telescope along a closed contour): a double value passes when its estimated error is
+        below ``WINDING_TOL`` |F| (1e-6) rather than the scalar route's ``CANCELLATION_TOL``
+        (1e-10).  On the notched contours at τg = 1 h the estimates of the points in between
+        are 1e-10 … 5e-7 and their actual errors ~1e-13 (measured against 30 digits); sending
+        them to the working precision cost twenty times the rest of the winding.  Values
+        agree with the scalar route's to within that tolerance."""
         from models.rods.evaluate_many import branch_order, scaled_many
         z = np.asarray(omegas, dtype=complex)
         shape = z.shape
@@ -894,7 +921,7 @@ class AiryEvaluators:
             with np.errstate(all="ignore"):
                 size = np.abs(F)
                 value, slope = m + np.log(F), dF / F
-                good = ((F != 0) & (size > 0) & (err <= CANCELLATION_TOL * size)
+                good = ((F != 0) & (size > 0) & (err <= WINDING_TOL * size)
                         & np.isfinite(value) & np.isfinite(slope))
             log_F[pending[good]] = value[good]
             dlog[pending[good]] = slope[good]

@@ -114,7 +114,9 @@ def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False):
     """(m, F, dF, err) per element: :func:`models.rods.evaluate.airy_determinant_scaled` on
     the cube-root ``branch`` (an array of 0, 1, 2) with double exponents (``exact=False``) or
     40-digit ones, and dF = F_a a' + F_b b' + F_c c' from the partials (a', b', c' the
-    ω-derivatives of the coefficients).
+    ω-derivatives of the coefficients).  ``err`` also counts the Airy values' own error,
+    AIRY_ZETA_ULPS·(|ζ0| + |ζ1|) relative (which the scalar route leaves out: there the
+    tolerance is 1e4 times tighter).
 
     Elements with a = 0 or c = 0 (where the scalar route raises) come out as NaN, like any
     element whose arithmetic overflowed: the caller hands those to the scalar route.  The
@@ -150,6 +152,9 @@ def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False):
             m, t1, t2, rel, common_rel = _exponents_exact(x0, x1)
         else:
             m, t1, t2, rel, common_rel = _exponents_double(x0, x1, k + d0, zeta0, zeta1)
+        # the Airy values' own rounding, which grows with |ζ| (AIRY_ZETA_ULPS; the windings
+        # accept estimates up to WINDING_TOL, where leaving it out would pass garbage)
+        rel = rel + scalar.AIRY_ZETA_ULPS * (np.abs(zeta0) + np.abs(zeta1))
         u1 = ai0 * bi1 * t1
         u2 = bi0 * ai1 * t2
         v1 = ai0 * bip1 * t1

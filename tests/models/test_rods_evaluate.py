@@ -341,9 +341,29 @@ def test_array_route_equals_the_scalar_route_on_the_notched_contour(model, value
             assert abs(cmath.phase(cmath.exp(1j * (log_F.imag - exact.imag)))) < 1e-8
 
 
-def test_array_route_sends_only_the_unresolved_points_to_working_precision(monkeypatch):
-    """At τg = 1 h, ℓ/ℓc = 0.6 some contour points fail every double attempt; exactly those
-    take the working-precision route, the others none."""
+def _best_estimate(fn, w):
+    """The smallest estimated relative error of F over the double attempts of the scalar
+    route (every branch, double and 40-digit exponents) with the Airy values' own error
+    counted as the array route counts it, at one ω."""
+    a, b, c, *_ = fn.equation.f.evaluators.coeff(w, *fn.args)
+    best = math.inf
+    for exact, branch in evaluate._attempts(a, b, c):
+        m, F, *_, err = evaluate.airy_determinant_scaled(a, b, c, branch=branch,
+                                                         exact_exponents=exact,
+                                                         value_ulps=evaluate.AIRY_ZETA_ULPS)
+        if F != 0:
+            best = min(best, err / abs(F))
+    return best
+
+
+@pytest.mark.parametrize("tolerance", [None, evaluate.CANCELLATION_TOL])
+def test_array_route_sends_only_the_unresolved_points_to_working_precision(monkeypatch, tolerance):
+    """At τg = 1 h, ℓ/ℓc = 0.6 some contour points fail the double attempts; exactly those
+    whose every attempt estimates an error above the array route's tolerance (WINDING_TOL, or
+    the scalar route's CANCELLATION_TOL when set to it) take the working-precision route,
+    the others none."""
+    if tolerance is not None:
+        monkeypatch.setattr(evaluate, "WINDING_TOL", tolerance)
     fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
     ev = fn.equation.f.evaluators
     z = _contour_points(fn)
@@ -352,10 +372,67 @@ def test_array_route_sends_only_the_unresolved_points_to_working_precision(monke
     monkeypatch.setattr(type(ev), "_log_mp", lambda self, w, p: sent.append(w) or original(self, w, p))
     ev.cache_clear()
     fn.equation.log_f.many(z, *fn.args)
-    assert sent
-    unresolved = [w for w in z.tolist() if ev._scaled(w, fn.args, strict=True) is None]
+    unresolved = [w for w in z.tolist() if _best_estimate(fn, w) > evaluate.WINDING_TOL]
     assert sorted(sent, key=lambda w: (w.real, w.imag)) == \
         sorted(unresolved, key=lambda w: (w.real, w.imag))
+    assert sent
+
+
+@pytest.mark.parametrize("values", [{"tau_g": 3600.0, "ell_over_ell_c": 0.6},
+                                    {"tau_g": 3600.0, "ell_over_ell_c": 0.3}])
+def test_array_route_in_double_where_the_scalar_route_is_stricter_is_accurate(values):
+    """Points whose estimated error lies between CANCELLATION_TOL and WINDING_TOL (the array
+    route takes them in double, the scalar route in working precision) exist on the
+    contours at τg = 1 h (the notched one, and the proven notch's smaller one at ℓ/ℓc = 0.3),
+    and there log F agrees with 30-digit mpmath to WINDING_TOL (modulus and phase) and
+    F'/F to 1e-4 relative (what the sampled Lipschitz test uses, with a factor 4 margin)."""
+    fn = RodGravi().characteristic().bind(values)
+    z = np.concatenate([_contour_points(fn), 1j * np.linspace(0.011, 0.049, 40)])
+    between = [w for w in z.tolist()
+               if evaluate.CANCELLATION_TOL < _best_estimate(fn, w) <= evaluate.WINDING_TOL]
+    assert len(between) >= 20
+    sample = np.array(between[::max(1, len(between) // 25)])
+    logs, slopes = fn.equation.log_f.many(sample, *fn.args)
+    with mpmath.workdps(30):
+        for w, log_F, dlog in zip(sample.tolist(), logs.tolist(), slopes.tolist()):
+            F = fn.f_mp(w)
+            exact, exact_dlog = complex(mpmath.log(F)), complex(fn.df_mp(w) / F)
+            assert abs(log_F.real - exact.real) <= evaluate.WINDING_TOL
+            assert abs(cmath.phase(cmath.exp(1j * (log_F.imag - exact.imag)))) <= evaluate.WINDING_TOL
+            assert abs(dlog - exact_dlog) <= 1e-4 * abs(exact_dlog)
+
+
+def test_array_route_counts_the_airy_values_own_error():
+    """Regression: at τg = 1 h, ℓ/ℓc = 0.6, ω = 0.011i (on the proven notch's contour) cube-root
+    branch 1 has products ~e^{1.7e7} that cancel to |F| ~ e^{-6}; scipy's scaled Bi there is
+    off by ~3e-9 relative (AMOS's argument reduction, ~1.5e-16·|ζ|), which an estimate with
+    AIRY_EPS per value put at 9e-7 relative: below WINDING_TOL, and log F came out as 1.7e7
+    instead of −5.94.  With the values' error counted the branch is refused."""
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    w = 0.011j
+    logs, _ = fn.equation.log_f.many(np.array([w]), *fn.args)
+    with mpmath.workdps(30):
+        exact = complex(mpmath.log(fn.f_mp(w)))
+    assert abs(exact.real + 5.9434) < 1e-3
+    assert abs(logs[0].real - exact.real) <= evaluate.WINDING_TOL
+    assert abs(cmath.phase(cmath.exp(1j * (logs[0].imag - exact.imag)))) <= evaluate.WINDING_TOL
+
+
+def test_winding_counts_do_not_depend_on_the_array_tolerance(monkeypatch):
+    """The notched count at τg = 1 h, ℓ/ℓc = 0.6 with the array route at WINDING_TOL equals
+    the count with every point above CANCELLATION_TOL taken in working precision."""
+    from continuation.certificates.argument import log_route, winding_number
+    from continuation.certificates.certify import notched_contour
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    contour = notched_contour(fn.unstable_radius(), 0.25)
+    ev = fn.equation.f.evaluators
+    ev.cache_clear()
+    loose = winding_number(None, contour, **log_route(fn))
+    monkeypatch.setattr(evaluate, "WINDING_TOL", evaluate.CANCELLATION_TOL)
+    ev.cache_clear()
+    strict = winding_number(None, contour, **log_route(fn))
+    assert loose.count == strict.count
+    assert abs(loose.raw - strict.raw) < 1e-9
 
 
 def test_array_route_refuses_where_the_scalar_route_does():
