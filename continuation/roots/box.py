@@ -200,16 +200,91 @@ class _Counter:
 
     def phase(self, a: complex, b: complex) -> float:
         """Continuous change of arg Δ from a to b along the straight segment."""
+        return self.path(a, b).total
+
+    def path(self, a: complex, b: complex) -> "_Edge":
+        """The accepted partition of the segment from a to b, as an :class:`_Edge`."""
         n = self.samples
         points = [a + (b - a) * (k / n) for k in range(n + 1)]
         try:
-            return refine(points, self.test, min_step=self.min_segment, max_rounds=200).total
+            part = refine(points, self.test, min_step=self.min_segment, max_rounds=200)
         except Unresolved as why:
             raise _EdgeHit(why.z) from None
+        return _Edge.from_partition(a, b, part, self.reusable)
+
+    @property
+    def reusable(self) -> bool:
+        """Can the part of an accepted segment be followed without refining it again?  Yes
+        for the log-linear test (see :class:`_Edge`), not for the phase test alone."""
+        return isinstance(self.test, LogLinearTest)
+
+
+class _Edge:
+    """A box edge from ``start`` to ``end`` with its accepted partition: the pieces
+    ``(u, sample at u, v, sample at v, change of arg, c)`` in order, c the log-linear
+    parameter that accepted the segment the piece belongs to.
+
+    A segment [z1, z2] accepted by :class:`~continuation.roots.winding.LogLinearTest` has
+    g(z) = Δ(z) e^{−c(z − z1)} inside a disc about g(z1) that does not contain 0, all along
+    it.  So for any u, w on it the change of arg Δ from u to w is
+    Im c(w − u) + Arg(g(w)/g(u)) (principal: both values lie in that disc), known from Δ(w)
+    alone: a split of the box through the segment needs one evaluation at the split point
+    instead of a new refinement of both halves of the edge.  (``pieces`` is None for a test
+    without that guarantee; the halves are then refined again.)
+    """
+
+    __slots__ = ("start", "end", "pieces", "total")
+
+    def __init__(self, start: complex, end: complex, pieces, total: float):
+        self.start, self.end, self.pieces, self.total = start, end, pieces, total
+
+    @classmethod
+    def from_partition(cls, start, end, part, reusable: bool) -> "_Edge":
+        if not reusable:
+            return cls(start, end, None, part.total)
+        z, values, darg = part.points, part.samples, part.darg
+        pieces = [(z[i], values[i], z[i + 1], values[i + 1], darg[i],
+                   0.5 * (values[i][1] + values[i + 1][1])) for i in range(len(darg))]
+        return cls(start, end, pieces, part.total)
+
+    def __neg__(self) -> "_Edge":
+        pieces = None if self.pieces is None else \
+            [(v, sv, u, su, -d, c) for u, su, v, sv, d, c in reversed(self.pieces)]
+        return _Edge(self.end, self.start, pieces, -self.total)
+
+    def split(self, counter: "_Counter", w: complex) -> tuple["_Edge", "_Edge"]:
+        """The edge cut at ``w`` (a point on it) into [start, w] and [w, end]."""
+        if self.pieces is None:
+            return counter.path(self.start, w), counter.path(w, self.end)
+        direction = self.end - self.start
+        position = ((w - self.start) / direction).real
+        pieces = self.pieces
+        i = 0
+        while i < len(pieces) - 1 and ((pieces[i][2] - self.start) / direction).real <= position:
+            i += 1
+        u, su, v, sv, d, c = pieces[i]
+        if w == u or w == v:
+            cut = i if w == u else i + 1
+            first, second = pieces[:cut], pieces[cut:]
+        else:
+            sw = counter.evaluate(w)
+            predicted = (c * (w - u)).imag
+            # Arg(g(w)/g(u)) with g = Δ e^{−cz}: principal (see the class docstring)
+            turn = _principal(cmath.phase(sw[0] / su[0]) - predicted)
+            d_uw = predicted + turn
+            first = pieces[:i] + [(u, su, w, sw, d_uw, c)]
+            second = [(w, sw, v, sv, d - d_uw, c)] + pieces[i + 1:]
+        return (_Edge(self.start, w, first, math.fsum(p[4] for p in first)),
+                _Edge(w, self.end, second, math.fsum(p[4] for p in second)))
+
+
+def _principal(angle: float) -> float:
+    """``angle`` reduced to (−π, π]."""
+    return angle - 2 * math.pi * math.ceil((angle - math.pi) / (2 * math.pi))
 
 
 def _winding(phases) -> int:
-    total = sum(phases) / (2 * math.pi)
+    total = sum(p.total if isinstance(p, _Edge) else p for p in phases) / (2 * math.pi)
     n = round(total)
     if abs(total - n) > 0.05:
         raise NumericalFailure(f"argument principle: winding number {total:.4f} is not an integer; "
@@ -218,30 +293,33 @@ def _winding(phases) -> int:
 
 
 def _box_edges(counter: _Counter, box):
+    """The four edges of ``box`` (bottom, right, top, left: counter-clockwise) as
+    :class:`_Edge` objects."""
     re0, re1, im0, im1 = box
     c00, c10, c11, c01 = complex(re0, im0), complex(re1, im0), complex(re1, im1), complex(re0, im1)
-    return [counter.phase(c00, c10), counter.phase(c10, c11), counter.phase(c11, c01),
-            counter.phase(c01, c00)]
+    return [counter.path(c00, c10), counter.path(c10, c11), counter.path(c11, c01),
+            counter.path(c01, c00)]
 
 
 def _split(counter: _Counter, box, edges, vertical: bool, fraction: float):
-    """Split ``box`` at ``fraction`` along Re (vertical line) or Im; reuse parent edge phases."""
+    """Split ``box`` at ``fraction`` along Re (vertical line) or Im: the parent's edges are
+    cut at the line (one evaluation each, :meth:`_Edge.split`), the line itself refined."""
     re0, re1, im0, im1 = box
     bottom, right, top, left = edges
     if vertical:
         s = re0 + fraction * (re1 - re0)
-        bottom_left = counter.phase(complex(re0, im0), complex(s, im0))
-        top_right = counter.phase(complex(re1, im1), complex(s, im1))
-        line = counter.phase(complex(s, im0), complex(s, im1))
-        first = ((re0, s, im0, im1), [bottom_left, line, top - top_right, left])
-        second = ((s, re1, im0, im1), [bottom - bottom_left, right, top_right, -line])
+        bottom_left, bottom_right = bottom.split(counter, complex(s, im0))
+        top_right, top_left = top.split(counter, complex(s, im1))
+        line = counter.path(complex(s, im0), complex(s, im1))
+        first = ((re0, s, im0, im1), [bottom_left, line, top_left, left])
+        second = ((s, re1, im0, im1), [bottom_right, right, top_right, -line])
     else:
         s = im0 + fraction * (im1 - im0)
-        right_low = counter.phase(complex(re1, im0), complex(re1, s))
-        left_high = counter.phase(complex(re0, im1), complex(re0, s))
-        line = counter.phase(complex(re1, s), complex(re0, s))
-        first = ((re0, re1, im0, s), [bottom, right_low, line, left - left_high])
-        second = ((re0, re1, s, im1), [-line, right - right_low, top, left_high])
+        right_low, right_high = right.split(counter, complex(re1, s))
+        left_high, left_low = left.split(counter, complex(re0, s))
+        line = counter.path(complex(re1, s), complex(re0, s))
+        first = ((re0, re1, im0, s), [bottom, right_low, line, left_low])
+        second = ((re0, re1, s, im1), [-line, right_high, top, left_high])
     return first, second
 
 

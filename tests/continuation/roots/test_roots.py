@@ -147,3 +147,56 @@ def test_bad_box():
 def test_evaluation_budget_raises_numerical_failure():
     with pytest.raises(NumericalFailure, match="max_evaluations=100"):
         roots_in_box(qpmr_equation().bind(), (-6.0, 1.0, 0.0, 60.0), RootOptions(max_evaluations=100))
+
+
+@pytest.mark.parametrize("segment_test", ["log-linear", "phase"])
+def test_split_edges_follow_the_parent_partition(segment_test):
+    """A split of a box cuts its edges at the split line: with the log-linear test the halves'
+    changes of arg come from the parent edge's accepted partition and one evaluation at the
+    cut (:class:`continuation.roots.box._Edge`), with the phase test by refining the halves
+    again.  Either way each half's change of arg is that of a fresh refinement of the half
+    (to rounding), on an edge passing 0.01 from the zero s = W_0(-1) of the QPmR example."""
+    from continuation.roots import box as box_module
+    fn = qpmr_equation().bind()
+    root = complex(mpmath.lambertw(-1, 0))
+    options = RootOptions(segment_test=segment_test)
+    counter = box_module._Counter(fn.f, fn.df, options, 10.0)
+    a, b = complex(-2.0, root.imag + 0.01), complex(1.0, root.imag + 0.01)
+    edge = counter.path(a, b)
+    for fraction in (0.137, 0.5 - 0.0731, 0.5 + 0.0137, 0.91):
+        w = a + fraction * (b - a)
+        first, second = edge.split(counter, w)
+        fresh = (counter.phase(a, w), counter.phase(w, b))
+        assert abs(first.total - fresh[0]) < 1e-12 and abs(second.total - fresh[1]) < 1e-12
+        assert abs(first.total + second.total - edge.total) < 1e-12
+        # a piece of a piece: the halves split again
+        for half, (start, end) in ((first, (a, w)), (second, (w, b))):
+            v = start + 0.3 * (end - start)
+            left, right = half.split(counter, v)
+            assert abs(left.total - counter.phase(start, v)) < 1e-12
+            assert abs((-right).total - counter.phase(end, v)) < 1e-12
+
+
+def test_roots_of_a_dense_cluster_with_reused_edges(monkeypatch):
+    """Δ = ω − a e^{−ω} with a = 50 has its zeros W_k(a) along a curve: the box search
+    (edges cut at each split, not refined again) finds each of them once, as Lambert W gives
+    them, and evaluates Δ fewer times than refining every half edge again, which finds the
+    same zeros."""
+    from scipy.special import lambertw
+    a = 50.0
+    eq = from_callables(lambda w: w - a * cmath.exp(-w), lambda w: 1 + a * cmath.exp(-w),
+                        name="w - a e^-w", f_mp=lambda w: w - a * mpmath.exp(-w),
+                        df_mp=lambda w: 1 + a * mpmath.exp(-w))
+    box = (-4.0, 4.0, 0.5, 120.0)
+    found = roots_in_box(eq.bind(), box)
+    reference = [complex(lambertw(a, k)) for k in range(0, 40)]
+    reference = [z for z in reference if box[0] <= z.real <= box[1] and box[2] <= z.imag <= box[3]]
+    assert len(reference) >= 15 and found.count == len(found) == len(reference)
+    for z in reference:
+        assert min(abs(r.omega - z) for r in found) < 1e-12 * abs(z)
+    from continuation.roots import box as box_module
+    monkeypatch.setattr(box_module._Counter, "reusable", property(lambda self: False))
+    again = roots_in_box(eq.bind(), box)
+    assert again.count == found.count
+    assert max(abs(r.omega - q.omega) for r, q in zip(found, again)) < 1e-13 * 120
+    assert found.evaluations < 0.8 * again.evaluations
