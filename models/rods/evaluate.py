@@ -688,6 +688,13 @@ def robust_partials(a: complex, b: complex, c: complex):
     return best[1:]
 
 
+@functools.lru_cache(maxsize=64)
+def _mp_params(params: tuple) -> tuple:
+    """The float parameters as mpmath numbers (exact: a double fits any precision of 53 bits
+    or more, FALLBACK_DPS among them), converted once per parameter point."""
+    return tuple(mpmath.mpf(v) for v in params)
+
+
 def _times_exp(value: complex, m: float) -> complex:
     """value · e^m for m beyond exp's range but a representable product."""
     return cmath.exp(m + cmath.log(value)) if value != 0 else 0j
@@ -837,12 +844,15 @@ class AiryEvaluators:
             raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
         return log_F, dlog
 
-    def _log_mp(self, omega: complex, params: tuple) -> tuple[complex, complex]:
+    def _log_mp(self, omega: complex, params: tuple, branch: int | None = None
+                ) -> tuple[complex, complex]:
         """(log F, F'/F) from the working-precision evaluator at FALLBACK_DPS digits (in Arb
-        balls throughout where python-flint is installed, :meth:`_log_ball`)."""
+        balls throughout where python-flint is installed, :meth:`_log_ball`, on the cube-root
+        ``branch`` when given: any branch gives F to the precision asked for, the least
+        cancelling one at the least cost)."""
         flint = _flint()
         if flint is not None:
-            return self._log_ball(flint, omega, params)
+            return self._log_ball(flint, omega, params, branch)
         with mpmath.workdps(FALLBACK_DPS):
             F_mp, dF_mp = self.f_and_df_mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in params])
             if F_mp == 0:
@@ -853,15 +863,18 @@ class AiryEvaluators:
             raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
         return log_F, dlog
 
-    def _log_ball(self, flint, omega: complex, params: tuple) -> tuple[complex, complex]:
+    def _log_ball(self, flint, omega: complex, params: tuple, branch: int | None = None
+                  ) -> tuple[complex, complex]:
         """:meth:`_log_mp` with F, its partials, dF/dω, log F and F'/F all in ``acb`` (F good
-        to the FALLBACK_DPS digits, as there; only the coefficients come from mpmath)."""
+        to the FALLBACK_DPS digits, as there; only the coefficients come from mpmath).
+        ``branch`` None: the least cancelling one, chosen in ``acb`` (the array route passes
+        the one its double exponents chose, which saves that choice)."""
         saved = flint.ctx.prec
         try:
             with mpmath.workdps(FALLBACK_DPS):
-                a, b, c, da, db, dc = self.coeff_mp(mpmath.mpc(omega),
-                                                    *[mpmath.mpf(v) for v in params])
-                branch = _least_cancelling_branch_acb(flint, a, b, c)
+                a, b, c, da, db, dc = self.coeff_mp(mpmath.mpc(omega), *_mp_params(params))
+                if branch is None:
+                    branch = _least_cancelling_branch_acb(flint, a, b, c)
                 (F, Fa, Fb, Fc), self._extra_bits = _airy_determinant_balls(
                     flint, a, b, c, True, 8, branch, min(self._extra_bits, 256), mpmath.mp.prec)
                 acb = flint.acb
@@ -928,7 +941,7 @@ class AiryEvaluators:
             odd = np.concatenate([odd, pending[~ok]])
             pending = pending[~good & ok]
         for i in pending.tolist():
-            log_F[i], dlog[i] = self._log_mp(complex(z[i]), params)
+            log_F[i], dlog[i] = self._log_mp(complex(z[i]), params, int(order[0, i]))
         for i in sorted(odd.tolist()):
             log_F[i], dlog[i] = self.log_f_and_dlog(complex(z[i]), *params)
         return log_F.reshape(shape), dlog.reshape(shape)

@@ -369,7 +369,8 @@ def test_array_route_sends_only_the_unresolved_points_to_working_precision(monke
     z = _contour_points(fn)
     sent = []
     original = type(ev)._log_mp
-    monkeypatch.setattr(type(ev), "_log_mp", lambda self, w, p: sent.append(w) or original(self, w, p))
+    monkeypatch.setattr(type(ev), "_log_mp",
+                        lambda self, w, p, *branch: sent.append(w) or original(self, w, p, *branch))
     ev.cache_clear()
     fn.equation.log_f.many(z, *fn.args)
     unresolved = [w for w in z.tolist() if _best_estimate(fn, w) > evaluate.WINDING_TOL]
@@ -495,3 +496,20 @@ def test_overflowing_exponents_are_a_numerical_failure():
         fn.f(far)
     with pytest.raises(NumericalFailure):
         fn.equation.log_f.many(np.array([0.5j, far]), *fn.args)
+
+
+def test_log_in_balls_on_the_branch_the_double_exponents_choose():
+    """The working-precision log F and F'/F on the cube-root branch that the array route's
+    double exponents put first (what it passes on) equal those on the branch chosen in
+    ``acb``, at points of the contours at τg = 1 h where the double route fails."""
+    from models.rods.evaluate_many import branch_order
+    flint = pytest.importorskip("flint")
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    ev = fn.equation.f.evaluators
+    points = np.array([0.26j, 0.05 + 0.25j, 0.25 + 0.1j, 0.031j, 0.012j, -0.45j])
+    order = branch_order(*ev._coefficients_many(points, fn.args)[:3])
+    for omega, branch in zip(points.tolist(), order[0].tolist()):
+        ref = ev._log_ball(flint, omega, fn.args)
+        value = ev._log_ball(flint, omega, fn.args, branch)
+        assert abs(cmath.exp(value[0] - ref[0]) - 1) <= 1e-15
+        assert abs(value[1] - ref[1]) <= 1e-14 * abs(ref[1])
