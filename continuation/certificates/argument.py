@@ -128,7 +128,9 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
         test = LogLipschitzTest(_vectorised(log_f),
                                 dlog_f=_vectorised(dlog_f) if dlog_f is not None else None,
                                 lipschitz=lipschitz, what=f"log|{what}|",
-                                log_f_and_dlog=log_f_and_dlog)
+                                log_f_and_dlog=log_f_and_dlog,
+                                mirror=log_f_and_dlog is not None
+                                and _conjugate_symmetric(log_f_and_dlog))
     elif f is None:
         raise ValueError("f: give the characteristic function (or log_f for logarithmic mode)")
     else:
@@ -147,6 +149,30 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
     min_log = float(np.min(logs.real))
     min_abs = math.exp(min_log) if min_log < 709.7 else math.inf   # beyond double range
     return Winding(count, raw, points, values, min_abs, lipschitz is not None, logs)
+
+
+#: points at which :func:`_conjugate_symmetric` compares Δ(ω̄) with conj Δ(ω)
+_SYMMETRY_PROBES = np.array([0.137 + 0.291j, 0.311 + 0.173j])
+
+
+def _conjugate_symmetric(log_f_and_dlog: Callable) -> bool:
+    """Does log Δ(ω̄) = conj log Δ(ω) (mod 2πi) and Δ'/Δ(ω̄) = conj Δ'/Δ(ω) hold, as for real
+    coefficients?  Checked at two points off the axes, to 1e-9: a function with complex
+    coefficients misses it by O(1) there.  Then a winding evaluates only one half of a
+    contour symmetric about the real axis (:class:`LogLipschitzTest` with ``mirror``); False
+    where the probes cannot be evaluated."""
+    z = np.concatenate([_SYMMETRY_PROBES, _SYMMETRY_PROBES.conj()])
+    try:
+        logs, slopes = log_f_and_dlog(z)
+    except ArithmeticError:     # NumericalFailure, OverflowError, ...
+        return False
+    logs, slopes = np.asarray(logs, dtype=complex), np.asarray(slopes, dtype=complex)
+    if not (np.all(np.isfinite(logs)) and np.all(np.isfinite(slopes))):
+        return False
+    up, down = logs[:2], logs[2:]
+    same_log = np.abs(np.expm1(down - up.conj())) <= 1e-9
+    same_slope = np.abs(slopes[2:] - slopes[:2].conj()) <= 1e-9 * np.abs(slopes[:2])
+    return bool(np.all(same_log) and np.all(same_slope))
 
 
 def _refine(z, test, max_points: int = 200_000):

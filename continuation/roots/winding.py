@@ -210,8 +210,12 @@ def partition(vertices, per_edge: int) -> np.ndarray:
     vertices = np.asarray(vertices, dtype=complex)
     if per_edge < 1:
         raise ValueError(f"per_edge must be >= 1; got {per_edge}")
-    pieces = [a + (b - a) * np.linspace(0.0, 1.0, per_edge, endpoint=False)
-              for a, b in zip(vertices[:-1], vertices[1:])]
+    # a (1 − t) + b t: an edge and its mirror image in the real axis, traversed the other way,
+    # get exactly conjugate points when t and 1 − t are exact (per_edge a power of two), so
+    # that a winding of a function with Δ(ω̄) = conj Δ(ω) evaluates one half of a
+    # symmetric contour only (:class:`LogLipschitzTest`)
+    t = np.arange(per_edge) / per_edge
+    pieces = [a * (1.0 - t) + b * t for a, b in zip(vertices[:-1], vertices[1:])]
     return np.concatenate(pieces + [vertices[-1:]])
 
 
@@ -386,23 +390,49 @@ class LogLipschitzTest:
     ``log_f`` and ``dlog_f`` stay its scalar forms, taken for a batch the array form raises
     an ArithmeticError on.
     Either way the middle of a judged segment is remembered, so bisecting the segment there
-    does not evaluate it again."""
+    does not evaluate it again.
+
+    ``mirror``: Δ(ω̄) = conj Δ(ω) (real coefficients).  A point below the real axis is then
+    not evaluated: its values are the conjugates of those at its mirror image, evaluated
+    instead (once, for both), which halves the work on a contour symmetric about the real
+    axis (log Δ's imaginary part is then another branch there, which the changes of argument,
+    taken mod 2π, do not see)."""
 
     def __init__(self, log_f: Callable, *, dlog_f: Callable | None = None,
                  lipschitz: Callable | None = None, what: str = "log|Δ|",
-                 log_f_and_dlog: Callable | None = None):
+                 log_f_and_dlog: Callable | None = None, mirror: bool = False):
         if log_f_and_dlog is not None and dlog_f is None:
             raise ValueError("dlog_f: give the scalar form of Δ'/Δ with log_f_and_dlog")
         self.log_f, self.dlog_f, self.lipschitz, self.what = log_f, dlog_f, lipschitz, what
         self.pair = log_f_and_dlog
+        self.mirror = bool(mirror)
         #: ω -> log Δ(ω) of the points sampled so far, and ω -> Δ'/Δ where known
         self._logs: dict = {}
         self._dlogs: dict = {}
 
     def sample(self, z):
         logs = self._logs
-        fresh = [w for w in dict.fromkeys(z if isinstance(z, list) else z.tolist())
-                 if w not in logs]
+        asked = z if isinstance(z, list) else z.tolist()
+        if self.mirror:
+            self._evaluate([w if w.imag >= 0 else w.conjugate() for w in asked])
+            self._conjugates(asked)
+        else:
+            self._evaluate(asked)
+        return [logs[w] for w in asked]
+
+    def _conjugates(self, points: list) -> None:
+        """Values below the real axis from those at the mirror images (``mirror``)."""
+        logs, dlogs = self._logs, self._dlogs
+        for w in points:
+            if w.imag < 0 and w not in logs:
+                up = w.conjugate()
+                logs[w] = logs[up].conjugate()
+                if up in dlogs:
+                    dlogs[w] = dlogs[up].conjugate()
+
+    def _evaluate(self, wanted: list) -> None:
+        logs = self._logs
+        fresh = [w for w in dict.fromkeys(wanted) if w not in logs]
         if fresh:
             points = np.array(fresh, dtype=complex)
             try:
@@ -418,13 +448,16 @@ class LogLipschitzTest:
                 if self.pair is not None:
                     self._dlogs.update(zip(fresh, self.dlog_f(points).tolist()))
             logs.update(zip(fresh, _finite(values, points, self.what)))
-        return [logs[w] for w in (z if isinstance(z, list) else z.tolist())]
 
     def _dlog(self, z: np.ndarray) -> np.ndarray:
         """Δ'/Δ at the points ``z`` (kept from the samples with ``log_f_and_dlog``)."""
         if self.pair is not None:
             dlogs = self._dlogs
             return np.array([dlogs[w] for w in z.tolist()], dtype=complex)
+        if self.mirror:
+            up = np.where(z.imag < 0, z.conj(), z)
+            values = self.dlog_f(up)
+            return np.where(z.imag < 0, values.conj(), values)
         return self.dlog_f(z)
 
     def size(self, samples):
