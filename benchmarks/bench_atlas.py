@@ -14,8 +14,12 @@ child process with the revision first on ``sys.path``) and the current code the 
 serial and with 2 processes, interleaved; the summary of each gives the rows' digest, so
 that two revisions that differ in a row show it.
 
-Run: ``.venv/bin/python benchmarks/bench_atlas.py`` (one timed run per case, no warm-up run:
-the cases are long) — or through the harness (one warm-up run first, so twice as long).
+Every case is one timed run without a warm-up (they are long; the revision cases start a
+fresh process anyway), and the in-process cases start cold (:func:`cold`: the evaluators'
+remembered values of an earlier case are forgotten, else a second sweep of the same grid, and
+the workers forked after it, would read them back).
+
+Run: ``.venv/bin/python benchmarks/bench_atlas.py`` — or through the harness.
 """
 from __future__ import annotations
 
@@ -55,8 +59,20 @@ def points(n: int):
     return grid(tau_g=(3600.0, 180000.0, n), ell_over_ell_c=(0.3, 0.97, n))
 
 
+def cold() -> None:
+    """Forget the values the model's evaluators remember (scalar, mpmath and log caches), so
+    that a run after another in the same process (and the workers forked from it) computes
+    every point afresh instead of reading the earlier run's values back."""
+    from continuation.cli.atlas import _equation_for
+    _, equation = _equation_for("rod-gravi", ())
+    clear = getattr(equation.log_f, "cache_clear", None)
+    if clear is not None:
+        clear()
+
+
 def run(n: int, executor: str):
     def call():
+        cold()
         return sweep(points(n), ANALYSIS, executor=executor, max_workers=2, on_failure="record",
                      out=out_dir() / f"atlas-{n}-{executor}.jsonl", resume=False, progress=False)
     return call
@@ -129,7 +145,7 @@ def _revision_cases():
                               f"{label}, {executor}" + (" (2)" if executor == "processes" else ""),
                               run_in_child(tree, 20, executor),
                               baseline=label == REVISION and executor == "serial",
-                              summary=child_summary, repeats=1))
+                              summary=child_summary, repeats=1, warmup=0))
     return cases
 
 
@@ -142,7 +158,8 @@ def _cases():
             label = {"serial": "serial", "processes": "processes (2)",
                      "dask": "dask LocalCluster per call (2 workers)"}[executor]
             cases.append(Case(f"rod-gravi atlas {n}x{n}", label, run(n, executor),
-                              baseline=executor == "serial", summary=summary, repeats=1))
+                              baseline=executor == "serial", summary=summary, repeats=1,
+                              warmup=0))
     return cases
 
 

@@ -645,6 +645,21 @@ def _branch_exponent(a: complex, b: complex, c: complex, branch: int) -> float:
     return max(-zeta0.real + abs(zeta1.real), abs(zeta0.real) - zeta1.real)
 
 
+def _least_cancelling_branch_double(a, b, c) -> int | None:
+    """The cube-root branch whose Airy products are smallest, from the coefficients rounded
+    to double (:func:`_branch_exponent`; a tenth of the cost of the choice in balls), or None
+    (then the working-precision evaluator chooses) where they do not fit a double.  Any
+    branch gives F to the working precision; this one with the fewest guard bits."""
+    try:
+        a, b, c = complex(a), complex(b), complex(c)
+        sizes = [_branch_exponent(a, b, c, branch) for branch in (0, 1, 2)]
+    except (ArithmeticError, ValueError):
+        return None
+    if not all(math.isfinite(v) for v in sizes):
+        return None
+    return min((0, 1, 2), key=sizes.__getitem__)
+
+
 #: principal-branch products up to e^{this} are taken first without comparing branches
 SMALL_PRODUCTS = 5.0
 
@@ -818,6 +833,8 @@ class AiryEvaluators:
 
     def _mp_uncached(self, omega, params, prec, branch):
         a, b, c, da, db, dc = self.coeff_mp(omega, *params)
+        if branch is None:
+            branch = _least_cancelling_branch_double(a, b, c)
         # start from the guard bits the last evaluation needed (Newton iterates are close)
         (F, Fa, Fb, Fc), self._extra_bits = _airy_determinant_mp_bits(
             a, b, c, branch=branch, extra_bits=min(self._extra_bits, 256))

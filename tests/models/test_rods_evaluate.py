@@ -513,3 +513,23 @@ def test_log_in_balls_on_the_branch_the_double_exponents_choose():
         value = ev._log_ball(flint, omega, fn.args, branch)
         assert abs(cmath.exp(value[0] - ref[0]) - 1) <= 1e-15
         assert abs(value[1] - ref[1]) <= 1e-14 * abs(ref[1])
+
+
+def test_working_precision_branch_chosen_in_double_gives_the_same_values():
+    """The mpmath evaluator's branch, chosen from the coefficients in double, gives F and
+    F' equal (to the working precision) to the branch chosen in balls, at points of the
+    notch at τg = 1 h, on the real axis and far out."""
+    from models.rods import gravi
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    ev = fn.equation.f.evaluators
+    with mpmath.workdps(30):
+        params = [mpmath.mpf(v) for v in fn.args]
+        for omega in (0.26j, 0.05 + 0.25j, 0.12 + 0.06j, mpmath.mpf(-0.45), 0.3 + 2.5j):
+            a, b, c, da, db, dc = gravi.coefficients_mp(mpmath.mpmathify(omega), *params)
+            branch = evaluate._least_cancelling_branch_double(a, b, c)
+            assert branch in (0, 1, 2)
+            chosen = evaluate.airy_determinant_mp(a, b, c, branch=branch)
+            balls = evaluate.airy_determinant_mp(a, b, c, branch=None)
+            for x, y in zip(chosen, balls):
+                assert abs(x - y) <= mpmath.mpf(10) ** -27 * abs(y)
+    assert evaluate._least_cancelling_branch_double(mpmath.mpf(1), mpmath.mpf("1e400"), 1) is None
