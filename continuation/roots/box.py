@@ -18,12 +18,14 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Iterator
 
+import numpy as np
+
 from continuation.errors import NumericalFailure
 from continuation.roots.newton import newton, newton_mp
 from continuation.roots.precision import DOUBLE, Precision
 from continuation.validation import check_choice, check_int, check_real
 from continuation.records import Root
-from continuation.roots.winding import LogLinearTest, PhaseTest, Unresolved, refine
+from continuation.roots.winding import LogLinearTest, Partition, PhaseTest, Unresolved, refine
 
 Box = tuple  # (re0, re1, im0, im1)
 
@@ -169,9 +171,11 @@ class _Counter:
     """Phase of Δ along segments by the winding core (:func:`continuation.roots.winding.refine`)
     with the segment test of the options; counts evaluations."""
 
-    def __init__(self, f, df, options: RootOptions, diameter: float):
+    def __init__(self, f, df, options: RootOptions, diameter: float, many=None):
         self.f = f
         self.df = df
+        #: ``many(z) -> (Δ, Δ')`` on an array, or None (then every sample is a call of f, df)
+        self.many = many
         test = {"log-linear": LogLinearTest, "phase": PhaseTest}[options.segment_test]
         self.test = test(self.evaluate, options.max_phase_step)
         self.clearance = options.edge_clearance * diameter
@@ -211,6 +215,104 @@ class _Counter:
         except Unresolved as why:
             raise _EdgeHit(why.z) from None
         return _Edge.from_partition(a, b, part, self.reusable)
+
+    def sample_many(self, z: list) -> list:
+        """:meth:`evaluate` at the points ``z`` in one call of the array form; None in place
+        of a sample where :meth:`evaluate` would raise _EdgeHit (a zero on the point)."""
+        self.evaluations += len(z)
+        if self.evaluations > self.budget:
+            raise NumericalFailure(
+                f"argument principle: more than max_evaluations={self.budget} evaluations of Δ; "
+                "use a smaller box")
+        try:
+            values, slopes = self.many(np.array(z, dtype=complex))
+        except (OverflowError, ZeroDivisionError, NumericalFailure):
+            # a point the array form cannot take: the points one by one, as without it
+            self.evaluations -= len(z)
+            out = []
+            for w in z:
+                try:
+                    out.append(self.evaluate(w))
+                except _EdgeHit:
+                    out.append(None)
+            return out
+        out = []
+        clearance = self.clearance
+        for fz, dfz in zip(values.tolist(), slopes.tolist()):
+            if fz == 0 or not (cmath.isfinite(fz) and cmath.isfinite(dfz)) or \
+                    (dfz != 0 and abs(fz) < clearance * abs(dfz)):
+                out.append(None)
+            else:
+                out.append((fz, dfz / fz))
+        return out
+
+    def paths(self, pairs: list) -> list:
+        """:meth:`path` for each segment (a, b) of ``pairs``, None where it hits a zero.
+
+        With an array form the segments are refined together, round by round (the rounds
+        of :func:`continuation.roots.winding.refine`, with this counter's segment test,
+        shortest segment and depth): one call of the array form per round for all of them,
+        where one at a time each sample would be a Python call."""
+        if self.many is None:
+            out = []
+            for a, b in pairs:
+                try:
+                    out.append(self.path(a, b))
+                except _EdgeHit:
+                    out.append(None)
+            return out
+        n = self.samples
+        starts = [[a + (b - a) * (k / n) for k in range(n + 1)] for a, b in pairs]
+        values = self.sample_many([z for points in starts for z in points])
+        lines, at = [], 0
+        for points in starts:
+            samples, at = values[at:at + len(points)], at + len(points)
+            if any(v is None for v in samples):
+                lines.append(None)
+                continue
+            lines.append({"pending": [((k,), points[k], samples[k], points[k + 1], samples[k + 1])
+                                      for k in range(n)],
+                          "accepted": [], "end": (points[-1], samples[-1])})
+        accept = self.test.accept
+        while True:
+            halves = []          # (line index, rejected segment)
+            for i, line in enumerate(lines):
+                if line is None:
+                    continue
+                for segment in line["pending"]:
+                    key, z1, s1, z2, s2 = segment
+                    change = accept(z1, s1, z2, s2)
+                    if change is not None:
+                        line["accepted"].append((key, z1, s1, change))
+                    elif abs(z2 - z1) < self.min_segment or len(key) > 200:
+                        lines[i] = None          # a zero next to the segment: as _EdgeHit
+                        break
+                    else:
+                        halves.append((i, segment))
+                if lines[i] is not None:
+                    line["pending"] = []
+            halves = [(i, segment) for i, segment in halves if lines[i] is not None]
+            if not halves:
+                break
+            mids = [0.5 * (segment[1] + segment[3]) for _, segment in halves]
+            for (i, (key, z1, s1, z2, s2)), zm, sm in zip(halves, mids, self.sample_many(mids)):
+                if lines[i] is None:
+                    continue
+                if sm is None:
+                    lines[i] = None
+                    continue
+                lines[i]["pending"] += [(key + (0,), z1, s1, zm, sm), (key + (1,), zm, sm, z2, s2)]
+        out = []
+        for (a, b), line in zip(pairs, lines):
+            if line is None:
+                out.append(None)
+                continue
+            accepted = sorted(line["accepted"], key=lambda item: item[0])
+            end, last = line["end"]
+            part = Partition([x[1] for x in accepted] + [end], [x[2] for x in accepted] + [last],
+                             [x[3] for x in accepted])
+            out.append(_Edge.from_partition(a, b, part, self.reusable))
+        return out
 
     @property
     def reusable(self) -> bool:
@@ -283,6 +385,20 @@ def _principal(angle: float) -> float:
     return angle - 2 * math.pi * math.ceil((angle - math.pi) / (2 * math.pi))
 
 
+def _array_form(fn):
+    """``z -> (Δ(z), Δ'(z))`` on an array for a bound characteristic function whose model
+    has an array form of its double evaluator (``f.many``, the rods' Airy determinants), else
+    None."""
+    from continuation.equation.characteristic import BoundCharacteristic
+    if type(fn) is not BoundCharacteristic:
+        return None
+    many = getattr(fn.equation.f, "many", None)
+    if many is None:
+        return None
+    args = fn.args
+    return lambda z: many(z, *args)
+
+
 def _winding(phases) -> int:
     total = sum(p.total if isinstance(p, _Edge) else p for p in phases) / (2 * math.pi)
     n = round(total)
@@ -297,30 +413,43 @@ def _box_edges(counter: _Counter, box):
     :class:`_Edge` objects."""
     re0, re1, im0, im1 = box
     c00, c10, c11, c01 = complex(re0, im0), complex(re1, im0), complex(re1, im1), complex(re0, im1)
-    return [counter.path(c00, c10), counter.path(c10, c11), counter.path(c11, c01),
-            counter.path(c01, c00)]
+    edges = counter.paths([(c00, c10), (c10, c11), (c11, c01), (c01, c00)])
+    for edge, corner in zip(edges, (c00, c10, c11, c01)):
+        if edge is None:
+            raise _EdgeHit(corner)
+    return edges
 
 
 def _split(counter: _Counter, box, edges, vertical: bool, fraction: float):
     """Split ``box`` at ``fraction`` along Re (vertical line) or Im: the parent's edges are
     cut at the line (one evaluation each, :meth:`_Edge.split`), the line itself refined."""
+    (a, b), assemble = _split_parts(counter, box, edges, vertical, fraction)
+    return assemble(counter.path(a, b))
+
+
+def _split_parts(counter: _Counter, box, edges, vertical: bool, fraction: float):
+    """The first half of :func:`_split`: the parent's edges cut at the split line, and
+    ``((a, b), assemble)`` with the line from a to b still to be refined and
+    ``assemble(line) -> (first, second)`` the two halves ``(box, edges)``."""
     re0, re1, im0, im1 = box
     bottom, right, top, left = edges
     if vertical:
         s = re0 + fraction * (re1 - re0)
         bottom_left, bottom_right = bottom.split(counter, complex(s, im0))
         top_right, top_left = top.split(counter, complex(s, im1))
-        line = counter.path(complex(s, im0), complex(s, im1))
-        first = ((re0, s, im0, im1), [bottom_left, line, top_left, left])
-        second = ((s, re1, im0, im1), [bottom_right, right, top_right, -line])
-    else:
-        s = im0 + fraction * (im1 - im0)
-        right_low, right_high = right.split(counter, complex(re1, s))
-        left_high, left_low = left.split(counter, complex(re0, s))
-        line = counter.path(complex(re1, s), complex(re0, s))
-        first = ((re0, re1, im0, s), [bottom, right_low, line, left_low])
-        second = ((re0, re1, s, im1), [-line, right_high, top, left_high])
-    return first, second
+
+        def assemble(line):
+            return (((re0, s, im0, im1), [bottom_left, line, top_left, left]),
+                    ((s, re1, im0, im1), [bottom_right, right, top_right, -line]))
+        return (complex(s, im0), complex(s, im1)), assemble
+    s = im0 + fraction * (im1 - im0)
+    right_low, right_high = right.split(counter, complex(re1, s))
+    left_high, left_low = left.split(counter, complex(re0, s))
+
+    def assemble(line):
+        return (((re0, re1, im0, s), [bottom, right_low, line, left_low]),
+                ((re0, re1, s, im1), [-line, right_high, top, left_high]))
+    return (complex(re1, s), complex(re0, s)), assemble
 
 
 def _inside(z: complex, box, slack: float) -> bool:
@@ -524,7 +653,7 @@ class _BoxSearch:
         self.options = options
         re0, re1, im0, im1 = box
         self.diameter0 = math.hypot(re1 - re0, im1 - im0)
-        self.counter = _Counter(fn.f, fn.df, options, self.diameter0)
+        self.counter = _Counter(fn.f, fn.df, options, self.diameter0, many=_array_form(fn))
         self.box, self.edges, self.total = _count_box(self.counter, box, options)
         if self.total < 0:
             raise NumericalFailure(f"argument principle: negative winding number {self.total} on box "
@@ -550,47 +679,79 @@ class _BoxSearch:
                        boxes=tuple(self.leaves))
 
     def subdivide(self) -> None:
-        """Bisect from the outer box until every leaf is polished or escalated."""
-        stack = [(self.box, self.edges, self.total, 0)]
-        while stack:
-            current, edges, n, depth = stack.pop()
-            if n == 0:
-                continue
-            stack.extend(self.visit(current, edges, n, depth))
+        """Bisect from the outer box until every leaf is polished or escalated, level by
+        level: the split lines of all the boxes of a level are refined together
+        (:meth:`_Counter.paths`, one call of an array form per round for all of them)."""
+        level = [(self.box, self.edges, self.total, 0)]
+        while level:
+            level = self.split_all([box for box in level if box[2] and not self.settle(*box)])
 
-    def visit(self, current, edges, n: int, depth: int) -> list:
-        """Settle one box holding ``n`` zeros, or return its two halves to be visited."""
-        options = self.options
+    def _geometry(self, current):
+        """(diameter, centre, slack) of a box: a zero on the boundary belongs to the box, but
+        in a tiny box the slack must not reach the next zero."""
         b0, b1, c0, c1 = current
-        width, height = b1 - b0, c1 - c0
-        diameter = math.hypot(width, height)
+        diameter = math.hypot(b1 - b0, c1 - c0)
         center = complex(0.5 * (b0 + b1), 0.5 * (c0 + c1))
-        # a zero on the boundary belongs to the box, but in a tiny box the slack must not
-        # reach the next zero
-        slack = min(1e-12 * self.diameter0, 1e-2 * diameter)
+        return diameter, center, min(1e-12 * self.diameter0, 1e-2 * diameter)
+
+    def settle(self, current, edges, n: int, depth: int) -> bool:
+        """Settle a box holding ``n`` zeros without splitting it, if it can be: one zero that
+        Newton from the centre polishes inside it (a leaf), or a box too deep or too small to
+        split (escalated).  False when the box must be split."""
+        options = self.options
+        diameter, center, slack = self._geometry(current)
         if n == 1:
             result = self.polish(center)
             if result is not None and _inside(result.omega, current, slack):
                 self.found.append((result.omega, 1, result, current))
                 self.leaves.append((current, 1))
-                return []
+                return True
         if depth >= options.max_depth or diameter < options.min_box * self.diameter0:
             self.escalate(current, n, center, slack, diameter, f"depth {depth}, diameter {diameter:.3g}")
-            return []
-        vertical = width >= height
-        for fraction in _SPLIT_FRACTIONS:
-            try:
-                first, second = _split(self.counter, current, edges, vertical, fraction)
+            return True
+        return False
+
+    def split_all(self, boxes: list) -> list:
+        """The halves of each box (``(box, edges, n, depth)``), split at the first of
+        _SPLIT_FRACTIONS whose line passes no zero; a box that every fraction fails is
+        escalated."""
+        children = []
+        pending = [(box, 0) for box in boxes]
+        while pending:
+            lines, waiting, retry = [], [], []
+            for box, k in pending:
+                current, edges, n, depth = box
+                b0, b1, c0, c1 = current
+                try:
+                    line, assemble = _split_parts(self.counter, current, edges,
+                                                  b1 - b0 >= c1 - c0, _SPLIT_FRACTIONS[k])
+                except _EdgeHit:
+                    retry.append((box, k + 1))
+                    continue
+                lines.append(line)
+                waiting.append((box, k, assemble))
+            for (box, k, assemble), line in zip(waiting, self.counter.paths(lines)):
+                current, edges, n, depth = box
+                if line is None:
+                    retry.append((box, k + 1))
+                    continue
+                first, second = assemble(line)
                 n1, n2 = _winding(first[1]), _winding(second[1])
-            except _EdgeHit:
-                continue
-            if n1 + n2 != n or n1 < 0 or n2 < 0:
-                raise NumericalFailure(f"argument principle: sub-box counts {n1} + {n2} differ from "
-                                       f"{n} in box {current}; the phase of Δ varies too fast there "
-                                       "to be followed")
-            return [(first[0], first[1], n1, depth + 1), (second[0], second[1], n2, depth + 1)]
-        self.escalate(current, n, center, slack, diameter, "every split line passes next to a zero")
-        return []
+                if n1 + n2 != n or n1 < 0 or n2 < 0:
+                    raise NumericalFailure(f"argument principle: sub-box counts {n1} + {n2} differ "
+                                           f"from {n} in box {current}; the phase of Δ varies too "
+                                           "fast there to be followed")
+                children += [(first[0], first[1], n1, depth + 1), (second[0], second[1], n2, depth + 1)]
+            pending = []
+            for box, k in retry:
+                if k < len(_SPLIT_FRACTIONS):
+                    pending.append((box, k))
+                    continue
+                current, edges, n, depth = box
+                diameter, center, slack = self._geometry(current)
+                self.escalate(current, n, center, slack, diameter,
+                              "every split line passes next to a zero")
+        return children
 
     def polish(self, z, multiplicity: int = 1):
         """Newton in double precision from ``z``; None unless it converged (or stalled)."""

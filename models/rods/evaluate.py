@@ -963,6 +963,49 @@ class AiryEvaluators:
             log_F[i], dlog[i] = self.log_f_and_dlog(complex(z[i]), *params)
         return log_F.reshape(shape), dlog.reshape(shape)
 
+    def f_and_df_many(self, omegas, *params) -> tuple[np.ndarray, np.ndarray]:
+        """(F, dF/dω) at every ω of an array, as :meth:`f_and_df` element by element: its
+        attempts (each cube-root branch with double exponents, then 40-digit ones; a value
+        passes with an estimated error below CANCELLATION_TOL of |F| or of the Newton scale
+        |F'|(1 + |ω|)) on arrays (:func:`models.rods.evaluate_many.scaled_many`), each on
+        the elements no earlier attempt passed; the rest (and products beyond e^700) take
+        the scalar route, with its working-precision fallback and its NumericalFailure.
+        For the box searches of many points at once (the notches of the certified counts)."""
+        from models.rods.evaluate_many import branch_order, scaled_many
+        z = np.asarray(omegas, dtype=complex)
+        shape = z.shape
+        z = z.ravel()
+        params = tuple(float(v) for v in params)
+        coefficients = self._coefficients_many(z, params)
+        order = branch_order(*coefficients[:3])
+        F_out = np.full(z.shape, np.nan, dtype=complex)
+        dF_out = np.full(z.shape, np.nan, dtype=complex)
+        finite = np.logical_and.reduce([np.isfinite(x) for x in coefficients])
+        rest = [np.flatnonzero(~finite)]
+        pending = np.flatnonzero(finite)
+        for exact, j in ((exact, j) for exact in (False, True) for j in range(3)):
+            if not len(pending):
+                break
+            m, F, dF, err, ok = scaled_many(*(x[pending] for x in coefficients),
+                                            order[j, pending], exact=exact, value_ulps=0.0)
+            with np.errstate(all="ignore"):
+                in_range = m <= _MAX_EXP
+                size = np.where(in_range, np.maximum(np.abs(F), np.abs(dF) * (1.0 + np.abs(z[pending]))),
+                                np.abs(F))
+                good = (F != 0) & (size > 0) & (err <= CANCELLATION_TOL * size)
+                scale = np.exp(np.where(in_range, m, 0.0))
+                value, slope = F * scale, dF * scale
+                done = good & in_range & np.isfinite(value) & np.isfinite(slope)
+            F_out[pending[done]] = value[done]
+            dF_out[pending[done]] = slope[done]
+            # beyond e^700, or not finite: the scalar route says what it is
+            rest.append(pending[(good & ~done) | ~ok])
+            pending = pending[~good & ok]
+        rest.append(pending)
+        for i in sorted(np.concatenate(rest).tolist()):
+            F_out[i], dF_out[i] = self.f_and_df(complex(z[i]), *params)
+        return F_out.reshape(shape), dF_out.reshape(shape)
+
     def _coefficients_many(self, z: np.ndarray, params: tuple) -> tuple:
         """(a, b, c, a', b', c') as complex arrays: the model's array coefficients where it
         has them, else its scalar ones element by element."""
@@ -993,8 +1036,9 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients,
 
     Plain functions for the fields of a characteristic equation; each carries its group's
     value-and-derivative call as ``.both`` (``f.both`` = :meth:`AiryEvaluators.f_and_df`,
-    ``f_mp.both``, ``log_f.both``), ``log_f.many`` the array call
-    (:meth:`AiryEvaluators.log_f_and_dlog_many`) and ``log_f.cache_clear``; ``f.evaluators``
+    ``f_mp.both``, ``log_f.both``), ``f.many`` and ``log_f.many`` the array calls
+    (:meth:`AiryEvaluators.f_and_df_many`, :meth:`AiryEvaluators.log_f_and_dlog_many`) and
+    ``log_f.cache_clear``; ``f.evaluators``
     is the object.  ``coeff_many`` (optional) is ``coeff`` on arrays of ω.
     """
     ev = AiryEvaluators(coeff, coeff_mp, coeff_many)
@@ -1018,6 +1062,7 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients,
         return ev.log_f_and_dlog(omega, *params)[1]
 
     f.both = ev.f_and_df
+    f.many = ev.f_and_df_many
     f_mp.both = ev.f_and_df_mp
     log_f.both = ev.log_f_and_dlog
     log_f.many = ev.log_f_and_dlog_many

@@ -110,13 +110,15 @@ def _exponents_exact(x0, x1):
     return m, t1, t2, 2 * scalar.AIRY_EPS, 0.0
 
 
-def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False):
+def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False,
+                value_ulps: float = scalar.AIRY_ZETA_ULPS):
     """(m, F, dF, err) per element: :func:`models.rods.evaluate.airy_determinant_scaled` on
     the cube-root ``branch`` (an array of 0, 1, 2) with double exponents (``exact=False``) or
     40-digit ones, and dF = F_a a' + F_b b' + F_c c' from the partials (a', b', c' the
     ω-derivatives of the coefficients).  ``err`` also counts the Airy values' own error,
-    AIRY_ZETA_ULPS·(|ζ0| + |ζ1|) relative (which the scalar route leaves out: there the
-    tolerance is 1e4 times tighter).
+    ``value_ulps``·(|ζ0| + |ζ1|) relative (AIRY_ZETA_ULPS for the windings; 0, as the scalar
+    route, whose tolerance is 1e4 times tighter, for :meth:`f_and_df_many
+    <models.rods.evaluate.AiryEvaluators.f_and_df_many>`).
 
     Elements with a = 0 or c = 0 (where the scalar route raises) come out as NaN, like any
     element whose arithmetic overflowed: the caller hands those to the scalar route.  The
@@ -154,7 +156,7 @@ def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False):
             m, t1, t2, rel, common_rel = _exponents_double(x0, x1, k + d0, zeta0, zeta1)
         # the Airy values' own rounding, which grows with |ζ| (AIRY_ZETA_ULPS; the windings
         # accept estimates up to WINDING_TOL, where leaving it out would pass garbage)
-        rel = rel + scalar.AIRY_ZETA_ULPS * (np.abs(zeta0) + np.abs(zeta1))
+        rel = rel + value_ulps * (np.abs(zeta0) + np.abs(zeta1))
         u1 = ai0 * bi1 * t1
         u2 = bi0 * ai1 * t2
         v1 = ai0 * bip1 * t1

@@ -533,3 +533,30 @@ def test_working_precision_branch_chosen_in_double_gives_the_same_values():
             for x, y in zip(chosen, balls):
                 assert abs(x - y) <= mpmath.mpf(10) ** -27 * abs(y)
     assert evaluate._least_cancelling_branch_double(mpmath.mpf(1), mpmath.mpf("1e400"), 1) is None
+
+
+@pytest.mark.parametrize("values", [{"tau_g": 3600.0, "ell_over_ell_c": 0.6},
+                                    {"tau_g": 12884.0, "ell_over_ell_c": 0.9},
+                                    {"tau_g": 100000.0, "ell_over_ell_c": 0.5}])
+def test_array_double_route_equals_the_scalar_route(values):
+    """(F, F') from ``f.many`` on an array equal the scalar ``f_and_df`` point by point (in
+    the notch at τg = 1 h many points take the 40-digit exponents or the working precision):
+    to 1e-9 of the Newton scale max(|F|, |F'|(1 + |ω|)) that both routes' tolerance refers
+    to, and equal to the working-precision value to that scale too."""
+    fn = RodGravi().characteristic().bind(values)
+    ev = fn.equation.f.evaluators
+    rng = np.random.default_rng(3)
+    z = np.concatenate([0.25 * rng.random(120) + 1j * (0.05 + 0.2 * rng.random(120)),
+                        rng.random(60) * 1.2 - 0.6 + 1j * (0.3 + 2.7 * rng.random(60))])
+    F, dF = fn.equation.f.many(z, *fn.args)
+    for w, value, slope in zip(z.tolist(), F.tolist(), dF.tolist()):
+        ev._last = (None, None)
+        ref, ref_slope = ev.f_and_df(w, *fn.args)
+        scale = max(abs(ref), abs(ref_slope) * (1 + abs(w)))
+        assert abs(value - ref) <= 1e-9 * scale
+    with mpmath.workdps(30):
+        for w, value in list(zip(z.tolist(), F.tolist()))[::9]:
+            exact = complex(fn.f_mp(w))
+            ev._last = (None, None)
+            scale = max(abs(exact), abs(ev.f_and_df(w, *fn.args)[1]) * (1 + abs(w)))
+            assert abs(value - exact) <= 1e-9 * scale

@@ -200,3 +200,43 @@ def test_roots_of_a_dense_cluster_with_reused_edges(monkeypatch):
     assert again.count == found.count
     assert max(abs(r.omega - q.omega) for r, q in zip(found, again)) < 1e-13 * 120
     assert found.evaluations < 0.8 * again.evaluations
+
+
+def test_array_form_refines_the_split_lines_together_with_the_same_roots(monkeypatch):
+    """A model whose double evaluator has an array form (``f.many(z, *args) -> (Δ, Δ')``,
+    the rods' Airy determinants) gets the split lines of each level of the subdivision
+    refined together, one array call per round: the zeros of ω − a e^{−ω} (a = 50) are those
+    of Lambert W and of the search without the array form, found with fewer calls of Δ."""
+    from scipy.special import lambertw
+    import numpy as np
+    from continuation.roots import box as box_module
+    a = 50.0
+    calls = {"scalar": 0, "array": 0}
+
+    def f(w):
+        calls["scalar"] += 1
+        return w - a * cmath.exp(-w)
+
+    def many(z):
+        calls["array"] += 1
+        e = a * np.exp(-z)
+        return z - e, 1 + e
+
+    f.many = many
+    eq = from_callables(f, lambda w: 1 + a * cmath.exp(-w), name="w - a e^-w",
+                        f_mp=lambda w: w - a * mpmath.exp(-w), df_mp=lambda w: 1 + a * mpmath.exp(-w))
+    box = (-4.0, 4.0, 0.5, 120.0)
+    batched = roots_in_box(eq.bind(), box)
+    array_calls, scalar_calls = calls["array"], calls["scalar"]
+    monkeypatch.setattr(box_module, "_array_form", lambda fn: None)
+    calls.update(scalar=0, array=0)
+    plain = roots_in_box(eq.bind(), box)
+    assert calls["array"] == 0 and array_calls > 0
+    reference = [complex(lambertw(a, k)) for k in range(0, 40)]
+    reference = [z for z in reference if box[0] <= z.real <= box[1] and box[2] <= z.imag <= box[3]]
+    assert batched.count == plain.count == len(batched) == len(reference) >= 15
+    for z in reference:
+        assert min(abs(r.omega - z) for r in batched) < 1e-12 * abs(z)
+    assert sorted(r.omega.imag for r in batched) == pytest.approx(
+        sorted(r.omega.imag for r in plain), rel=1e-13)
+    assert array_calls + scalar_calls < 0.5 * calls["scalar"]
