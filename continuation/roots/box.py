@@ -167,6 +167,10 @@ class _EdgeHit(Exception):
         self.z = z
 
 
+#: the fewest points :meth:`_Counter.sample_many` evaluates by the array form
+ARRAY_FROM = 16
+
+
 class _Counter:
     """Phase of Δ along segments by the winding core (:func:`continuation.roots.winding.refine`)
     with the segment test of the options; counts evaluations."""
@@ -218,7 +222,17 @@ class _Counter:
 
     def sample_many(self, z: list) -> list:
         """:meth:`evaluate` at the points ``z`` in one call of the array form; None in place
-        of a sample where :meth:`evaluate` would raise _EdgeHit (a zero on the point)."""
+        of a sample where :meth:`evaluate` would raise _EdgeHit (a zero on the point).
+        Fewer than ARRAY_FROM points are evaluated one by one (an array call costs a few
+        hundred µs whatever its size: the rods' scalar route is cheaper below ~16 points)."""
+        if len(z) < ARRAY_FROM:
+            out = []
+            for w in z:
+                try:
+                    out.append(self.evaluate(w))
+                except _EdgeHit:
+                    out.append(None)
+            return out
         self.evaluations += len(z)
         if self.evaluations > self.budget:
             raise NumericalFailure(
