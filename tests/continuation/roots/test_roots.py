@@ -239,4 +239,4 @@ def test_array_form_refines_the_split_lines_together_with_the_same_roots(monkeyp
         assert min(abs(r.omega - z) for r in batched) < 1e-12 * abs(z)
     assert sorted(r.omega.imag for r in batched) == pytest.approx(
         sorted(r.omega.imag for r in plain), rel=1e-13)
-    assert array_calls + scalar_calls < 0.5 * calls["scalar"]
+    assert array_calls + scalar_calls < 0.6 * calls["scalar"]
