@@ -7,7 +7,8 @@ arithmetic of one call (~100 µs) costs a hundred times scipy's Airy functions t
 :func:`scaled_many` does the same computation on arrays: one ``airye`` call for all x0, one
 for all x1, the TwoSum-corrected x0, the exponents without cancellation
 (:func:`models.rods.evaluate._exponents_double`, both of its cases), the boundary bracket
-from its series where that applies — every step of the scalar route, per element.
+from its series where that applies (:func:`_bracket_series`) — every step of the scalar
+route, per element.
 
 :meth:`models.rods.evaluate.AiryEvaluators.log_f_and_dlog_many` makes the attempts of the
 scalar route in its order (:func:`branch_order`; every branch with double exponents, then
@@ -110,6 +111,35 @@ def _exponents_exact(x0, x1):
     return m, t1, t2, 2 * scalar.AIRY_EPS, 0.0
 
 
+def _bracket_series(x1, zeta1, pk):
+    """:func:`models.rods.evaluate._bracket_series` per element (where it applies, which the
+    caller has checked): ``(minus, bracket, summed)`` with ``minus`` where pk = −√x1 (the
+    bracket is Bi's, else Ai's) and ``summed`` where the series reached 1e-17 of its sum by
+    its 30th term (elsewhere the scalar route does not use it either).  The same terms,
+    summed in the same order, as there."""
+    root = np.sqrt(x1)
+    minus = np.abs(root + pk) < np.abs(root - pk)
+    inv = 1.0 / zeta1
+    u = 1.0
+    power = np.ones_like(x1)
+    total = np.zeros_like(x1)
+    summed = np.zeros(x1.shape, dtype=bool)
+    for k in range(1, 31):
+        u *= (6 * k - 5) * (6 * k - 3) * (6 * k - 1) / ((2 * k - 1) * 216.0 * k)
+        v = -u * (6 * k + 1) / (6 * k - 1)
+        power = power * inv
+        term = np.where(minus, v - u, (-1) ** k * (u - v)) * power
+        live = ~summed
+        total = np.where(live, total + term, total)
+        summed |= live & (np.abs(term) < 1e-17 * np.abs(total))
+        if summed.all():
+            break
+    quarter = x1 ** 0.25
+    bracket = np.where(minus, np.exp(1j * zeta1.imag) * quarter / scalar._SQRT_PI * total,
+                       quarter / (2.0 * scalar._SQRT_PI) * total)
+    return minus, bracket, summed
+
+
 def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False,
                 value_ulps: float = scalar.AIRY_ZETA_ULPS):
     """(m, F, dF, err) per element: :func:`models.rods.evaluate.airy_determinant_scaled` on
@@ -164,20 +194,17 @@ def scaled_many(a, b, c, da, db, dc, branch, exact: bool = False,
         psi = u1 - u2
         dpsi = v1 - v2
         G = pk * psi + dpsi
-        # the boundary bracket that cancels at large x1, from its series (scalar, per element:
-        # it applies on a few of the samples only)
-        series = ((np.abs(zeta1) >= scalar.BRACKET_SERIES_ZETA) & (zeta1.real >= 20.0)
-                  & (np.abs(np.angle(x1)) < np.pi / 3 - 0.1))
-        for i in np.flatnonzero(series):
-            brackets = scalar._bracket_series(complex(x1[i]), complex(zeta1[i]), complex(pk[i]))
-            if brackets is None:
-                continue
-            bracket_bi, bracket_ai = brackets
-            if bracket_bi is None:
-                bracket_bi = pk[i] * bi1[i] + bip1[i]
-            if bracket_ai is None:
-                bracket_ai = pk[i] * ai1[i] + aip1[i]
-            G[i] = ai0[i] * t1[i] * bracket_bi - bi0[i] * t2[i] * bracket_ai
+        # the boundary bracket that cancels at large x1, from its series
+        series = np.flatnonzero((np.abs(zeta1) >= scalar.BRACKET_SERIES_ZETA)
+                                & (zeta1.real >= 20.0)
+                                & (np.abs(np.angle(x1)) < np.pi / 3 - 0.1))
+        if len(series):
+            i = series
+            minus, bracket, summed = _bracket_series(x1[i], zeta1[i], pk[i])
+            bracket_bi = np.where(minus, bracket, pk[i] * bi1[i] + bip1[i])
+            bracket_ai = np.where(minus, pk[i] * ai1[i] + aip1[i], bracket)
+            G[i] = np.where(summed, ai0[i] * t1[i] * bracket_bi - bi0[i] * t2[i] * bracket_ai,
+                            G[i])
         F = PI * a * G
         err = (rel * PI * np.abs(a) * (np.abs(pk) * (np.abs(u1) + np.abs(u2)) + np.abs(v1)
                                        + np.abs(v2))

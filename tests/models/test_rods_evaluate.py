@@ -560,3 +560,29 @@ def test_array_double_route_equals_the_scalar_route(values):
             ev._last = (None, None)
             scale = max(abs(exact), abs(ev.f_and_df(w, *fn.args)[1]) * (1 + abs(w)))
             assert abs(value - exact) <= 1e-9 * scale
+
+
+def test_bracket_series_on_arrays_equals_the_scalar_series():
+    """The cancelling boundary bracket from its asymptotic series, on arrays, equals the
+    scalar route's element by element (to 1e-15), for pk = ±√x1 and |ζ1| from 40 to 1e6,
+    and is flagged unsummed exactly where the scalar series gives up."""
+    from models.rods.evaluate_many import _bracket_series
+    rng = np.random.default_rng(5)
+    x1, zeta1, pk = [], [], []
+    while len(x1) < 400:
+        r, th = 10 ** rng.uniform(1.1, 4.0), rng.uniform(-0.9, 0.9)
+        x = r * cmath.exp(1j * th)
+        zeta = 2 / 3 * x * cmath.sqrt(x)
+        if zeta.real < 20 or abs(zeta) < evaluate.BRACKET_SERIES_ZETA:
+            continue
+        x1.append(x)
+        zeta1.append(zeta)
+        pk.append(cmath.sqrt(x) * (1 if len(x1) % 2 else -1) * (1 + 1e-9))
+    minus, bracket, summed = _bracket_series(np.array(x1), np.array(zeta1), np.array(pk))
+    for i, (x, zeta, p) in enumerate(zip(x1, zeta1, pk)):
+        ref = evaluate._bracket_series(x, zeta, p)
+        assert summed[i] == (ref is not None)
+        if ref is not None:
+            value = ref[0] if ref[0] is not None else ref[1]
+            assert bool(minus[i]) == (ref[0] is not None)
+            assert abs(bracket[i] - value) <= 1e-15 * abs(value)
