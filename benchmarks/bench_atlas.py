@@ -17,7 +17,10 @@ that two revisions that differ in a row show it.
 Every case is one timed run without a warm-up (they are long; the revision cases start a
 fresh process anyway), and the in-process cases start cold (:func:`cold`: the evaluators'
 remembered values of an earlier case are forgotten, else a second sweep of the same grid, and
-the workers forked after it, would read them back).
+the workers forked after it, would read them back).  The summaries give the CPU seconds of
+the sweep (its process and its workers): on a machine shared with other jobs the wall time of
+two processes depends on the share of the cores the scheduler gives them, the CPU time per
+point much less.
 
 Run: ``.venv/bin/python benchmarks/bench_atlas.py`` — or through the harness.
 """
@@ -28,6 +31,7 @@ import functools
 import importlib.util
 import json
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -70,20 +74,32 @@ def cold() -> None:
         clear()
 
 
+def cpu_seconds() -> float:
+    """CPU time of this process and of its finished children (user + system)."""
+    own, children = (resource.getrusage(who) for who in (resource.RUSAGE_SELF,
+                                                          resource.RUSAGE_CHILDREN))
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def run(n: int, executor: str):
     def call():
         cold()
-        return sweep(points(n), ANALYSIS, executor=executor, max_workers=2, on_failure="record",
-                     out=out_dir() / f"atlas-{n}-{executor}.jsonl", resume=False, progress=False)
+        start = cpu_seconds()
+        result = sweep(points(n), ANALYSIS, executor=executor, max_workers=2,
+                       on_failure="record", out=out_dir() / f"atlas-{n}-{executor}.jsonl",
+                       resume=False, progress=False)
+        return result, cpu_seconds() - start
     return call
 
 
-def summary(result) -> str:
+def summary(outcome) -> str:
+    result, cpu = outcome
     counts = {}
     for row in result.rows:
         key = "error" if row.get("error") else row["unstable_roots"]
         counts[key] = counts.get(key, 0) + 1
-    return f"{result.total} points, {result.rate:.1f} pt/s, rows by unstable count {counts}"
+    return (f"{result.total} points, {result.rate:.1f} pt/s, {cpu:.1f} s CPU "
+            f"({result.total / cpu:.1f} pt per CPU s), rows by unstable count {counts}")
 
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -91,7 +107,7 @@ ROOT = Path(__file__).resolve().parents[1]
 REVISION = os.environ.get("MOTILITY_BENCH_ATLAS_REVISION") or None
 #: the sweep a child process runs: grid, executor and output from argv, rows digested
 _CHILD = """
-import functools, hashlib, json, sys
+import functools, hashlib, json, resource, sys
 from continuation.cli.atlas import sweep_point
 from continuation.atlas.sweep import grid, sweep
 n, executor = int(sys.argv[1]), sys.argv[2]
@@ -102,8 +118,11 @@ result = sweep(grid(tau_g=(3600.0, 180000.0, n), ell_over_ell_c=(0.3, 0.97, n)),
 keys = ("unstable_roots", "unstable_roots_lower_bound", "certified", "error")
 rows = [[r.get(k) for k in keys] + [None if r.get("spectral_abscissa") is None
                                     else round(r["spectral_abscissa"], 10)] for r in result.rows]
+cpu = sum(u.ru_utime + u.ru_stime for u in (resource.getrusage(resource.RUSAGE_SELF),
+                                            resource.getrusage(resource.RUSAGE_CHILDREN)))
 print(json.dumps({"points": result.total, "failed": sum(bool(r.get("error")) for r in result.rows),
-                  "digest": hashlib.sha256(json.dumps(rows).encode()).hexdigest()[:12]}))
+                  "digest": hashlib.sha256(json.dumps(rows).encode()).hexdigest()[:12],
+                  "cpu": cpu}))
 """
 
 
@@ -131,7 +150,7 @@ def run_in_child(tree: Path, n: int, executor: str):
 
 def child_summary(result) -> str:
     return (f"{result['points']} points, {result['failed']} failed, rows digest "
-            f"{result['digest']}")
+            f"{result['digest']}, {result['cpu']:.1f} s CPU (imports and workers included)")
 
 
 def _revision_cases():
