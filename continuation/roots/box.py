@@ -7,7 +7,9 @@ consecutive samples is small, agrees with the change predicted by Δ'/Δ at both
 (default) Δ stays close to its log-linear model on the segment — a guard against zeros next to
 the boundary whose phase changes cancel, which matters where |Δ| spans many orders.  A boundary
 passing too close to a zero is nudged and the count redone.  Boxes are bisected until each
-holds at most one zero; each zero is polished by Newton in double precision and, if the
+holds at most one zero (a split cuts the parent's edges from their accepted partitions and
+refines only the new line; the lines of one level of the subdivision are refined together,
+through the model's array form of Δ where it has one); each zero is polished by Newton in double precision and, if the
 characteristic function has an mpmath evaluator, confirmed by Newton at higher precision.
 The count and the polished zeros must agree, or :class:`NumericalFailure` names the box.
 """
