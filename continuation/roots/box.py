@@ -9,8 +9,9 @@ the boundary whose phase changes cancel, which matters where |Δ| spans many ord
 passing too close to a zero is nudged and the count redone.  Boxes are bisected until each
 holds at most one zero (a split cuts the parent's edges from their accepted partitions and
 refines only the new line; the lines of one level of the subdivision are refined together,
-through the model's array form of Δ where it has one); each zero is polished by Newton in double precision and, if the
-characteristic function has an mpmath evaluator, confirmed by Newton at higher precision.
+through the model's array form of Δ where it has one); each zero is polished by Newton in
+double precision and, if the characteristic function has an mpmath evaluator, confirmed by
+Newton at higher precision.
 The count and the polished zeros must agree, or :class:`NumericalFailure` names the box.
 """
 from __future__ import annotations
