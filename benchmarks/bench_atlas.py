@@ -14,8 +14,15 @@ child process with the revision first on ``sys.path``) and the current code the 
 serial and with 2 processes, interleaved; the summary of each gives the rows' digest, so
 that two revisions that differ in a row show it.
 
-Run: ``.venv/bin/python benchmarks/bench_atlas.py`` (one timed run per case, no warm-up run:
-the cases are long) — or through the harness (one warm-up run first, so twice as long).
+Every case is one timed run without a warm-up (they are long; the revision cases start a
+fresh process anyway), and the in-process cases start cold (:func:`cold`: the evaluators'
+remembered values of an earlier case are forgotten, else a second sweep of the same grid, and
+the workers forked after it, would read them back).  The summaries give the CPU seconds of
+the sweep (its process and its workers): on a machine shared with other jobs the wall time of
+two processes depends on the share of the cores the scheduler gives them, the CPU time per
+point much less.
+
+Run: ``.venv/bin/python benchmarks/bench_atlas.py`` — or through the harness.
 """
 from __future__ import annotations
 
@@ -24,6 +31,7 @@ import functools
 import importlib.util
 import json
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -55,19 +63,43 @@ def points(n: int):
     return grid(tau_g=(3600.0, 180000.0, n), ell_over_ell_c=(0.3, 0.97, n))
 
 
+def cold() -> None:
+    """Forget the values the model's evaluators remember (scalar, mpmath and log caches), so
+    that a run after another in the same process (and the workers forked from it) computes
+    every point afresh instead of reading the earlier run's values back."""
+    from continuation.cli.atlas import _equation_for
+    _, equation = _equation_for("rod-gravi", ())
+    clear = getattr(equation.log_f, "cache_clear", None)
+    if clear is not None:
+        clear()
+
+
+def cpu_seconds() -> float:
+    """CPU time of this process and of its finished children (user + system)."""
+    own, children = (resource.getrusage(who) for who in (resource.RUSAGE_SELF,
+                                                          resource.RUSAGE_CHILDREN))
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def run(n: int, executor: str):
     def call():
-        return sweep(points(n), ANALYSIS, executor=executor, max_workers=2, on_failure="record",
-                     out=out_dir() / f"atlas-{n}-{executor}.jsonl", resume=False, progress=False)
+        cold()
+        start = cpu_seconds()
+        result = sweep(points(n), ANALYSIS, executor=executor, max_workers=2,
+                       on_failure="record", out=out_dir() / f"atlas-{n}-{executor}.jsonl",
+                       resume=False, progress=False)
+        return result, cpu_seconds() - start
     return call
 
 
-def summary(result) -> str:
+def summary(outcome) -> str:
+    result, cpu = outcome
     counts = {}
     for row in result.rows:
         key = "error" if row.get("error") else row["unstable_roots"]
         counts[key] = counts.get(key, 0) + 1
-    return f"{result.total} points, {result.rate:.1f} pt/s, rows by unstable count {counts}"
+    return (f"{result.total} points, {result.rate:.1f} pt/s, {cpu:.1f} s CPU "
+            f"({result.total / cpu:.1f} pt per CPU s), rows by unstable count {counts}")
 
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -75,7 +107,7 @@ ROOT = Path(__file__).resolve().parents[1]
 REVISION = os.environ.get("MOTILITY_BENCH_ATLAS_REVISION") or None
 #: the sweep a child process runs: grid, executor and output from argv, rows digested
 _CHILD = """
-import functools, hashlib, json, sys
+import functools, hashlib, json, resource, sys
 from continuation.cli.atlas import sweep_point
 from continuation.atlas.sweep import grid, sweep
 n, executor = int(sys.argv[1]), sys.argv[2]
@@ -86,8 +118,11 @@ result = sweep(grid(tau_g=(3600.0, 180000.0, n), ell_over_ell_c=(0.3, 0.97, n)),
 keys = ("unstable_roots", "unstable_roots_lower_bound", "certified", "error")
 rows = [[r.get(k) for k in keys] + [None if r.get("spectral_abscissa") is None
                                     else round(r["spectral_abscissa"], 10)] for r in result.rows]
+cpu = sum(u.ru_utime + u.ru_stime for u in (resource.getrusage(resource.RUSAGE_SELF),
+                                            resource.getrusage(resource.RUSAGE_CHILDREN)))
 print(json.dumps({"points": result.total, "failed": sum(bool(r.get("error")) for r in result.rows),
-                  "digest": hashlib.sha256(json.dumps(rows).encode()).hexdigest()[:12]}))
+                  "digest": hashlib.sha256(json.dumps(rows).encode()).hexdigest()[:12],
+                  "cpu": cpu}))
 """
 
 
@@ -115,7 +150,7 @@ def run_in_child(tree: Path, n: int, executor: str):
 
 def child_summary(result) -> str:
     return (f"{result['points']} points, {result['failed']} failed, rows digest "
-            f"{result['digest']}")
+            f"{result['digest']}, {result['cpu']:.1f} s CPU (imports and workers included)")
 
 
 def _revision_cases():
@@ -129,7 +164,7 @@ def _revision_cases():
                               f"{label}, {executor}" + (" (2)" if executor == "processes" else ""),
                               run_in_child(tree, 20, executor),
                               baseline=label == REVISION and executor == "serial",
-                              summary=child_summary, repeats=1))
+                              summary=child_summary, repeats=1, warmup=0))
     return cases
 
 
@@ -142,7 +177,8 @@ def _cases():
             label = {"serial": "serial", "processes": "processes (2)",
                      "dask": "dask LocalCluster per call (2 workers)"}[executor]
             cases.append(Case(f"rod-gravi atlas {n}x{n}", label, run(n, executor),
-                              baseline=executor == "serial", summary=summary, repeats=1))
+                              baseline=executor == "serial", summary=summary, repeats=1,
+                              warmup=0))
     return cases
 
 

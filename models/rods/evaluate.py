@@ -31,7 +31,8 @@ with double exponents first, then with the exponents in 40 digits (:func:`_expon
 then mpmath with precision raised by the measured cancellation (the same formulas in Arb
 balls where python-flint is installed: a hundred times faster, the ball radius saying when
 the precision suffices).  On arrays of ω (the contours of the certified counts) the same
-attempts run element by element in numpy (:mod:`models.rods.evaluate_many`).
+attempts run element by element in numpy (:mod:`models.rods.evaluate_many`), with the
+tolerance a winding needs (``WINDING_TOL``, see :meth:`AiryEvaluators.log_f_and_dlog_many`).
 
 At small τg and ℓ/ℓc the principal branch's products reach e^{20000} near ω = 0 and cancel
 to |F| ~ e^{3} (on the notched contours of τg = 15 min … 1 h, max log|F| is 9.5 … 63): the
@@ -58,12 +59,23 @@ AIRY_EPS = 4e-15
 #: the double result is trusted if its estimated error moves a Newton step by less than this
 #: (relative to 1 + |ω|) or is below this fraction of |F|
 CANCELLATION_TOL = 1e-10
+#: the array route (:meth:`AiryEvaluators.log_f_and_dlog_many`, the samples of the windings)
+#: trusts a double value whose estimated error is below this fraction of |F|: arg F is then
+#: off by at most ~1e-6 rad, where a winding needs each sample's phase to ≪ π/4 (see there)
+WINDING_TOL = 1e-6
 #: digits of the mpmath fallback
 FALLBACK_DPS = 20
 _MAX_EXP = 700.0
 #: relative error of the computed exponents ζ = (2/3) x^{3/2} per unit of |ζ| (a few ulp): a
 #: product's phase and size carry an error of EXPONENT_ULPS·|ζ| once the exponents are large
 EXPONENT_ULPS = 4.4e-16
+#: relative error of scipy's scaled Airy values per unit of |ζ| at their argument: AMOS's
+#: argument reduction leaves the scaled Bi off by ~1.5e-16·|ζ| (measured against 40-digit
+#: mpmath for |x| = 10 … 1e6 in every direction; 3e-9 at |ζ| = 2e7), three times that here.
+#: Below the scalar route's CANCELLATION_TOL it hardly matters; the array route, which
+#: accepts errors up to WINDING_TOL, counts it (else, at ω = 0.011i for τg = 1 h, a branch
+#: whose products e^{1.7e7} cancel to e^{-6} would pass with a value e^{1.7e7} off)
+AIRY_ZETA_ULPS = 4.4e-16
 #: above this |ζ0| + |ζ1| the exponents are evaluated in 40 digits (:func:`_exponents_mp`)
 EXACT_EXPONENTS_ABOVE = 50.0
 
@@ -136,7 +148,8 @@ def airy_determinant(a: complex, b: complex, c: complex, derivatives: bool = Tru
 
 
 def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: bool = True,
-                            branch: int = 0, exact_exponents: bool | None = None):
+                            branch: int = 0, exact_exponents: bool | None = None,
+                            value_ulps: float = 0.0):
     """F(a, b, c) = e^m × (mantissa), with the real exponent m kept apart.
 
     The same computation as :func:`airy_determinant` (the normalised left-hand side of (3.35)
@@ -150,6 +163,9 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
     correction of x0 (:func:`_exponents_mp`, ~0.5 ms), ``None`` (default) in 40 digits only
     when |ζ0| + |ζ1| > ``EXACT_EXPONENTS_ABOVE``.  The model evaluators take ``False`` first
     and the exact exponents only where the double estimate fails their cancellation test.
+    ``value_ulps`` adds the Airy values' own error, ``value_ulps``·(|ζ0| + |ζ1|) relative
+    (AIRY_ZETA_ULPS: what the array route of the windings counts; 0 in the scalar route,
+    whose tolerance is tight enough for it not to matter).
 
     Returns
     -------
@@ -158,7 +174,7 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
         (partials ``None`` unless ``derivatives``); ``err`` is the rounding estimate on the same
         scale: AIRY_EPS per Airy value plus the rounding of the exponents −ζ0 + |Re ζ1| and
         |Re ζ0| − ζ1 (a few ulp of |ζ|, which matter once |ζ| is large), times the sizes of
-        the cancelling products.
+        the cancelling products (and ``value_ulps``·|ζ| per Airy value).
 
     Raises
     ------
@@ -214,6 +230,7 @@ def airy_determinant_scaled(a: complex, b: complex, c: complex, derivatives: boo
         rel, common_rel = 2 * AIRY_EPS, 0.0
     else:
         m, t1, t2, rel, common_rel = _exponents_double(x0, x1, k + d0, zeta0, zeta1)
+    rel += value_ulps * size
     # Ψ, Ψ' (= ∂Ψ/∂x1) with the common scale e^m removed
     u1 = ai0 * bi1 * t1
     u2 = bi0 * ai1 * t2
@@ -628,6 +645,21 @@ def _branch_exponent(a: complex, b: complex, c: complex, branch: int) -> float:
     return max(-zeta0.real + abs(zeta1.real), abs(zeta0.real) - zeta1.real)
 
 
+def _least_cancelling_branch_double(a, b, c) -> int | None:
+    """The cube-root branch whose Airy products are smallest, from the coefficients rounded
+    to double (:func:`_branch_exponent`; a tenth of the cost of the choice in balls), or None
+    (then the working-precision evaluator chooses) where they do not fit a double.  Any
+    branch gives F to the working precision; this one with the fewest guard bits."""
+    try:
+        a, b, c = complex(a), complex(b), complex(c)
+        sizes = [_branch_exponent(a, b, c, branch) for branch in (0, 1, 2)]
+    except (ArithmeticError, ValueError):
+        return None
+    if not all(math.isfinite(v) for v in sizes):
+        return None
+    return min((0, 1, 2), key=sizes.__getitem__)
+
+
 #: principal-branch products up to e^{this} are taken first without comparing branches
 SMALL_PRODUCTS = 5.0
 
@@ -669,6 +701,13 @@ def robust_partials(a: complex, b: complex, c: complex):
     if best is None or best[0] > 1e-6:
         raise NumericalFailure("Airy determinant partials cancel on every branch")
     return best[1:]
+
+
+@functools.lru_cache(maxsize=64)
+def _mp_params(params: tuple) -> tuple:
+    """The float parameters as mpmath numbers (exact: a double fits any precision of 53 bits
+    or more, FALLBACK_DPS among them), converted once per parameter point."""
+    return tuple(mpmath.mpf(v) for v in params)
 
 
 def _times_exp(value: complex, m: float) -> complex:
@@ -794,6 +833,8 @@ class AiryEvaluators:
 
     def _mp_uncached(self, omega, params, prec, branch):
         a, b, c, da, db, dc = self.coeff_mp(omega, *params)
+        if branch is None:
+            branch = _least_cancelling_branch_double(a, b, c)
         # start from the guard bits the last evaluation needed (Newton iterates are close)
         (F, Fa, Fb, Fc), self._extra_bits = _airy_determinant_mp_bits(
             a, b, c, branch=branch, extra_bits=min(self._extra_bits, 256))
@@ -820,12 +861,15 @@ class AiryEvaluators:
             raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
         return log_F, dlog
 
-    def _log_mp(self, omega: complex, params: tuple) -> tuple[complex, complex]:
+    def _log_mp(self, omega: complex, params: tuple, branch: int | None = None
+                ) -> tuple[complex, complex]:
         """(log F, F'/F) from the working-precision evaluator at FALLBACK_DPS digits (in Arb
-        balls throughout where python-flint is installed, :meth:`_log_ball`)."""
+        balls throughout where python-flint is installed, :meth:`_log_ball`, on the cube-root
+        ``branch`` when given: any branch gives F to the precision asked for, the least
+        cancelling one at the least cost)."""
         flint = _flint()
         if flint is not None:
-            return self._log_ball(flint, omega, params)
+            return self._log_ball(flint, omega, params, branch)
         with mpmath.workdps(FALLBACK_DPS):
             F_mp, dF_mp = self.f_and_df_mp(mpmath.mpc(omega), *[mpmath.mpf(v) for v in params])
             if F_mp == 0:
@@ -836,15 +880,18 @@ class AiryEvaluators:
             raise NumericalFailure(f"log of the Airy determinant not finite at omega={omega}")
         return log_F, dlog
 
-    def _log_ball(self, flint, omega: complex, params: tuple) -> tuple[complex, complex]:
+    def _log_ball(self, flint, omega: complex, params: tuple, branch: int | None = None
+                  ) -> tuple[complex, complex]:
         """:meth:`_log_mp` with F, its partials, dF/dω, log F and F'/F all in ``acb`` (F good
-        to the FALLBACK_DPS digits, as there; only the coefficients come from mpmath)."""
+        to the FALLBACK_DPS digits, as there; only the coefficients come from mpmath).
+        ``branch`` None: the least cancelling one, chosen in ``acb`` (the array route passes
+        the one its double exponents chose, which saves that choice)."""
         saved = flint.ctx.prec
         try:
             with mpmath.workdps(FALLBACK_DPS):
-                a, b, c, da, db, dc = self.coeff_mp(mpmath.mpc(omega),
-                                                    *[mpmath.mpf(v) for v in params])
-                branch = _least_cancelling_branch_acb(flint, a, b, c)
+                a, b, c, da, db, dc = self.coeff_mp(mpmath.mpc(omega), *_mp_params(params))
+                if branch is None:
+                    branch = _least_cancelling_branch_acb(flint, a, b, c)
                 (F, Fa, Fb, Fc), self._extra_bits = _airy_determinant_balls(
                     flint, a, b, c, True, 8, branch, min(self._extra_bits, 256), mpmath.mp.prec)
                 acb = flint.acb
@@ -871,7 +918,17 @@ class AiryEvaluators:
         double exponents, then with 40-digit ones) run on arrays
         (:func:`models.rods.evaluate_many.scaled_many`), each on the elements that no earlier
         attempt passed; the rest go to the working-precision evaluator (NumericalFailure
-        where that fails too).  Same values, to rounding, at a fraction of the cost."""
+        where that fails too).
+
+        The array form serves the windings of the certified counts (through
+        :func:`continuation.certificates.argument.log_route`), which need arg F of each
+        sample to far less than the π/4 a segment may turn (and the errors of the samples
+        telescope along a closed contour): a double value passes when its estimated error is
+        below ``WINDING_TOL`` |F| (1e-6) rather than the scalar route's ``CANCELLATION_TOL``
+        (1e-10).  On the notched contours at τg = 1 h the estimates of the points in between
+        are 1e-10 … 5e-7 and their actual errors ~1e-13 (measured against 30 digits); sending
+        them to the working precision cost twenty times the rest of the winding.  Values
+        agree with the scalar route's to within that tolerance."""
         from models.rods.evaluate_many import branch_order, scaled_many
         z = np.asarray(omegas, dtype=complex)
         shape = z.shape
@@ -894,17 +951,60 @@ class AiryEvaluators:
             with np.errstate(all="ignore"):
                 size = np.abs(F)
                 value, slope = m + np.log(F), dF / F
-                good = ((F != 0) & (size > 0) & (err <= CANCELLATION_TOL * size)
+                good = ((F != 0) & (size > 0) & (err <= WINDING_TOL * size)
                         & np.isfinite(value) & np.isfinite(slope))
             log_F[pending[good]] = value[good]
             dlog[pending[good]] = slope[good]
             odd = np.concatenate([odd, pending[~ok]])
             pending = pending[~good & ok]
         for i in pending.tolist():
-            log_F[i], dlog[i] = self._log_mp(complex(z[i]), params)
+            log_F[i], dlog[i] = self._log_mp(complex(z[i]), params, int(order[0, i]))
         for i in sorted(odd.tolist()):
             log_F[i], dlog[i] = self.log_f_and_dlog(complex(z[i]), *params)
         return log_F.reshape(shape), dlog.reshape(shape)
+
+    def f_and_df_many(self, omegas, *params) -> tuple[np.ndarray, np.ndarray]:
+        """(F, dF/dω) at every ω of an array, as :meth:`f_and_df` element by element: its
+        attempts (each cube-root branch with double exponents, then 40-digit ones; a value
+        passes with an estimated error below CANCELLATION_TOL of |F| or of the Newton scale
+        |F'|(1 + |ω|)) on arrays (:func:`models.rods.evaluate_many.scaled_many`), each on
+        the elements no earlier attempt passed; the rest (and products beyond e^700) take
+        the scalar route, with its working-precision fallback and its NumericalFailure.
+        For the box searches of many points at once (the notches of the certified counts)."""
+        from models.rods.evaluate_many import branch_order, scaled_many
+        z = np.asarray(omegas, dtype=complex)
+        shape = z.shape
+        z = z.ravel()
+        params = tuple(float(v) for v in params)
+        coefficients = self._coefficients_many(z, params)
+        order = branch_order(*coefficients[:3])
+        F_out = np.full(z.shape, np.nan, dtype=complex)
+        dF_out = np.full(z.shape, np.nan, dtype=complex)
+        finite = np.logical_and.reduce([np.isfinite(x) for x in coefficients])
+        rest = [np.flatnonzero(~finite)]
+        pending = np.flatnonzero(finite)
+        for exact, j in ((exact, j) for exact in (False, True) for j in range(3)):
+            if not len(pending):
+                break
+            m, F, dF, err, ok = scaled_many(*(x[pending] for x in coefficients),
+                                            order[j, pending], exact=exact, value_ulps=0.0)
+            with np.errstate(all="ignore"):
+                in_range = m <= _MAX_EXP
+                size = np.where(in_range, np.maximum(np.abs(F), np.abs(dF) * (1.0 + np.abs(z[pending]))),
+                                np.abs(F))
+                good = (F != 0) & (size > 0) & (err <= CANCELLATION_TOL * size)
+                scale = np.exp(np.where(in_range, m, 0.0))
+                value, slope = F * scale, dF * scale
+                done = good & in_range & np.isfinite(value) & np.isfinite(slope)
+            F_out[pending[done]] = value[done]
+            dF_out[pending[done]] = slope[done]
+            # beyond e^700, or not finite: the scalar route says what it is
+            rest.append(pending[(good & ~done) | ~ok])
+            pending = pending[~good & ok]
+        rest.append(pending)
+        for i in sorted(np.concatenate(rest).tolist()):
+            F_out[i], dF_out[i] = self.f_and_df(complex(z[i]), *params)
+        return F_out.reshape(shape), dF_out.reshape(shape)
 
     def _coefficients_many(self, z: np.ndarray, params: tuple) -> tuple:
         """(a, b, c, a', b', c') as complex arrays: the model's array coefficients where it
@@ -936,8 +1036,9 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients,
 
     Plain functions for the fields of a characteristic equation; each carries its group's
     value-and-derivative call as ``.both`` (``f.both`` = :meth:`AiryEvaluators.f_and_df`,
-    ``f_mp.both``, ``log_f.both``), ``log_f.many`` the array call
-    (:meth:`AiryEvaluators.log_f_and_dlog_many`) and ``log_f.cache_clear``; ``f.evaluators``
+    ``f_mp.both``, ``log_f.both``), ``f.many`` and ``log_f.many`` the array calls
+    (:meth:`AiryEvaluators.f_and_df_many`, :meth:`AiryEvaluators.log_f_and_dlog_many`) and
+    ``log_f.cache_clear``; ``f.evaluators``
     is the object.  ``coeff_many`` (optional) is ``coeff`` on arrays of ω.
     """
     ev = AiryEvaluators(coeff, coeff_mp, coeff_many)
@@ -961,6 +1062,7 @@ def make_evaluators(coeff: Coefficients, coeff_mp: Coefficients,
         return ev.log_f_and_dlog(omega, *params)[1]
 
     f.both = ev.f_and_df
+    f.many = ev.f_and_df_many
     f_mp.both = ev.f_and_df_mp
     log_f.both = ev.log_f_and_dlog
     log_f.many = ev.log_f_and_dlog_many

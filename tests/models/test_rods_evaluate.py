@@ -341,21 +341,99 @@ def test_array_route_equals_the_scalar_route_on_the_notched_contour(model, value
             assert abs(cmath.phase(cmath.exp(1j * (log_F.imag - exact.imag)))) < 1e-8
 
 
-def test_array_route_sends_only_the_unresolved_points_to_working_precision(monkeypatch):
-    """At τg = 1 h, ℓ/ℓc = 0.6 some contour points fail every double attempt; exactly those
-    take the working-precision route, the others none."""
+def _best_estimate(fn, w):
+    """The smallest estimated relative error of F over the double attempts of the scalar
+    route (every branch, double and 40-digit exponents) with the Airy values' own error
+    counted as the array route counts it, at one ω."""
+    a, b, c, *_ = fn.equation.f.evaluators.coeff(w, *fn.args)
+    best = math.inf
+    for exact, branch in evaluate._attempts(a, b, c):
+        m, F, *_, err = evaluate.airy_determinant_scaled(a, b, c, branch=branch,
+                                                         exact_exponents=exact,
+                                                         value_ulps=evaluate.AIRY_ZETA_ULPS)
+        if F != 0:
+            best = min(best, err / abs(F))
+    return best
+
+
+@pytest.mark.parametrize("tolerance", [None, evaluate.CANCELLATION_TOL])
+def test_array_route_sends_only_the_unresolved_points_to_working_precision(monkeypatch, tolerance):
+    """At τg = 1 h, ℓ/ℓc = 0.6 some contour points fail the double attempts; exactly those
+    whose every attempt estimates an error above the array route's tolerance (WINDING_TOL, or
+    the scalar route's CANCELLATION_TOL when set to it) take the working-precision route,
+    the others none."""
+    if tolerance is not None:
+        monkeypatch.setattr(evaluate, "WINDING_TOL", tolerance)
     fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
     ev = fn.equation.f.evaluators
     z = _contour_points(fn)
     sent = []
     original = type(ev)._log_mp
-    monkeypatch.setattr(type(ev), "_log_mp", lambda self, w, p: sent.append(w) or original(self, w, p))
+    monkeypatch.setattr(type(ev), "_log_mp",
+                        lambda self, w, p, *branch: sent.append(w) or original(self, w, p, *branch))
     ev.cache_clear()
     fn.equation.log_f.many(z, *fn.args)
-    assert sent
-    unresolved = [w for w in z.tolist() if ev._scaled(w, fn.args, strict=True) is None]
+    unresolved = [w for w in z.tolist() if _best_estimate(fn, w) > evaluate.WINDING_TOL]
     assert sorted(sent, key=lambda w: (w.real, w.imag)) == \
         sorted(unresolved, key=lambda w: (w.real, w.imag))
+    assert sent
+
+
+@pytest.mark.parametrize("values", [{"tau_g": 3600.0, "ell_over_ell_c": 0.6},
+                                    {"tau_g": 3600.0, "ell_over_ell_c": 0.3}])
+def test_array_route_in_double_where_the_scalar_route_is_stricter_is_accurate(values):
+    """Points whose estimated error lies between CANCELLATION_TOL and WINDING_TOL (the array
+    route takes them in double, the scalar route in working precision) exist on the
+    contours at τg = 1 h (the notched one, and the proven notch's smaller one at ℓ/ℓc = 0.3),
+    and there log F agrees with 30-digit mpmath to WINDING_TOL (modulus and phase) and
+    F'/F to 1e-4 relative (what the sampled Lipschitz test uses, with a factor 4 margin)."""
+    fn = RodGravi().characteristic().bind(values)
+    z = np.concatenate([_contour_points(fn), 1j * np.linspace(0.011, 0.049, 40)])
+    between = [w for w in z.tolist()
+               if evaluate.CANCELLATION_TOL < _best_estimate(fn, w) <= evaluate.WINDING_TOL]
+    assert len(between) >= 20
+    sample = np.array(between[::max(1, len(between) // 25)])
+    logs, slopes = fn.equation.log_f.many(sample, *fn.args)
+    with mpmath.workdps(30):
+        for w, log_F, dlog in zip(sample.tolist(), logs.tolist(), slopes.tolist()):
+            F = fn.f_mp(w)
+            exact, exact_dlog = complex(mpmath.log(F)), complex(fn.df_mp(w) / F)
+            assert abs(log_F.real - exact.real) <= evaluate.WINDING_TOL
+            assert abs(cmath.phase(cmath.exp(1j * (log_F.imag - exact.imag)))) <= evaluate.WINDING_TOL
+            assert abs(dlog - exact_dlog) <= 1e-4 * abs(exact_dlog)
+
+
+def test_array_route_counts_the_airy_values_own_error():
+    """Regression: at τg = 1 h, ℓ/ℓc = 0.6, ω = 0.011i (on the proven notch's contour) cube-root
+    branch 1 has products ~e^{1.7e7} that cancel to |F| ~ e^{-6}; scipy's scaled Bi there is
+    off by ~3e-9 relative (AMOS's argument reduction, ~1.5e-16·|ζ|), which an estimate with
+    AIRY_EPS per value put at 9e-7 relative: below WINDING_TOL, and log F came out as 1.7e7
+    instead of −5.94.  With the values' error counted the branch is refused."""
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    w = 0.011j
+    logs, _ = fn.equation.log_f.many(np.array([w]), *fn.args)
+    with mpmath.workdps(30):
+        exact = complex(mpmath.log(fn.f_mp(w)))
+    assert abs(exact.real + 5.9434) < 1e-3
+    assert abs(logs[0].real - exact.real) <= evaluate.WINDING_TOL
+    assert abs(cmath.phase(cmath.exp(1j * (logs[0].imag - exact.imag)))) <= evaluate.WINDING_TOL
+
+
+def test_winding_counts_do_not_depend_on_the_array_tolerance(monkeypatch):
+    """The notched count at τg = 1 h, ℓ/ℓc = 0.6 with the array route at WINDING_TOL equals
+    the count with every point above CANCELLATION_TOL taken in working precision."""
+    from continuation.certificates.argument import log_route, winding_number
+    from continuation.certificates.certify import notched_contour
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    contour = notched_contour(fn.unstable_radius(), 0.25)
+    ev = fn.equation.f.evaluators
+    ev.cache_clear()
+    loose = winding_number(None, contour, **log_route(fn))
+    monkeypatch.setattr(evaluate, "WINDING_TOL", evaluate.CANCELLATION_TOL)
+    ev.cache_clear()
+    strict = winding_number(None, contour, **log_route(fn))
+    assert loose.count == strict.count
+    assert abs(loose.raw - strict.raw) < 1e-9
 
 
 def test_array_route_refuses_where_the_scalar_route_does():
@@ -418,3 +496,93 @@ def test_overflowing_exponents_are_a_numerical_failure():
         fn.f(far)
     with pytest.raises(NumericalFailure):
         fn.equation.log_f.many(np.array([0.5j, far]), *fn.args)
+
+
+def test_log_in_balls_on_the_branch_the_double_exponents_choose():
+    """The working-precision log F and F'/F on the cube-root branch that the array route's
+    double exponents put first (what it passes on) equal those on the branch chosen in
+    ``acb``, at points of the contours at τg = 1 h where the double route fails."""
+    from models.rods.evaluate_many import branch_order
+    flint = pytest.importorskip("flint")
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    ev = fn.equation.f.evaluators
+    points = np.array([0.26j, 0.05 + 0.25j, 0.25 + 0.1j, 0.031j, 0.012j, -0.45j])
+    order = branch_order(*ev._coefficients_many(points, fn.args)[:3])
+    for omega, branch in zip(points.tolist(), order[0].tolist()):
+        ref = ev._log_ball(flint, omega, fn.args)
+        value = ev._log_ball(flint, omega, fn.args, branch)
+        assert abs(cmath.exp(value[0] - ref[0]) - 1) <= 1e-15
+        assert abs(value[1] - ref[1]) <= 1e-14 * abs(ref[1])
+
+
+def test_working_precision_branch_chosen_in_double_gives_the_same_values():
+    """The mpmath evaluator's branch, chosen from the coefficients in double, gives F and
+    F' equal (to the working precision) to the branch chosen in balls, at points of the
+    notch at τg = 1 h, on the real axis and far out."""
+    from models.rods import gravi
+    fn = RodGravi().characteristic().bind(tau_g=3600.0, ell_over_ell_c=0.6)
+    ev = fn.equation.f.evaluators
+    with mpmath.workdps(30):
+        params = [mpmath.mpf(v) for v in fn.args]
+        for omega in (0.26j, 0.05 + 0.25j, 0.12 + 0.06j, mpmath.mpf(-0.45), 0.3 + 2.5j):
+            a, b, c, da, db, dc = gravi.coefficients_mp(mpmath.mpmathify(omega), *params)
+            branch = evaluate._least_cancelling_branch_double(a, b, c)
+            assert branch in (0, 1, 2)
+            chosen = evaluate.airy_determinant_mp(a, b, c, branch=branch)
+            balls = evaluate.airy_determinant_mp(a, b, c, branch=None)
+            for x, y in zip(chosen, balls):
+                assert abs(x - y) <= mpmath.mpf(10) ** -27 * abs(y)
+    assert evaluate._least_cancelling_branch_double(mpmath.mpf(1), mpmath.mpf("1e400"), 1) is None
+
+
+@pytest.mark.parametrize("values", [{"tau_g": 3600.0, "ell_over_ell_c": 0.6},
+                                    {"tau_g": 12884.0, "ell_over_ell_c": 0.9},
+                                    {"tau_g": 100000.0, "ell_over_ell_c": 0.5}])
+def test_array_double_route_equals_the_scalar_route(values):
+    """(F, F') from ``f.many`` on an array equal the scalar ``f_and_df`` point by point (in
+    the notch at τg = 1 h many points take the 40-digit exponents or the working precision):
+    to 1e-9 of the Newton scale max(|F|, |F'|(1 + |ω|)) that both routes' tolerance refers
+    to, and equal to the working-precision value to that scale too."""
+    fn = RodGravi().characteristic().bind(values)
+    ev = fn.equation.f.evaluators
+    rng = np.random.default_rng(3)
+    z = np.concatenate([0.25 * rng.random(120) + 1j * (0.05 + 0.2 * rng.random(120)),
+                        rng.random(60) * 1.2 - 0.6 + 1j * (0.3 + 2.7 * rng.random(60))])
+    F, dF = fn.equation.f.many(z, *fn.args)
+    for w, value, slope in zip(z.tolist(), F.tolist(), dF.tolist()):
+        ev._last = (None, None)
+        ref, ref_slope = ev.f_and_df(w, *fn.args)
+        scale = max(abs(ref), abs(ref_slope) * (1 + abs(w)))
+        assert abs(value - ref) <= 1e-9 * scale
+    with mpmath.workdps(30):
+        for w, value in list(zip(z.tolist(), F.tolist()))[::9]:
+            exact = complex(fn.f_mp(w))
+            ev._last = (None, None)
+            scale = max(abs(exact), abs(ev.f_and_df(w, *fn.args)[1]) * (1 + abs(w)))
+            assert abs(value - exact) <= 1e-9 * scale
+
+
+def test_bracket_series_on_arrays_equals_the_scalar_series():
+    """The cancelling boundary bracket from its asymptotic series, on arrays, equals the
+    scalar route's element by element (to 1e-15), for pk = ±√x1 and |ζ1| from 40 to 1e6,
+    and is flagged unsummed exactly where the scalar series gives up."""
+    from models.rods.evaluate_many import _bracket_series
+    rng = np.random.default_rng(5)
+    x1, zeta1, pk = [], [], []
+    while len(x1) < 400:
+        r, th = 10 ** rng.uniform(1.1, 4.0), rng.uniform(-0.9, 0.9)
+        x = r * cmath.exp(1j * th)
+        zeta = 2 / 3 * x * cmath.sqrt(x)
+        if zeta.real < 20 or abs(zeta) < evaluate.BRACKET_SERIES_ZETA:
+            continue
+        x1.append(x)
+        zeta1.append(zeta)
+        pk.append(cmath.sqrt(x) * (1 if len(x1) % 2 else -1) * (1 + 1e-9))
+    minus, bracket, summed = _bracket_series(np.array(x1), np.array(zeta1), np.array(pk))
+    for i, (x, zeta, p) in enumerate(zip(x1, zeta1, pk)):
+        ref = evaluate._bracket_series(x, zeta, p)
+        assert summed[i] == (ref is not None)
+        if ref is not None:
+            value = ref[0] if ref[0] is not None else ref[1]
+            assert bool(minus[i]) == (ref[0] is not None)
+            assert abs(bracket[i] - value) <= 1e-15 * abs(value)
