@@ -178,13 +178,15 @@ def _arg_sum(acb, arb, f_acb, points, max_segments):
 
 
 def ball_arg_change(vertices, f_acb: Callable, *, start: np.ndarray | None = None,
-                    per_edge: int = 8, prec: int = 53, max_segments: int = 200_000):
+                    per_edge: int = 8, prec: int = 53, max_segments: int = 200_000,
+                    raise_precision: bool = True):
     """An ``arb`` enclosure of the change of arg f along the open polyline ``vertices``.
 
     The same segment test as :func:`ball_winding` (each segment's box enclosure excludes 0,
     the change is Arg f(z2)/f(z1)); ``start`` an initial partition (containing the
     vertices), else ``per_edge`` points an edge; the working precision is raised (up to 8×)
-    where the enclosures are too wide.  Returns (change, evidence)."""
+    where the enclosures are too wide, unless ``raise_precision`` is False (for an ``f_acb``
+    that raises its own where that helps).  Returns (change, evidence)."""
     flint = _flint()
     acb, arb, ctx = flint.acb, flint.arb, flint.ctx
     vertices = np.asarray(vertices, dtype=complex)
@@ -192,13 +194,14 @@ def ball_arg_change(vertices, f_acb: Callable, *, start: np.ndarray | None = Non
         start = np.concatenate([a + (b - a) * np.linspace(0, 1, per_edge, endpoint=False)
                                 for a, b in zip(vertices[:-1], vertices[1:])] + [vertices[-1:]])
     old = ctx.prec
+    attempts = (prec, 2 * prec, 4 * prec, 8 * prec) if raise_precision else (prec,)
     try:
-        for attempt_prec in (prec, 2 * prec, 4 * prec, 8 * prec):
+        for attempt_prec in attempts:
             ctx.prec = attempt_prec
             try:
                 total, detail = _arg_sum(acb, arb, f_acb, list(start), max_segments)
             except NumericalFailure:
-                if attempt_prec == 8 * prec:
+                if attempt_prec == attempts[-1]:
                     raise
                 continue
             detail["prec_bits"] = attempt_prec

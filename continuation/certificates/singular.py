@@ -121,8 +121,10 @@ def _count_with_axis_family(fn, proofs, notch, radius, pre, axis, exact: bool) -
     turn = axis.turn()
     pieces = [log_arg_change(path, **route) for path in (outer, inner)]
     total = pieces[0][0] + pieces[1][0] - 2 * float(turn.total.mid())
+    # the axis piece is an enclosure: its midpoint may be off by its radius
+    slack = 1e-5 + 2 * float(turn.total.rad()) / (2 * math.pi)
     try:
-        count, raw = winding_turns(total, 1e-6)
+        count, raw = winding_turns(total, slack)
     except ValueError:
         raise NumericalFailure(f"{fn.equation.name}: the winding of D is "
                                f"{total / (2 * math.pi):.9f}, not an integer") from None

@@ -168,8 +168,12 @@ def axis_turn(proofs, t_from: float, t_to: float) -> AxisTurn:
             if _grazes(piece, K, tau1, gamma):
                 raise _undecided(piece, K, tau1, "estimated before winding")
             try:
+                members = float(K.mid()) / (2 * math.pi * float(tau1.mid())) * (
+                    1 / piece.t_lo - 1 / piece.t_hi)
                 change, detail = ball_arg_change([1j * piece.t_lo, 1j * piece.t_hi],
-                                                 proofs.d_acb, per_edge=8)
+                                                 proofs.d_acb, per_edge=8,
+                                                 max_segments=int(20_000 + 400 * members),
+                                                 raise_precision=False)
             except NumericalFailure as why:
                 raise _undecided(piece, K, tau1, str(why)) from None
             total += change
