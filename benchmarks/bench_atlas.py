@@ -94,12 +94,14 @@ def run(n: int, executor: str):
 
 def summary(outcome) -> str:
     result, cpu = outcome
-    counts = {}
-    for row in result.rows:
-        key = "error" if row.get("error") else row["unstable_roots"]
-        counts[key] = counts.get(key, 0) + 1
+    failed = [row for row in result.rows if row.get("error")]
+    rows = [row for row in result.rows if not row.get("error")]
+    unstable = [row["unstable_roots"] for row in rows if row["unstable_roots"]]
+    lower = sum(bool(row.get("unstable_roots_lower_bound")) for row in rows)
     return (f"{result.total} points, {result.rate:.1f} pt/s, {cpu:.1f} s CPU "
-            f"({result.total / cpu:.1f} pt per CPU s), rows by unstable count {counts}")
+            f"({result.total / cpu:.1f} pt per CPU s); rows: {len(rows) - len(unstable)} stable, "
+            f"{len(unstable)} unstable (up to {max(unstable, default=0)} roots), {lower} of them "
+            f"lower bounds, {len(failed)} failed")
 
 
 ROOT = Path(__file__).resolve().parents[1]
