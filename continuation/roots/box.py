@@ -223,19 +223,22 @@ class _Counter:
             raise _EdgeHit(why.z) from None
         return _Edge.from_partition(a, b, part, self.reusable)
 
+    def _one_by_one(self, z: list) -> list:
+        out = []
+        for w in z:
+            try:
+                out.append(self.evaluate(w))
+            except _EdgeHit:
+                out.append(None)
+        return out
+
     def sample_many(self, z: list) -> list:
         """:meth:`evaluate` at the points ``z`` in one call of the array form; None in place
         of a sample where :meth:`evaluate` would raise _EdgeHit (a zero on the point).
         Fewer than ARRAY_FROM points are evaluated one by one (an array call costs a few
         hundred µs whatever its size: the rods' scalar route is cheaper below ~16 points)."""
         if len(z) < ARRAY_FROM:
-            out = []
-            for w in z:
-                try:
-                    out.append(self.evaluate(w))
-                except _EdgeHit:
-                    out.append(None)
-            return out
+            return self._one_by_one(z)
         self.evaluations += len(z)
         if self.evaluations > self.budget:
             raise NumericalFailure(
@@ -246,13 +249,7 @@ class _Counter:
         except (OverflowError, ZeroDivisionError, NumericalFailure):
             # a point the array form cannot take: the points one by one, as without it
             self.evaluations -= len(z)
-            out = []
-            for w in z:
-                try:
-                    out.append(self.evaluate(w))
-                except _EdgeHit:
-                    out.append(None)
-            return out
+            return self._one_by_one(z)
         out = []
         clearance = self.clearance
         for fz, dfz in zip(values.tolist(), slopes.tolist()):
