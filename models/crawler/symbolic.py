@@ -31,8 +31,8 @@ def V_symbolic(N: int) -> sp.Matrix:
     eps = sp.symbols(f"e1:{N + 1}")
     v = velocity_symbolic(N, eps)
     Jac = sp.Matrix(N, N, lambda i, j: sp.diff(v[i], eps[j]))
-    Jac0 = Jac.subs({e: 0 for e in eps}).applyfunc(sp.simplify)
-    return ((Jac0 - Jac0.T) / 2).applyfunc(sp.simplify), Jac0
+    Jac0 = Jac.subs({e: 0 for e in eps}).applyfunc(sp.cancel)
+    return ((Jac0 - Jac0.T) / 2).applyfunc(sp.cancel), Jac0
 
 
 def G_symbolic(N: int) -> sp.Matrix:
@@ -46,7 +46,7 @@ def G_symbolic(N: int) -> sp.Matrix:
         s_dot = s0_dot + ell * sum(ed[:n]) + x * ed[n]
         d1 += sp.integrate(sp.expand(s_dot**2), (x, 0, ell))
     H = sp.hessian(sp.expand(d1), ed) / 2
-    return (H + w * sp.eye(N)).applyfunc(sp.simplify)
+    return (H + w * sp.eye(N)).applyfunc(sp.cancel)
 
 
 def _closed_V(N):
@@ -89,7 +89,10 @@ def _J(N, periodic=False):
 
 
 def _is_zero(M) -> bool:
-    return all(sp.simplify(e) == 0 for e in M)
+    """Every entry of M is 0.  The entries are rational functions of ℓ, p, w (at ε = 0 the
+    powers (1 + ε)^{1−p} are 1), for which ``cancel`` (numerator and denominator coprime,
+    expanded) is a canonical form: zero exactly when the entry is."""
+    return all(sp.cancel(e) == 0 for e in M)
 
 
 def _check_matrices(n_max: int) -> list[DerivationCheck]:
@@ -102,8 +105,8 @@ def _check_matrices(n_max: int) -> list[DerivationCheck]:
         G = G_symbolic(N)
         okG &= _is_zero(G - _closed_G(N))
         J, Jp = _J(N), _J(N, True)
-        EV = (J.T * V * J - Jp.T * V * Jp).applyfunc(sp.simplify)
-        EG = (J.T * G * J - Jp.T * G * Jp).applyfunc(sp.simplify)
+        EV = (J.T * V * J - Jp.T * V * Jp).applyfunc(sp.cancel)
+        EG = (J.T * G * J - Jp.T * G * Jp).applyfunc(sp.cancel)
         if N >= 2:
             EVc = sp.zeros(N, N)
             EVc[0, N - 1], EVc[N - 1, 0] = N - 1, 1 - N
@@ -132,7 +135,7 @@ def _check_matrices(n_max: int) -> list[DerivationCheck]:
                         gu = (N - 6) * ell / (6 * N) - w / ell**2
                     else:
                         gu = -ell / N
-                    okC &= sp.simplify(Vu[i, j] - vu) == 0 and sp.simplify(Gu[i, j] - gu) == 0
+                    okC &= sp.cancel(Vu[i, j] - vu) == 0 and sp.cancel(Gu[i, j] - gu) == 0
     rng = f"N = 1..{n_max}, symbolic in ell, p, w"
     out.append(DerivationCheck("v_eps(0)", "∂v_i/∂ε_j at ε = 0 from (1.36) equals (A.3)", okA,
                                rng + "; (A.2) as printed is garbled, derived directly", "A.2-A.3"))

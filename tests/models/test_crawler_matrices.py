@@ -45,3 +45,16 @@ def test_derivation_checks_pass():
     checks = derivation_checks(n_symbolic=4, n_numeric=8)
     failed = [c.line() for c in checks if not c.passed]
     assert not failed, failed
+
+
+def test_the_symbolic_zero_test_sees_a_relative_change_of_1e9():
+    """The derivation checks decide V − (1.49) = 0 and G − (A.59) = 0 by ``cancel`` (exact
+    for rational functions); a closed form off by one part in 10⁹ is not zero."""
+    import sympy as sp
+    from models.crawler import symbolic
+    V, _ = symbolic.V_symbolic(3)
+    assert symbolic._is_zero(V - symbolic._closed_V(3))
+    assert not symbolic._is_zero(V - symbolic._closed_V(3) * (1 + sp.Rational(1, 10 ** 9)))
+    G = symbolic.G_symbolic(3)
+    assert symbolic._is_zero(G - symbolic._closed_G(3))
+    assert not symbolic._is_zero(G - symbolic._closed_G(3) - sp.eye(3) * symbolic.w / 10 ** 12)
