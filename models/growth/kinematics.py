@@ -86,12 +86,6 @@ class TipGrowthSolution:
     min_P_increment: float = 0.0
 
 
-def _cumtrapz(y, x):
-    out = np.zeros_like(y)
-    out[1:] = np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(x))
-    return out
-
-
 def material_grid(ell_0: float, nodes: int, grading: str = "tip") -> np.ndarray:
     """Material grid on [0, ℓ_0]: ``"uniform"``, or ``"tip"`` (half uniform, half geometric
     towards S = ℓ_0 down to 1e-13 ℓ_0: the apex is stretched like e^{max F · t})."""
@@ -137,8 +131,12 @@ def simulate_tip_growth(profile: GrowthProfile, ell_0: float, t_end: float, h: f
     t_star = np.full(nodes, np.inf)
     fields = {}
     min_dgamma = np.inf
+    wanted = set(out_idx.tolist())
+    half_dS = 0.5 * np.diff(S)
     for n in range(steps + 1):
-        s_v = _cumtrapz(gamma, S)
+        # the trapezoidal s_v = ∫_0^S γ dS' (2.31), on the fixed grid
+        s_v = np.zeros(nodes)
+        np.cumsum((gamma[1:] + gamma[:-1]) * half_dS, out=s_v[1:])
         ell_v[n] = s_v[-1]
         base = ell_v[n] - profile.ell_g
         P[n] = 0.0 if base <= 0 else float(np.interp(base, s_v, S))
@@ -150,7 +148,7 @@ def simulate_tip_growth(profile: GrowthProfile, ell_0: float, t_end: float, h: f
                                    "increase nodes or reduce t_end")
         newly_out = (G == 0) & ~np.isfinite(t_star)
         t_star[newly_out] = t[n]
-        if n in set(out_idx.tolist()):
+        if n in wanted:
             fields[n] = s_v.copy()
         if n < steps:
             new = gamma * (1.0 + h * G)
