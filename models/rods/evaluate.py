@@ -911,6 +911,19 @@ class AiryEvaluators:
         """(log F, F'/F) in complex128 (see the class docstring)."""
         return self._log_cached(complex(omega), *[float(v) for v in params])
 
+    def _prepare_many(self, omegas, params):
+        """(ω flattened, its shape, float parameters, the coefficients on the array, the
+        cube-root branches in order of preference, where the coefficients are finite)."""
+        from models.rods.evaluate_many import branch_order
+        z = np.asarray(omegas, dtype=complex)
+        shape = z.shape
+        z = z.ravel()
+        params = tuple(float(v) for v in params)
+        coefficients = self._coefficients_many(z, params)
+        order = branch_order(*coefficients[:3])
+        finite = np.logical_and.reduce([np.isfinite(x) for x in coefficients])
+        return z, shape, params, coefficients, order, finite
+
     def log_f_and_dlog_many(self, omegas, *params) -> tuple[np.ndarray, np.ndarray]:
         """(log F, F'/F) at every ω of an array, as :meth:`log_f_and_dlog` element by element.
 
@@ -929,16 +942,10 @@ class AiryEvaluators:
         are 1e-10 … 5e-7 and their actual errors ~1e-13 (measured against 30 digits); sending
         them to the working precision cost twenty times the rest of the winding.  Values
         agree with the scalar route's to within that tolerance."""
-        from models.rods.evaluate_many import branch_order, scaled_many
-        z = np.asarray(omegas, dtype=complex)
-        shape = z.shape
-        z = z.ravel()
-        params = tuple(float(v) for v in params)
-        coefficients = self._coefficients_many(z, params)
-        order = branch_order(*coefficients[:3])
+        from models.rods.evaluate_many import scaled_many
+        z, shape, params, coefficients, order, finite = self._prepare_many(omegas, params)
         log_F = np.full(z.shape, np.nan, dtype=complex)
         dlog = np.full(z.shape, np.nan, dtype=complex)
-        finite = np.logical_and.reduce([np.isfinite(x) for x in coefficients])
         # points where a coefficient or an Airy argument is not finite (ω at or next to the
         # essential singularity) take the scalar route whole: its value or its exception
         odd = np.flatnonzero(~finite)
@@ -971,16 +978,10 @@ class AiryEvaluators:
         the elements no earlier attempt passed; the rest (and products beyond e^700) take
         the scalar route, with its working-precision fallback and its NumericalFailure.
         For the box searches of many points at once (the notches of the certified counts)."""
-        from models.rods.evaluate_many import branch_order, scaled_many
-        z = np.asarray(omegas, dtype=complex)
-        shape = z.shape
-        z = z.ravel()
-        params = tuple(float(v) for v in params)
-        coefficients = self._coefficients_many(z, params)
-        order = branch_order(*coefficients[:3])
+        from models.rods.evaluate_many import scaled_many
+        z, shape, params, coefficients, order, finite = self._prepare_many(omegas, params)
         F_out = np.full(z.shape, np.nan, dtype=complex)
         dF_out = np.full(z.shape, np.nan, dtype=complex)
-        finite = np.logical_and.reduce([np.isfinite(x) for x in coefficients])
         rest = [np.flatnonzero(~finite)]
         pending = np.flatnonzero(finite)
         for exact, j in ((exact, j) for exact in (False, True) for j in range(3)):
