@@ -34,6 +34,14 @@ from models.rods.quasistatic3d import QuasiStatic3DRod
 BASE_QUATERNION = (1.0, 0.0, 0.0, 0.0)
 
 
+def _table(entries: list[dict], columns: int) -> np.ndarray:
+    """Rows of coefficients of flattened products (4m + k) from one {(m, k): value} per row."""
+    table = np.zeros((len(entries), columns))
+    for r, entry in enumerate(entries):
+        for (m, k), value in entry.items():
+            table[r, 4 * m + k] = value
+    return table
+
 def _quadratic_rows() -> np.ndarray:
     """(7, 16): rows times the products q_i q_j (i, j over a, b, c, d; flattened 4i + j) give
     |q|² and |q|² × (−R00, −R02, d3x, −d3z, R22, R20) of R = R̃(q)/(q·q) (d3 = R e2,
@@ -48,11 +56,7 @@ def _quadratic_rows() -> np.ndarray:
         {(a, a): 1, (b, b): -1, (c, c): -1, (d, d): 1},                # R22
         {(b, d): 2, (a, c): -2},                                       # R20
     ]
-    rows = np.zeros((7, 16))
-    for r, entry in enumerate(entries):
-        for (i, j), value in entry.items():
-            rows[r, 4 * i + j] = value
-    return rows
+    return _table(entries, 16)
 
 
 def _product_table() -> np.ndarray:
@@ -66,11 +70,7 @@ def _product_table() -> np.ndarray:
         {(u3, a): 1, (u2, d): -1, (u1, b): 1},     # c' = a wy + d wx − b wz
         {(u1, a): -1, (u3, b): 1, (u2, c): 1},     # d' = a wz + b wy − c wx
     ]
-    table = np.zeros((4, 12))
-    for r, entry in enumerate(entries):
-        for (m, k), value in entry.items():
-            table[r, 4 * m + k] = value
-    return table
+    return _table(entries, 12)
 
 
 def _director_rows() -> np.ndarray:
@@ -86,11 +86,7 @@ def _director_rows() -> np.ndarray:
         {(b, c): 2, (a, d): -2}, {(a, a): 1, (b, b): -1, (c, c): 1, (d, d): -1},   # d3 = R e2
         {(c, d): 2, (a, b): 2},
     ]
-    rows = np.zeros((10, 16))
-    for r, entry in enumerate(entries):
-        for (i, j), value in entry.items():
-            rows[r, 4 * i + j] = value
-    return rows
+    return _table(entries, 16)
 
 
 def _kron_product(c0: np.ndarray) -> np.ndarray:
