@@ -426,7 +426,6 @@ class RodProofs:
         return AxisPiece(self, delta, top)
 
     def _axis_top(self) -> float:
-        ell_over_ell_c, tau_g, tau_r, tau_m, beta, r, E, rho, g = self.params
         y, K, tau1 = (float(v.mid()) for v in _groups(self.params))
         # t √(t² + τ1²) = K/(20 y), solved for t
         w = K / (20 * y)
