@@ -88,7 +88,7 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
                    initial_points: int = 64, max_points: int = 200_000,
                    what: str = "Δ", log_f: Callable | None = None,
                    dlog_f: Callable | None = None,
-                   log_f_and_dlog: Callable | None = None) -> Winding:
+                   log_f_and_dlog: Callable | None = None, mirror: bool = False) -> Winding:
     """Winding number of ``f`` around 0 along the closed polygon ``vertices``.
 
     The partition is refined by the one winding core (:func:`continuation.roots.winding.refine`)
@@ -115,6 +115,10 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
         ``z -> (log Δ(z), Δ'/Δ(z))`` on an array of points at once (the same functions as
         ``log_f``, ``dlog_f``, both required with it, which then serve as its scalar forms):
         each sample is one call for the whole batch of a refinement round.
+    mirror : bool
+        Δ(ω̄) = conj Δ(ω) (the equation's declared ``conjugate_symmetric``): with
+        ``log_f_and_dlog``, points below the real axis take the conjugates of their mirror
+        images' values instead of being evaluated.
 
     Raises
     ------
@@ -129,8 +133,7 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
                                 dlog_f=_vectorised(dlog_f) if dlog_f is not None else None,
                                 lipschitz=lipschitz, what=f"log|{what}|",
                                 log_f_and_dlog=log_f_and_dlog,
-                                mirror=log_f_and_dlog is not None
-                                and _conjugate_symmetric(log_f_and_dlog))
+                                mirror=mirror and log_f_and_dlog is not None)
     elif f is None:
         raise ValueError("f: give the characteristic function (or log_f for logarithmic mode)")
     else:
@@ -149,30 +152,6 @@ def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = N
     min_log = float(np.min(logs.real))
     min_abs = math.exp(min_log) if min_log < 709.7 else math.inf   # beyond double range
     return Winding(count, raw, points, values, min_abs, lipschitz is not None, logs)
-
-
-#: points at which :func:`_conjugate_symmetric` compares Δ(ω̄) with conj Δ(ω)
-_SYMMETRY_PROBES = np.array([0.137 + 0.291j, 0.311 + 0.173j])
-
-
-def _conjugate_symmetric(log_f_and_dlog: Callable) -> bool:
-    """Does log Δ(ω̄) = conj log Δ(ω) (mod 2πi) and Δ'/Δ(ω̄) = conj Δ'/Δ(ω) hold, as for real
-    coefficients?  Checked at two points off the axes, to 1e-9: a function with complex
-    coefficients misses it by O(1) there.  Then a winding evaluates only one half of a
-    contour symmetric about the real axis (:class:`LogLipschitzTest` with ``mirror``); False
-    where the probes cannot be evaluated."""
-    z = np.concatenate([_SYMMETRY_PROBES, _SYMMETRY_PROBES.conj()])
-    try:
-        logs, slopes = log_f_and_dlog(z)
-    except ArithmeticError:     # NumericalFailure, OverflowError, ...
-        return False
-    logs, slopes = np.asarray(logs, dtype=complex), np.asarray(slopes, dtype=complex)
-    if not (np.all(np.isfinite(logs)) and np.all(np.isfinite(slopes))):
-        return False
-    up, down = logs[:2], logs[2:]
-    same_log = np.abs(np.expm1(down - up.conj())) <= 1e-9
-    same_slope = np.abs(slopes[2:] - slopes[:2].conj()) <= 1e-9 * np.abs(slopes[:2])
-    return bool(np.all(same_log) and np.all(same_slope))
 
 
 def _refine(z, test, max_points: int = 200_000):
@@ -208,6 +187,7 @@ def log_route(fn) -> dict:
         many = getattr(fn.equation.log_f, "many", None)
         if many is not None:
             route["log_f_and_dlog"] = _RememberedPairs(many, fn.args)
+            route["mirror"] = bool(fn.equation.conjugate_symmetric)
         return route
     return {}
 

@@ -202,15 +202,6 @@ class NotchSearch:
                 "not_searched": "the square next to each singular point"}
 
 
-def _real_symmetric(fn) -> bool:
-    """Δ(conj ω) = conj Δ(ω) (real coefficients), checked at two points."""
-    try:
-        return all(abs(fn.f(z.conjugate()) - fn.f(z).conjugate()) <= 1e-9 * abs(fn.f(z))
-                   for z in (0.137 + 0.291j, 0.311 + 0.173j))
-    except (NumericalFailure, ArithmeticError):
-        return False
-
-
 def _notch_boxes(re1: float, lo: float, hi: float, hole) -> list[tuple]:
     """The notch [0, re1] × [lo, hi] minus the square ``hole`` = (x0, x1, y0, y1), as boxes."""
     x0, x1, y0, y1 = hole
@@ -233,7 +224,7 @@ def notch_roots(fn, notch: float, centres=(0j,), floor: float = NOTCH_FLOOR) -> 
     """
     from continuation.roots.box import roots_in_box
     g = float(floor) * float(notch)
-    mirrored = _real_symmetric(fn)
+    mirrored = bool(fn.equation.conjugate_symmetric)
     boxes = []
     for re1, lo, hi in notches(centres, notch):
         holes = [z for z in centres if lo <= z.imag <= hi]

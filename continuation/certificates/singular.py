@@ -76,7 +76,8 @@ def proven_count(fn, proofs: SingularProofs, *, exact: bool = False) -> Certific
     if axis is not None:
         return _count_with_axis_family(fn, proofs, notch, radius, pre, axis, exact)
     wind = winding_number(None, contour, log_f=proofs.log_d, dlog_f=proofs.dlog_d, what="D",
-                          log_f_and_dlog=many)
+                          log_f_and_dlog=many,
+                          mirror=bool(getattr(proofs, "conjugate_symmetric", False)))
     if wind.count < 0:
         raise NumericalFailure(f"{fn.equation.name}: the winding of D is negative ({wind.count})")
     evidence = {"contour": f"[0, R] x [-R, R] without [0, δ] x [-δ, δ], R = {radius.radius:.6g}, "

@@ -125,6 +125,10 @@ class CharacteristicEquation:
         Value and derivative in one call, ``(omega, *p) -> (value, derivative)``, in double,
         mpmath and log arithmetic (same results as the separate calls; cheaper where the two
         share their work).
+    conjugate_symmetric : bool
+        Declared by the model: Δ(ω̄) = conj Δ(ω) at real parameter values (real
+        coefficients).  Windings and notch searches then evaluate one half of a contour
+        symmetric about the real axis.  Never inferred from samples.
     """
 
     name: str
@@ -151,6 +155,7 @@ class CharacteristicEquation:
     f_and_df: Callable[..., tuple] | None = None
     f_and_df_mp: Callable[..., tuple] | None = None
     log_f_and_dlog: Callable[..., tuple] | None = None
+    conjugate_symmetric: bool = False
 
     @property
     def double(self) -> Arithmetic:

@@ -82,4 +82,4 @@ class RodModel(Model):
         return CharacteristicEquation(parameters=self.equation_parameters,
                                       values=self.equation_values(),
                                       time_unit=lambda values: float(values["tau_r"]),
-                                      kind="transcendental", **kwargs)
+                                      kind="transcendental", conjugate_symmetric=True, **kwargs)

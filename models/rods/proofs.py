@@ -245,6 +245,8 @@ class RodProofs:
     kind: str
     params: tuple
     _notch: ProvenNotch | None = field(default=None, repr=False)
+    #: both rods' coefficients are real on the real axis: D(ω̄) = conj D(ω)
+    conjugate_symmetric = True
 
     # -- the reduced determinant -------------------------------------------------------------
     def _coefficients(self, omega):

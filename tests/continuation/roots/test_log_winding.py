@@ -106,10 +106,6 @@ def test_array_pair_gives_the_same_partition_and_evaluates_each_point_once():
     assert paired.count == plain.count == 3
     assert np.array_equal(paired.points, plain.points)
     assert paired.raw == plain.raw
-    # (the first call probes for Δ(ω̄) = conj Δ(ω), which this Δ, with a root 1.2 + 0.1i
-    # and none at 1.2 − 0.1i, does not have)
-    probes, seen = seen[:4], seen[4:]
-    assert len(probes) == 4 and all(abs(w) < 0.4 for w in probes)
     assert len(seen) == len(set(seen))
     # the scalar route too evaluates each point once (the middles were evaluated twice)
     scalar = [z for z in scalar_calls if isinstance(z, complex)]
@@ -152,10 +148,10 @@ def _dlog_mirrored(z, shift=0.0):
 
 @pytest.mark.parametrize("shift, mirrored", [(0.0, True), (0.05j, False)])
 def test_a_conjugate_symmetric_function_is_evaluated_on_one_half_of_the_contour(shift, mirrored):
-    """With Δ(ω̄) = conj Δ(ω) (probed at two points) the array route evaluates the points of
+    """With Δ(ω̄) = conj Δ(ω) declared (``mirror``) the array route evaluates the points of
     the upper half of a symmetric contour only, the lower half's values being their
     conjugates; the count and the winding are those of evaluating every point.  A function
-    without the symmetry (roots moved by 0.05i) is evaluated everywhere."""
+    without the symmetry (roots moved by 0.05i), not declared, is evaluated everywhere."""
     box = rectangle(0.0, 2.0, -2.0, 2.0)
     seen = []
 
@@ -172,11 +168,12 @@ def test_a_conjugate_symmetric_function_is_evaluated_on_one_half_of_the_contour(
 
     scalar = winding_number(None, box, log_f=log_f, dlog_f=lambda z: _dlog_mirrored(z, shift))
     paired = winding_number(None, box, log_f=lambda z: _log_mirrored(z, shift),
-                            dlog_f=lambda z: _dlog_mirrored(z, shift), log_f_and_dlog=pair)
+                            dlog_f=lambda z: _dlog_mirrored(z, shift), log_f_and_dlog=pair,
+                            mirror=mirrored)
     expected = sum(1 for r in MIRRORED if 0 < (r + shift).real < 2 and abs((r + shift).imag) < 2)
     assert paired.count == scalar.count == expected == 5
     assert abs(paired.raw - scalar.raw) < 1e-9
-    evaluated = seen[4:]
+    evaluated = seen
     below = [w for w in evaluated if w.imag < 0]
     if mirrored:
         assert not below
