@@ -355,6 +355,21 @@ class BoundCharacteristic:
                 f"unknown parameter {name!r}; valid: {', '.join(self.equation.parameters)}") from None
 
 
+def array_form(fn):
+    """``z -> (Δ(z), Δ'(z))`` on an array for a bound characteristic function whose model
+    has an array form of its double evaluator (``f.many``, the rods' Airy determinants), else
+    None: element by element the same values as ``fn.f``, ``fn.df`` (the scans and box
+    searches sample many points at once through it)."""
+    if type(fn) is not BoundCharacteristic:
+        return None
+    many = getattr(fn.equation.f, "many", None)
+    if many is None:
+        return None
+    args = fn.args
+    return lambda z: many(z, *args)
+
+
+
 def _log(value: complex, omega, name: str) -> complex:
     from continuation.errors import NumericalFailure
     if value == 0 or not cmath.isfinite(value):

@@ -399,20 +399,6 @@ def _principal(angle: float) -> float:
     return angle - 2 * math.pi * math.ceil((angle - math.pi) / (2 * math.pi))
 
 
-def _array_form(fn):
-    """``z -> (Δ(z), Δ'(z))`` on an array for a bound characteristic function whose model
-    has an array form of its double evaluator (``f.many``, the rods' Airy determinants), else
-    None."""
-    from continuation.equation.characteristic import BoundCharacteristic
-    if type(fn) is not BoundCharacteristic:
-        return None
-    many = getattr(fn.equation.f, "many", None)
-    if many is None:
-        return None
-    args = fn.args
-    return lambda z: many(z, *args)
-
-
 def _winding(phases) -> int:
     total = sum(p.total if isinstance(p, _Edge) else p for p in phases) / (2 * math.pi)
     n = round(total)
@@ -667,7 +653,8 @@ class _BoxSearch:
         self.options = options
         re0, re1, im0, im1 = box
         self.diameter0 = math.hypot(re1 - re0, im1 - im0)
-        self.counter = _Counter(fn.f, fn.df, options, self.diameter0, many=_array_form(fn))
+        from continuation.equation.characteristic import array_form
+        self.counter = _Counter(fn.f, fn.df, options, self.diameter0, many=array_form(fn))
         self.box, self.edges, self.total = _count_box(self.counter, box, options)
         if self.total < 0:
             raise NumericalFailure(f"argument principle: negative winding number {self.total} on box "

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from continuation.equation.characteristic import array_form
 from continuation.errors import NumericalFailure
 from continuation.roots.newton import newton
 
@@ -48,12 +49,7 @@ def real_roots(fn, lo: float, hi: float, *, n: int = 200, gap: float = 0.02,
         raise ValueError(f"n must be an integer >= 2, got {n}")
     singular = [z.real for z in fn.singular_points() if abs(z.imag) < 1e-12]
     xs = [float(x) for x in np.linspace(lo, hi, n) if all(abs(x - s) >= gap for s in singular)]
-    values = []
-    for x in xs:
-        try:
-            values.append(complex(fn.f(complex(x))))
-        except (NumericalFailure, OverflowError, ZeroDivisionError):
-            values.append(complex("nan"))
+    values = _values(fn, xs)
     if any(abs(v.imag) > REAL_TOLERANCE * max(1.0, abs(v)) for v in values if v == v):
         raise NumericalFailure(f"{fn.equation.name}: Δ is not real on the real axis at {fn.values}; "
                                "search a box that contains the real axis instead")
@@ -63,7 +59,28 @@ def real_roots(fn, lo: float, hi: float, *, n: int = 200, gap: float = 0.02,
         if v0 == v0 and v1 == v1 and v0.real * v1.real < 0 and x1 - x0 < cell:
             guess = x0 - v0.real * (x1 - x0) / (v1.real - v0.real)
             result = newton(fn.f, fn.df, complex(guess), tol=tol, max_iter=max_iter)
-            if result.converged and x0 - 1e-9 <= result.omega.real <= x1 + 1e-9 \
+            # a sign change holds a root (Re Δ is continuous in the cell): Newton stalled by
+            # rounding next to it has found it as well as double precision can
+            if result.status in ("converged", "stalled") \
+                    and x0 - 1e-9 <= result.omega.real <= x1 + 1e-9 \
                     and abs(result.omega.imag) < 1e-9:
                 roots.append(float(result.omega.real))
     return sorted(roots, reverse=True)
+
+
+def _values(fn, xs: list[float]) -> list[complex]:
+    """Δ on the grid ``xs``, NaN where it cannot be evaluated: in one call of the model's array
+    form where it has one (the same values as ``fn.f``), else point by point."""
+    many = array_form(fn)
+    if many is not None and xs:
+        try:
+            return [complex(v) for v in many(np.array(xs, dtype=complex))[0].tolist()]
+        except (NumericalFailure, OverflowError, ZeroDivisionError):
+            pass   # a point the array form cannot take: each point says what it is, below
+    values = []
+    for x in xs:
+        try:
+            values.append(complex(fn.f(complex(x))))
+        except (NumericalFailure, OverflowError, ZeroDivisionError):
+            values.append(complex("nan"))
+    return values

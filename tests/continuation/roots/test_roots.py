@@ -209,7 +209,7 @@ def test_array_form_refines_the_split_lines_together_with_the_same_roots(monkeyp
     of Lambert W and of the search without the array form, found with fewer calls of Δ."""
     from scipy.special import lambertw
     import numpy as np
-    from continuation.roots import box as box_module
+    from continuation.equation import characteristic
     a = 50.0
     calls = {"scalar": 0, "array": 0}
 
@@ -228,7 +228,7 @@ def test_array_form_refines_the_split_lines_together_with_the_same_roots(monkeyp
     box = (-4.0, 4.0, 0.5, 120.0)
     batched = roots_in_box(eq.bind(), box)
     array_calls, scalar_calls = calls["array"], calls["scalar"]
-    monkeypatch.setattr(box_module, "_array_form", lambda fn: None)
+    monkeypatch.setattr(characteristic, "array_form", lambda fn: None)
     calls.update(scalar=0, array=0)
     plain = roots_in_box(eq.bind(), box)
     assert calls["array"] == 0 and array_calls > 0
