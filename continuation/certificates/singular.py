@@ -13,6 +13,9 @@ has the same zeros as Δ there:
   certified count of the zeros of a factor);
 - optionally ``ball_refusal()``: why the ball-arithmetic winding would take too long here
   (None when it is attempted); the count is then returned in double precision, not proven;
+- optionally ``axis_family()``: a piece of the imaginary axis along which the model follows
+  D itself with a proven enclosure of its change of arg (None where the winding passes
+  everything), for a root family too dense to wind past;
 - D itself: ``log_d`` and ``dlog_d`` (double precision, logarithmic mode of the winding;
   optionally ``log_d_and_dlog_many``, both on an array) and ``d_acb`` (an enclosure of D over
   a ball, for the ball-arithmetic winding).
@@ -72,7 +75,7 @@ def proven_count(fn, proofs: SingularProofs, *, exact: bool = False) -> Certific
                                f"inside the proven radius {radius.radius:g}")
     contour = notched_contour(radius.radius, notch.delta, (0j,))
     many = getattr(proofs, "log_d_and_dlog_many", None)
-    axis = getattr(proofs, "axis_family", lambda exact: None)(exact)
+    axis = getattr(proofs, "axis_family", lambda: None)()
     if axis is not None:
         return _count_with_axis_family(fn, proofs, notch, radius, pre, axis, exact)
     wind = winding_number(None, contour, log_f=proofs.log_d, dlog_f=proofs.dlog_d, what="D",

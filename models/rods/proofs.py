@@ -63,17 +63,24 @@ from models.rods import ball, liouville_green
 Q_MAX = 1.25
 #: order of the Taylor form of D over a segment's box (:meth:`RodProofs.d_acb`)
 TAYLOR_ORDER = 12
+#: the Taylor form's remainder is bounded on a square this many times the box's reach
+#: (Cauchy's estimate, :meth:`RodProofs._taylor_form`): q = 1/4, q^12 ≈ 6e-8
+CAUCHY_RADIUS = 4.0
+#: pieces per edge of that square on which |D| is enclosed (:meth:`RodProofs._magnitude_bound`)
+BOUND_PIECES = 4
+#: a Taylor form whose centre value is wider than this (relative) is tried at more bits
+BLURRED = 1e-3
 #: beyond this |β| the Taylor form of the Airy determinant is not tried (its enclosures are
 #: wider than the Liouville–Green ones at any precision)
 LARGE_BETA = 1e4
 #: the notch about ω̂ = 0 is at most this wide (the contour's default, the thesis' scale)
 NOTCH_MAX = 0.25
-#: the count is not attempted when more members of the near-zero family than this lie between
-#: the notch and the flutter pair (the double-precision winding passes each: ~1 s for 130)
-MAX_FAMILY_MEMBERS = 400
-#: nor the ball-arithmetic winding beyond this many (~0.3 s a member at δ ≈ 0.02, minutes for
-#: 30 members at δ ≈ 0.008): the count then stays complete but not proven
-MAX_FAMILY_MEMBERS_BALL = 30
+#: when more members of the near-zero family than this lie between the notch and the flutter
+#: pair, D is followed along the imaginary axis through them (:meth:`RodProofs.axis_family`)
+#: instead of being wound past each: the windings that pass them take ~0.3 s a member in ball
+#: arithmetic at δ ≈ 0.02, and in double ~20 ms a member, whose samples next to the axis go to
+#: the working precision (4.6 s against 0.25 s at τg = 8123 s, ℓ/ℓc = 0.78, 172 roots)
+MAX_FAMILY_MEMBERS = 30
 #: below this half-width the notch is not tried (rod-gravi: its bound is in closed form; rod-pg:
 #: its square is halved from NOTCH_MAX down to PG_NOTCH_MIN)
 NOTCH_MIN = 1e-9
@@ -245,6 +252,9 @@ class RodProofs:
     kind: str
     params: tuple
     _notch: ProvenNotch | None = field(default=None, repr=False)
+    #: how many doublings of the working precision the last box's Taylor form needed: the
+    #: next box of a winding, beside it, starts there (each failed attempt costs a whole form)
+    _taylor_doublings: int = field(default=0, repr=False)
     #: both rods' coefficients are real on the real axis: D(ω̄) = conj D(ω)
     conjugate_symmetric = True
 
@@ -294,9 +304,9 @@ class RodProofs:
         A point: D from the Airy determinant (:func:`models.rods.ball.reduced_determinant`), or
         the Liouville–Green enclosure where that is tighter.
         A box: :func:`enclosure` where it excludes 0; else the Taylor form
-        D(Z) ⊂ Σ_{j<n} D_j(ω0) h^j + D_n(Z) h^n (ω0 the centre, h = Z − ω0, D_j the Taylor
-        coefficients, D_n enclosed over the whole box), whose width shrinks like |h|^n where
-        the direct enclosure, a product of cancelling Airy factors, stays wide."""
+        D(Z) ⊂ Σ_{j<n} D_j(ω0) h^j + R (ω0 the centre, h = Z − ω0, D_j the Taylor
+        coefficients, R Cauchy's remainder, :meth:`_taylor_form`), whose width shrinks like
+        |h|^n where the direct enclosure, a product of cancelling Airy factors, stays wide."""
         flint = _flint()
         acb, arb = flint.acb, flint.arb
         if omega.real.rad() == 0 and omega.imag.rad() == 0:
@@ -312,36 +322,122 @@ class RodProofs:
         old = flint.ctx.prec
         try:
             # the Airy products cancel (more so at large |β|): more bits before a bisection
-            for prec in (old, 2 * old, 4 * old):
-                flint.ctx.prec = prec
-                value = self._taylor_form(omega)
+            # where the centre value is blurred by rounding (a box merely too wide is bisected
+            # at once), from as many as the neighbouring box needed (an enclosure at more bits
+            # is as valid, and at fewer it would have failed too)
+            for doublings in range(self._taylor_doublings, 3):
+                flint.ctx.prec = old << doublings
+                value, blurred = self._taylor_form(omega)
                 if value.is_finite() and not value.contains(0):
+                    self._taylor_doublings = doublings
                     return value
+                if not blurred:
+                    break
         finally:
             flint.ctx.prec = old
         return value
 
     def _taylor_form(self, omega):
+        """(Σ_{j<n} D_j(ω0) h^j + R over the box ``omega`` (see :meth:`d_acb`), or a NaN ball
+        where it cannot be formed; whether the centre value D(ω0) is blurred by rounding,
+        above BLURRED relative, so that more bits may help where a bisection would not).
+
+        The coefficients D_j(ω0) are those of the Taylor series at the centre, a point (the
+        Airy products cancel there only by rounding, which more bits cure).  The remainder is
+        Cauchy's: D is analytic on the square S of half-width ρ = CAUCHY_RADIUS·|h|max about
+        ω0 (its coefficients are finite balls over S, so no singular point is in S) and
+        bounded there by M, so |D_j| ≤ M/ρ^j and |R| ≤ M q^n/(1 − q), q = |h|max/ρ.  M comes
+        from an enclosure of D over S, and where that leaves the form holding 0, from
+        enclosures over pieces of S's edges (:meth:`_magnitude_bound`)."""
         flint = _flint()
         acb, arb = flint.acb, flint.arb
+        nan = acb(arb("nan"), arb("nan"))
         n = TAYLOR_ORDER
         centre = acb(omega.real.mid(), omega.imag.mid())
         h = omega - centre
-        series = flint.acb_series
+        reach = abs(h).upper()
+        rho = CAUCHY_RADIUS * reach
+        square = centre + acb(arb(0, rho), arb(0, rho))
+        if not self._analytic_on(square):
+            return nan, False
+        # arb truncates every series operation at ctx.cap terms (10 by default)
+        saved_cap = flint.ctx.cap
+        flint.ctx.cap = n
         try:
             at_centre = ball.reduced_determinant(
-                *self._ball_coefficients(series([centre, 1], prec=n))).coeffs()
-            over_box = ball.reduced_determinant(
-                *self._ball_coefficients(series([omega, 1], prec=n + 1))).coeffs()
+                *self._ball_coefficients(flint.acb_series([centre, 1], prec=n))).coeffs()
         except (ValueError, ZeroDivisionError):
-            # a series whose leading ball holds 0 (a box too wide): no enclosure, bisect
-            return acb(arb("nan"), arb("nan"))
+            return nan, False
+        finally:
+            flint.ctx.cap = saved_cap
+        if not at_centre:
+            return nan, False
+        blurred = not (at_centre[0].is_finite()
+                       and at_centre[0].rad() < BLURRED * abs(at_centre[0]).mid())
         total, power = acb(0), acb(1)
-        for j in range(n):
-            if j < len(at_centre):
-                total += at_centre[j] * power
+        for j in range(min(n, len(at_centre))):
+            total += at_centre[j] * power
             power = power * h
-        return total + (over_box[n] if n < len(over_box) else acb(0)) * power
+        if total.contains(0):
+            return nan, blurred      # no remainder can make it exclude 0: not worth bounding
+        q = reach / rho
+        value = nan
+        for pieces in (0, BOUND_PIECES):
+            bound = self._magnitude_bound(square, pieces)
+            if bound is None:
+                continue
+            remainder = bound * q ** n / (1 - q)
+            value = total + acb(arb(0, remainder), arb(0, remainder))
+            if not value.contains(0):
+                break
+        return value, blurred
+
+    def _analytic_on(self, square) -> bool:
+        """Whether D is shown analytic on the box ``square``: its coefficients a, β = b/a and
+        γ = c/a are finite balls over it and a excludes 0 (D is entire in β and γ: the
+        boundary problem's coefficients are polynomials in them)."""
+        try:
+            a, b, c = self._ball_coefficients(square)
+            beta, gamma = b / a, c / a
+        except (ValueError, ZeroDivisionError):
+            return False
+        return bool(a.is_finite() and beta.is_finite() and gamma.is_finite()
+                    and not a.contains(0))
+
+    def _magnitude_bound(self, square, pieces: int):
+        """An arb upper bound on |D| over the box ``square`` (on which D is analytic), or
+        None: one enclosure over it (``pieces`` 0), or, by the maximum principle, the largest
+        of the enclosures over ``pieces`` boxes along each of its edges (far tighter where
+        the enclosure is a product of cancelling Airy factors).  Each enclosure is the
+        Liouville–Green form's or the Airy determinant's, the smaller."""
+        flint = _flint()
+        acb, arb = flint.acb, flint.arb
+        if pieces == 0:
+            boxes = [square]
+        else:
+            x0, x1 = square.real.lower(), square.real.upper()
+            y0, y1 = square.imag.lower(), square.imag.upper()
+            boxes = []
+            for j in range(pieces):
+                lo, hi = x0 + (x1 - x0) * j / pieces, x0 + (x1 - x0) * (j + 1) / pieces
+                across = arb((lo + hi) / 2, ((hi - lo) / 2).upper())
+                boxes += [acb(across, arb(y0)), acb(across, arb(y1))]
+                lo, hi = y0 + (y1 - y0) * j / pieces, y0 + (y1 - y0) * (j + 1) / pieces
+                up = arb((lo + hi) / 2, ((hi - lo) / 2).upper())
+                boxes += [acb(arb(x0), up), acb(arb(x1), up)]
+        worst = arb(0)
+        for box in boxes:
+            a, b, c = self._ball_coefficients(box)
+            best = None
+            for value in (liouville_green.enclosure(b / a, c / a),
+                          ball.reduced_determinant(a, b, c)):
+                if value is not None and value.is_finite():
+                    size = abs(value).upper()
+                    best = size if best is None else best.min(size)
+            if best is None:
+                return None
+            worst = worst.max(best)
+        return worst
 
     def _d_point(self, omega):
         """D at a point: the Airy determinant, or the Liouville–Green enclosure where that is
@@ -408,18 +504,16 @@ class RodProofs:
         raise NumericalFailure("the Volterra bound does not exclude a root next to ω̂ = 0 on "
                                f"any square of half-width ≥ {PG_NOTCH_MIN:g}")
 
-    def axis_family(self, exact: bool):
+    def axis_family(self):
         """For rod-gravi where the near-zero family is too dense to wind past: the piece
         iδ … i·top of the imaginary axis along which D is followed by
         :func:`models.rods.family_axis.axis_turn` (``top`` where |β| = 20 y, above which
         about 20 y/(2π) members are left to the winding); None where the winding passes
-        them all (fewer than :data:`MAX_FAMILY_MEMBERS`, or
-        :data:`MAX_FAMILY_MEMBERS_BALL` for ``exact``)."""
+        them all (fewer than :data:`MAX_FAMILY_MEMBERS`)."""
         if self.kind != "gravi":
             return None
         delta = self.notch().delta
-        limit = MAX_FAMILY_MEMBERS_BALL if exact else MAX_FAMILY_MEMBERS
-        if self._members_passed(delta) <= limit:
+        if self._members_passed(delta) <= MAX_FAMILY_MEMBERS:
             return None
         top = self._axis_top()
         if not top > 2 * delta:
@@ -438,11 +532,11 @@ class RodProofs:
         if self.kind != "gravi":
             return None
         members = self._members_passed(self.notch().delta)
-        if self.axis_family(True) is not None:
+        if self.axis_family() is not None:
             members = self._members_passed(self._axis_top())
-        if members > MAX_FAMILY_MEMBERS_BALL:
+        if members > MAX_FAMILY_MEMBERS:
             return (f"about {members:.0f} members of the near-zero family lie between the proven "
-                    f"notch and the flutter pair, more than the {MAX_FAMILY_MEMBERS_BALL} a ball "
+                    f"notch and the flutter pair, more than the {MAX_FAMILY_MEMBERS} a ball "
                     "winding passes in seconds")
         return None
 

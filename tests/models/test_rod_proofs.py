@@ -106,6 +106,44 @@ def test_half_disc_next_to_zero_holds_no_root():
     assert crossing / 3 < proofs.gravi_zero_free_radius(small.args) < crossing
 
 
+def _airy_at(facts, w: complex):
+    saved = flint.ctx.prec
+    flint.ctx.prec = 300
+    try:
+        return facts._d_point(flint.acb(w.real, w.imag))
+    finally:
+        flint.ctx.prec = saved
+
+
+@pytest.mark.parametrize("model", [RodGravi, RodPG])
+def test_taylor_form_over_a_box_holds_d_at_its_points(model):
+    """The Taylor form of D over a box (the ball winding's enclosure where the direct one is
+    wide) holds D — from the ODE — at the box's corners, edge midpoints and random points
+    inside, for boxes up to a sixth of the distance to ω̂ = 0 (where its polynomial part
+    alone, without the remainder, misses D by far more than its rounding radius).  D also
+    from the Airy form at a point in 300-bit balls, which the ODE's error cannot blur."""
+    fn = model(tau_g=10 * HOUR).characteristic().bind()
+    facts = fn.proofs()
+    rng = np.random.default_rng(3)
+    coefficients = gravi.coefficients if model is RodGravi else pg.coefficients
+    formed = 0
+    for centre in (0.3 + 0.5j, 0.05 + 0.8j, 1.2 - 0.4j):
+        for half in (0.01, 0.03, 0.05, 0.1):
+            box = flint.acb(flint.arb(centre.real, half), flint.arb(centre.imag, half))
+            value, _ = facts._taylor_form(box)
+            if not value.is_finite():
+                assert half > 0.01     # a box too wide for its square is bisected instead
+                continue
+            formed += 1
+            points = [centre + half * complex(x, y) for x in (-1, 0, 1) for y in (-1, 0, 1)]
+            points += [centre + half * complex(*rng.uniform(-1, 1, 2)) for _ in range(12)]
+            for w in points:
+                a, b, c, *_ = coefficients(w, *fn.args)
+                assert _within(value, reduced_by_ode(b / a, c / a)), (centre, half, w)
+                assert value.contains(_airy_at(facts, w)), (centre, half, w)
+    assert formed >= 6
+
+
 @pytest.mark.parametrize("tau_g_h", [20.0, 30.0])
 @pytest.mark.parametrize("ell_over_ell_c, expected", [(0.757, 0), (0.95, 2)])
 def test_certified_counts_either_side_of_the_hopf_length(tau_g_h, ell_over_ell_c, expected):
