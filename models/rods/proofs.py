@@ -61,10 +61,12 @@ from models.rods import ball, liouville_green
 
 #: below this q the Volterra excess ε(q) is < 1 (ε(1.2564) = 1)
 Q_MAX = 1.25
-#: order of the Taylor form of D over a segment's box (:meth:`RodProofs.d_acb`)
-TAYLOR_ORDER = 12
+#: order of the Taylor form of D over a segment's box (:meth:`RodProofs.d_acb`); the windings
+#: take least time at 8 (measured from 4 to 16): fewer terms are cheaper, and the width of the
+#: form is set by the spread of D over the box more than by its order
+TAYLOR_ORDER = 8
 #: the Taylor form's remainder is bounded on a square this many times the box's reach
-#: (Cauchy's estimate, :meth:`RodProofs._taylor_form`): q = 1/4, q^12 ≈ 6e-8
+#: (Cauchy's estimate, :meth:`RodProofs._taylor_form`): q = 1/4, q^8 ≈ 1.5e-5
 CAUCHY_RADIUS = 4.0
 #: pieces per edge of that square on which |D| is enclosed (:meth:`RodProofs._magnitude_bound`)
 BOUND_PIECES = 4
@@ -328,11 +330,12 @@ class RodProofs:
             for doublings in range(self._taylor_doublings, 3):
                 flint.ctx.prec = old << doublings
                 value, blurred = self._taylor_form(omega)
-                if value.is_finite() and not value.contains(0):
-                    self._taylor_doublings = doublings
-                    return value
                 if not blurred:
-                    break
+                    self._taylor_doublings = doublings
+                    if not (value.is_finite() and not value.contains(0)):
+                        break
+                if value.is_finite() and not value.contains(0):
+                    return value
         finally:
             flint.ctx.prec = old
         return value
