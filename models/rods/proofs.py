@@ -422,12 +422,11 @@ class RodProofs:
             y0, y1 = square.imag.lower(), square.imag.upper()
             boxes = []
             for j in range(pieces):
-                lo, hi = x0 + (x1 - x0) * j / pieces, x0 + (x1 - x0) * (j + 1) / pieces
-                across = arb((lo + hi) / 2, ((hi - lo) / 2).upper())
-                boxes += [acb(across, arb(y0)), acb(across, arb(y1))]
-                lo, hi = y0 + (y1 - y0) * j / pieces, y0 + (y1 - y0) * (j + 1) / pieces
-                up = arb((lo + hi) / 2, ((hi - lo) / 2).upper())
-                boxes += [acb(arb(x0), up), acb(arb(x1), up)]
+                # consecutive pieces share their computed ends, and each ball holds both of
+                # its ends (union), so together they cover the edges
+                across = (x0 + (x1 - x0) * j / pieces).union(x0 + (x1 - x0) * (j + 1) / pieces)
+                up = (y0 + (y1 - y0) * j / pieces).union(y0 + (y1 - y0) * (j + 1) / pieces)
+                boxes += [acb(across, y0), acb(across, y1), acb(x0, up), acb(x1, up)]
         worst = arb(0)
         for box in boxes:
             a, b, c = self._ball_coefficients(box)
