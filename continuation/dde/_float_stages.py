@@ -12,6 +12,17 @@ arithmetic and the right-hand-side calls:
 - ``finish(rhs, t, h, y, stages, d) -> stages``: the dense-output-only stages of an accepted
   step appended to ``stages`` (a flat tuple, stage-major).
 
+For a float right-hand side there is a second pair, ``attempt_lookup(rhs, t, h, y, k0, steps,
+ptr, minus_delays, atol, rtol)`` and ``finish_lookup(rhs, t, h, y, stages, steps, ptr,
+minus_delays)``, which computes the delayed values itself from the history's steps as tuples
+of floats (:attr:`~continuation.dde.solution.Solution.float_steps`): for each delay the stage
+times t + c_i h − τ_j in increasing order, the step holding each found by walking forward from
+the one found last (``ptr[j]``, kept between calls: the delays are constant and t only
+grows), and the step polynomial evaluated by Horner's rule on floats.  For two components and
+DOP853's 15 delayed stages that is half the cost of numpy's batched lookup, whose time is all
+per-call overhead at this size.  Only the stages an attempt needs are looked up (the
+dense-output-only ones after acceptance).
+
 ``rhs`` is called either with floats (a :class:`~continuation.dde.kernel.FloatKernel`'s
 function: a list of n floats and the delayed values as k lists of n floats, returning n floats)
 or with arrays (the :class:`~continuation.equation.delay_system.DelaySystem` contract: an
@@ -36,8 +47,51 @@ def _linear(coefficients, names) -> str:
     return " + ".join(terms) if terms else "0.0"
 
 
-def _stage_lines(tab: ButcherTableau, n: int, i: int, floats: bool, state: str) -> list[str]:
-    """Lines evaluating stage i: its state (in locals ``{state}_c``) and ``k{i}_c``."""
+def _horner(names: list[str], theta: str) -> str:
+    """Σ_p names[p] θ^p by Horner's rule."""
+    expr = names[-1]
+    for name in reversed(names[:-1]):
+        expr = f"({expr})*{theta} + {name}"
+    return expr
+
+
+def _delayed_names(i: int, j: int, n: int) -> list[str]:
+    return [f"x{i}_{j}_{c}" for c in range(n)]
+
+
+def _lookup_lines(tab: ButcherTableau, stages, n: int, k: int, store: bool) -> list[str]:
+    """Lines setting ``x{i}_{j}_{c}`` = x_c(t + c_i h − τ_j) for the given stages, from the
+    step tuples ``steps`` (see the module docstring); ``store``: write back ``ptr``."""
+    degree = tab.dense.shape[1]
+    coefs = [f"a{c}_{p}" for c in range(n) for p in range(degree + 1)]
+    unpack = f"st, en, ih, {', '.join(coefs)}, = steps[i]"
+    order = sorted(stages, key=lambda i: (float(tab.c[i]), i))
+    lines = []
+    for j in range(k):
+        lines += [f"    i = ptr[{j}]",
+                  f"    {unpack}",
+                  f"    b = t + md_{j}",
+                  "    while b > en:",
+                  "        i += 1",
+                  f"        {unpack}"]
+        if store:
+            lines.append(f"    ptr[{j}] = i")
+        for i in order:
+            c_i = float(tab.c[i])
+            lines.append(f"    s = b + {c_i!r}*h" if c_i else "    s = b")
+            lines += ["    while s > en:",
+                      "        i += 1",
+                      f"        {unpack}",
+                      "    th = (s - st)*ih"]
+            for c, name in enumerate(_delayed_names(i, j, n)):
+                lines.append(f"    {name} = {_horner(coefs[c * (degree + 1):(c + 1) * (degree + 1)], 'th')}")
+    return lines
+
+
+def _stage_lines(tab: ButcherTableau, n: int, k: int, i: int, mode: str, state: str) -> list[str]:
+    """Lines evaluating stage i: its state (in locals ``{state}_c``) and ``k{i}_c``.  ``mode``:
+    "arrays" (ndarray rhs, delayed values d[i]), "floats" (float rhs, d[i]) or "lookup" (float
+    rhs, delayed values in locals)."""
     lines = []
     for comp in range(n):
         combo = _linear(tab.a[i, :i], [f"k{j}_{comp}" for j in range(i)])
@@ -45,25 +99,33 @@ def _stage_lines(tab: ButcherTableau, n: int, i: int, floats: bool, state: str) 
     args = ", ".join(f"{state}_{comp}" for comp in range(n))
     outs = ", ".join(f"k{i}_{comp}" for comp in range(n))
     time = f"t + {float(tab.c[i])!r}*h"
-    if floats:
+    if mode == "arrays":
+        lines.append(f"    {outs}, = rhs({time}, _array([{args}]), d[{i}]).tolist()")
+    elif mode == "floats":
         lines.append(f"    {outs}, = rhs({time}, [{args}], d[{i}])")
     else:
-        lines.append(f"    {outs}, = rhs({time}, _array([{args}]), d[{i}]).tolist()")
+        delayed = ", ".join("[" + ", ".join(_delayed_names(i, j, n)) + "]" for j in range(k))
+        lines.append(f"    {outs}, = rhs({time}, [{args}], [{delayed}])")
     return lines
 
 
-def _source(tab: ButcherTableau, n: int, floats: bool) -> str:
-    s = tab.stages
-    main = s - tab.extra_stages
+def _attempt_source(tab: ButcherTableau, n: int, k: int, mode: str) -> list[str]:
+    main = tab.stages - tab.extra_stages
     fsal = tab.fsal_stage
     ys = ", ".join(f"y_{c}" for c in range(n))
     k0 = ", ".join(f"k0_{c}" for c in range(n))
     main_stages = ", ".join(f"k{i}_{c}" for i in range(main) for c in range(n))
-    lines = ["def attempt(rhs, t, h, y, k0, d, atol, rtol):",
-             f"    {ys}, = y",
-             f"    {k0}, = k0"]
+    if mode == "lookup":
+        lines = [f"def attempt_lookup(rhs, t, h, y, k0, steps, ptr, minus_delays, atol, rtol):"]
+        if k:
+            lines.append(f"    {', '.join(f'md_{j}' for j in range(k))}, = minus_delays")
+    else:
+        lines = ["def attempt(rhs, t, h, y, k0, d, atol, rtol):"]
+    lines += [f"    {ys}, = y", f"    {k0}, = k0"]
+    if mode == "lookup":
+        lines += _lookup_lines(tab, range(1, main), n, k, store=True)
     for i in range(1, main):
-        lines += _stage_lines(tab, n, i, floats, "yn" if i == fsal else "u")
+        lines += _stage_lines(tab, n, k, i, mode, "yn" if i == fsal else "u")
     # Error estimate e·K scaled by atol + rtol max(|y|, |y_new|), component by component.
     for c in range(n):
         lines.append(f"    a = abs(y_{c}); b = abs(yn_{c})")
@@ -86,31 +148,54 @@ def _source(tab: ButcherTableau, n: int, floats: bool) -> str:
     lines.append(f"    if not _isfinite({finite}): norm = _nan")
     lines.append(f"    return norm, [{', '.join(f'yn_{c}' for c in range(n))}], "
                  f"({main_stages},)")
-    lines.append("")
-    lines.append("def finish(rhs, t, h, y, stages, d):")
-    if main == s:
-        lines.append("    return stages")
+    return lines
+
+
+def _finish_source(tab: ButcherTableau, n: int, k: int, mode: str) -> list[str]:
+    s = tab.stages
+    main = s - tab.extra_stages
+    ys = ", ".join(f"y_{c}" for c in range(n))
+    main_stages = ", ".join(f"k{i}_{c}" for i in range(main) for c in range(n))
+    if mode == "lookup":
+        lines = ["def finish_lookup(rhs, t, h, y, stages, steps, ptr, minus_delays):"]
     else:
-        lines.append(f"    {ys}, = y")
-        lines.append(f"    {main_stages}, = stages")
-        for i in range(main, s):
-            lines += _stage_lines(tab, n, i, floats, "u")
-        extra = ", ".join(f"k{i}_{c}" for i in range(main, s) for c in range(n))
-        lines.append(f"    return stages + ({extra},)")
+        lines = ["def finish(rhs, t, h, y, stages, d):"]
+    if main == s:
+        return lines + ["    return stages"]
+    if mode == "lookup" and k:
+        lines.append(f"    {', '.join(f'md_{j}' for j in range(k))}, = minus_delays")
+    lines += [f"    {ys}, = y", f"    {main_stages}, = stages"]
+    if mode == "lookup":
+        lines += _lookup_lines(tab, range(main, s), n, k, store=False)
+    for i in range(main, s):
+        lines += _stage_lines(tab, n, k, i, mode, "u")
+    extra = ", ".join(f"k{i}_{c}" for i in range(main, s) for c in range(n))
+    return lines + [f"    return stages + ({extra},)"]
+
+
+def _source(tab: ButcherTableau, n: int, k: int, floats: bool) -> str:
+    modes = ("floats", "lookup") if floats else ("arrays",)
+    lines = []
+    for mode in modes:
+        lines += _attempt_source(tab, n, k, mode) + [""] + _finish_source(tab, n, k, mode) + [""]
     return "\n".join(lines) + "\n"
 
 
 @lru_cache(maxsize=32)
-def _compiled(tab: ButcherTableau, n: int, floats: bool):
+def _compiled(tab: ButcherTableau, n: int, k: int, floats: bool):
     namespace = {"_array": np.array, "_sqrt": math.sqrt, "_isfinite": math.isfinite,
                  "_nan": math.nan}
-    code = compile(_source(tab, n, floats), f"<{tab.name} stages, n={n}>", "exec")
+    code = compile(_source(tab, n, k, floats), f"<{tab.name} stages, n={n}, k={k}>", "exec")
     exec(code, namespace)   # the source is built above from the tableau's numbers only
+    if floats:
+        return (namespace["attempt"], namespace["finish"], namespace["attempt_lookup"],
+                namespace["finish_lookup"])
     return namespace["attempt"], namespace["finish"]
 
 
-def float_stages(tab: ButcherTableau, n: int, floats: bool):
-    """``(attempt, finish)`` for ``tab`` on n components (see the module docstring).
+def float_stages(tab: ButcherTableau, n: int, floats: bool, delays: int = 1):
+    """``(attempt, finish)`` for ``tab`` on n components (see the module docstring), and for
+    a float right-hand side also ``(attempt_lookup, finish_lookup)``: a tuple of 2 or 4.
 
     Parameters
     ----------
@@ -120,6 +205,8 @@ def float_stages(tab: ButcherTableau, n: int, floats: bool):
         Dimension of the system, ≥ 1.
     floats : bool
         The right-hand side takes and returns floats (a kernel) rather than arrays.
+    delays : int
+        Number of delays k ≥ 0 (the lookup functions' loops are written out per delay).
     """
     if not tab.fsal:
         raise ValueError(f"{tab.name}: the float engine needs an FSAL pair (fsal=True)")
@@ -129,4 +216,6 @@ def float_stages(tab: ButcherTableau, n: int, floats: bool):
         raise ValueError(f"{tab.name}: the error estimate must not use the dense-output stages")
     if not (isinstance(n, int) and n >= 1):
         raise ValueError(f"n must be an integer >= 1; got {n!r}")
-    return _compiled(tab, n, bool(floats))
+    if not (isinstance(delays, int) and delays >= 0):
+        raise ValueError(f"delays must be an integer >= 0; got {delays!r}")
+    return _compiled(tab, n, delays, bool(floats))

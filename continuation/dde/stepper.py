@@ -23,11 +23,15 @@ The right-hand sides of interest are small, so the cost of a step is mostly call
 - the float engine (small single systems, FSAL pairs): the stages of one attempt are generated
   straight-line code on Python floats (:mod:`._float_stages`), the right-hand side called with
   an ndarray, or on floats when it is a :class:`~continuation.dde.kernel.FloatKernel` (for
-  the pendulum 0.3 µs a call instead of 1.1-1.7 µs for its ndarray form).
+  the pendulum 0.3 µs a call instead of 1.1-1.7 µs for its ndarray form).  With a
+  FloatKernel, once every delayed argument lies past t0 the generated code also looks the
+  delayed values up itself, on the history's steps as tuples of floats.
 
-Accepted steps go straight into the :class:`Solution` buffers (:meth:`Solution.append_stages`),
-and :func:`solve_dde` never builds a :class:`DenseOutput` (only :meth:`RungeKuttaDDE.step`
-returns one).
+The array engine's accepted steps go straight into the :class:`Solution` buffers
+(:meth:`Solution.append_stages`); the float engine pushes its stages as floats
+(:meth:`Solution.push_stages`), whose dense-output coefficients are computed in batches when
+the history is read there.  :func:`solve_dde` never builds a :class:`DenseOutput` (only
+:meth:`RungeKuttaDDE.step` returns one).
 """
 from __future__ import annotations
 
@@ -149,7 +153,8 @@ class RungeKuttaDDE:
         self.t0, self.t_bound = float(t0), float(t_bound)
         hist = _as_history(history, self.n)
         y0 = hist(t0) if initial_value is None else np.asarray(initial_value, float).reshape(self.n)
-        self.solution = Solution(t0, hist, y0, tableau.dense.shape[1])
+        self.solution = Solution(t0, hist, y0, tableau.dense.shape[1],
+                                 dense_transposed=tableau.dense.T)
         order = tableau.order if discontinuity_order is None else discontinuity_order
         self.discontinuities = np.append(
             discontinuity_points(t0, system.delays, order, t_bound), t_bound)
@@ -177,6 +182,8 @@ class RungeKuttaDDE:
         self._minus_delays_flat = np.tile(self._minus_delays, s)
         self._single_delay = float(self._minus_delays[0]) if k == 1 else None
         self._max_delay = float(np.max(self.delays)) if k else 0.0
+        # the latest delayed argument of a step [t, t + h] is t − min τ + h (c = 1)
+        self._minus_min_delay = -float(np.min(self.delays)) if k else 0.0
         # Delayed values of all stages are written into one buffer per attempt; the stages
         # get fixed views x_delayed[i] of shape (k, n) (no per-stage indexing).
         self._delayed_buffer = np.empty((s * k, 1, self.n))
@@ -244,14 +251,20 @@ class RungeKuttaDDE:
             return
         self._float_kernel = kernel is not None
         self._float_rhs = kernel.kernel if kernel is not None else self._rhs
-        self._float_attempt, self._float_finish = float_stages(self.tab, self.n,
-                                                               self._float_kernel)
+        k = len(self.delays)
+        generated = float_stages(self.tab, self.n, self._float_kernel, k)
+        self._float_attempt, self._float_finish = generated[:2]
+        # the generated lookup of the delayed values (float right-hand sides only)
+        self._lookup_attempt = self._lookup_finish = None
+        if self._float_kernel:
+            self._lookup_attempt, self._lookup_finish = generated[2:]
+            self.solution.float_steps = []
+            self._lookup_pointers = [0] * k   # per delay: the step holding t − τ_j last time
+            self._minus_delays_tuple = tuple(float(v) for v in self._minus_delays)
         self._y_list = self.y.tolist()
         self._k0 = tuple(self.K[0].tolist())   # a kernel's output was checked by its call
-        k = len(self.delays)
+        self._k0_slice = slice((self._main_stages - 1) * self.n, self._main_stages * self.n)
         self._delayed_stacked = self._delayed_buffer.reshape(self._n_stages, k, self.n)
-        self._stages_flat = np.empty(self._n_stages * self.n)
-        self._stages_matrix = self._stages_flat.reshape(self._n_stages, self.n)
         self._no_delays = None
         if not k:
             self._no_delays = [[] for _ in range(self._n_stages)] if self._float_kernel else \
@@ -311,9 +324,16 @@ class RungeKuttaDDE:
     # -- template method --------------------------------------------------------------------
     def step(self) -> DenseOutput | None:
         """Advance one accepted step; returns its interpolant, or None when it failed."""
-        if not self._advance():
+        advanced = self._advance()
+        self._sync_state()
+        if not advanced:
             return None
         return self.solution.pieces(self.solution.n_steps - 1)
+
+    def _sync_state(self) -> None:
+        """``y`` as an ndarray (the float engine keeps the state as a list of floats)."""
+        if self.engine == "floats":
+            self.y = np.array(self._y_list)
 
     def _advance(self) -> bool:
         """:meth:`step` without building the step's :class:`DenseOutput` (the driver's path)."""
@@ -338,9 +358,12 @@ class RungeKuttaDDE:
         else:
             times += t
             times += self._minus_delays_flat
-        if sol._m and t - self._max_delay >= sol.t0:
-            # All arguments lie in [t0, t]: skip the history branch.
-            sol.values_after_start(times, out=self._delayed_buffer)
+        if sol.n_steps and t - self._max_delay >= sol.t0:
+            # All arguments lie in [t0, t]: skip the history branch; the pushed steps are
+            # flushed only when the arguments reach them.
+            if t + self._minus_min_delay + h > sol._flushed_end:
+                sol._flush()
+            sol._values_flushed(times, out=self._delayed_buffer)
         else:
             self._delayed_buffer[:, 0, :] = sol.values(times)
         return self._delayed_views
@@ -462,18 +485,40 @@ class RungeKuttaDDE:
             self.nfev += 1
 
     # -- float engine: generated scalar code for small systems (._float_stages) -------------
-    def _attempt_floats(self, t: float, h: float, fixed: bool):
-        """:meth:`_attempt_arrays` by the generated stage code; the delayed values of all
-        stages come from one batched lookup, as floats for a kernel."""
+    def _looks_up_floats(self, t: float, h: float) -> bool:
+        """Whether the generated code looks the delayed values up itself for the step
+        [t, t + h] (a float right-hand side, every argument past t0, at least one step); the
+        pushed steps the arguments reach are flushed first."""
+        if self._lookup_attempt is None:
+            return False
         if self._no_delays is not None:
-            d = self._no_delays
-        else:
-            views = self._delayed_stages(t, h)   # fills the buffer _delayed_stacked views
-            d = self._delayed_stacked.tolist() if self._float_kernel else views
+            return True
+        sol = self.solution
+        if not sol.n_steps or t - self._max_delay < sol.t0:
+            return False
+        if t + self._minus_min_delay + h > sol._flushed_end:
+            sol._flush()
+        return True
+
+    def _attempt_floats(self, t: float, h: float, fixed: bool):
+        """:meth:`_attempt_arrays` by the generated stage code; the delayed values come from
+        the generated lookup (:meth:`_looks_up_floats`) or from one batched numpy lookup, as
+        floats for a kernel."""
         self.nfev += self._main_stages - 1
         try:
-            norm, y_new, stages = self._float_attempt(self._float_rhs, t, h, self._y_list,
-                                                      self._k0, d, self.atol, self.rtol)
+            if self._looks_up_floats(t, h):
+                d = None
+                norm, y_new, stages = self._lookup_attempt(
+                    self._float_rhs, t, h, self._y_list, self._k0, self.solution.float_steps,
+                    self._lookup_pointers, self._minus_delays_tuple, self.atol, self.rtol)
+            else:
+                if self._no_delays is not None:
+                    d = self._no_delays
+                else:
+                    views = self._delayed_stages(t, h)   # fills the _delayed_stacked views
+                    d = self._delayed_stacked.tolist() if self._float_kernel else views
+                norm, y_new, stages = self._float_attempt(self._float_rhs, t, h, self._y_list,
+                                                          self._k0, d, self.atol, self.rtol)
         except NON_FINITE:   # a kernel's 1/0 or overflow: a non-finite stage, as with ndarrays
             return math.nan, [math.nan] * self.n
         self._pending = (stages, d)
@@ -483,16 +528,19 @@ class RungeKuttaDDE:
         """:meth:`_accept_arrays` for the float engine (every pair it takes is FSAL)."""
         stages, d = self._pending
         try:
-            self._stages_flat[:] = self._float_finish(self._float_rhs, t, h, self._y_list,
-                                                      stages, d)
+            if d is None:
+                stages = self._lookup_finish(self._float_rhs, t, h, self._y_list, stages,
+                                             self.solution.float_steps, self._lookup_pointers,
+                                             self._minus_delays_tuple)
+            else:
+                stages = self._float_finish(self._float_rhs, t, h, self._y_list, stages, d)
         except NON_FINITE as exc:
             raise NumericalFailure(f"the right-hand side is not finite in the dense-output "
                                    f"stages of the step [{t:.6g}, {t_new:.6g}] ({exc})") from exc
         self.nfev += self._n_stages - self._main_stages
-        self.solution.append_stages(t, h, self._y_list, self._stages_matrix, self._dense_T)
-        self._k0 = self._stages_matrix[self._main_stages - 1].tolist()
+        self.solution.push_stages(t, h, t_new, self._y_list, stages)
+        self._k0 = stages[self._k0_slice]
         self._y_list = y_new
-        self.y = np.array(y_new)
 
 
 @dataclass(frozen=True, eq=False)
@@ -585,6 +633,7 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
                                   f"before t_end={t_end:.6g}; raise max_steps")
     except NumericalFailure as exc:
         solver.status, solver.message = "failed", str(exc)
+    solver._sync_state()
     if solver.status == "failed" and on_failure == "raise":
         raise NumericalFailure(f"{system.name}: {solver.message}")
     sol = solver.solution

@@ -53,11 +53,12 @@ def test_float_engine_meets_the_closed_form(method, system):
 @pytest.mark.parametrize("method", ["DP5", "DOP853"])
 def test_float_and_array_engines_take_the_same_steps(method):
     """Same pair, same control: the same accepted and rejected steps.  The float engine sums
-    a few products in another order; the error norm (a difference of close stage sums)
-    magnifies that rounding (1e-7 relative in the first step sizes, drifting to ~1e-5 over
-    800 steps, and to ~1e-3 at a few steps where the landing rule on a discontinuity point
-    or an estimate near 1 tips one way), so step sizes agree closely and the states to a
-    hundredth of the tolerance (the local errors of steps that differ by 1e-3)."""
+    a few products in another order, and with a FloatKernel evaluates the delayed values by
+    Horner's rule instead of numpy's powers; the error norm (a difference of close stage
+    sums) magnifies that rounding (1e-7 relative in the first step sizes, drifting to ~1e-5
+    over 800 steps, and to ~1e-2 at a few steps where the landing rule on a discontinuity
+    point or an estimate near 1 tips one way), so step sizes agree closely and the states to
+    a hundredth of the tolerance (the local errors of steps that differ by 1e-2)."""
     runs = {engine: solve_dde(pendulum_system(0.995), [0.01, 0.0], (0.0, 60.0), rtol=1e-8,
                               atol=1e-10, method=method, engine=engine)
             for engine in ("arrays", "floats")}
@@ -67,7 +68,7 @@ def test_float_and_array_engines_take_the_same_steps(method):
     for r in (runs["floats"], kernel):
         assert (r.n_accepted, r.n_rejected) == (a.n_accepted, a.n_rejected)
         assert r.nfev == a.nfev
-        np.testing.assert_allclose(np.diff(r.t), np.diff(a.t), rtol=1e-2)
+        np.testing.assert_allclose(np.diff(r.t), np.diff(a.t), rtol=3e-2)
         assert np.median(np.abs(np.diff(r.t) / np.diff(a.t) - 1)) < 1e-4
         tt = np.linspace(0.0, 60.0, 3001)
         assert np.max(np.abs(r.sample(tt) - a.sample(tt))) < 1e-2 * 1e-8
@@ -195,3 +196,83 @@ def test_no_step_growth_right_after_a_rejection(engine):
             checked += 1
             assert solver.h <= (solver.t - t_before) * (1 + 1e-12)
     assert checked > 20   # the rule was exercised
+
+
+@pytest.mark.parametrize("method", ["DP5", "DOP853"])
+def test_generated_lookup_gives_the_solution_values(method):
+    """The float engine's own lookup of the delayed values (Horner on the steps kept as
+    floats, a pointer per delay) against Solution.values (numpy's search and powers) at the
+    arguments the kernel was called with: two delays, one below the step sizes, so that
+    both pointers walk and stage times fall on either side of step boundaries.  On a step
+    boundary the two polynomials meeting there differ by the rounding of DOP853's large
+    dense-output coefficients (~5e-14), and which side an argument falls on depends on the
+    last bit of t + c h − τ, hence 1e-12."""
+    calls = []
+
+    def kernel(t, x, xd):
+        calls.append((t, xd[0][0], xd[0][1], xd[1][0], xd[1][1]))
+        return -xd[0][0] - 0.5 * xd[1][1], xd[1][0]
+
+    system = DelaySystem("two delays", ("x", "x2"), (1.0, 0.3), FloatKernel(kernel, 2),
+                         np.zeros(2))
+    r = solve_dde(system, lambda t: [math.cos(t), math.sin(2.0 * t)], (0.0, 20.0), rtol=1e-7,
+                  atol=1e-9, method=method)
+    assert r.success
+    calls = np.array(calls)
+    inside = calls[:, 0] - 1.0 >= 0.0   # the lookup's range: every argument past t0
+    assert inside.sum() > 500
+    t = calls[inside, 0]
+    for j, delay in enumerate((1.0, 0.3)):
+        expected = r.solution.values(t - delay)
+        np.testing.assert_allclose(calls[inside, 1 + 2 * j: 3 + 2 * j], expected, rtol=0,
+                                   atol=1e-12)
+
+
+def test_pushed_steps_read_as_appended_steps():
+    """Steps pushed as floats (coefficients computed when the history is read) give the
+    same values, pieces and polynomials as steps appended one by one (to the rounding of
+    DOP853's dense-output coefficients, hundreds in size, on values of a few units)."""
+    from continuation.dde import DenseOutput, Solution
+    rng = np.random.default_rng(5)
+    dense_t = np.ascontiguousarray(DOP853.dense.T)
+    a = Solution(0.0, lambda t: np.zeros(2), np.zeros(2), 7, capacity=1,
+                 dense_transposed=dense_t, float_steps=True)
+    b = Solution(0.0, lambda t: np.zeros(2), np.zeros(2), 7, capacity=1)
+    t = 0.0
+    for j in range(9):
+        h = float(rng.uniform(0.1, 0.5))
+        y0, K = rng.normal(size=2), rng.normal(size=(DOP853.stages, 2))
+        a.push_stages(t, h, t + h, y0.tolist(), tuple(K.ravel().tolist()))
+        b.append(DenseOutput(t, h, y0, h * K.T @ DOP853.dense))
+        t += h
+        assert a.n_steps == j + 1 and a.t_last == pytest.approx(t)
+        if j % 4 == 1:   # read in between: a partial flush
+            np.testing.assert_allclose(a(t - 0.5 * h), b(t - 0.5 * h), rtol=0, atol=1e-12)
+    tt = np.linspace(-0.2, t, 301)
+    np.testing.assert_allclose(a.values(tt), b.values(tt), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.breakpoints, b.breakpoints, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(a.pieces(3).q, b.pieces(3).q, rtol=0, atol=1e-12)
+    for got, want in zip(a.component_polynomials(1, 0.5, 2.0), b.component_polynomials(1, 0.5, 2.0)):
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+    # the steps as floats: (start, end, 1/h, coefficients per component), then a copy of
+    # the last with end +inf
+    steps = a.float_steps
+    assert len(steps) == 10 and steps[-1][1] == math.inf and steps[-1][2:] == steps[-2][2:]
+    assert steps[-2][1] == a.t_last and steps[3][1] == steps[4][0]
+    theta = 0.3
+    coef = np.array(steps[4][3:]).reshape(2, 8)
+    x = coef @ theta ** np.arange(8)
+    np.testing.assert_allclose(x, a(steps[4][0] + theta / steps[4][2]), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["DP5", "DOP853"])
+def test_kernel_without_delays_meets_the_closed_form(method):
+    """An ODE (no delays) as a FloatKernel: x' = −x + cos t, x(0) = 1, so
+    x = (cos t + sin t)/2 + e^{−t}/2."""
+    system = DelaySystem("ode", ("x",), (), FloatKernel(lambda t, x, xd: (-x[0] + math.cos(t),), 1),
+                         np.zeros(1))
+    r = solve_dde(system, 1.0, (0.0, 10.0), rtol=1e-10, atol=1e-12, method=method)
+    assert r.success
+    tt = np.linspace(0.0, 10.0, 501)
+    exact = 0.5 * (np.cos(tt) + np.sin(tt)) + 0.5 * np.exp(-tt)
+    assert np.max(np.abs(r.sample(tt)[:, 0] - exact)) < 100 * 1e-10
