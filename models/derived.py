@@ -337,7 +337,8 @@ def float_kernel(rhs_numeric: Callable, n: int, k: int, parameter_values):
     p = tuple(float(v) for v in parameter_values)
     factory = _kernel_factory(rhs_numeric, n, k, len(p))
     if factory is not None:
-        return FloatKernel(factory(*p), n)
+        # the same body as statements too, which the stepper writes into its stage code
+        return FloatKernel(factory(*p), n, inline=(factory.inline_source, p))
     # forwarding, one closure per common number of delays: no flattening loop in the call
     if k == 0:
         def kernel(t, x, x_delayed):
@@ -364,10 +365,14 @@ def _kernel_factory(rhs_numeric: Callable, n: int, k: int, n_parameters: int):
     lambdified ``def f(z_0_0, ..., y, ...): <body>``): the same body inside
     ``def kernel(t, x, x_delayed)`` that first unpacks ``x`` and each ``x_delayed[j]`` into
     the argument names, nested in ``def factory(<parameter names>)``.  The body is not
-    changed, so the kernel computes exactly what ``rhs_numeric`` does.  None when the source
-    is unavailable or not of that form.  Kept per function (built once per process)."""
+    changed, so the kernel computes exactly what ``rhs_numeric`` does; the factory's
+    ``inline_source`` is that body as an :class:`~continuation.dde.kernel.InlineSource`.
+    None when the source is unavailable or not of that form.  Kept per function (built once
+    per process)."""
     import ast
     import inspect
+
+    from continuation.dde.kernel import InlineSource
     key = (n, k, n_parameters)
     try:
         known = _FACTORIES.setdefault(rhs_numeric, {})
@@ -398,6 +403,10 @@ def _kernel_factory(rhs_numeric: Callable, n: int, k: int, n_parameters: int):
             namespace = dict(rhs_numeric.__globals__)
             exec(compile(text, "<generated kernel>", "exec"), namespace)  # noqa: S102
             factory = namespace["factory"]
+            factory.inline_source = InlineSource(
+                arguments=tuple(names[: n * (k + 1)]), parameters=tuple(names[n * (k + 1):]),
+                body="\n".join(ast.unparse(stmt) for stmt in fn.body),
+                namespace=rhs_numeric.__globals__)
     except (OSError, TypeError, SyntaxError, KeyError, IndexError):
         factory = None
     known[key] = factory

@@ -30,14 +30,21 @@ ndarray (n,) and the (k, n) delayed values, returning an ndarray (n,), read back
 ``tolist``).  ``d[i]`` holds stage i's delayed values in the matching form.  The formulas are
 those of :class:`~continuation.dde.stepper.RungeKuttaDDE`'s array engine; only the order of a
 few roundings differs.
+
+A kernel that carries its formulas (:class:`~continuation.dde.kernel.InlineSource`) gets the
+same four functions with those formulas written into each stage (:func:`inline_stages`): no
+call, no lists per stage, its parameters as locals (the first argument, ``rhs``, is then the
+tuple of their values), and only the delayed components the formulas read looked up.
 """
 from __future__ import annotations
 
+import ast
 import math
 from functools import lru_cache
 
 import numpy as np
 
+from continuation.dde.kernel import InlineSource
 from continuation.dde.tableau import ButcherTableau
 
 
@@ -59,15 +66,19 @@ def _delayed_names(i: int, j: int, n: int) -> list[str]:
     return [f"x{i}_{j}_{c}" for c in range(n)]
 
 
-def _lookup_lines(tab: ButcherTableau, stages, n: int, k: int, store: bool) -> list[str]:
+def _lookup_lines(tab: ButcherTableau, stages, n: int, k: int, store: bool,
+                  used: set | None = None) -> list[str]:
     """Lines setting ``x{i}_{j}_{c}`` = x_c(t + c_i h − τ_j) for the given stages, from the
-    step tuples ``steps`` (see the module docstring); ``store``: write back ``ptr``."""
+    step tuples ``steps`` (see the module docstring); ``store``: write back ``ptr``;
+    ``used``: only these (j, c) (default all)."""
     degree = tab.dense.shape[1]
     coefs = [f"a{c}_{p}" for c in range(n) for p in range(degree + 1)]
     unpack = f"st, en, ih, {', '.join(coefs)}, = steps[i]"
     order = sorted(stages, key=lambda i: (float(tab.c[i]), i))
     lines = []
     for j in range(k):
+        if used is not None and not any((j, c) in used for c in range(n)):
+            continue
         lines += [f"    i = ptr[{j}]",
                   f"    {unpack}",
                   f"    b = t + md_{j}",
@@ -76,22 +87,107 @@ def _lookup_lines(tab: ButcherTableau, stages, n: int, k: int, store: bool) -> l
                   f"        {unpack}"]
         if store:
             lines.append(f"    ptr[{j}] = i")
+        previous = None
         for i in order:
             c_i = float(tab.c[i])
+            if previous is not None and float(tab.c[previous]) == c_i:   # DOP853's c = 1 twice
+                lines += [f"    {name} = {earlier}" for name, earlier, c in zip(
+                    _delayed_names(i, j, n), _delayed_names(previous, j, n), range(n))
+                    if used is None or (j, c) in used]
+                continue
+            previous = i
             lines.append(f"    s = b + {c_i!r}*h" if c_i else "    s = b")
             lines += ["    while s > en:",
                       "        i += 1",
                       f"        {unpack}",
                       "    th = (s - st)*ih"]
             for c, name in enumerate(_delayed_names(i, j, n)):
+                if used is not None and (j, c) not in used:
+                    continue
                 lines.append(f"    {name} = {_horner(coefs[c * (degree + 1):(c + 1) * (degree + 1)], 'th')}")
     return lines
 
 
-def _stage_lines(tab: ButcherTableau, n: int, k: int, i: int, mode: str, state: str) -> list[str]:
+class _Inliner:
+    """The statements of an :class:`InlineSource` rewritten for one stage: the state and the
+    delayed values renamed to the stage's locals, the parameters to ``_p{m}``, the
+    statements' own names suffixed with the stage, the final ``return`` made assignments to
+    ``k{i}_c``; ``v**2`` of a name written ``v*v`` (the same correctly rounded product,
+    without a call to pow).  Raises ValueError for statements it does not take."""
+
+    _REFUSED = (ast.Lambda, ast.ListComp, ast.SetComp, ast.DictComp, ast.GeneratorExp,
+                ast.NamedExpr, ast.Yield, ast.YieldFrom, ast.Await, ast.Global, ast.Nonlocal,
+                ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Starred, ast.Delete)
+
+    def __init__(self, source: InlineSource, n: int, k: int):
+        if len(source.arguments) != n * (k + 1):
+            raise ValueError(f"the inline source has {len(source.arguments)} arguments; "
+                             f"{n * (k + 1)} expected (n = {n}, k = {k})")
+        tree = ast.parse(source.body)
+        body = tree.body
+        if not body or not isinstance(body[-1], ast.Return) or body[-1].value is None:
+            raise ValueError("the inline source must end in a return of the derivatives")
+        for stmt in body[:-1]:
+            if not (isinstance(stmt, ast.Assign) and all(isinstance(t, ast.Name)
+                                                         for t in stmt.targets)):
+                raise ValueError("the inline source may only assign to plain names")
+        if any(isinstance(node, self._REFUSED) for node in ast.walk(tree)):
+            raise ValueError("the inline source uses a construct that cannot be inlined")
+        self.source, self.n, self.k, self.body = source, n, k, body
+        self.assigned = {t.id for stmt in body[:-1] for t in stmt.targets}
+        read = {node.id for node in ast.walk(tree)
+                if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Load)}
+        own = set(source.arguments) | set(source.parameters) | self.assigned | {source.time}
+        self.free = read - own   # global names: functions and constants of the namespace
+        self.used = {(j, c) for j in range(k) for c in range(n)
+                     if source.arguments[n * (j + 1) + c] in read}
+        self.uses_time = source.time is not None and source.time in read
+
+    def parameter_line(self) -> list[str]:
+        names = [f"_p{m}" for m in range(len(self.source.parameters))]
+        return [f"    {', '.join(names)}, = rhs"] if names else []
+
+    def lines(self, i: int, state: str, time: str) -> list[str]:
+        src, n = self.source, self.n
+        rename = dict(zip(src.arguments[:n], (f"{state}_{c}" for c in range(n))))
+        for j in range(self.k):
+            rename.update(zip(src.arguments[n * (j + 1): n * (j + 2)], _delayed_names(i, j, n)))
+        rename.update({p: f"_p{m}" for m, p in enumerate(src.parameters)})
+        rename.update({name: f"{name}_s{i}" for name in self.assigned})
+        lines = []
+        if self.uses_time:
+            rename[src.time] = f"_t{i}"
+            lines.append(f"    _t{i} = {time}")
+
+        class Rename(ast.NodeTransformer):
+            def visit_Name(self, node):
+                return ast.copy_location(ast.Name(rename.get(node.id, node.id), node.ctx), node)
+
+            def visit_BinOp(self, node):
+                self.generic_visit(node)
+                if (isinstance(node.op, ast.Pow) and isinstance(node.left, ast.Name)
+                        and isinstance(node.right, ast.Constant) and node.right.value == 2):
+                    return ast.copy_location(ast.BinOp(node.left, ast.Mult(), node.left), node)
+                return node
+
+        stmts = [Rename().visit(ast.parse(ast.unparse(stmt)).body[0]) for stmt in self.body]
+        for stmt in stmts[:-1]:
+            lines.append("    " + ast.unparse(stmt))
+        value = stmts[-1].value
+        outs = [f"k{i}_{c}" for c in range(n)]
+        if isinstance(value, (ast.List, ast.Tuple)) and len(value.elts) == n:
+            lines += [f"    {out} = {ast.unparse(e)}" for out, e in zip(outs, value.elts)]
+        else:
+            lines.append(f"    {', '.join(outs)}, = {ast.unparse(value)}")
+        return lines
+
+
+def _stage_lines(tab: ButcherTableau, n: int, k: int, i: int, mode: str, state: str,
+                 inliner: _Inliner | None = None) -> list[str]:
     """Lines evaluating stage i: its state (in locals ``{state}_c``) and ``k{i}_c``.  ``mode``:
     "arrays" (ndarray rhs, delayed values d[i]), "floats" (float rhs, d[i]) or "lookup" (float
-    rhs, delayed values in locals)."""
+    rhs, delayed values in locals); with ``inliner`` the right-hand side's statements take the
+    place of its call."""
     lines = []
     for comp in range(n):
         combo = _linear(tab.a[i, :i], [f"k{j}_{comp}" for j in range(i)])
@@ -99,6 +195,11 @@ def _stage_lines(tab: ButcherTableau, n: int, k: int, i: int, mode: str, state: 
     args = ", ".join(f"{state}_{comp}" for comp in range(n))
     outs = ", ".join(f"k{i}_{comp}" for comp in range(n))
     time = f"t + {float(tab.c[i])!r}*h"
+    if inliner is not None:
+        if mode == "floats" and k:
+            rows = ", ".join("(" + ", ".join(_delayed_names(i, j, n)) + ",)" for j in range(k))
+            lines.append(f"    {rows}, = d[{i}]")
+        return lines + inliner.lines(i, state, time)
     if mode == "arrays":
         lines.append(f"    {outs}, = rhs({time}, _array([{args}]), d[{i}]).tolist()")
     elif mode == "floats":
@@ -109,7 +210,8 @@ def _stage_lines(tab: ButcherTableau, n: int, k: int, i: int, mode: str, state: 
     return lines
 
 
-def _attempt_source(tab: ButcherTableau, n: int, k: int, mode: str) -> list[str]:
+def _attempt_source(tab: ButcherTableau, n: int, k: int, mode: str,
+                    inliner: _Inliner | None = None) -> list[str]:
     main = tab.stages - tab.extra_stages
     fsal = tab.fsal_stage
     ys = ", ".join(f"y_{c}" for c in range(n))
@@ -122,10 +224,13 @@ def _attempt_source(tab: ButcherTableau, n: int, k: int, mode: str) -> list[str]
     else:
         lines = ["def attempt(rhs, t, h, y, k0, d, atol, rtol):"]
     lines += [f"    {ys}, = y", f"    {k0}, = k0"]
+    if inliner is not None:
+        lines += inliner.parameter_line()
     if mode == "lookup":
-        lines += _lookup_lines(tab, range(1, main), n, k, store=True)
+        lines += _lookup_lines(tab, range(1, main), n, k, store=True,
+                               used=None if inliner is None else inliner.used)
     for i in range(1, main):
-        lines += _stage_lines(tab, n, k, i, mode, "yn" if i == fsal else "u")
+        lines += _stage_lines(tab, n, k, i, mode, "yn" if i == fsal else "u", inliner)
     # Error estimate e·K scaled by atol + rtol max(|y|, |y_new|), component by component.
     for c in range(n):
         lines.append(f"    a = abs(y_{c}); b = abs(yn_{c})")
@@ -151,7 +256,8 @@ def _attempt_source(tab: ButcherTableau, n: int, k: int, mode: str) -> list[str]
     return lines
 
 
-def _finish_source(tab: ButcherTableau, n: int, k: int, mode: str) -> list[str]:
+def _finish_source(tab: ButcherTableau, n: int, k: int, mode: str,
+                   inliner: _Inliner | None = None) -> list[str]:
     s = tab.stages
     main = s - tab.extra_stages
     ys = ", ".join(f"y_{c}" for c in range(n))
@@ -165,32 +271,64 @@ def _finish_source(tab: ButcherTableau, n: int, k: int, mode: str) -> list[str]:
     if mode == "lookup" and k:
         lines.append(f"    {', '.join(f'md_{j}' for j in range(k))}, = minus_delays")
     lines += [f"    {ys}, = y", f"    {main_stages}, = stages"]
+    if inliner is not None:
+        lines += inliner.parameter_line()
     if mode == "lookup":
-        lines += _lookup_lines(tab, range(main, s), n, k, store=False)
+        lines += _lookup_lines(tab, range(main, s), n, k, store=False,
+                               used=None if inliner is None else inliner.used)
     for i in range(main, s):
-        lines += _stage_lines(tab, n, k, i, mode, "u")
+        lines += _stage_lines(tab, n, k, i, mode, "u", inliner)
     extra = ", ".join(f"k{i}_{c}" for i in range(main, s) for c in range(n))
     return lines + [f"    return stages + ({extra},)"]
 
 
-def _source(tab: ButcherTableau, n: int, k: int, floats: bool) -> str:
+def _source(tab: ButcherTableau, n: int, k: int, floats: bool,
+            inliner: _Inliner | None = None) -> str:
     modes = ("floats", "lookup") if floats else ("arrays",)
     lines = []
     for mode in modes:
-        lines += _attempt_source(tab, n, k, mode) + [""] + _finish_source(tab, n, k, mode) + [""]
+        lines += (_attempt_source(tab, n, k, mode, inliner) + [""]
+                  + _finish_source(tab, n, k, mode, inliner) + [""])
     return "\n".join(lines) + "\n"
+
+
+_HELPERS = {"_array": np.array, "_sqrt": math.sqrt, "_isfinite": math.isfinite, "_nan": math.nan}
+_NAMES = ("attempt", "finish", "attempt_lookup", "finish_lookup")
 
 
 @lru_cache(maxsize=32)
 def _compiled(tab: ButcherTableau, n: int, k: int, floats: bool):
-    namespace = {"_array": np.array, "_sqrt": math.sqrt, "_isfinite": math.isfinite,
-                 "_nan": math.nan}
+    namespace = dict(_HELPERS)
     code = compile(_source(tab, n, k, floats), f"<{tab.name} stages, n={n}, k={k}>", "exec")
     exec(code, namespace)   # the source is built above from the tableau's numbers only
     if floats:
-        return (namespace["attempt"], namespace["finish"], namespace["attempt_lookup"],
-                namespace["finish_lookup"])
+        return tuple(namespace[name] for name in _NAMES)
     return namespace["attempt"], namespace["finish"]
+
+
+@lru_cache(maxsize=32)
+def inline_stages(tab: ButcherTableau, n: int, k: int, source: InlineSource):
+    """``(attempt, finish, attempt_lookup, finish_lookup)`` of :func:`float_stages` for a
+    float right-hand side with ``source``'s statements written into every stage; their first
+    argument is the tuple of the parameter values.  None when the statements cannot be
+    inlined (a construct other than assignments and a return, or a global name they read that
+    the stage code uses as a local): the stepper then calls the kernel."""
+    float_stages(tab, n, True, k)   # the same checks of the pair and of n, k
+    try:
+        inliner = _Inliner(source, n, k)
+    except (ValueError, SyntaxError):
+        return None
+    namespace = dict(source.namespace)
+    if any(name in namespace and namespace[name] is not value for name, value in _HELPERS.items()):
+        return None
+    namespace.update(_HELPERS)
+    code = compile(_source(tab, n, k, True, inliner), f"<{tab.name} stages, n={n}, k={k}, "
+                                                      f"inlined right-hand side>", "exec")
+    exec(code, namespace)   # the tableau's numbers and the statements of ``source``
+    functions = tuple(namespace[name] for name in _NAMES)
+    if any(inliner.free & set(f.__code__.co_varnames) for f in functions):
+        return None   # a global the statements read is shadowed by a local of the stage code
+    return functions
 
 
 def float_stages(tab: ButcherTableau, n: int, floats: bool, delays: int = 1):

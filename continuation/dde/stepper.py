@@ -42,7 +42,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from continuation.equation.delay_system import DelaySystem
-from continuation.dde._float_stages import float_stages
+from continuation.dde._float_stages import float_stages, inline_stages
 from continuation.dde.discontinuities import discontinuity_points
 from continuation.dde.kernel import NON_FINITE, FloatKernel
 from continuation.dde.solution import DenseOutput, Solution
@@ -253,6 +253,12 @@ class RungeKuttaDDE:
         self._float_rhs = kernel.kernel if kernel is not None else self._rhs
         k = len(self.delays)
         generated = float_stages(self.tab, self.n, self._float_kernel, k)
+        self.inlined = False
+        if kernel is not None and kernel.inline is not None:
+            # the kernel's statements written into the stage code (no call per stage)
+            inlined = inline_stages(self.tab, self.n, k, kernel.inline[0])
+            if inlined is not None:
+                generated, self._float_rhs, self.inlined = inlined, kernel.inline[1], True
         self._float_attempt, self._float_finish = generated[:2]
         # the generated lookup of the delayed values (float right-hand sides only)
         self._lookup_attempt = self._lookup_finish = None

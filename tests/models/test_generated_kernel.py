@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from continuation.dde import solve_dde
+from continuation.dde import DOP853, RungeKuttaDDE, solve_dde
 from continuation.dde.kernel import FloatKernel
 from models.derived import _kernel_factory, float_kernel
 from models.registry import get
@@ -52,6 +52,8 @@ def test_pendulum_simulation_against_method_of_steps():
         state = sol.y[:, -1]
         previous = (lambda s: lambda t: s(t)[0])(sol.sol)
     system = get("pendulum", **VALUES).rhs()
+    # the stepper writes the generated statements into its stage code
+    assert RungeKuttaDDE(system, [0.01, 0.0], 0.0, 3.0, DOP853).inlined
     r = solve_dde(system, [0.01, 0.0], (0.0, 3.0), rtol=1e-10, atol=1e-12, method="DOP853")
     assert r.success
     tt = np.linspace(0.0, 3.0 - 1e-9, 601)

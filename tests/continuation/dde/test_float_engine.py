@@ -276,3 +276,97 @@ def test_kernel_without_delays_meets_the_closed_form(method):
     tt = np.linspace(0.0, 10.0, 501)
     exact = 0.5 * (np.cos(tt) + np.sin(tt)) + 0.5 * np.exp(-tt)
     assert np.max(np.abs(r.sample(tt)[:, 0] - exact)) < 100 * 1e-10
+
+
+# -- kernels whose statements the stage code contains (InlineSource) -------------------------
+def _inline_linear(body, arguments=("x", "xd"), parameters=("a",), namespace=None, time=None,
+                   kernel=lambda t, x, xd: (-xd[0][0],)):
+    from continuation.dde.kernel import InlineSource
+    source = InlineSource(arguments, parameters, body, namespace or {}, time)
+    return _linear(FloatKernel(kernel, 1, inline=(source, (1.0,) * len(parameters))))
+
+
+@pytest.mark.parametrize("method", ["DP5", "DOP853"])
+def test_inlined_kernel_meets_the_closed_form(method):
+    """x' = −a x(t−1), a = 1, written as statements (a temporary, a parameter): the stage
+    code contains them instead of calling the kernel, and the solution is the exact one."""
+    system = _inline_linear("w = a*xd\nreturn [-w]")
+    assert RungeKuttaDDE(system, 1.0, 0.0, 6.0, TABLE[method]).inlined
+    tt = np.linspace(0.0, 6.0, 1201)
+    r = solve_dde(system, 1.0, (0.0, 6.0), rtol=1e-10, atol=1e-12, method=method)
+    assert r.success
+    assert np.max(np.abs(r.sample(tt)[:, 0] - _exact_linear(tt))) < 100 * 1e-10
+
+
+TABLE = {"DP5": DP5, "DOP853": DOP853}
+
+
+def test_inlined_kernel_reads_time_and_globals():
+    """x' = −x + cos t with t and ``cos`` read by the statements (the time name renamed per
+    stage, the global from the namespace): x = (cos t + sin t)/2 + e^{−t}/2 for x(0) = 1;
+    no delays."""
+    from continuation.dde.kernel import InlineSource
+    source = InlineSource(("x",), (), "return (-x + cos(s),)", {"cos": math.cos}, time="s")
+    kernel = FloatKernel(lambda t, x, xd: (-x[0] + math.cos(t),), 1, inline=(source, ()))
+    system = DelaySystem("ode", ("x",), (), kernel, np.zeros(1))
+    assert RungeKuttaDDE(system, 1.0, 0.0, 10.0, DOP853).inlined
+    r = solve_dde(system, 1.0, (0.0, 10.0), rtol=1e-10, atol=1e-12, method="DOP853")
+    tt = np.linspace(0.0, 10.0, 501)
+    exact = 0.5 * (np.cos(tt) + np.sin(tt)) + 0.5 * np.exp(-tt)
+    assert np.max(np.abs(r.sample(tt)[:, 0] - exact)) < 100 * 1e-10
+
+
+def test_statements_that_cannot_be_inlined_are_called():
+    """Statements with a construct the inliner does not take (a comprehension), or reading a
+    global that the stage code uses as a local (``h``), are not inlined: the kernel is
+    called, and the result is still the exact one."""
+    tt = np.linspace(0.0, 6.0, 601)
+    for body, namespace in (("return [-sum([a*v for v in [xd]])]", {}),
+                            ("return [-h*xd]", {"h": 1.0})):
+        system = _inline_linear(body, namespace=namespace)
+        assert not RungeKuttaDDE(system, 1.0, 0.0, 6.0, DOP853).inlined
+        r = solve_dde(system, 1.0, (0.0, 6.0), rtol=1e-10, atol=1e-12, method="DOP853")
+        assert np.max(np.abs(r.sample(tt)[:, 0] - _exact_linear(tt))) < 100 * 1e-10
+    with pytest.raises(ValueError, match=r"inline needs 1 parameter values \(a\); got 0"):
+        from continuation.dde.kernel import InlineSource
+        FloatKernel(lambda t, x, xd: (0.0,), 1,
+                    inline=(InlineSource(("x", "xd"), ("a",), "return [a]", {}), ()))
+
+
+def test_inlined_pendulum_against_method_of_steps():
+    """The pendulum (3.6) as statements (in the form of the models' generated code: the
+    state, the delayed state, the parameters, ``**2``) against the method-of-steps solution
+    of :func:`test_kernel_pendulum_against_method_of_steps`'s construction, and against the
+    same kernel called per stage."""
+    from continuation.dde.kernel import InlineSource
+    y, tau1, tau2, beta = 0.995, 1.0, 0.01, 0.8
+    body = ("return [z_0_1, -tau1*z_0_1 - (beta*tau2*sin(z_1_0) + y*z_0_1**2*sin(z_0_0))"
+            "/(-y*cos(z_0_0) + 1)]")
+    source = InlineSource(("z_0_0", "z_0_1", "z_1_0", "z_1_1"), ("y", "tau1", "tau2", "beta"),
+                          body, {"sin": math.sin, "cos": math.cos})
+    called = pendulum_kernel_system(y, tau1, tau2, beta)
+    system = DelaySystem(called.name, called.state_names, called.delays,
+                         FloatKernel(called.rhs.kernel, 2, inline=(source, (y, tau1, tau2, beta))),
+                         called.equilibrium)
+    assert RungeKuttaDDE(system, [0.01, 0.0], 0.0, 3.0, DOP853).inlined
+    previous = lambda t: 0.01  # noqa: E731
+    pieces, state = [], [0.01, 0.0]
+    for k in range(3):
+        def rhs(t, x, previous=previous):
+            theta, omega = x
+            forcing = y * omega ** 2 * math.sin(theta) + beta * tau2 * math.sin(previous(t - 1))
+            return [omega, -tau1 * omega - forcing / (1 - y * math.cos(theta))]
+        sol = solve_ivp(rhs, (k, k + 1), state, method="DOP853", rtol=1e-12, atol=1e-14,
+                        dense_output=True)
+        pieces.append(sol.sol)
+        state = sol.y[:, -1]
+        previous = (lambda s: lambda t: s(t)[0])(sol.sol)
+    r = solve_dde(system, [0.01, 0.0], (0.0, 3.0), rtol=1e-10, atol=1e-12, method="DOP853")
+    tt = np.linspace(0.0, 3.0 - 1e-9, 601)
+    exact = np.array([pieces[min(int(t), 2)](t)[0] for t in tt])
+    assert np.max(np.abs(r.sample(tt)[:, 0] - exact)) < 1e-9
+    long = [solve_dde(s, [0.01, 0.0], (0.0, 60.0), rtol=1e-8, atol=1e-10, method="DOP853")
+            for s in (system, called)]
+    assert long[0].n_accepted == long[1].n_accepted
+    tt = np.linspace(0.0, 60.0, 1201)
+    assert np.max(np.abs(long[0].sample(tt) - long[1].sample(tt))) < 1e-2 * 1e-8
