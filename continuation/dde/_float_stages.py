@@ -18,7 +18,8 @@ minus_delays)``, which computes the delayed values itself from the history's ste
 of floats (:attr:`~continuation.dde.solution.Solution.float_steps`): for each delay the stage
 times t + c_i h − τ_j in increasing order, the step holding each found by walking forward from
 the one found last (``ptr[j]``, kept between calls: the delays are constant and t only
-grows), and the step polynomial evaluated by Horner's rule on floats.  For two components and
+grows), and the step polynomial x_c = y_c + hθ Σ_p r_cp θ^(p−1) evaluated by Horner's rule on
+floats.  For two components and
 DOP853's 15 delayed stages that is half the cost of numpy's batched lookup, whose time is all
 per-call overhead at this size.  Only the stages an attempt needs are looked up (the
 dense-output-only ones after acceptance).
@@ -72,8 +73,10 @@ def _lookup_lines(tab: ButcherTableau, stages, n: int, k: int, store: bool,
     step tuples ``steps`` (see the module docstring); ``store``: write back ``ptr``;
     ``used``: only these (j, c) (default all)."""
     degree = tab.dense.shape[1]
-    coefs = [f"a{c}_{p}" for c in range(n) for p in range(degree + 1)]
-    unpack = f"st, en, ih, {', '.join(coefs)}, = steps[i]"
+    # a row: start, end, 1/h, h, y_c, then r_c1..r_cd per component (Solution.float_steps)
+    values = [f"v{c}" for c in range(n)]
+    coefs = [f"a{c}_{p}" for c in range(n) for p in range(1, degree + 1)]
+    unpack = f"st, en, ih, hh, {', '.join(values + coefs)}, = steps[i]"
     order = sorted(stages, key=lambda i: (float(tab.c[i]), i))
     lines = []
     for j in range(k):
@@ -100,11 +103,13 @@ def _lookup_lines(tab: ButcherTableau, stages, n: int, k: int, store: bool,
             lines += ["    while s > en:",
                       "        i += 1",
                       f"        {unpack}",
-                      "    th = (s - st)*ih"]
+                      "    th = (s - st)*ih",
+                      "    w = th*hh"]
             for c, name in enumerate(_delayed_names(i, j, n)):
                 if used is not None and (j, c) not in used:
                     continue
-                lines.append(f"    {name} = {_horner(coefs[c * (degree + 1):(c + 1) * (degree + 1)], 'th')}")
+                poly = _horner(coefs[c * degree:(c + 1) * degree], "th")
+                lines.append(f"    {name} = v{c} + w*({poly})")
     return lines
 
 

@@ -9,15 +9,17 @@ stepper appends its steps straight from the stage derivatives (:meth:`Solution.a
 a :class:`DenseOutput` is built only when one is asked for (:meth:`Solution.pieces`).
 
 The float engine of the stepper pushes its steps as Python floats (:meth:`Solution.push_stages`)
-and the coefficients Qᵀ = h Pᵀ K are computed only when the history is read there: a delayed
-argument t − τ lies several steps back, so the pending steps go through one batched product
-every few steps instead of a product (and a conversion of the stages to an array) per step.
-Every reader flushes the pending steps first, so the buffers are complete whenever they are
-looked at.  For the float engine's own lookups each flushed step is also kept as one tuple of
-floats (:attr:`Solution.float_steps`), read by its generated stage code.
+and their coefficients are computed only when the history is read there: a delayed argument
+t − τ lies several steps back, so the pushed steps go through one batched product every few
+steps instead of a product (and a conversion of the stages to an array) per step.  They become
+rows of floats first (:attr:`Solution.float_steps`, what the float engine's generated lookup
+reads), and the numpy buffers are filled from those rows only when they are read (one
+conversion, typically once at the end).  Every reader flushes first, so the buffers are
+complete whenever they are looked at.
 """
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 import numpy as np
@@ -62,8 +64,7 @@ class Solution:
     """
 
     def __init__(self, t0: float, history: Callable[[float], np.ndarray], y0: np.ndarray,
-                 degree: int, capacity: int = 1024, dense_transposed: np.ndarray | None = None,
-                 float_steps: bool = False):
+                 degree: int, capacity: int = 1024, dense_transposed: np.ndarray | None = None):
         self.t0 = float(t0)
         self.history = history
         self.y0 = np.array(y0, dtype=float)
@@ -78,21 +79,30 @@ class Solution:
         self._inv_h = np.empty(capacity)
         self._coef = np.empty((capacity, degree + 1, self.n))
         self._powers0 = np.arange(0.0, degree + 1)   # float exponents: numpy's faster pow
-        # Steps pushed as floats and not yet in the buffers (push_stages): start, h, y_old
-        # and the flat stage derivatives (s n,) of each; their coefficients need P (d, s).
-        self._dense_T = None if dense_transposed is None else np.asarray(dense_transposed, float)
-        if self._dense_T is not None and self._dense_T.shape[0] != degree:
-            raise ValueError(f"dense_transposed must have {degree} rows (the degree); "
-                             f"got shape {self._dense_T.shape}")
-        self._pending_t: list[float] = []
-        self._pending_h: list[float] = []
-        self._pending_y: list = []
+        self._n_steps = 0
+        self._appended = False   # a step came by append/append_stages (then none is pushed)
+        # Pushed steps (push_stages) not yet rows: [t_old, t_new, 1/h, h, *y_old] and the
+        # flat stage derivatives (s n,) of each.  Their rows need the stage-to-coefficient
+        # matrix W: row i n + c, column c d + p − 1 holds P[i, p − 1] (b_i(θ) = Σ_p P_ip θ^p).
+        self._stage_to_coef = None
+        if dense_transposed is not None:
+            dense = np.asarray(dense_transposed, dtype=float).T   # P (s, d)
+            if dense.shape[1] != degree:
+                raise ValueError(f"dense_transposed must have {degree} rows (the degree); "
+                                 f"got shape {dense.shape[::-1]}")
+            w = np.zeros((dense.shape[0] * self.n, self.n * degree))
+            for c in range(self.n):
+                w[c:: self.n, c * degree:(c + 1) * degree] = dense
+            self._stage_to_coef = w
+        self._pending_meta: list[list] = []
         self._pending_k: list = []
-        self._flushed_end = self.t0   # end of the last step in the buffers
-        #: with ``float_steps``: per flushed step (start, end, 1/h, then for each component
-        #: its d + 1 monomial coefficients), and a last copy of the last step whose end is
-        #: +inf (a stage time rounded one ulp past t_last stays in range); else None
-        self.float_steps: list[tuple] | None = [] if float_steps else None
+        #: per pushed step a row of floats [start, end, 1/h, h, y_0..y_{n-1}, then for each
+        #: component c its r_c1..r_cd], x_c(start + θh) = y_c + hθ Σ_p r_cp θ^(p−1), followed
+        #: by a copy of the last row whose end is +inf (a stage time rounded one ulp past
+        #: t_last stays in range); read by the float engine's generated lookup
+        self.float_steps: list[list] = []
+        self._rows_end = self.t0       # end of the last step that is a row
+        self._buffered_end = self.t0   # end of the last step in the numpy buffers
 
     # -- building ---------------------------------------------------------------------------
     def _grow(self, needed: int = 0) -> None:
@@ -103,9 +113,16 @@ class Solution:
             new[: self._m] = old[: self._m]
             setattr(self, name, new)
 
+    def _before_append(self) -> None:
+        if self.float_steps or self._pending_k:
+            raise ValueError("this Solution's steps are pushed (push_stages); it takes no "
+                             "appended ones")
+        self._appended = True
+        self._n_steps += 1
+
     def append(self, piece: DenseOutput) -> None:
         """Append one step's interpolant (x(t_old + θh) = y_old + Q [θ, ..., θ^d]ᵀ)."""
-        self._flush()
+        self._before_append()
         m = self._m
         if m == len(self._h):
             self._grow()
@@ -116,16 +133,14 @@ class Solution:
         coef[0] = piece.y_old
         coef[1:] = piece.q.T
         self._m = m + 1
-        self._t_last = piece.t_old + piece.h
-        self._flushed_end = self._t_last
-        self._extend_float_steps(m)
+        self._t_last = self._buffered_end = self._rows_end = piece.t_old + piece.h
 
     def append_stages(self, t_old: float, h: float, y_old: np.ndarray, stages: np.ndarray,
                       dense_transposed: np.ndarray) -> None:
         """Append the step [t_old, t_old + h] from its stage derivatives ``stages`` (s, n) and
         the tableau's dense matrix transposed (d, s): Qᵀ = h Pᵀ K, written in place (the
         stepper's array engine: no per-step :class:`DenseOutput`)."""
-        self._flush()
+        self._before_append()
         m = self._m
         if m == len(self._h):
             self._grow()
@@ -138,62 +153,61 @@ class Solution:
         np.dot(dense_transposed, stages, out=q_t)
         q_t *= h
         self._m = m + 1
-        self._t_last = t_old + h
-        self._flushed_end = self._t_last
-        self._extend_float_steps(m)
+        self._t_last = self._buffered_end = self._rows_end = t_old + h
 
     def push_stages(self, t_old: float, h: float, t_new: float, y_old: list,
                     stages: tuple) -> None:
         """Append the step [t_old, t_new] (h = its size) from its stage derivatives ``stages``,
         a flat sequence of s·n floats (stage-major), with ``y_old`` a list of n floats; its
         coefficients are computed when the history is next read (see the module docstring).
-        Needs ``dense_transposed`` at construction."""
-        self._pending_t.append(t_old)
-        self._pending_h.append(h)
-        self._pending_y.append(y_old)
+        Needs ``dense_transposed`` at construction, and no appended steps."""
+        self._pending_meta.append([t_old, t_new, 1.0 / h, h, *y_old])
         self._pending_k.append(stages)
         self._t_last = t_new
+        self._n_steps += 1
 
-    def _flush(self) -> None:
-        """Move the pushed steps into the buffers: one batched product Qᵀ = h Pᵀ K."""
+    def _flush_rows(self) -> None:
+        """The pushed steps as rows of :attr:`float_steps`: one batched product r = Wᵀ k."""
         stages = self._pending_k
         if not stages:
             return
-        count, m = len(stages), self._m
-        if m + count > len(self._h):
-            self._grow(m + count)
-        rows = slice(m, m + count)
-        self._t_start[rows] = self._pending_t
-        h = self._h[rows]
-        h[:] = self._pending_h
-        np.divide(1.0, h, out=self._inv_h[rows])
-        coef = self._coef[rows]
-        coef[:, 0] = self._pending_y
-        q_t = coef[:, 1:]
-        k = np.array(stages).reshape(count, -1, self.n)
-        np.matmul(self._dense_T, k, out=q_t)
-        q_t *= h[:, None, None]
-        self._m = m + count
-        self._flushed_end = self._t_last
-        self._pending_t, self._pending_h, self._pending_y, self._pending_k = [], [], [], []
-        self._extend_float_steps(m)
+        if self._appended or self._stage_to_coef is None:
+            raise ValueError("push_stages needs dense_transposed and a Solution without "
+                             "appended steps")
+        coefs = np.dot(np.array(stages), self._stage_to_coef).tolist()
+        rows = self.float_steps
+        if rows:
+            rows.pop()   # the +inf copy of the previous last row
+        rows.extend([meta + c for meta, c in zip(self._pending_meta, coefs)])
+        last = list(rows[-1])
+        last[1] = math.inf
+        rows.append(last)
+        self._pending_meta, self._pending_k = [], []
+        self._rows_end = self._t_last
 
-    def _extend_float_steps(self, first: int) -> None:
-        """:attr:`float_steps` for the buffer rows from ``first`` on (all flushed)."""
-        steps = self.float_steps
-        if steps is None:
+    def _flush(self) -> None:
+        """Every step in the numpy buffers (the rows not yet there: one conversion)."""
+        self._flush_rows()
+        m, total = self._m, self._n_steps
+        if m == total:
             return
-        if steps:
-            steps.pop()   # the +inf copy of the previous last step
-        m = self._m
-        starts = self._t_start[first:m].tolist()
-        ends = starts[1:] + [self._t_last]
-        inv_h = self._inv_h[first:m].tolist()
-        coefs = self._coef[first:m].transpose(0, 2, 1).reshape(m - first, -1).tolist()
-        steps.extend([(s, e, i, *c) for s, e, i, c in zip(starts, ends, inv_h, coefs)])
-        last = steps[-1]
-        steps.append((last[0], float("inf")) + last[2:])
-
+        count = total - m
+        if total > len(self._h):
+            self._grow(total)
+        n, d = self.n, self.degree
+        g = np.array(self.float_steps[m:total])
+        rows = slice(m, total)
+        self._t_start[rows] = g[:, 0]
+        h = g[:, 3]
+        self._h[rows] = h
+        self._inv_h[rows] = g[:, 2]
+        coef = self._coef[rows]
+        coef[:, 0] = g[:, 4: 4 + n]
+        q = g[:, 4 + n:].reshape(count, n, d)
+        q *= h[:, None, None]
+        coef[:, 1:] = q.transpose(0, 2, 1)
+        self._m = total
+        self._buffered_end = self._rows_end
 
     @property
     def _y_start(self) -> np.ndarray:
@@ -210,7 +224,7 @@ class Solution:
     # -- queries ----------------------------------------------------------------------------
     @property
     def n_steps(self) -> int:
-        return self._m + len(self._pending_k)
+        return self._n_steps
 
     @property
     def t_last(self) -> float:

@@ -264,7 +264,6 @@ class RungeKuttaDDE:
         self._lookup_attempt = self._lookup_finish = None
         if self._float_kernel:
             self._lookup_attempt, self._lookup_finish = generated[2:]
-            self.solution.float_steps = []
             self._lookup_pointers = [0] * k   # per delay: the step holding t − τ_j last time
             self._minus_delays_tuple = tuple(float(v) for v in self._minus_delays)
         self._y_list = self.y.tolist()
@@ -367,7 +366,7 @@ class RungeKuttaDDE:
         if sol.n_steps and t - self._max_delay >= sol.t0:
             # All arguments lie in [t0, t]: skip the history branch; the pushed steps are
             # flushed only when the arguments reach them.
-            if t + self._minus_min_delay + h > sol._flushed_end:
+            if t + self._minus_min_delay + h > sol._buffered_end:
                 sol._flush()
             sol._values_flushed(times, out=self._delayed_buffer)
         else:
@@ -502,8 +501,8 @@ class RungeKuttaDDE:
         sol = self.solution
         if not sol.n_steps or t - self._max_delay < sol.t0:
             return False
-        if t + self._minus_min_delay + h > sol._flushed_end:
-            sol._flush()
+        if t + self._minus_min_delay + h > sol._rows_end:
+            sol._flush_rows()
         return True
 
     def _attempt_floats(self, t: float, h: float, fixed: bool):

@@ -236,7 +236,7 @@ def test_pushed_steps_read_as_appended_steps():
     rng = np.random.default_rng(5)
     dense_t = np.ascontiguousarray(DOP853.dense.T)
     a = Solution(0.0, lambda t: np.zeros(2), np.zeros(2), 7, capacity=1,
-                 dense_transposed=dense_t, float_steps=True)
+                 dense_transposed=dense_t)
     b = Solution(0.0, lambda t: np.zeros(2), np.zeros(2), 7, capacity=1)
     t = 0.0
     for j in range(9):
@@ -254,15 +254,17 @@ def test_pushed_steps_read_as_appended_steps():
     np.testing.assert_allclose(a.pieces(3).q, b.pieces(3).q, rtol=0, atol=1e-12)
     for got, want in zip(a.component_polynomials(1, 0.5, 2.0), b.component_polynomials(1, 0.5, 2.0)):
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
-    # the steps as floats: (start, end, 1/h, coefficients per component), then a copy of
-    # the last with end +inf
+    # the rows of floats: [start, end, 1/h, h, y, then r_c1..r_cd per component] with
+    # x_c = y_c + hθ Σ_p r_cp θ^(p−1), then a copy of the last with end +inf
     steps = a.float_steps
     assert len(steps) == 10 and steps[-1][1] == math.inf and steps[-1][2:] == steps[-2][2:]
     assert steps[-2][1] == a.t_last and steps[3][1] == steps[4][0]
-    theta = 0.3
-    coef = np.array(steps[4][3:]).reshape(2, 8)
-    x = coef @ theta ** np.arange(8)
-    np.testing.assert_allclose(x, a(steps[4][0] + theta / steps[4][2]), rtol=0, atol=1e-12)
+    theta, row = 0.3, steps[4]
+    r = np.array(row[6:]).reshape(2, 7)
+    x = np.array(row[4:6]) + row[3] * theta * (r @ theta ** np.arange(7))
+    np.testing.assert_allclose(x, a(row[0] + theta / row[2]), rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="steps are pushed"):
+        a.append(b.pieces(0))
 
 
 @pytest.mark.parametrize("method", ["DP5", "DOP853"])
