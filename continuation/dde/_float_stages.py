@@ -190,8 +190,9 @@ class _Inliner:
 def _stage_lines(tab: ButcherTableau, n: int, k: int, i: int, mode: str, state: str,
                  inliner: _Inliner | None = None) -> list[str]:
     """Lines evaluating stage i: its state (in locals ``{state}_c``) and ``k{i}_c``.  ``mode``:
-    "arrays" (ndarray rhs, delayed values d[i]), "floats" (float rhs, d[i]) or "lookup" (float
-    rhs, delayed values in locals); with ``inliner`` the right-hand side's statements take the
+    "arrays" (ndarray rhs, delayed values d[i]), "arrays_lookup" (ndarray rhs, delayed values
+    in locals), "floats" (float rhs, d[i]) or "lookup" (float rhs, delayed values in locals);
+    with ``inliner`` the right-hand side's statements take the
     place of its call."""
     lines = []
     for comp in range(n):
@@ -207,6 +208,10 @@ def _stage_lines(tab: ButcherTableau, n: int, k: int, i: int, mode: str, state: 
         return lines + inliner.lines(i, state, time)
     if mode == "arrays":
         lines.append(f"    {outs}, = rhs({time}, _array([{args}]), d[{i}]).tolist()")
+    elif mode == "arrays_lookup":
+        delayed = ", ".join("[" + ", ".join(_delayed_names(i, j, n)) + "]" for j in range(k))
+        delayed = f"_array([{delayed}])" if k else "_no_delays"
+        lines.append(f"    {outs}, = rhs({time}, _array([{args}]), {delayed}).tolist()")
     elif mode == "floats":
         lines.append(f"    {outs}, = rhs({time}, [{args}], d[{i}])")
     else:
@@ -222,7 +227,7 @@ def _attempt_source(tab: ButcherTableau, n: int, k: int, mode: str,
     ys = ", ".join(f"y_{c}" for c in range(n))
     k0 = ", ".join(f"k0_{c}" for c in range(n))
     main_stages = ", ".join(f"k{i}_{c}" for i in range(main) for c in range(n))
-    if mode == "lookup":
+    if mode.endswith("lookup"):
         lines = [f"def attempt_lookup(rhs, t, h, y, k0, steps, ptr, minus_delays, atol, rtol):"]
         if k:
             lines.append(f"    {', '.join(f'md_{j}' for j in range(k))}, = minus_delays")
@@ -231,7 +236,7 @@ def _attempt_source(tab: ButcherTableau, n: int, k: int, mode: str,
     lines += [f"    {ys}, = y", f"    {k0}, = k0"]
     if inliner is not None:
         lines += inliner.parameter_line()
-    if mode == "lookup":
+    if mode.endswith("lookup"):
         lines += _lookup_lines(tab, range(1, main), n, k, store=True,
                                used=None if inliner is None else inliner.used)
     for i in range(1, main):
@@ -267,18 +272,18 @@ def _finish_source(tab: ButcherTableau, n: int, k: int, mode: str,
     main = s - tab.extra_stages
     ys = ", ".join(f"y_{c}" for c in range(n))
     main_stages = ", ".join(f"k{i}_{c}" for i in range(main) for c in range(n))
-    if mode == "lookup":
+    if mode.endswith("lookup"):
         lines = ["def finish_lookup(rhs, t, h, y, stages, steps, ptr, minus_delays):"]
     else:
         lines = ["def finish(rhs, t, h, y, stages, d):"]
     if main == s:
         return lines + ["    return stages"]
-    if mode == "lookup" and k:
+    if mode.endswith("lookup") and k:
         lines.append(f"    {', '.join(f'md_{j}' for j in range(k))}, = minus_delays")
     lines += [f"    {ys}, = y", f"    {main_stages}, = stages"]
     if inliner is not None:
         lines += inliner.parameter_line()
-    if mode == "lookup":
+    if mode.endswith("lookup"):
         lines += _lookup_lines(tab, range(main, s), n, k, store=False,
                                used=None if inliner is None else inliner.used)
     for i in range(main, s):
@@ -289,7 +294,7 @@ def _finish_source(tab: ButcherTableau, n: int, k: int, mode: str,
 
 def _source(tab: ButcherTableau, n: int, k: int, floats: bool,
             inliner: _Inliner | None = None) -> str:
-    modes = ("floats", "lookup") if floats else ("arrays",)
+    modes = ("floats", "lookup") if floats else ("arrays", "arrays_lookup")
     lines = []
     for mode in modes:
         lines += (_attempt_source(tab, n, k, mode, inliner) + [""]
@@ -303,12 +308,10 @@ _NAMES = ("attempt", "finish", "attempt_lookup", "finish_lookup")
 
 @lru_cache(maxsize=32)
 def _compiled(tab: ButcherTableau, n: int, k: int, floats: bool):
-    namespace = dict(_HELPERS)
+    namespace = dict(_HELPERS, _no_delays=np.empty((0, n)))
     code = compile(_source(tab, n, k, floats), f"<{tab.name} stages, n={n}, k={k}>", "exec")
     exec(code, namespace)   # the source is built above from the tableau's numbers only
-    if floats:
-        return tuple(namespace[name] for name in _NAMES)
-    return namespace["attempt"], namespace["finish"]
+    return tuple(namespace[name] for name in _NAMES)
 
 
 @lru_cache(maxsize=32)

@@ -182,8 +182,9 @@ class RungeKuttaDDE:
         self._minus_delays_flat = np.tile(self._minus_delays, s)
         self._single_delay = float(self._minus_delays[0]) if k == 1 else None
         self._max_delay = float(np.max(self.delays)) if k else 0.0
-        # the latest delayed argument of a step [t, t + h] is t − min τ + h (c = 1)
-        self._minus_min_delay = -float(np.min(self.delays)) if k else 0.0
+        # the latest delayed argument of a step [t, t + h] is t − min τ + h (c = 1); without
+        # delays none, and the history is never read during the integration
+        self._minus_min_delay = -float(np.min(self.delays)) if k else -math.inf
         # Delayed values of all stages are written into one buffer per attempt; the stages
         # get fixed views x_delayed[i] of shape (k, n) (no per-stage indexing).
         self._delayed_buffer = np.empty((s * k, 1, self.n))
@@ -261,19 +262,14 @@ class RungeKuttaDDE:
                 generated, self._float_rhs, self.inlined = inlined, kernel.inline[1], True
         self._float_attempt, self._float_finish = generated[:2]
         # the generated lookup of the delayed values (float right-hand sides only)
-        self._lookup_attempt = self._lookup_finish = None
-        if self._float_kernel:
-            self._lookup_attempt, self._lookup_finish = generated[2:]
-            self._lookup_pointers = [0] * k   # per delay: the step holding t − τ_j last time
-            self._minus_delays_tuple = tuple(float(v) for v in self._minus_delays)
+        self._lookup_attempt, self._lookup_finish = generated[2:]
+        self._lookup_pointers = [0] * k   # per delay: the step holding t − τ_j last time
+        self._minus_delays_tuple = tuple(float(v) for v in self._minus_delays)
         self._y_list = self.y.tolist()
         self._k0 = tuple(self.K[0].tolist())   # a kernel's output was checked by its call
         self._k0_slice = slice((self._main_stages - 1) * self.n, self._main_stages * self.n)
         self._delayed_stacked = self._delayed_buffer.reshape(self._n_stages, k, self.n)
-        self._no_delays = None
-        if not k:
-            self._no_delays = [[] for _ in range(self._n_stages)] if self._float_kernel else \
-                self._delayed_views
+        self._lookup_ready = not k   # every delayed argument past t0 (it stays so: t grows)
         self._attempt, self._accept = self._attempt_floats, self._accept_floats
 
     # -- pieces -----------------------------------------------------------------------------
@@ -490,38 +486,31 @@ class RungeKuttaDDE:
             self.nfev += 1
 
     # -- float engine: generated scalar code for small systems (._float_stages) -------------
-    def _looks_up_floats(self, t: float, h: float) -> bool:
-        """Whether the generated code looks the delayed values up itself for the step
-        [t, t + h] (a float right-hand side, every argument past t0, at least one step); the
-        pushed steps the arguments reach are flushed first."""
-        if self._lookup_attempt is None:
-            return False
-        if self._no_delays is not None:
-            return True
-        sol = self.solution
-        if not sol.n_steps or t - self._max_delay < sol.t0:
-            return False
-        if t + self._minus_min_delay + h > sol._rows_end:
-            sol._flush_rows()
-        return True
+    def _lookup_becomes_ready(self, t: float) -> bool:
+        """Whether from t on the generated code looks the delayed values up itself: at least
+        one step taken and every delayed argument past t0 (before, the history function is
+        called through :meth:`_delayed_stages`)."""
+        self._lookup_ready = bool(self.solution.n_steps) and t - self._max_delay >= self.t0
+        return self._lookup_ready
 
     def _attempt_floats(self, t: float, h: float, fixed: bool):
         """:meth:`_attempt_arrays` by the generated stage code; the delayed values come from
-        the generated lookup (:meth:`_looks_up_floats`) or from one batched numpy lookup, as
-        floats for a kernel."""
+        the generated lookup (on the rows of :attr:`Solution.float_steps`, the steps the
+        arguments reach made rows first) or, until every argument is past t0, from one
+        batched numpy lookup (as floats for a kernel)."""
         self.nfev += self._main_stages - 1
+        sol = self.solution
         try:
-            if self._looks_up_floats(t, h):
+            if self._lookup_ready or self._lookup_becomes_ready(t):
+                if t + self._minus_min_delay + h > sol._rows_end:
+                    sol._flush_rows()   # the arguments reach the steps not yet rows
                 d = None
                 norm, y_new, stages = self._lookup_attempt(
-                    self._float_rhs, t, h, self._y_list, self._k0, self.solution.float_steps,
+                    self._float_rhs, t, h, self._y_list, self._k0, sol.float_steps,
                     self._lookup_pointers, self._minus_delays_tuple, self.atol, self.rtol)
             else:
-                if self._no_delays is not None:
-                    d = self._no_delays
-                else:
-                    views = self._delayed_stages(t, h)   # fills the _delayed_stacked views
-                    d = self._delayed_stacked.tolist() if self._float_kernel else views
+                views = self._delayed_stages(t, h)   # fills the _delayed_stacked views
+                d = self._delayed_stacked.tolist() if self._float_kernel else views
                 norm, y_new, stages = self._float_attempt(self._float_rhs, t, h, self._y_list,
                                                           self._k0, d, self.atol, self.rtol)
         except NON_FINITE:   # a kernel's 1/0 or overflow: a non-finite stage, as with ndarrays
