@@ -12,9 +12,8 @@ arithmetic and the right-hand-side calls:
 - ``finish(rhs, t, h, y, stages, d) -> stages``: the dense-output-only stages of an accepted
   step appended to ``stages`` (a flat tuple, stage-major).
 
-For a float right-hand side there is a second pair, ``attempt_lookup(rhs, t, h, y, k0, steps,
-ptr, minus_delays, atol, rtol)`` and ``finish_lookup(rhs, t, h, y, stages, steps, ptr,
-minus_delays)``, which computes the delayed values itself from the history's steps as tuples
+There is a second pair, ``attempt_lookup(rhs, t, h, y, k0, steps, ptr, minus_delays, atol,
+rtol)`` and ``finish_lookup(rhs, t, h, y, stages, steps, ptr, minus_delays)``, which computes the delayed values itself from the history's steps as tuples
 of floats (:attr:`~continuation.dde.solution.Solution.float_steps`): for each delay the stage
 times t + c_i h − τ_j in increasing order, the step holding each found by walking forward from
 the one found last (``ptr[j]``, kept between calls: the delays are constant and t only
@@ -22,7 +21,10 @@ grows), and the step polynomial x_c = y_c + hθ Σ_p r_cp θ^(p−1) evaluated b
 floats.  For two components and
 DOP853's 15 delayed stages that is half the cost of numpy's batched lookup, whose time is all
 per-call overhead at this size.  Only the stages an attempt needs are looked up (the
-dense-output-only ones after acceptance).
+dense-output-only ones after acceptance).  For an ndarray right-hand side their ``rhs`` is
+``(function, x, x_delayed, x_delayed.ravel())``: arrays of the solver's own, (n,) and (k, n),
+refilled before each call (the function must not keep them; it is called on a fresh state per
+stage otherwise).
 
 ``rhs`` is called either with floats (a :class:`~continuation.dde.kernel.FloatKernel`'s
 function: a list of n floats and the delayed values as k lists of n floats, returning n floats)
@@ -209,9 +211,11 @@ def _stage_lines(tab: ButcherTableau, n: int, k: int, i: int, mode: str, state: 
     if mode == "arrays":
         lines.append(f"    {outs}, = rhs({time}, _array([{args}]), d[{i}]).tolist()")
     elif mode == "arrays_lookup":
-        delayed = ", ".join("[" + ", ".join(_delayed_names(i, j, n)) + "]" for j in range(k))
-        delayed = f"_array([{delayed}])" if k else "_no_delays"
-        lines.append(f"    {outs}, = rhs({time}, _array([{args}]), {delayed}).tolist()")
+        # the solver's own arrays, refilled per stage (cheaper than two new arrays a call)
+        lines += [f"    xb[{comp}] = {state}_{comp}" for comp in range(n)]
+        lines += [f"    dfl[{j * n + comp}] = {name}" for j in range(k)
+                  for comp, name in enumerate(_delayed_names(i, j, n))]
+        lines.append(f"    {outs}, = f({time}, xb, {'db' if k else '_no_delays'}).tolist()")
     elif mode == "floats":
         lines.append(f"    {outs}, = rhs({time}, [{args}], d[{i}])")
     else:
@@ -234,6 +238,8 @@ def _attempt_source(tab: ButcherTableau, n: int, k: int, mode: str,
     else:
         lines = ["def attempt(rhs, t, h, y, k0, d, atol, rtol):"]
     lines += [f"    {ys}, = y", f"    {k0}, = k0"]
+    if mode == "arrays_lookup":
+        lines.append("    f, xb, db, dfl = rhs")
     if inliner is not None:
         lines += inliner.parameter_line()
     if mode.endswith("lookup"):
@@ -281,6 +287,8 @@ def _finish_source(tab: ButcherTableau, n: int, k: int, mode: str,
     if mode.endswith("lookup") and k:
         lines.append(f"    {', '.join(f'md_{j}' for j in range(k))}, = minus_delays")
     lines += [f"    {ys}, = y", f"    {main_stages}, = stages"]
+    if mode == "arrays_lookup":
+        lines.append("    f, xb, db, dfl = rhs")
     if inliner is not None:
         lines += inliner.parameter_line()
     if mode.endswith("lookup"):

@@ -23,9 +23,11 @@ The right-hand sides of interest are small, so the cost of a step is mostly call
 - the float engine (small single systems, FSAL pairs): the stages of one attempt are generated
   straight-line code on Python floats (:mod:`._float_stages`), the right-hand side called with
   an ndarray, or on floats when it is a :class:`~continuation.dde.kernel.FloatKernel` (for
-  the pendulum 0.3 µs a call instead of 1.1-1.7 µs for its ndarray form).  With a
-  FloatKernel, once every delayed argument lies past t0 the generated code also looks the
-  delayed values up itself, on the history's steps as tuples of floats.
+  the pendulum 0.3 µs a call instead of 1.1-1.7 µs for its ndarray form).  Once every
+  delayed argument lies past t0 the generated code also looks the delayed values up itself,
+  on the history's steps as rows of floats; an ndarray right-hand side is then called with
+  two arrays of the solver's own, refilled before every call (so, as with the delayed
+  values of the array engine, it must copy what it wants to keep).
 
 The array engine's accepted steps go straight into the :class:`Solution` buffers
 (:meth:`Solution.append_stages`); the float engine pushes its stages as floats
@@ -263,6 +265,10 @@ class RungeKuttaDDE:
         self._float_attempt, self._float_finish = generated[:2]
         # the generated lookup of the delayed values (float right-hand sides only)
         self._lookup_attempt, self._lookup_finish = generated[2:]
+        self._lookup_rhs = self._float_rhs
+        if not self._float_kernel:   # the arrays an ndarray right-hand side is called with
+            delayed = np.empty((k, self.n))
+            self._lookup_rhs = (self._rhs, np.empty(self.n), delayed, delayed.reshape(-1))
         self._lookup_pointers = [0] * k   # per delay: the step holding t − τ_j last time
         self._minus_delays_tuple = tuple(float(v) for v in self._minus_delays)
         self._y_list = self.y.tolist()
@@ -506,7 +512,7 @@ class RungeKuttaDDE:
                     sol._flush_rows()   # the arguments reach the steps not yet rows
                 d = None
                 norm, y_new, stages = self._lookup_attempt(
-                    self._float_rhs, t, h, self._y_list, self._k0, sol.float_steps,
+                    self._lookup_rhs, t, h, self._y_list, self._k0, sol.float_steps,
                     self._lookup_pointers, self._minus_delays_tuple, self.atol, self.rtol)
             else:
                 views = self._delayed_stages(t, h)   # fills the _delayed_stacked views
@@ -523,7 +529,7 @@ class RungeKuttaDDE:
         stages, d = self._pending
         try:
             if d is None:
-                stages = self._lookup_finish(self._float_rhs, t, h, self._y_list, stages,
+                stages = self._lookup_finish(self._lookup_rhs, t, h, self._y_list, stages,
                                              self.solution.float_steps, self._lookup_pointers,
                                              self._minus_delays_tuple)
             else:

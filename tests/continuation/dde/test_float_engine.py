@@ -198,11 +198,13 @@ def test_no_step_growth_right_after_a_rejection(engine):
     assert checked > 20   # the rule was exercised
 
 
+@pytest.mark.parametrize("form", ["kernel", "ndarray"])
 @pytest.mark.parametrize("method", ["DP5", "DOP853"])
-def test_generated_lookup_gives_the_solution_values(method):
+def test_generated_lookup_gives_the_solution_values(method, form):
     """The float engine's own lookup of the delayed values (Horner on the steps kept as
     floats, a pointer per delay) against Solution.values (numpy's search and powers) at the
-    arguments the kernel was called with: two delays, one below the step sizes, so that
+    arguments the right-hand side was called with (a FloatKernel, or an ndarray function,
+    called with the solver's refilled arrays): two delays, one below the step sizes, so that
     both pointers walk and stage times fall on either side of step boundaries.  On a step
     boundary the two polynomials meeting there differ by the rounding of DOP853's large
     dense-output coefficients (~5e-14), and which side an argument falls on depends on the
@@ -213,8 +215,12 @@ def test_generated_lookup_gives_the_solution_values(method):
         calls.append((t, xd[0][0], xd[0][1], xd[1][0], xd[1][1]))
         return -xd[0][0] - 0.5 * xd[1][1], xd[1][0]
 
-    system = DelaySystem("two delays", ("x", "x2"), (1.0, 0.3), FloatKernel(kernel, 2),
-                         np.zeros(2))
+    def ndarray_rhs(t, x, xd):
+        calls.append((t, *xd.ravel()))
+        return np.array([-xd[0, 0] - 0.5 * xd[1, 1], xd[1, 0]])
+
+    rhs = FloatKernel(kernel, 2) if form == "kernel" else ndarray_rhs
+    system = DelaySystem("two delays", ("x", "x2"), (1.0, 0.3), rhs, np.zeros(2))
     r = solve_dde(system, lambda t: [math.cos(t), math.sin(2.0 * t)], (0.0, 20.0), rtol=1e-7,
                   atol=1e-9, method=method)
     assert r.success
