@@ -387,10 +387,13 @@ class RungeKuttaDDE:
             if h < min_step:
                 return False, (f"step size {h:.3e} fell below the resolution at t={t:.6g}; "
                                "loosen rtol/atol or check the right-hand side")
-            # Land exactly on the next discontinuity (or t_end) if this step would reach it.
+            # Land exactly on the next discontinuity (or t_end) if this step would reach it,
+            # or would stop within a tenth of a step short of it, as long as the stretched
+            # step keeps to max_step (so to h ≤ min τ: the delayed arguments stay computed).
             target = self._disc_list[self._next_disc]
             landing = False
-            if t + h >= target or (not fixed and t + 1.1 * h >= target):
+            if t + h >= target or (not fixed and t + 1.1 * h >= target
+                                   and target - t <= self.max_step):
                 h = target - t
                 landing = True
             norm, y_new = attempt(t, h, fixed)

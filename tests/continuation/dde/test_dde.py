@@ -203,6 +203,22 @@ def test_steps_never_exceed_min_delay():
     assert np.max(np.diff(r.t)) <= 1.0
 
 
+@pytest.mark.parametrize("method", ["DP5", "DOP853"])
+@pytest.mark.parametrize("t_end, max_step", [(9.05, math.inf), (9.08, math.inf),
+                                             (9.05, 0.5)])
+def test_landing_on_t_end_keeps_to_the_step_bounds(method, t_end, max_step):
+    """Regression: a step that would stop within a tenth of a step short of t_end was
+    stretched onto it even beyond max_step and the minimum delay (x' = −x(t − 1) to
+    t = 9.05 at rtol 1e-3 ended with a step of 1.05), so its last stages read the history
+    past the last computed point, an extrapolation.  The solution stays the exact one."""
+    r = solve_dde(LINEAR, 1.0, (0.0, t_end), rtol=1e-3, atol=1e-3, max_step=max_step,
+                  method=method)
+    assert r.success and r.t[-1] == t_end
+    assert np.max(np.diff(r.t)) <= min(1.0, max_step)
+    tt = np.linspace(t_end - 3.0, t_end, 301)
+    assert np.max(np.abs(r.sample(tt)[:, 0] - exact_linear(tt))) < 1e-3
+
+
 # -- the fast paths of the stepper and of Solution (buffers, batched lookups) ----------------
 TWO_DELAYS = DelaySystem("x'=-x(t-1)-0.5 x(t-0.3)+sin x2", ("x", "x2"), (1.0, 0.3),
                          lambda t, x, xd: np.array([-xd[0, 0] - 0.5 * xd[1, 1], xd[1, 0]]),
