@@ -48,6 +48,10 @@ class DenseOutput:
             (len(self.y_old),) + np.shape(theta))
 
 
+#: rows of floats kept before the released ones are looked at again (see Solution.float_steps)
+RELEASE_BATCH = 4096
+
+
 class Solution:
     """History function followed by the joined step interpolants (like scipy's OdeSolution).
 
@@ -99,8 +103,13 @@ class Solution:
         #: per pushed step a row of floats [start, end, 1/h, h, y_0..y_{n-1}, then for each
         #: component c its r_c1..r_cd], x_c(start + θh) = y_c + hθ Σ_p r_cp θ^(p−1), followed
         #: by a copy of the last row whose end is +inf (a stage time rounded one ulp past
-        #: t_last stays in range); read by the float engine's generated lookup
-        self.float_steps: list[list] = []
+        #: t_last stays in range); read by the float engine's generated lookup.  Rows that
+        #: end more than ``history_window`` before t_last are released (None) once they are
+        #: in the numpy buffers: the lookup never reads them again, and a list of floats
+        #: takes four times the memory of its numpy row.
+        self.float_steps: list[list | None] = []
+        self.history_window = math.inf
+        self._released = 0             # rows before this index are None
         self._rows_end = self.t0       # end of the last step that is a row
         self._buffered_end = self.t0   # end of the last step in the numpy buffers
 
@@ -184,6 +193,20 @@ class Solution:
         rows.append(last)
         self._pending_meta, self._pending_k = [], []
         self._rows_end = self._t_last
+        if len(rows) - self._released > RELEASE_BATCH and self.history_window < math.inf:
+            self._release_rows()
+
+    def _release_rows(self) -> None:
+        """Release the rows that end more than ``history_window`` before t_last (after
+        putting every step in the numpy buffers)."""
+        self._flush()
+        rows, i = self.float_steps, self._released
+        cutoff = self._t_last - self.history_window
+        last = len(rows) - 2   # the last step and its +inf copy stay
+        while i < last and rows[i][1] < cutoff:
+            rows[i] = None
+            i += 1
+        self._released = i
 
     def _flush(self) -> None:
         """Every step in the numpy buffers (the rows not yet there: one conversion)."""

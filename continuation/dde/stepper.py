@@ -265,6 +265,9 @@ class RungeKuttaDDE:
         self._float_attempt, self._float_finish = generated[:2]
         # the generated lookup of the delayed values (float right-hand sides only)
         self._lookup_attempt, self._lookup_finish = generated[2:]
+        # The lookup reads no row that ends before t − τ_max, and starts its walk at the row of
+        # the previous step's t − τ_j, at most max_step (≤ min τ) further back.
+        self.solution.history_window = self._max_delay + (self.max_step if k else 0.0)
         self._lookup_rhs = self._float_rhs
         if not self._float_kernel:   # the arrays an ndarray right-hand side is called with
             delayed = np.empty((k, self.n))
@@ -499,7 +502,10 @@ class RungeKuttaDDE:
         """Whether from t on the generated code looks the delayed values up itself: at least
         one step taken and every delayed argument past t0 (before, the history function is
         called through :meth:`_delayed_stages`)."""
-        self._lookup_ready = bool(self.solution.n_steps) and t - self._max_delay >= self.t0
+        sol = self.solution
+        self._lookup_ready = bool(sol.n_steps) and t - self._max_delay >= self.t0
+        if self._lookup_ready:   # the walks start at the first row not released
+            self._lookup_pointers[:] = [sol._released] * len(self._lookup_pointers)
         return self._lookup_ready
 
     def _attempt_floats(self, t: float, h: float, fixed: bool):

@@ -378,3 +378,27 @@ def test_inlined_pendulum_against_method_of_steps():
     assert long[0].n_accepted == long[1].n_accepted
     tt = np.linspace(0.0, 60.0, 1201)
     assert np.max(np.abs(long[0].sample(tt) - long[1].sample(tt))) < 1e-2 * 1e-8
+
+
+def test_rows_older_than_the_delays_are_released(monkeypatch):
+    """A long float-engine run keeps as rows of floats only the steps its lookup can still
+    read (those ending less than the largest delay and a step before t_last, released in
+    batches, here of 64), and the solution it returns is complete: x' = −x(t − 1) + sin t
+    with a FloatKernel against the same run on the array engine."""
+    from continuation.dde import solution
+    monkeypatch.setattr(solution, "RELEASE_BATCH", 64)
+    system = _linear(FloatKernel(lambda t, x, xd: (-xd[0][0] + math.sin(t),), 1))
+    arrays = DelaySystem("x'=-x(t-1)+sin t", ("x",), (1.0,),
+                         lambda t, x, xd: np.array([-xd[0, 0] + math.sin(t)]), np.zeros(1))
+    r = solve_dde(system, 1.0, (0.0, 400.0), rtol=1e-10, atol=1e-12, method="DOP853")
+    assert r.n_accepted > 2 * solution.RELEASE_BATCH
+    rows = r.solution.float_steps
+    kept = [row for row in rows if row is not None]
+    released = len(rows) - len(kept)
+    assert released > 0 and all(row is None for row in rows[:released])
+    in_window = int(np.sum(r.t[1:] >= r.t[-1] - 2.0))   # τ_max + max_step = 2
+    assert len(kept) <= 64 + in_window + 2
+    a = solve_dde(arrays, 1.0, (0.0, 400.0), rtol=1e-10, atol=1e-12, method="DOP853",
+                  engine="arrays")
+    tt = np.linspace(0.0, 400.0, 4001)
+    assert np.max(np.abs(r.sample(tt) - a.sample(tt))) < 1e-2 * 1e-10 * 100
