@@ -120,7 +120,10 @@ class _Inliner:
     delayed values renamed to the stage's locals, the parameters to ``_p{m}``, the
     statements' own names suffixed with the stage, the final ``return`` made assignments to
     ``k{i}_c``; ``v**2`` of a name written ``v*v`` (the same correctly rounded product,
-    without a call to pow).  Raises ValueError for statements it does not take."""
+    without a call to pow).  Arithmetic on parameters alone (``beta*tau2``, ``-y``: a
+    subtree of operators, parameters and numbers) is computed once per call into ``_c{m}``;
+    Python evaluates the subtree the same way in either place, so the result is the same to
+    the bit.  Raises ValueError for statements it does not take."""
 
     _REFUSED = (ast.Lambda, ast.ListComp, ast.SetComp, ast.DictComp, ast.GeneratorExp,
                 ast.NamedExpr, ast.Yield, ast.YieldFrom, ast.Await, ast.Global, ast.Nonlocal,
@@ -140,8 +143,12 @@ class _Inliner:
                 raise ValueError("the inline source may only assign to plain names")
         if any(isinstance(node, self._REFUSED) for node in ast.walk(tree)):
             raise ValueError("the inline source uses a construct that cannot be inlined")
-        self.source, self.n, self.k, self.body = source, n, k, body
+        self.source, self.n, self.k = source, n, k
         self.assigned = {t.id for stmt in body[:-1] for t in stmt.targets}
+        names = list(source.arguments) + list(source.parameters) + [source.time]
+        if len(set(names)) != len(names) or self.assigned & set(names):
+            raise ValueError("the inline source's arguments, parameters and time need distinct "
+                             "names that its statements do not assign")
         read = {node.id for node in ast.walk(tree)
                 if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Load)}
         own = set(source.arguments) | set(source.parameters) | self.assigned | {source.time}
@@ -149,10 +156,47 @@ class _Inliner:
         self.used = {(j, c) for j in range(k) for c in range(n)
                      if source.arguments[n * (j + 1) + c] in read}
         self.uses_time = source.time is not None and source.time in read
+        self.body, self.hoisted = self._hoist(body, set(source.parameters))
+
+    @staticmethod
+    def _hoist(body, parameters: set):
+        """``body`` with its parameter-only operator subtrees replaced by ``_c{m}``, and the
+        subtrees' sources in that order."""
+        hoisted: dict[str, str] = {}
+
+        def parameter_only(node) -> bool:
+            nodes = list(ast.walk(node))
+            return (all(isinstance(x, (ast.BinOp, ast.UnaryOp, ast.Name, ast.Constant,
+                                       ast.operator, ast.unaryop, ast.expr_context))
+                        for x in nodes)
+                    and all(x.id in parameters for x in nodes if isinstance(x, ast.Name))
+                    and any(isinstance(x, ast.Name) for x in nodes))
+
+        class Hoist(ast.NodeTransformer):
+            def visit(self, node):
+                if isinstance(node, (ast.BinOp, ast.UnaryOp)) and parameter_only(node):
+                    name = hoisted.setdefault(ast.unparse(node), f"_c{len(hoisted)}")
+                    return ast.copy_location(ast.Name(name, ast.Load()), node)
+                return super().visit(node)
+
+        body = [Hoist().visit(ast.parse(ast.unparse(stmt)).body[0]) for stmt in body]
+        return body, list(hoisted)
 
     def parameter_line(self) -> list[str]:
-        names = [f"_p{m}" for m in range(len(self.source.parameters))]
-        return [f"    {', '.join(names)}, = rhs"] if names else []
+        """The parameters unpacked from ``rhs`` and the parameter-only subtrees computed."""
+        params = self.source.parameters
+        if not params:
+            return []
+        rename = {p: f"_p{m}" for m, p in enumerate(params)}
+
+        class Rename(ast.NodeTransformer):
+            def visit_Name(self, node):
+                return ast.copy_location(ast.Name(rename.get(node.id, node.id), node.ctx), node)
+
+        lines = [f"    {', '.join(rename.values())}, = rhs"]
+        for m, text in enumerate(self.hoisted):
+            lines.append(f"    _c{m} = {ast.unparse(Rename().visit(ast.parse(text, mode='eval')).body)}")
+        return lines
 
     def lines(self, i: int, state: str, time: str) -> list[str]:
         src, n = self.source, self.n

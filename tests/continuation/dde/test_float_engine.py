@@ -402,3 +402,44 @@ def test_rows_older_than_the_delays_are_released(monkeypatch):
                   engine="arrays")
     tt = np.linspace(0.0, 400.0, 4001)
     assert np.max(np.abs(r.sample(tt) - a.sample(tt))) < 1e-2 * 1e-10 * 100
+
+
+def test_inlined_statements_step_as_their_function_does_to_the_bit():
+    """The pendulum (3.6) in the form of the models' lambdified code, stepped with its
+    statements inlined (parameters as locals, ``beta*tau2`` and ``-y`` computed once per
+    call, ``z**2`` as ``z*z``) and by calling the same function per stage: the same steps and
+    states, bit for bit (the rewriting keeps every rounding)."""
+    from continuation.dde.kernel import InlineSource
+    y, tau1, tau2, beta = 0.995, 1.0, 0.01, 0.8
+    body = ("return [z_0_1, -tau1*z_0_1 - (beta*tau2*sin(z_1_0) + y*z_0_1**2*sin(z_0_0))"
+            "/(-y*cos(z_0_0) + 1)]")
+    names = ("z_0_0", "z_0_1", "z_1_0", "z_1_1")
+    namespace = {"sin": math.sin, "cos": math.cos}
+    exec(f"def f({', '.join(names)}, y, tau1, tau2, beta):\n    {body}", namespace)
+    f = namespace["f"]
+
+    def kernel(t, x, xd):
+        return f(*x, *xd[0], y, tau1, tau2, beta)
+
+    source = InlineSource(names, ("y", "tau1", "tau2", "beta"), body,
+                          {"sin": math.sin, "cos": math.cos})
+    runs = []
+    for rhs in (FloatKernel(kernel, 2, inline=(source, (y, tau1, tau2, beta))),
+                FloatKernel(kernel, 2)):
+        system = DelaySystem("pendulum", ("theta", "theta_dot"), (1.0,), rhs, np.zeros(2))
+        runs.append(solve_dde(system, [0.01, 0.0], (0.0, 60.0), rtol=1e-8, atol=1e-10,
+                              method="DOP853"))
+    assert RungeKuttaDDE(system, [0.01, 0.0], 0.0, 1.0, DOP853).inlined is False
+    np.testing.assert_array_equal(runs[0].t, runs[1].t)
+    np.testing.assert_array_equal(runs[0].y, runs[1].y)
+
+
+def test_statements_assigning_an_argument_are_called():
+    """A statement that assigns a parameter's (or the state's) name would, renamed per
+    stage, read its own stage's value where the parameter is meant: not inlined."""
+    tt = np.linspace(0.0, 6.0, 601)
+    for body in ("a = 2*a\nreturn [-0.5*a*xd]", "x = xd\nreturn [-a*x]"):
+        system = _inline_linear(body)
+        assert not RungeKuttaDDE(system, 1.0, 0.0, 6.0, DOP853).inlined
+        r = solve_dde(system, 1.0, (0.0, 6.0), rtol=1e-10, atol=1e-12, method="DOP853")
+        assert np.max(np.abs(r.sample(tt)[:, 0] - _exact_linear(tt))) < 100 * 1e-10
