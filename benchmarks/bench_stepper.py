@@ -6,7 +6,8 @@ one vectorised integration (continuation.dde.ensemble), whose throughput is the 
 ``DOP853`` (the fixture's ndarray right-hand side; the stepper's default float engine),
 ``DOP853-kernel`` (the same formula as a FloatKernel on Python floats),
 ``DOP853-generated`` ((3.6) written as models.delay.DelayEquations: the generated code every
-model's ``simulate`` steps, a FloatKernel made by models.derived) and ``DOP853-arrays``
+model's ``simulate`` steps, a FloatKernel made by models.derived whose statements the stepper
+writes into its stage code) and ``DOP853-arrays``
 (the ndarray right-hand side with the array engine: the route of every system too large for
 the float engine, on a few tolerances); all four take the same steps.
 
@@ -67,7 +68,7 @@ def _generated_equations():
 
 def pendulum_generated_system(y, tau1=1.0, tau2=0.01, beta=0.8):
     """:func:`pendulum_system` from the models' generated code (what ``motility simulate``
-    steps: a FloatKernel made by models.derived)."""
+    steps: a FloatKernel made by models.derived, carrying its statements for inlining)."""
     return _generated_equations().delay_system(
         {"y": y, "tau1": tau1, "tau2": tau2, "beta": beta}, name="pendulum (3.6)",
         derivatives=False)

@@ -27,7 +27,10 @@ The right-hand sides of interest are small, so the cost of a step is mostly call
   delayed argument lies past t0 the generated code also looks the delayed values up itself,
   on the history's steps as rows of floats; an ndarray right-hand side is then called with
   two arrays of the solver's own, refilled before every call (so, as with the delayed
-  values of the array engine, it must copy what it wants to keep).
+  values of the array engine, it must copy what it wants to keep).  A FloatKernel that
+  carries its formulas (:class:`~continuation.dde.kernel.InlineSource`, as the models'
+  generated right-hand sides do) has them written into the stage code instead of a call
+  per stage (:attr:`RungeKuttaDDE.inlined`).
 
 The array engine's accepted steps go straight into the :class:`Solution` buffers
 (:meth:`Solution.append_stages`); the float engine pushes its stages as floats
@@ -118,6 +121,15 @@ class RungeKuttaDDE:
         side is then called on floats directly.  "auto" (default) takes "floats" where it
         applies and n ≤ ``FLOAT_ENGINE_MAX_DIMENSION`` (``KERNEL_ENGINE_MAX_DIMENSION`` for a
         FloatKernel).  Both give the same steps up to rounding.
+
+    Attributes
+    ----------
+    engine : str
+        The engine chosen ("floats" or "arrays").
+    inlined : bool
+        Whether the float engine's stage code contains the right-hand side's statements
+        (a FloatKernel with an :class:`~continuation.dde.kernel.InlineSource`) instead of
+        calling it.
     """
 
     def __init__(self, system: DelaySystem, history, t0: float, t_bound: float,
@@ -249,6 +261,8 @@ class RungeKuttaDDE:
                              "side returning a float ndarray (n,) (or a FloatKernel); use "
                              "engine='arrays' or 'auto'")
         self.engine = engine
+        #: whether the stage code contains the right-hand side's statements (an InlineSource)
+        self.inlined = False
         if engine == "arrays":
             self._attempt, self._accept = self._attempt_arrays, self._accept_arrays
             return
@@ -256,7 +270,6 @@ class RungeKuttaDDE:
         self._float_rhs = kernel.kernel if kernel is not None else self._rhs
         k = len(self.delays)
         generated = float_stages(self.tab, self.n, self._float_kernel, k)
-        self.inlined = False
         if kernel is not None and kernel.inline is not None:
             # the kernel's statements written into the stage code (no call per stage)
             inlined = inline_stages(self.tab, self.n, k, kernel.inline[0])
