@@ -337,8 +337,8 @@ class Solution:
         return self._values_flushed(times, out)
 
     def _values_flushed(self, times: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """:meth:`values_after_start` on the flushed steps only (the stepper flushes when its
-        arguments pass :meth:`flushed_end`)."""
+        """:meth:`values_after_start` on the steps in the numpy buffers only (the stepper
+        flushes when its arguments pass the end of those)."""
         starts = self._t_start
         idx = starts[1: self._m].searchsorted(times, side="right")
         theta = times - starts.take(idx)

@@ -276,7 +276,7 @@ class RungeKuttaDDE:
             if inlined is not None:
                 generated, self._float_rhs, self.inlined = inlined, kernel.inline[1], True
         self._float_attempt, self._float_finish = generated[:2]
-        # the generated lookup of the delayed values (float right-hand sides only)
+        # the same stages with the generated lookup of the delayed values
         self._lookup_attempt, self._lookup_finish = generated[2:]
         # The lookup reads no row that ends before t − τ_max, and starts its walk at the row of
         # the previous step's t − τ_j, at most max_step (≤ min τ) further back.
