@@ -66,12 +66,14 @@ SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 SAFETY_COMBINED_ESTIMATE = 0.8
 ENGINES = ("auto", "floats", "arrays")
 #: "auto" takes the float engine for an ndarray right-hand side up to this dimension: the
-#: np.array / tolist around each call cost more than numpy's rows save from n = 4 on (DOP853,
-#: x' = M x(t − 1) − x/2: CPU time floats/arrays 0.93 at n = 2-3, 1.04 at 4, 1.2 at 8)
+#: arrays around each call and the lookup on floats (its cost grows with n) cost more than
+#: numpy's rows save from n ≈ 5 on (DOP853 to t = 200 at rtol 1e-8 on a ring of n/2 damped
+#: oscillators driven by their neighbour's delayed position, x'' = −x − 0.05 x' − 0.3 sin
+#: x_next(t − 1): CPU time floats/arrays 0.87 at n = 2, 0.94 at 4, 1.04-1.1 at 6-8)
 FLOAT_ENGINE_MAX_DIMENSION = 3
-#: ... and for a FloatKernel up to this one (the same system: 0.6 of the array engine's time
-#: at n = 2, 0.9 at n = 12; larger n not measured)
-KERNEL_ENGINE_MAX_DIMENSION = 12
+#: ... and for a FloatKernel up to this one (the same ring: 0.47 of the array engine's time
+#: at n = 2, 0.61 at 4, 0.71 at 6, 0.9 at 8, 1.2-1.26 at 10-12)
+KERNEL_ENGINE_MAX_DIMENSION = 8
 
 
 def _as_history(history, n: int) -> Callable[[float], np.ndarray]:
