@@ -408,6 +408,9 @@ def float_stages(tab: ButcherTableau, n: int, floats: bool, delays: int = 1):
     """
     if not tab.fsal:
         raise ValueError(f"{tab.name}: the float engine needs an FSAL pair (fsal=True)")
+    if np.any(tab.c < 0) or np.any(tab.c > 1):
+        # the lookup walks forward from t − τ through [t − τ, t − τ + h]
+        raise ValueError(f"{tab.name}: the float engine needs nodes c in [0, 1]")
     main = tab.stages - tab.extra_stages
     weights = [tab.error_weights] + ([tab.error_weights_low] if tab.b_hat_low is not None else [])
     if any(np.any(w[main:] != 0) for w in weights):

@@ -251,7 +251,8 @@ class RungeKuttaDDE:
         right-hand side returns float ndarrays (n,) or is a :class:`FloatKernel`; the array
         engine otherwise (ensembles, larger systems, pairs without FSAL, other outputs)."""
         kernel = self._rhs if isinstance(self._rhs, FloatKernel) else None
-        usable = (self.members == 1 and self.tab.fsal and (
+        usable = (self.members == 1 and self.tab.fsal
+                  and bool(np.all((self.tab.c >= 0) & (self.tab.c <= 1))) and (
             (kernel is not None and kernel.dimension == self.n)
             or (isinstance(first, np.ndarray) and first.dtype == np.float64
                 and first.shape == (self.n,))))
@@ -259,9 +260,9 @@ class RungeKuttaDDE:
             limit = KERNEL_ENGINE_MAX_DIMENSION if kernel else FLOAT_ENGINE_MAX_DIMENSION
             engine = "floats" if usable and self.n <= limit else "arrays"
         elif engine == "floats" and not usable:
-            raise ValueError("engine='floats' needs members=1, an FSAL pair and a right-hand "
-                             "side returning a float ndarray (n,) (or a FloatKernel); use "
-                             "engine='arrays' or 'auto'")
+            raise ValueError("engine='floats' needs members=1, an FSAL pair with nodes c in "
+                             "[0, 1] and a right-hand side returning a float ndarray (n,) (or "
+                             "a FloatKernel); use engine='arrays' or 'auto'")
         self.engine = engine
         #: whether the stage code contains the right-hand side's statements (an InlineSource)
         self.inlined = False

@@ -443,3 +443,22 @@ def test_statements_assigning_an_argument_are_called():
         assert not RungeKuttaDDE(system, 1.0, 0.0, 6.0, DOP853).inlined
         r = solve_dde(system, 1.0, (0.0, 6.0), rtol=1e-10, atol=1e-12, method="DOP853")
         assert np.max(np.abs(r.sample(tt)[:, 0] - _exact_linear(tt))) < 100 * 1e-10
+
+
+def test_nodes_outside_the_step_keep_the_array_engine():
+    """The float engine's lookup walks forward from t − τ over [t − τ, t − τ + h], so a pair
+    with a node c < 0 (here an FSAL 2(1) pair with c = (0, −1, 1)) is refused by it and
+    served by the array engine, which still meets the closed form of x' = −x(t − 1)."""
+    negative = ButcherTableau("c = -1 pair", [0.0, -1.0, 1.0],
+                              [[0, 0, 0], [-1.0, 0, 0], [1.5, -0.5, 0]], [1.5, -0.5, 0.0],
+                              [1.0, 0.0, 0.0], [[1.5], [-0.5], [0.0]], order=2,
+                              error_order=1, dense_order=1)
+    with pytest.raises(ValueError, match=r"needs nodes c in \[0, 1\]"):
+        float_stages(negative, 1, True)
+    solver = RungeKuttaDDE(LINEAR_KERNEL, 1.0, 0.0, 3.0, negative, rtol=1e-6, atol=1e-8)
+    assert solver.engine == "arrays"
+    with pytest.raises(ValueError, match=r"needs members=1, an FSAL pair with nodes c in"):
+        RungeKuttaDDE(LINEAR_KERNEL, 1.0, 0.0, 3.0, negative, engine="floats")
+    r = solve_dde(LINEAR_KERNEL, 1.0, (0.0, 3.0), rtol=1e-6, atol=1e-8, method=negative)
+    tt = np.linspace(0.0, 3.0, 301)
+    assert r.success and np.max(np.abs(r.sample(tt)[:, 0] - _exact_linear(tt))) < 1e-4
