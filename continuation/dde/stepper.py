@@ -23,11 +23,20 @@ The right-hand sides of interest are small, so the cost of a step is mostly call
 - the float engine (small single systems, FSAL pairs): the stages of one attempt are generated
   straight-line code on Python floats (:mod:`._float_stages`), the right-hand side called with
   an ndarray, or on floats when it is a :class:`~continuation.dde.kernel.FloatKernel` (for
-  the pendulum 0.3 µs a call instead of 1.1-1.7 µs for its ndarray form).
+  the pendulum 0.3 µs a call instead of 1.1-1.7 µs for its ndarray form).  Once every
+  delayed argument lies past t0 the generated code also looks the delayed values up itself,
+  on the history's steps as rows of floats; an ndarray right-hand side is then called with
+  two arrays of the solver's own, refilled before every call (so, as with the delayed
+  values of the array engine, it must copy what it wants to keep).  A FloatKernel that
+  carries its formulas (:class:`~continuation.dde.kernel.InlineSource`, as the models'
+  generated right-hand sides do) has them written into the stage code instead of a call
+  per stage (:attr:`RungeKuttaDDE.inlined`).
 
-Accepted steps go straight into the :class:`Solution` buffers (:meth:`Solution.append_stages`),
-and :func:`solve_dde` never builds a :class:`DenseOutput` (only :meth:`RungeKuttaDDE.step`
-returns one).
+The array engine's accepted steps go straight into the :class:`Solution` buffers
+(:meth:`Solution.append_stages`); the float engine pushes its stages as floats
+(:meth:`Solution.push_stages`), whose dense-output coefficients are computed in batches when
+the history is read there.  :func:`solve_dde` never builds a :class:`DenseOutput` (only
+:meth:`RungeKuttaDDE.step` returns one).
 """
 from __future__ import annotations
 
@@ -38,7 +47,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from continuation.equation.delay_system import DelaySystem
-from continuation.dde._float_stages import float_stages
+from continuation.dde._float_stages import float_stages, inline_stages
 from continuation.dde.discontinuities import discontinuity_points
 from continuation.dde.kernel import NON_FINITE, FloatKernel
 from continuation.dde.solution import DenseOutput, Solution
@@ -57,12 +66,14 @@ SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 SAFETY_COMBINED_ESTIMATE = 0.8
 ENGINES = ("auto", "floats", "arrays")
 #: "auto" takes the float engine for an ndarray right-hand side up to this dimension: the
-#: np.array / tolist around each call cost more than numpy's rows save from n = 4 on (DOP853,
-#: x' = M x(t − 1) − x/2: CPU time floats/arrays 0.93 at n = 2-3, 1.04 at 4, 1.2 at 8)
+#: arrays around each call and the lookup on floats (its cost grows with n) cost more than
+#: numpy's rows save from n ≈ 5 on (DOP853 to t = 200 at rtol 1e-8 on a ring of n/2 damped
+#: oscillators driven by their neighbour's delayed position, x'' = −x − 0.05 x' − 0.3 sin
+#: x_next(t − 1): CPU time floats/arrays 0.87 at n = 2, 0.94 at 4, 1.04-1.1 at 6-8)
 FLOAT_ENGINE_MAX_DIMENSION = 3
-#: ... and for a FloatKernel up to this one (the same system: 0.6 of the array engine's time
-#: at n = 2, 0.9 at n = 12; larger n not measured)
-KERNEL_ENGINE_MAX_DIMENSION = 12
+#: ... and for a FloatKernel up to this one (the same ring: 0.47 of the array engine's time
+#: at n = 2, 0.61 at 4, 0.71 at 6, 0.9 at 8, 1.2-1.26 at 10-12)
+KERNEL_ENGINE_MAX_DIMENSION = 8
 
 
 def _as_history(history, n: int) -> Callable[[float], np.ndarray]:
@@ -112,6 +123,15 @@ class RungeKuttaDDE:
         side is then called on floats directly.  "auto" (default) takes "floats" where it
         applies and n ≤ ``FLOAT_ENGINE_MAX_DIMENSION`` (``KERNEL_ENGINE_MAX_DIMENSION`` for a
         FloatKernel).  Both give the same steps up to rounding.
+
+    Attributes
+    ----------
+    engine : str
+        The engine chosen ("floats" or "arrays").
+    inlined : bool
+        Whether the float engine's stage code contains the right-hand side's statements
+        (a FloatKernel with an :class:`~continuation.dde.kernel.InlineSource`) instead of
+        calling it.
     """
 
     def __init__(self, system: DelaySystem, history, t0: float, t_bound: float,
@@ -149,7 +169,8 @@ class RungeKuttaDDE:
         self.t0, self.t_bound = float(t0), float(t_bound)
         hist = _as_history(history, self.n)
         y0 = hist(t0) if initial_value is None else np.asarray(initial_value, float).reshape(self.n)
-        self.solution = Solution(t0, hist, y0, tableau.dense.shape[1])
+        self.solution = Solution(t0, hist, y0, tableau.dense.shape[1],
+                                 dense_transposed=tableau.dense.T)
         order = tableau.order if discontinuity_order is None else discontinuity_order
         self.discontinuities = np.append(
             discontinuity_points(t0, system.delays, order, t_bound), t_bound)
@@ -177,6 +198,9 @@ class RungeKuttaDDE:
         self._minus_delays_flat = np.tile(self._minus_delays, s)
         self._single_delay = float(self._minus_delays[0]) if k == 1 else None
         self._max_delay = float(np.max(self.delays)) if k else 0.0
+        # the latest delayed argument of a step [t, t + h] is t − min τ + h (c = 1); without
+        # delays none, and the history is never read during the integration
+        self._minus_min_delay = -float(np.min(self.delays)) if k else -math.inf
         # Delayed values of all stages are written into one buffer per attempt; the stages
         # get fixed views x_delayed[i] of shape (k, n) (no per-stage indexing).
         self._delayed_buffer = np.empty((s * k, 1, self.n))
@@ -227,7 +251,8 @@ class RungeKuttaDDE:
         right-hand side returns float ndarrays (n,) or is a :class:`FloatKernel`; the array
         engine otherwise (ensembles, larger systems, pairs without FSAL, other outputs)."""
         kernel = self._rhs if isinstance(self._rhs, FloatKernel) else None
-        usable = (self.members == 1 and self.tab.fsal and (
+        usable = (self.members == 1 and self.tab.fsal
+                  and bool(np.all((self.tab.c >= 0) & (self.tab.c <= 1))) and (
             (kernel is not None and kernel.dimension == self.n)
             or (isinstance(first, np.ndarray) and first.dtype == np.float64
                 and first.shape == (self.n,))))
@@ -235,27 +260,41 @@ class RungeKuttaDDE:
             limit = KERNEL_ENGINE_MAX_DIMENSION if kernel else FLOAT_ENGINE_MAX_DIMENSION
             engine = "floats" if usable and self.n <= limit else "arrays"
         elif engine == "floats" and not usable:
-            raise ValueError("engine='floats' needs members=1, an FSAL pair and a right-hand "
-                             "side returning a float ndarray (n,) (or a FloatKernel); use "
-                             "engine='arrays' or 'auto'")
+            raise ValueError("engine='floats' needs members=1, an FSAL pair with nodes c in "
+                             "[0, 1] and a right-hand side returning a float ndarray (n,) (or "
+                             "a FloatKernel); use engine='arrays' or 'auto'")
         self.engine = engine
+        #: whether the stage code contains the right-hand side's statements (an InlineSource)
+        self.inlined = False
         if engine == "arrays":
             self._attempt, self._accept = self._attempt_arrays, self._accept_arrays
             return
         self._float_kernel = kernel is not None
         self._float_rhs = kernel.kernel if kernel is not None else self._rhs
-        self._float_attempt, self._float_finish = float_stages(self.tab, self.n,
-                                                               self._float_kernel)
+        k = len(self.delays)
+        generated = float_stages(self.tab, self.n, self._float_kernel, k)
+        if kernel is not None and kernel.inline is not None:
+            # the kernel's statements written into the stage code (no call per stage)
+            inlined = inline_stages(self.tab, self.n, k, kernel.inline[0])
+            if inlined is not None:
+                generated, self._float_rhs, self.inlined = inlined, kernel.inline[1], True
+        self._float_attempt, self._float_finish = generated[:2]
+        # the same stages with the generated lookup of the delayed values
+        self._lookup_attempt, self._lookup_finish = generated[2:]
+        # The lookup reads no row that ends before t − τ_max, and starts its walk at the row of
+        # the previous step's t − τ_j, at most max_step (≤ min τ) further back.
+        self.solution.history_window = self._max_delay + (self.max_step if k else 0.0)
+        self._lookup_rhs = self._float_rhs
+        if not self._float_kernel:   # the arrays an ndarray right-hand side is called with
+            delayed = np.empty((k, self.n))
+            self._lookup_rhs = (self._rhs, np.empty(self.n), delayed, delayed.reshape(-1))
+        self._lookup_pointers = [0] * k   # per delay: the step holding t − τ_j last time
+        self._minus_delays_tuple = tuple(float(v) for v in self._minus_delays)
         self._y_list = self.y.tolist()
         self._k0 = tuple(self.K[0].tolist())   # a kernel's output was checked by its call
-        k = len(self.delays)
+        self._k0_slice = slice((self._main_stages - 1) * self.n, self._main_stages * self.n)
         self._delayed_stacked = self._delayed_buffer.reshape(self._n_stages, k, self.n)
-        self._stages_flat = np.empty(self._n_stages * self.n)
-        self._stages_matrix = self._stages_flat.reshape(self._n_stages, self.n)
-        self._no_delays = None
-        if not k:
-            self._no_delays = [[] for _ in range(self._n_stages)] if self._float_kernel else \
-                self._delayed_views
+        self._lookup_ready = not k   # every delayed argument past t0 (it stays so: t grows)
         self._attempt, self._accept = self._attempt_floats, self._accept_floats
 
     # -- pieces -----------------------------------------------------------------------------
@@ -311,9 +350,16 @@ class RungeKuttaDDE:
     # -- template method --------------------------------------------------------------------
     def step(self) -> DenseOutput | None:
         """Advance one accepted step; returns its interpolant, or None when it failed."""
-        if not self._advance():
+        advanced = self._advance()
+        self._sync_state()
+        if not advanced:
             return None
         return self.solution.pieces(self.solution.n_steps - 1)
+
+    def _sync_state(self) -> None:
+        """``y`` as an ndarray (the float engine keeps the state as a list of floats)."""
+        if self.engine == "floats":
+            self.y = np.array(self._y_list)
 
     def _advance(self) -> bool:
         """:meth:`step` without building the step's :class:`DenseOutput` (the driver's path)."""
@@ -338,9 +384,12 @@ class RungeKuttaDDE:
         else:
             times += t
             times += self._minus_delays_flat
-        if sol._m and t - self._max_delay >= sol.t0:
-            # All arguments lie in [t0, t]: skip the history branch.
-            sol.values_after_start(times, out=self._delayed_buffer)
+        if sol.n_steps and t - self._max_delay >= sol.t0:
+            # All arguments lie in [t0, t]: skip the history branch; the pushed steps are
+            # flushed only when the arguments reach them.
+            if t + self._minus_min_delay + h > sol._buffered_end:
+                sol._flush()
+            sol._values_flushed(times, out=self._delayed_buffer)
         else:
             self._delayed_buffer[:, 0, :] = sol.values(times)
         return self._delayed_views
@@ -357,10 +406,13 @@ class RungeKuttaDDE:
             if h < min_step:
                 return False, (f"step size {h:.3e} fell below the resolution at t={t:.6g}; "
                                "loosen rtol/atol or check the right-hand side")
-            # Land exactly on the next discontinuity (or t_end) if this step would reach it.
+            # Land exactly on the next discontinuity (or t_end) if this step would reach it,
+            # or would stop within a tenth of a step short of it, as long as the stretched
+            # step keeps to max_step (so to h ≤ min τ: the delayed arguments stay computed).
             target = self._disc_list[self._next_disc]
             landing = False
-            if t + h >= target or (not fixed and t + 1.1 * h >= target):
+            if t + h >= target or (not fixed and t + 1.1 * h >= target
+                                   and target - t <= self.max_step):
                 h = target - t
                 landing = True
             norm, y_new = attempt(t, h, fixed)
@@ -462,18 +514,36 @@ class RungeKuttaDDE:
             self.nfev += 1
 
     # -- float engine: generated scalar code for small systems (._float_stages) -------------
+    def _lookup_becomes_ready(self, t: float) -> bool:
+        """Whether from t on the generated code looks the delayed values up itself: at least
+        one step taken and every delayed argument past t0 (before, the history function is
+        called through :meth:`_delayed_stages`)."""
+        sol = self.solution
+        self._lookup_ready = bool(sol.n_steps) and t - self._max_delay >= self.t0
+        if self._lookup_ready:   # the walks start at the first row not released
+            self._lookup_pointers[:] = [sol._released] * len(self._lookup_pointers)
+        return self._lookup_ready
+
     def _attempt_floats(self, t: float, h: float, fixed: bool):
-        """:meth:`_attempt_arrays` by the generated stage code; the delayed values of all
-        stages come from one batched lookup, as floats for a kernel."""
-        if self._no_delays is not None:
-            d = self._no_delays
-        else:
-            views = self._delayed_stages(t, h)   # fills the buffer _delayed_stacked views
-            d = self._delayed_stacked.tolist() if self._float_kernel else views
+        """:meth:`_attempt_arrays` by the generated stage code; the delayed values come from
+        the generated lookup (on the rows of :attr:`Solution.float_steps`, the steps the
+        arguments reach made rows first) or, until every argument is past t0, from one
+        batched numpy lookup (as floats for a kernel)."""
         self.nfev += self._main_stages - 1
+        sol = self.solution
         try:
-            norm, y_new, stages = self._float_attempt(self._float_rhs, t, h, self._y_list,
-                                                      self._k0, d, self.atol, self.rtol)
+            if self._lookup_ready or self._lookup_becomes_ready(t):
+                if t + self._minus_min_delay + h > sol._rows_end:
+                    sol._flush_rows()   # the arguments reach the steps not yet rows
+                d = None
+                norm, y_new, stages = self._lookup_attempt(
+                    self._lookup_rhs, t, h, self._y_list, self._k0, sol.float_steps,
+                    self._lookup_pointers, self._minus_delays_tuple, self.atol, self.rtol)
+            else:
+                views = self._delayed_stages(t, h)   # fills the _delayed_stacked views
+                d = self._delayed_stacked.tolist() if self._float_kernel else views
+                norm, y_new, stages = self._float_attempt(self._float_rhs, t, h, self._y_list,
+                                                          self._k0, d, self.atol, self.rtol)
         except NON_FINITE:   # a kernel's 1/0 or overflow: a non-finite stage, as with ndarrays
             return math.nan, [math.nan] * self.n
         self._pending = (stages, d)
@@ -483,16 +553,19 @@ class RungeKuttaDDE:
         """:meth:`_accept_arrays` for the float engine (every pair it takes is FSAL)."""
         stages, d = self._pending
         try:
-            self._stages_flat[:] = self._float_finish(self._float_rhs, t, h, self._y_list,
-                                                      stages, d)
+            if d is None:
+                stages = self._lookup_finish(self._lookup_rhs, t, h, self._y_list, stages,
+                                             self.solution.float_steps, self._lookup_pointers,
+                                             self._minus_delays_tuple)
+            else:
+                stages = self._float_finish(self._float_rhs, t, h, self._y_list, stages, d)
         except NON_FINITE as exc:
             raise NumericalFailure(f"the right-hand side is not finite in the dense-output "
                                    f"stages of the step [{t:.6g}, {t_new:.6g}] ({exc})") from exc
         self.nfev += self._n_stages - self._main_stages
-        self.solution.append_stages(t, h, self._y_list, self._stages_matrix, self._dense_T)
-        self._k0 = self._stages_matrix[self._main_stages - 1].tolist()
+        self.solution.push_stages(t, h, t_new, self._y_list, stages)
+        self._k0 = stages[self._k0_slice]
         self._y_list = y_new
-        self.y = np.array(y_new)
 
 
 @dataclass(frozen=True, eq=False)
@@ -585,6 +658,7 @@ def solve_dde(system: DelaySystem, history, t_span: tuple[float, float], *,
                                   f"before t_end={t_end:.6g}; raise max_steps")
     except NumericalFailure as exc:
         solver.status, solver.message = "failed", str(exc)
+    solver._sync_state()
     if solver.status == "failed" and on_failure == "raise":
         raise NumericalFailure(f"{system.name}: {solver.message}")
     sol = solver.solution
