@@ -36,6 +36,9 @@ from models.rods import ball, liouville_green
 MIN_RATIO = 1 + 1e-7
 #: the pieces [t, 2t] the axis is cut into before classification
 FIRST_RATIO = 2.0
+#: where only the Liouville–Green enclosures apply, members closer to the axis than this many
+#: times their resolution are refused before winding (:func:`_grazes`)
+LG_ONLY_MARGIN = 2.0
 
 
 @dataclass(frozen=True)
@@ -203,13 +206,23 @@ def _grazes(piece: Piece, K, tau1, gamma) -> bool:
     Estimates, used only to refuse early: along the family Re ω̂ ≈ t² (3/K) log(t/t_c)
     (from −Re β = log(|β|³/γ), Re β ≈ K Re(1/ω̂) − K(1 + τ1)/τ1²), so its members, Δt =
     2π t² τ1/K apart, lie about (3t/K)Δt/2 from the axis at t_c; D there is resolved at a
-    distance ~ε t/|β|, ε the enclosure's relative error (a few γ/(Re β/2)³ at the crossing)."""
+    distance ~ε t/|β|, ε the enclosure's relative error (a few γ/(Re β/2)³ at the crossing).
+
+    Where |β| > LARGE_BETA on the whole piece the Liouville–Green enclosures are the only
+    ones tried (:meth:`models.rods.proofs.RodProofs.d_acb`): the members must then lie
+    LG_ONLY_MARGIN times farther out than they resolve (on the 40 × 40 atlas at τg = 1-3 h
+    every such winding failed, the closest at a ratio 1.43).  Elsewhere the Taylor forms
+    resolve far closer, and only members 10 times closer are refused."""
+    from models.rods.proofs import LARGE_BETA
     k, t1, g = float(K.mid()), float(tau1.mid()), float(abs(gamma).mid())
     t = piece.t_lo
     rho = k * (1 + t1) / (2 * t1 * t1)
     size = k / (t * math.sqrt(t * t + t1 * t1))
     typical = (3 * t / k) * (2 * math.pi * t * t * t1 / k) / 2
     resolved = (0.6 * g / rho ** 3 + 3 * g / size) * t / size
+    smallest = k / (piece.t_hi * math.sqrt(piece.t_hi ** 2 + t1 * t1))
+    if smallest > LARGE_BETA:
+        return typical < LG_ONLY_MARGIN * resolved
     return typical < resolved / 10
 
 

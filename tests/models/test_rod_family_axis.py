@@ -110,3 +110,18 @@ def test_counts_through_the_family_are_proofs_and_match_the_direct_winding(
                      .characteristic().bind())
     assert "axis_family" not in direct.evidence
     assert direct.unstable_roots == expected
+
+
+@pytest.mark.parametrize("ell_over_ell_c", [0.56, 0.7])
+def test_members_beyond_the_liouville_green_resolution_are_refused_before_winding(ell_over_ell_c):
+    """τg = 1 h: where the family crosses the axis at |β| > LARGE_BETA (only the Liouville–Green
+    enclosures apply) closer than twice what they resolve, the count is refused before the
+    ball winding starts: a stated lower bound, at least the roots a box search finds in the
+    right half of the contour away from the axis."""
+    from continuation.roots.box import roots_in_box
+    fn = RodGravi(tau_g=HOUR, ell_over_ell_c=ell_over_ell_c).characteristic().bind()
+    cert = certify(fn)
+    assert not cert.proof and cert.evidence["count_is_lower_bound"]
+    assert "estimated before winding" in cert.evidence["proof_not_reached"]
+    away = roots_in_box(fn, (0.3, 3.0, 0.3, 3.0)).omegas
+    assert cert.unstable_roots >= 2 * len(away) >= 2
