@@ -281,11 +281,7 @@ def _attempt_source(tab: ButcherTableau, n: int, k: int, mode: str,
             lines.append(f"    {', '.join(f'md_{j}' for j in range(k))}, = minus_delays")
     else:
         lines = ["def attempt(rhs, t, h, y, k0, d, atol, rtol):"]
-    lines += [f"    {ys}, = y", f"    {k0}, = k0"]
-    if mode == "arrays_lookup":
-        lines.append("    f, xb, db, dfl = rhs")
-    if inliner is not None:
-        lines += inliner.parameter_line()
+    lines += [f"    {ys}, = y", f"    {k0}, = k0"] + _rhs_lines(mode, inliner)
     if mode.endswith("lookup"):
         lines += _lookup_lines(tab, range(1, main), n, k, store=True,
                                used=None if inliner is None else inliner.used)
@@ -316,6 +312,15 @@ def _attempt_source(tab: ButcherTableau, n: int, k: int, mode: str,
     return lines
 
 
+def _rhs_lines(mode: str, inliner: "_Inliner | None") -> list[str]:
+    """The lines after the unpacking of y that make the right-hand side ready to call or to
+    inline: the ndarray form's function and buffers, the inlined formulas' parameters."""
+    lines = ["    f, xb, db, dfl = rhs"] if mode == "arrays_lookup" else []
+    if inliner is not None:
+        lines += inliner.parameter_line()
+    return lines
+
+
 def _finish_source(tab: ButcherTableau, n: int, k: int, mode: str,
                    inliner: _Inliner | None = None) -> list[str]:
     s = tab.stages
@@ -330,11 +335,7 @@ def _finish_source(tab: ButcherTableau, n: int, k: int, mode: str,
         return lines + ["    return stages"]
     if mode.endswith("lookup") and k:
         lines.append(f"    {', '.join(f'md_{j}' for j in range(k))}, = minus_delays")
-    lines += [f"    {ys}, = y", f"    {main_stages}, = stages"]
-    if mode == "arrays_lookup":
-        lines.append("    f, xb, db, dfl = rhs")
-    if inliner is not None:
-        lines += inliner.parameter_line()
+    lines += [f"    {ys}, = y", f"    {main_stages}, = stages"] + _rhs_lines(mode, inliner)
     if mode.endswith("lookup"):
         lines += _lookup_lines(tab, range(main, s), n, k, store=False,
                                used=None if inliner is None else inliner.used)

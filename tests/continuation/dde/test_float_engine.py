@@ -74,15 +74,13 @@ def test_float_and_array_engines_take_the_same_steps(method):
         assert np.max(np.abs(r.sample(tt) - a.sample(tt))) < 1e-2 * 1e-8
 
 
-def test_kernel_pendulum_against_method_of_steps():
-    """The FloatKernel pendulum (3.6) against scipy's solve_ivp on [0, 3], one delay interval
-    at a time with the previous interval's dense output as the delayed term (constant
-    history θ = 0.01 before 0)."""
-    y, tau1, tau2, beta = 0.995, 1.0, 0.01, 0.8
+def _pendulum_by_steps(y, tau1, tau2, beta, intervals=3):
+    """The pendulum (3.6) by the method of steps: scipy's solve_ivp on each delay interval
+    [k, k + 1] with the previous interval's dense output as the delayed term (constant history
+    θ = 0.01 before 0); the dense outputs, one per interval."""
     previous = lambda t: 0.01  # noqa: E731
-    pieces = []
-    state = [0.01, 0.0]
-    for k in range(3):
+    pieces, state = [], [0.01, 0.0]
+    for k in range(intervals):
         def rhs(t, x, previous=previous):
             theta, omega = x
             forcing = y * omega ** 2 * math.sin(theta) + beta * tau2 * math.sin(previous(t - 1))
@@ -92,6 +90,14 @@ def test_kernel_pendulum_against_method_of_steps():
         pieces.append(sol.sol)
         state = sol.y[:, -1]
         previous = (lambda s: lambda t: s(t)[0])(sol.sol)
+    return pieces
+
+
+def test_kernel_pendulum_against_method_of_steps():
+    """The FloatKernel pendulum (3.6) against the method of steps on [0, 3]
+    (:func:`_pendulum_by_steps`)."""
+    y, tau1, tau2, beta = 0.995, 1.0, 0.01, 0.8
+    pieces = _pendulum_by_steps(y, tau1, tau2, beta)
     r = solve_dde(pendulum_kernel_system(y), [0.01, 0.0], (0.0, 3.0), rtol=1e-10,
                   atol=1e-12, method="DOP853")
     assert r.success
@@ -344,8 +350,7 @@ def test_statements_that_cannot_be_inlined_are_called():
 def test_inlined_pendulum_against_method_of_steps():
     """The pendulum (3.6) as statements (in the form of the models' generated code: the
     state, the delayed state, the parameters, ``**2``) against the method-of-steps solution
-    of :func:`test_kernel_pendulum_against_method_of_steps`'s construction, and against the
-    same kernel called per stage."""
+    (:func:`_pendulum_by_steps`), and against the same kernel called per stage."""
     from continuation.dde.kernel import InlineSource
     y, tau1, tau2, beta = 0.995, 1.0, 0.01, 0.8
     body = ("return [z_0_1, -tau1*z_0_1 - (beta*tau2*sin(z_1_0) + y*z_0_1**2*sin(z_0_0))"
@@ -357,18 +362,7 @@ def test_inlined_pendulum_against_method_of_steps():
                          FloatKernel(called.rhs.kernel, 2, inline=(source, (y, tau1, tau2, beta))),
                          called.equilibrium)
     assert RungeKuttaDDE(system, [0.01, 0.0], 0.0, 3.0, DOP853).inlined
-    previous = lambda t: 0.01  # noqa: E731
-    pieces, state = [], [0.01, 0.0]
-    for k in range(3):
-        def rhs(t, x, previous=previous):
-            theta, omega = x
-            forcing = y * omega ** 2 * math.sin(theta) + beta * tau2 * math.sin(previous(t - 1))
-            return [omega, -tau1 * omega - forcing / (1 - y * math.cos(theta))]
-        sol = solve_ivp(rhs, (k, k + 1), state, method="DOP853", rtol=1e-12, atol=1e-14,
-                        dense_output=True)
-        pieces.append(sol.sol)
-        state = sol.y[:, -1]
-        previous = (lambda s: lambda t: s(t)[0])(sol.sol)
+    pieces = _pendulum_by_steps(y, tau1, tau2, beta)
     r = solve_dde(system, [0.01, 0.0], (0.0, 3.0), rtol=1e-10, atol=1e-12, method="DOP853")
     tt = np.linspace(0.0, 3.0 - 1e-9, 601)
     exact = np.array([pieces[min(int(t), 2)](t)[0] for t in tt])
