@@ -83,13 +83,13 @@ except ImportError:  # run as a script
         Case = None
 if Case is not None:
     GROUP = "motility report, fresh process"
-    # a build is a fresh process: nothing to warm up, except the rebuild's cache (filled by
-    # the full case before it, else by its warm-up run)
+    # a build is a fresh process: nothing to warm up; the rebuild's cache is filled by the
+    # full case, which runs before it in the first round (the harness interleaves a group)
     CASES = [Case(GROUP, "full, empty cache, worker processes", full, baseline=True, summary=_summary,
                   repeats=1, target=30.0, warmup=0),
              Case(GROUP, "--quick, empty cache", lambda: build(quick=True), summary=_summary,
                   target=10.0, warmup=0),
-             Case(GROUP, "full, unchanged rebuild", rebuild, summary=_summary, target=3.0, warmup=1)]
+             Case(GROUP, "full, unchanged rebuild", rebuild, summary=_summary, target=3.0, warmup=0)]
     if os.environ.get("BENCH_REPORT_SEQUENTIAL"):   # the one-process build beside them (slow)
         CASES.insert(1, Case(GROUP, "full, empty cache, one process", lambda: build(jobs=1),
                              summary=_summary, repeats=1, warmup=0))

@@ -96,20 +96,32 @@ class Result:
 
 def time_case(case: Case, repeats: int, warmup: int = 1) -> Result:
     """Run ``case`` ``warmup`` times untimed, then ``repeats`` times timed."""
-    value = None
-    for _ in range(warmup if case.warmup is None else case.warmup):
-        value = case.run()
-    times = []
-    for _ in range(case.repeats or repeats):
-        start = time.perf_counter()
-        value = case.run()
-        times.append(time.perf_counter() - start)
-    text = case.summary(value) if case.summary else str(value)
-    return Result(case, tuple(times), text)
+    return run_cases([case], repeats, warmup)[0]
 
 
 def run_cases(cases: list[Case], repeats: int = 7, warmup: int = 1) -> list[Result]:
-    return [time_case(c, repeats, warmup) for c in cases]
+    """Time every case, the cases of a group interleaved: after the warm-ups, round r runs
+    each case of the group once (a case with fewer ``repeats`` drops out after its last), so
+    that a change of the machine's load falls on all of them alike and their ratios hold.
+    Results in the order of ``cases``."""
+    groups: dict[tuple, list[int]] = {}
+    for i, case in enumerate(cases):
+        groups.setdefault((case.source, case.group), []).append(i)
+    times: list[list[float]] = [[] for _ in cases]
+    values: list[Any] = [None] * len(cases)
+    for members in groups.values():
+        for i in members:
+            for _ in range(warmup if cases[i].warmup is None else cases[i].warmup):
+                values[i] = cases[i].run()
+        rounds = max(cases[i].repeats or repeats for i in members)
+        for r in range(rounds):
+            for i in members:
+                if r < (cases[i].repeats or repeats):
+                    start = time.perf_counter()
+                    values[i] = cases[i].run()
+                    times[i].append(time.perf_counter() - start)
+    return [Result(case, tuple(t), case.summary(v) if case.summary else str(v))
+            for case, t, v in zip(cases, times, values)]
 
 
 def _format_time(seconds: float) -> str:
