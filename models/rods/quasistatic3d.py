@@ -226,6 +226,85 @@ class QuasiStatic3DRod:
             previous = size
         return self._damped_newton(start, k1, k2, load, lam, inv_stiff)
 
+    @property
+    def inverse_jacobian(self) -> np.ndarray | None:
+        """The inverse Jacobian the last solve's chord iterations used (None before any
+        solve): a shape solved near that one converges with it too (:meth:`solve_batch`)."""
+        return self._lu
+
+    def solve_batch(self, kappa1: np.ndarray, kappa2: np.ndarray, guesses: np.ndarray,
+                    inverses: np.ndarray, which: np.ndarray, *, block: int = 512) -> np.ndarray:
+        """Shapes (M, *base.shape) for M curvature pairs at once: the chord iterations of
+        :meth:`solve`, run side by side on the M shapes.
+
+        Each shape iterates with its own inverse Jacobian ``inverses[which[i]]`` (that of a
+        shape solved nearby, e.g. by the right-hand side of the run being sampled) from its
+        own warm start, until its step is below ``tol`` (the criterion of :meth:`solve`).
+        A shape whose iteration leaves the admissible set, steps by more than 1 or contracts
+        by less than ``refresh`` (where :meth:`solve` would refresh its Jacobian) is solved
+        by :meth:`solve` from its warm start instead, so every shape meets the same
+        tolerance on the same residual as one solved alone.
+
+        Parameters
+        ----------
+        kappa1, kappa2 : ndarray (M, N)
+        guesses : ndarray (M, *base.shape) — warm starts
+        inverses : ndarray (U, 3N, 3N) (Euler angles) or (U, 4N, 4N) (quaternions)
+        which : int ndarray (M,) — the row of ``inverses`` of each shape
+        block : int — shapes iterated together (bounds the memory of their Jacobians)
+        """
+        k1 = np.asarray(kappa1, float)
+        k2 = np.asarray(kappa2, float)
+        start = np.asarray(guesses, float)
+        which = np.asarray(which)
+        m = len(start)
+        if not (k1.shape == k2.shape == (m, self.n_nodes) and start.shape == (m,) + self.base.shape
+                and which.shape == (m,)):
+            raise ValueError(f"solve_batch: kappa1, kappa2 must be (M, {self.n_nodes}), guesses "
+                             f"(M, {', '.join(map(str, self.base.shape))}) and which (M,); got "
+                             f"{k1.shape}, {k2.shape}, {start.shape}, {which.shape}")
+        lam, load, inv_stiff = self._prepare(None, None)
+        shapes = start.copy()
+        done = np.zeros(m, bool)
+        for lo in range(0, m, block):
+            part = slice(lo, min(m, lo + block))
+            done[part] = self._chord_block(shapes[part], k1[part], k2[part], inverses[which[part]],
+                                           load, lam, inv_stiff)
+        self.solves += int(done.sum())
+        for i in np.flatnonzero(~done):     # the few the side-by-side iteration gave up on
+            shapes[i] = self.solve(k1[i], k2[i], start[i])
+        return shapes
+
+    def _chord_block(self, x, k1, k2, inverses, load, lam, inv_stiff) -> np.ndarray:
+        """Chord iterations on the shapes ``x`` (B, *base.shape), in place; which converged."""
+        count, n3 = len(x), self.base.size
+        active = np.arange(count)
+        previous = np.full(count, math.inf)
+        converged = np.zeros(count, bool)
+        c0_t = self.c0.T
+        for _ in range(self.max_iter):
+            if active.size == 0:
+                break
+            xa = x[active]
+            self.newton_iterations += active.size
+            admissible = self._admissible_many(xa)
+            rates, _ = self._rates(xa, k1[active], k2[active], load, lam, inv_stiff)
+            residual = (xa - self.base - rates @ c0_t).reshape(-1, n3, 1)
+            delta = (inverses[active] @ residual).reshape(xa.shape)
+            size = np.abs(delta.reshape(-1, n3)).max(axis=1)
+            x[active] = xa - delta
+            bad = ~(size <= 1.0) | ~admissible            # also NaN: left the finite numbers
+            ok = (size < self.tol) & ~bad
+            slow = ~ok & (size > self.refresh * previous[active])
+            converged[active[ok]] = True
+            previous[active] = size
+            active = active[~(ok | bad | slow)]
+        return converged
+
+    def _admissible_many(self, x) -> np.ndarray:
+        """:meth:`_admissible` of each shape of (B, 3, N)."""
+        return np.abs(np.sin(x[:, 1])).min(axis=1) >= 1e-3
+
     def _admissible(self, x) -> bool:
         """False within 1e-3 of the chart's singularity (|sin ψ| < 1e-3)."""
         return float(np.min(np.abs(np.sin(x[1])))) >= 1e-3
@@ -277,10 +356,12 @@ class QuasiStatic3DRod:
         return res_b.real[0], (res_b.imag * 1e30).reshape(n3, n3).T
 
     def curvatures(self, angles, kappa1, kappa2, *, stretch=None, stiffness=None):
-        """(U1, U2, U3) = ℓ (u1, u2, u3) at the nodes for a solved shape."""
+        """(U1, U2, U3) = ℓ (u1, u2, u3) at the nodes for a solved shape (each (N,)), or for
+        solved shapes (M, *base.shape) with κ1, κ2 (M, N) (each (M, N))."""
         lam, load, inv_stiff = self._prepare(stretch, stiffness)
-        return self._rates_real(np.asarray(angles, float), np.asarray(kappa1, float),
-                                np.asarray(kappa2, float), load, lam, inv_stiff)[1]
+        angles = np.asarray(angles, float)
+        rates = self._rates_real if angles.ndim == 2 else self._rates
+        return rates(angles, np.asarray(kappa1, float), np.asarray(kappa2, float), load, lam, inv_stiff)[1]
 
     def residual(self, angles, kappa1, kappa2, *, stretch=None, stiffness=None,
                  load=None) -> np.ndarray:

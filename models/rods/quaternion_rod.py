@@ -266,6 +266,10 @@ class QuaternionRod(QuasiStatic3DRod):
         at every Newton iteration: ufunc reductions, not the numpy wrappers, keep it cheap.)"""
         return bool(np.minimum.reduce(np.add.reduce(x * x, 0)) > 0.25)
 
+    def _admissible_many(self, x) -> np.ndarray:
+        """:meth:`_admissible` of each shape of (B, 4, N)."""
+        return (x * x).sum(axis=1).min(axis=1) > 0.25
+
     def _chart_note(self, x) -> str:
         return ""
 

@@ -44,8 +44,8 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
                  tau_e: float = 20 * MINUTE, endogenous_sense: int = 1,
                  r: float = P.RADIUS.default, E: float = P.YOUNG.default,
                  rho: float = P.DENSITY.default, g: float = P.GRAVITY.default,
-                 torsion_ratio: float = 1.0 / (1.0 + NU), representation: str = "quaternion"
-                 ) -> tuple[DelaySystem, QuasiStatic3DRod]:
+                 torsion_ratio: float = 1.0 / (1.0 + NU), representation: str = "quaternion",
+                 journal: "ShapeJournal | None" = None) -> tuple[DelaySystem, QuasiStatic3DRod]:
     """The 3D rod (3.20) as a DelaySystem (time unit τr) and its shape solver.
 
     Parameters (SI; defaults: the thesis' Table 3.1 with τg = 20 h, α = 0)
@@ -60,6 +60,8 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
     torsion_ratio : GJ/(EI) (default 1/(1+ν) = 2/3; ``math.inf`` for no twist)
     representation : "quaternion" (default) or "euler" — unknowns of the shape solver
         (:func:`models.rods.quaternion_rod.shape_solver`)
+    journal : ShapeJournal, optional — records every shape the right-hand side solves, by
+        the time of the curvature it belongs to (the warm starts of :func:`sample_run`)
     """
     P.ELL.validate(ell)
     for par, value in ((P.TAU_G, tau_g), (P.TAU_R, tau_r), (P.TAU_M, tau_m), (P.BETA, beta),
@@ -95,6 +97,8 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
     def shape(j, t, kappa):
         frames = rod.solve(kappa[:n], kappa[n:2 * n], predictors[j].guess(t))
         predictors[j].add(t, frames)
+        if journal is not None:
+            journal.record(t - delays[j], frames, rod.inverse_jacobian)
         return frames
 
     def rhs(t, x, x_delayed):
@@ -188,23 +192,110 @@ def last_period_shapes(run, period: float, count: int = 8) -> list[np.ndarray]:
     return [np.vstack([np.zeros(3), run.shape(int(i))]) for i in idx]
 
 
-def sample_run(result: DDEResult, rod: QuasiStatic3DRod, ell: float, t_hat: np.ndarray):
-    """Shapes, tips and twist ratio at the times ``t_hat`` (units of τr)."""
+class ShapeJournal:
+    """The shapes a run's right-hand side solved, each with the time of the curvature it
+    belongs to (the stage time minus the delay) and the inverse Jacobian its chord iteration
+    used.
+
+    The delayed curvature at a stage time t is the run's own solution at t − 1 (the steps
+    are shorter than the delay), so after the run the journal holds the shape of the
+    solution every few hundredths of τr: interpolated in time, the warm starts of the
+    output samples, each a small fraction of a chord step from its shape, with an inverse
+    Jacobian that converged there (:func:`sample_run`).
+    """
+
+    #: journal entries closer in time than this (τr) are thinned out before interpolating
+    #: (rejected steps and repeated stages give nearly equal times, where interpolation
+    #: weights would amplify the shapes' rounding)
+    MIN_GAP = 0.01
+    #: samples farther than this (τr) from every kept entry get no warm start from it
+    REACH = 0.5
+
+    def __init__(self):
+        self.times: list[float] = []
+        self.shapes: list[np.ndarray] = []
+        self.inverses: list[np.ndarray | None] = []
+
+    def record(self, t: float, shape: np.ndarray, inverse: np.ndarray | None) -> None:
+        self.times.append(float(t))
+        self.shapes.append(shape)
+        self.inverses.append(inverse)
+
+    def warm_starts(self, t_hat: np.ndarray):
+        """For the times ``t_hat`` (increasing): (covered (M,) bool, guesses (C, ...) by cubic
+        interpolation of the kept shapes around each covered time, inverse table (U, n, n)
+        and each covered time's row of it (that of its nearest kept shape)).  A time is
+        covered when four kept shapes surround it within :attr:`REACH`."""
+        t_hat = np.asarray(t_hat, float)
+        order = np.argsort(np.asarray(self.times), kind="stable")
+        kept, last = [], -math.inf
+        for k in order:
+            if self.times[k] - last >= self.MIN_GAP and self.inverses[k] is not None:
+                kept.append(k)
+                last = self.times[k]
+        covered = np.zeros(len(t_hat), bool)
+        if len(kept) < 4:
+            return covered, None, None, None
+        times = np.array([self.times[k] for k in kept])
+        j = np.searchsorted(times, t_hat)
+        first = np.clip(j - 2, 0, len(times) - 4)
+        nodes = first[:, None] + np.arange(4)
+        nearest = np.where(j >= len(times), len(times) - 1, j)
+        left = np.clip(j - 1, 0, len(times) - 1)
+        nearest = np.where(np.abs(times[left] - t_hat) < np.abs(times[nearest] - t_hat), left, nearest)
+        covered = ((t_hat >= times[0]) & (t_hat <= times[-1])
+                   & (times[nodes[:, 3]] - times[nodes[:, 0]] <= 2 * self.REACH))
+        nodes, nearest, s = nodes[covered], nearest[covered], t_hat[covered]
+        tn = times[nodes]                                          # (C, 4)
+        weights = np.ones_like(tn)
+        for a in range(4):                                         # Lagrange basis at s
+            for b in range(4):
+                if a != b:
+                    weights[:, a] *= (s - tn[:, b]) / (tn[:, a] - tn[:, b])
+        shapes = np.stack([self.shapes[k] for k in kept])
+        guesses = np.einsum("ca,ca...->c...", weights, shapes[nodes])
+        ids: dict[int, int] = {}
+        table = []
+        rows = np.empty(len(kept), int)
+        for r, k in enumerate(kept):
+            inverse = self.inverses[k]
+            if id(inverse) not in ids:
+                ids[id(inverse)] = len(table)
+                table.append(inverse)
+            rows[r] = ids[id(inverse)]
+        return covered, guesses, np.stack(table), rows[nearest]
+
+
+def sample_run(result: DDEResult, rod: QuasiStatic3DRod, ell: float, t_hat: np.ndarray,
+               journal: ShapeJournal | None = None):
+    """Shapes, tips and twist ratio at the times ``t_hat`` (units of τr).
+
+    With the run's ``journal``, the shapes at the times it covers are solved side by side
+    (:meth:`QuasiStatic3DRod.solve_batch`, warm-started from it); the others one after
+    the other, each from the extrapolation of the last three (:class:`ShapePredictor`).
+    Either way each shape meets the solver's tolerance."""
     n = rod.n_nodes
     states = result.sample(t_hat)
-    tip = np.empty((len(t_hat), 3))
+    k1, k2 = states[:, :n], states[:, n:2 * n]
     frames = np.empty((len(t_hat),) + rod.base.shape)
+    covered = np.zeros(len(t_hat), bool)
+    if journal is not None:
+        covered, guesses, inverses, which = journal.warm_starts(t_hat)
+        if covered.any():
+            frames[covered] = rod.solve_batch(k1[covered], k2[covered], guesses, inverses, which)
     predictor = ShapePredictor()
-    bend = twist = 0.0
-    for i, x in enumerate(states):
-        guess = rod.solve(x[:n], x[n:2 * n], predictor.guess(t_hat[i]))
-        predictor.add(t_hat[i], guess)
-        frames[i] = guess
-        tip[i] = rod.tip_position(guess) * ell
-        u1, u2, u3 = rod.curvatures(guess, x[:n], x[n:2 * n])
-        bend = max(bend, float(np.max(np.hypot(u1, u2))))
-        twist = max(twist, float(np.max(np.abs(u3))))
-    kappa = np.stack([states[:, :n], states[:, n:2 * n]], axis=1)
+    for i in np.flatnonzero(~covered):
+        if i > 0 and covered[i - 1]:   # after solved ones: extrapolate from them
+            for k in range(max(0, i - 3), i):
+                if covered[k]:
+                    predictor.add(t_hat[k], frames[k])
+        frames[i] = rod.solve(k1[i], k2[i], predictor.guess(t_hat[i]))
+        predictor.add(t_hat[i], frames[i])
+    tip = rod.tip_position(frames) * ell
+    u1, u2, u3 = rod.curvatures(frames, k1, k2)
+    bend = float(np.max(np.hypot(u1, u2))) if len(t_hat) else 0.0
+    twist = float(np.max(np.abs(u3))) if len(t_hat) else 0.0
+    kappa = np.stack([k1, k2], axis=1)
     return tip, frames, kappa, (twist / bend if bend > 0 else 0.0)
 
 
@@ -259,7 +350,8 @@ def simulate_rod3d(ell: float, t_end: float, *, n_nodes: int = 12,
         and ``swirl_period`` are then ignored
     physical : keyword arguments of :func:`rod3d_system`
     """
-    system, rod = rod3d_system(ell, n_nodes=n_nodes, **physical)
+    journal = ShapeJournal()
+    system, rod = rod3d_system(ell, n_nodes=n_nodes, journal=journal, **physical)
     tau_r = system.time_unit
     swirl = None if swirl_period is None else swirl_period / tau_r
     if previous is None:
@@ -275,7 +367,7 @@ def simulate_rod3d(ell: float, t_end: float, *, n_nodes: int = 12,
     result = solve_dde(system, history, (0.0, t_end / tau_r), rtol=rtol, atol=atol,
                        initial_value=x0, on_failure=on_failure)
     t_hat = np.linspace(0.0, result.t[-1], int(samples_per_unit * result.t[-1]) + 1)
-    tip, frames, kappa, twist = sample_run(result, rod, ell, t_hat)
+    tip, frames, kappa, twist = sample_run(result, rod, ell, t_hat, journal)
     t = t_hat * tau_r
     analysis = analyse_time_series(t, tip[:, 0], cycles=cycles, tip=(tip[:, 0], tip[:, 2]))
     return Rod3DRun(result=result, rod=rod, t=t, tip=tip, frames=frames, kappa=kappa,
