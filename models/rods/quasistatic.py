@@ -99,6 +99,51 @@ class QuasiStaticPlanarRod:
         raise NumericalFailure(f"quasi-static rod: Newton did not converge in {self.max_iter} "
                                "iterations; raise max_iter or lower max_step")
 
+    def solve_batch(self, kappa: np.ndarray, guesses: np.ndarray | None = None) -> np.ndarray:
+        """θ (M, n_nodes) solving (*) for M curvature profiles κ (M, n_nodes) at once: the
+        Newton iteration of :meth:`solve` on all of them side by side (stacked N×N solves),
+        each stopped by its own step size (the tolerance of :meth:`solve`).
+
+        Without ``guesses`` each starts from its linearised shape (I − B)⁻¹ C0 κ.  Below the
+        critical length (y < y_c ≈ 7.84) (*) has one solution for every κ: the kernel of
+        the double integral is positive and |sin a − sin b| ≤ |a − b|, so two solutions
+        differ by e ≤ y K e pointwise, and y K has spectral radius y/y_c < 1.  So Newton
+        from any start that converges finds the shape a warm-started :meth:`solve` finds.
+        A profile whose iteration does not converge (or leaves the finite numbers) is
+        handed to :meth:`solve`, which raises NumericalFailure if it fails too.
+        """
+        kappa = np.asarray(kappa, float)
+        if kappa.ndim != 2 or kappa.shape[1] != self.n_nodes:
+            raise ValueError(f"kappa must be (M, {self.n_nodes}); got {kappa.shape}")
+        base = kappa @ self.c0.T
+        if guesses is None:
+            if getattr(self, "_linear", None) is None:
+                self._linear = np.linalg.inv(self.eye - self.b)
+            theta = base @ self._linear.T
+        else:
+            theta = np.array(guesses, dtype=float).reshape(kappa.shape)
+        start = theta.copy()
+        active = np.arange(len(kappa))
+        done = np.zeros(len(kappa), bool)
+        b_t = self.b.T
+        for _ in range(self.max_iter):
+            if active.size == 0:
+                break
+            self.newton_iterations += active.size
+            th = theta[active]
+            residual = th - base[active] - np.sin(th) @ b_t
+            jac = self.eye - self.b[None, :, :] * np.cos(th)[:, None, :]
+            delta = np.linalg.solve(jac, residual[:, :, None])[:, :, 0]
+            theta[active] = th - delta
+            size = np.abs(delta).max(axis=1)
+            ok = size < self.tol
+            done[active[ok]] = True
+            active = active[~ok & (size <= 1e3)]          # NaN or runaway: solved alone below
+        self.solves += int(done.sum())
+        for i in np.flatnonzero(~done):
+            theta[i] = self.solve(kappa[i], start[i] if np.all(np.isfinite(start[i])) else None)
+        return theta
+
     def tip_position(self, theta: np.ndarray) -> tuple[float, float]:
         """(x, z)/ℓ of the tip: ∫_0^1 (sin θ, cos θ) dŝ (Clenshaw–Curtis weights)."""
         return float(self.weights @ np.sin(theta)), float(self.weights @ np.cos(theta))

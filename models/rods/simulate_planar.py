@@ -20,6 +20,7 @@ from continuation.dde import DDEResult, solve_dde
 from continuation.equation.delay_system import DelaySystem
 from continuation.dde.limit_cycle import LimitCycleAnalysis, analyse_time_series
 from models.rods import parameters as P
+from models.rods.journal import ShapeJournal
 from models.rods.quasistatic import QuasiStaticPlanarRod
 from models.rods.quaternion_rod import ShapePredictor
 
@@ -28,8 +29,8 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
                       tau_g: float = P.TAU_G.default, tau_r: float = P.TAU_R.default,
                       tau_m: float = P.TAU_M.default, beta: float = P.BETA.default,
                       r: float = P.RADIUS.default, E: float = P.YOUNG.default,
-                      rho: float = P.DENSITY.default, g: float = P.GRAVITY.default
-                      ) -> tuple[DelaySystem, QuasiStaticPlanarRod]:
+                      rho: float = P.DENSITY.default, g: float = P.GRAVITY.default,
+                      journal: ShapeJournal | None = None) -> tuple[DelaySystem, QuasiStaticPlanarRod]:
     """The planar rod as a DelaySystem (time unit τr, seconds) and its shape solver.
 
     Parameters (SI, defaults from the thesis' Table 3.1 with τg = 20 h)
@@ -39,6 +40,8 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
     tau_g, tau_r, tau_m : float, seconds
     beta : float
     r : float, metres;  E : float, Pa;  rho : kg/m³;  g : m/s²
+    journal : ShapeJournal, optional — records each shape the right-hand side solves, at the
+        time of its delayed curvature (the warm starts of the run's output samples)
     """
     P.ELL_OVER_ELL_C.validate(ell_over_ell_c)
     for par, value in ((P.TAU_G, tau_g), (P.TAU_R, tau_r), (P.TAU_M, tau_m), (P.BETA, beta),
@@ -68,6 +71,8 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
             theta_d = rod.solve(kappa_d, cache["theta"] if guess is None else guess)
             predictor.add(t, theta_d)
             cache.update(theta=theta_d, kappa=key, sin_theta=sin(theta_d))
+            if journal is not None:
+                journal.record(t - 1.0, theta_d)
         w = x[n:]
         out = np.empty(2 * n)
         out[:n] = -gain * w
@@ -134,8 +139,8 @@ class PlanarRodRun:
         states = self.result.sample(np.asarray(times, float) / self.time_unit)
         n = self.rod.n_nodes
         out = []
-        for x in states:
-            sx, sz = self.rod.shape(self.rod.solve(x[:n]))
+        for theta in self.rod.solve_batch(states[:, :n]):
+            sx, sz = self.rod.shape(theta)
             out.append(np.column_stack([np.append(0.0, sx), np.append(0.0, sz),
                                         np.zeros(n + 1)]) * self.ell)
         return out
@@ -167,7 +172,8 @@ def simulate_planar_rod(ell_over_ell_c: float, t_end: float, *, n_nodes: int = 2
     growth_window : (t_a, t_b) seconds, for the growth-rate fit
     physical : SI overrides for :func:`planar_rod_system`
     """
-    system, rod = planar_rod_system(ell_over_ell_c, n_nodes=n_nodes, **physical)
+    journal = ShapeJournal()
+    system, rod = planar_rod_system(ell_over_ell_c, n_nodes=n_nodes, journal=journal, **physical)
     tau_r = system.time_unit
     n = n_nodes
     kappa0 = np.full(n, float(perturbation))
@@ -176,16 +182,14 @@ def simulate_planar_rod(ell_over_ell_c: float, t_end: float, *, n_nodes: int = 2
     result = solve_dde(system, history, (0.0, t_end / tau_r), rtol=rtol, atol=atol,
                        on_failure=on_failure)
     t_hat = np.linspace(0.0, result.t[-1], int(samples_per_unit * result.t[-1]) + 1)
-    states = result.sample(t_hat)
-    theta = np.empty(len(t_hat))
-    tip_x = np.empty(len(t_hat))
-    predictor = ShapePredictor()
-    predictor.add(-1.0, theta0)
-    for i, x in enumerate(states):
-        shape = rod.solve(x[:n], predictor.guess(t_hat[i]))
-        predictor.add(t_hat[i], shape)
-        theta[i] = shape[-1]
-        tip_x[i] = rod.tip_position(shape)[0]
+    # the samples' shapes side by side, from the journal's shapes where it has them
+    kappa = result.sample(t_hat)[:, :n]
+    covered, guesses, _, _ = journal.warm_starts(t_hat)
+    shapes = np.empty_like(kappa)
+    shapes[covered] = rod.solve_batch(kappa[covered], guesses)
+    shapes[~covered] = rod.solve_batch(kappa[~covered])
+    theta = shapes[:, -1]
+    tip_x = np.sin(shapes) @ rod.weights                     # x/ℓ of the tip, as tip_position
     ell = ell_over_ell_c * P.critical_length(physical.get("E", P.YOUNG.default),
                                              physical.get("r", P.RADIUS.default),
                                              physical.get("rho", P.DENSITY.default),

@@ -88,3 +88,38 @@ def test_journal_covers_only_times_it_surrounds():
     assert covered.tolist() == [False, True, True, True, False]
     np.testing.assert_allclose(guesses[:, 0, 0], [0.0, 0.42, 0.9], atol=1e-12)   # cubic: exact on t
     assert table.shape == (1, 4, 4) and which.tolist() == [0, 0, 0]
+
+
+# -- the planar rod --------------------------------------------------------------------------
+def _planar_profiles(rod, count, amplitude):
+    s = rod.nodes
+    phase = np.linspace(0.0, 2 * np.pi, count)[:, None]
+    return amplitude * np.cos(phase) * (1 + 0.5 * s) + 0.3 * amplitude * np.sin(3 * phase) * s ** 2
+
+
+@pytest.mark.parametrize("ell_over_ell_c, amplitude", [(0.91, 0.5), (0.97, 2.0)])
+def test_planar_shapes_side_by_side_are_the_shapes_solved_alone(ell_over_ell_c, amplitude):
+    """From the linearised shapes (no warm start) and from warm starts, the same shapes as
+    Newton from the straight rod one at a time: (3.22a) has one shape per κ below ℓc."""
+    from models.rods.quasistatic import QuasiStaticPlanarRod
+    rod = QuasiStaticPlanarRod(7.837 * ell_over_ell_c ** 3, 12)
+    kappa = _planar_profiles(rod, 60, amplitude)
+    alone = np.array([QuasiStaticPlanarRod(rod.y, 12).solve(k) for k in kappa])
+    cold = rod.solve_batch(kappa)
+    warm = rod.solve_batch(kappa, alone + 1e-5)
+    np.testing.assert_allclose(cold, alone, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(warm, alone, rtol=0, atol=1e-12)
+    residual = cold - kappa @ rod.c0.T - np.sin(cold) @ rod.b.T
+    assert np.abs(residual).max() < 1e-12
+
+
+def test_planar_batch_never_returns_an_unfinished_shape():
+    """With one Newton iteration allowed, no shape converges side by side; each is handed to
+    ``solve``, which refuses as it always has."""
+    from continuation.errors import NumericalFailure
+    from models.rods.quasistatic import QuasiStaticPlanarRod
+    rod = QuasiStaticPlanarRod(6.0, 12, max_iter=1)
+    with pytest.raises(NumericalFailure, match="did not converge in 1 iterations"):
+        rod.solve_batch(_planar_profiles(rod, 5, 1.0))
+    with pytest.raises(ValueError, match=r"kappa must be \(M, 12\)"):
+        rod.solve_batch(np.zeros(12))
