@@ -133,10 +133,8 @@ def _rod_branch(quick: bool) -> dict:
                                direction=-1, bounds=(0.85, start))
     rows = []
     for o in branch.orbits:
-        tip, theta = [], None
-        for x in o(np.linspace(0.0, o.period, 400)):   # each shape warm-starts the next one's Newton
-            theta = rod.solve(x[:nodes], theta)
-            tip.append(float(theta[-1]))
+        # the shapes along the orbit side by side (one shape for each κ below ℓc)
+        tip = rod.solve_batch(o(np.linspace(0.0, o.period, 400))[:, :nodes])[:, -1]
         mu = np.array(o.multipliers)
         others = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
         rows.append({"ell_over_ell_c": o.value, "period_min": o.period * unit / 60.0,

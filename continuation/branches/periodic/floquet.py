@@ -73,7 +73,9 @@ def monodromy(lin: Linearisation):
     mesh = lin.mesh
     Nm, n = mesh.n_nodes, lin.residual.shape[1]
     rows, cols, vals = lin.profile_entries(periodic=False)
-    e0 = min(int(cols.min() // n), 0)
+    e0 = min(int(cols.min() // n), 0)              # the history the lags reach, zeros or not
+    keep = vals != 0                               # exact zeros would be fill for the LU
+    rows, cols, vals = rows[keep], cols[keep], vals[keep]
     hist = -e0 + 1
     shifted = cols - e0 * n                       # columns indexed from node e0
     width = (hist + Nm) * n
