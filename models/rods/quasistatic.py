@@ -69,6 +69,8 @@ class QuasiStaticPlanarRod:
         self.b = self.y * self.c0 @ c1 @ np.diag(1.0 - self.nodes)
         self.tol, self.max_iter = tol, max_iter
         self.eye = np.eye(n_nodes)
+        from scipy.linalg.lapack import dgesv   # imported with the first rod, not with the module
+        self._gesv = dgesv
         self.newton_iterations = 0
         self.solves = 0
 
@@ -92,9 +94,14 @@ class QuasiStaticPlanarRod:
             self.newton_iterations += 1
             residual = theta - base - self.b @ np.sin(theta)
             jac = self.eye - self.b * np.cos(theta)[None, :]
-            delta = np.linalg.solve(jac, residual)
+            # LAPACK's gesv directly: the stepper calls this tens of thousands of times a run
+            # on a dozen unknowns, where numpy.linalg.solve's checks cost twice the solve
+            _, _, delta, info = self._gesv(jac, residual)
+            if info != 0:
+                raise NumericalFailure(f"quasi-static rod: singular Newton matrix (LAPACK info {info}); "
+                                       "the shape is at a buckling point")
             theta -= delta
-            if np.max(np.abs(delta)) < self.tol:
+            if np.abs(delta).max() < self.tol:
                 return theta
         raise NumericalFailure(f"quasi-static rod: Newton did not converge in {self.max_iter} "
                                "iterations; raise max_iter or lower max_step")

@@ -86,7 +86,13 @@ def monodromy(lin: Linearisation):
         solver = spla.splu(j_new.tocsc())
     except RuntimeError as exc:
         raise NumericalFailure(f"monodromy: singular collocation block ({exc}); refine the mesh") from None
-    period_map = -solver.solve(j_hist.toarray())   # (Nm·n, hist·n)
+    # (Nm·n, hist·n); the history columns the lags never reach (all zero: e.g. states the
+    # delayed terms do not depend on) map to zero, so only the others are solved for
+    history = j_hist.toarray()
+    reached = np.flatnonzero(np.any(history != 0, axis=0))
+    period_map = np.zeros((Nm * n, hist * n))
+    if reached.size:
+        period_map[:, reached] = -solver.solve(history[:, reached])
     mono = np.zeros((hist * n, hist * n))
     for e in range(e0, 1):
         row = (e - e0) * n
