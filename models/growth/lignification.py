@@ -7,8 +7,15 @@ from __future__ import annotations
 import numpy as np
 
 from continuation.validation import check_real
+from models.growth._validated import remembered
 
 __all__ = ["young_modulus_material", "young_modulus"]
+
+
+@remembered
+def _moduli(E_0, E_1, tau_ell):
+    E_0 = check_real("E_0", E_0, 0.0, low_open=True)
+    return E_0, check_real("E_1", E_1, E_0), check_real("tau_ell", tau_ell, 0.0, low_open=True)
 
 
 def young_modulus_material(t, t_star, E_0: float, E_1: float, tau_ell: float):
@@ -20,9 +27,7 @@ def young_modulus_material(t, t_star, E_0: float, E_1: float, tau_ell: float):
     E_0, E_1 : Pa, minimum and maximum Young's modulus (0 < E_0 ≤ E_1)
     tau_ell : lignification time τ_ℓ (> 0)
     """
-    E_0 = check_real("E_0", E_0, 0.0, low_open=True)
-    E_1 = check_real("E_1", E_1, E_0)
-    tau_ell = check_real("tau_ell", tau_ell, 0.0, low_open=True)
+    E_0, E_1, tau_ell = _moduli(E_0, E_1, tau_ell)
     age = np.maximum(0.0, np.asarray(t, dtype=float) - np.asarray(t_star, dtype=float))
     return E_1 - (E_1 - E_0) * np.exp(-age / tau_ell)
 

@@ -7,11 +7,13 @@ from __future__ import annotations
 import numpy as np
 
 from continuation.validation import check_real
+from models.growth._validated import remembered
 from models.growth.examples import example1_ell_v, example1_s_v, example1_t_star
 
 __all__ = ["exit_time", "shoot_length", "shoot_motion", "material_point"]
 
 
+@remembered
 def _check(ell_0, ell_g, tau_g):
     return (check_real("ell_0", ell_0, 0.0, low_open=True),
             check_real("ell_g", ell_g, 0.0, low_open=True),
