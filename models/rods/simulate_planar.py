@@ -95,6 +95,24 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
         out[1, n:, :n] = tau1 * cos[:, None] * slope
         return out
 
+    def evaluate_many(t, x, x_delayed, jacobians=True):
+        """f and, with ``jacobians``, ∂f/∂x(t), ∂f/∂x(t − 1) at M points at once (x (M, 2N),
+        x_delayed (M, 1, 2N)): the M delayed shapes solved side by side."""
+        theta = rod.solve_batch(x_delayed[:, 0, :n])
+        w = x[:, n:]
+        f = np.empty(x.shape)
+        f[:, :n] = -gain * w
+        f[:, n:] = tau1 * (sin(theta) - w)
+        if not jacobians:
+            return f, None
+        cos = np.cos(theta)
+        slope = np.linalg.solve(rod.eye - rod.b[None, :, :] * cos[:, None, :],
+                                np.broadcast_to(rod.c0, (len(x), n, n)))
+        out = np.zeros((len(x), 2, 2 * n, 2 * n))
+        out[:, 0] = undelayed
+        out[:, 1, n:, :n] = tau1 * cos[:, :, None] * slope
+        return f, out
+
     names = tuple(f"kappa_{j}" for j in range(n)) + tuple(f"w_g_{j}" for j in range(n))
     observables = {
         "tip_angle": lambda x: float(rod.solve(x[:n])[-1]),
@@ -102,7 +120,7 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
     }
     system = PlanarRodSystem(name="rod-gravi-planar", state_names=names, delays=(1.0,), rhs=rhs,
                              equilibrium=np.zeros(2 * n), time_unit=tau_r, observables=observables,
-                             state_jacobians=state_jacobians)
+                             state_jacobians=state_jacobians, evaluate_many=evaluate_many)
     return system, rod
 
 
@@ -114,6 +132,10 @@ class PlanarRodSystem(DelaySystem):
     4N of which solve a shape)."""
 
     state_jacobians: Callable | None = None
+    #: ``evaluate_many(t, x, x_delayed, jacobians)`` -> (f (M, 2N), Jacobians (M, 2, 2N, 2N) or
+    #: None) at M points at once (x (M, 2N), x_delayed (M, 1, 2N)): the collocation's points,
+    #: whose M delayed shapes are then solved side by side
+    evaluate_many: Callable | None = None
 
 
 @dataclass(frozen=True, eq=False)

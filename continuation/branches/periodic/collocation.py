@@ -22,7 +22,9 @@ The derivatives ∂f/∂x(t − τ_j) at the collocation points come from centra
 system has them, from its ``state_jacobians(t, x, x_delayed)`` -> (k + 1, n, n) (a model whose
 right-hand side solves an equation, such as the quasi-static rods, differentiates it exactly
 for the cost of one of its 4kn + 1 difference quotients); they enter only the Newton matrix and
-the monodromy operator, not the residual that decides convergence.
+the monodromy operator, not the residual that decides convergence.  A system with
+``evaluate_many(t, x, x_delayed, jacobians)`` -> (f (M, n), ∂f (M, k + 1, n, n) or None) is
+evaluated at all M collocation points in one call (x (M, n), x_delayed (M, k, n)).
 Autonomous systems only (``rhs`` must not depend on t).
 """
 from __future__ import annotations
@@ -319,9 +321,12 @@ def linearise(system: DelaySystem, mesh: Mesh, profile: np.ndarray, period: floa
     dX = np.einsum("jir,jirn->jin", derivatives, gathered)
     rhs = system.rhs
     exact = getattr(system, "state_jacobians", None)
+    many = getattr(system, "evaluate_many", None)
     F = np.empty((M, n))
     A = np.empty((M, k1, n, n)) if jacobian else None
-    for i in range(M):
+    if many is not None:   # all points in one call (the system solves its M equations side by side)
+        F, A = many(points * period, X[0], np.moveaxis(X[1:], 0, 1), jacobian)
+    for i in range(M if many is None else 0):
         x = X[:, i, :].copy()
         t = points[i] * period
         F[i] = rhs(t, x[0], x[1:])

@@ -65,3 +65,19 @@ def test_floquet_multipliers_do_not_depend_on_the_stored_zeros(monkeypatch):
     ours = np.sort_complex(np.asarray(mu)[np.abs(mu) > 1e-6])
     assert len(big) == len(ours)
     np.testing.assert_allclose(ours, big, rtol=1e-9, atol=1e-9)
+
+
+def test_points_evaluated_at_once_give_the_point_by_point_linearisation():
+    """The planar rod's ``evaluate_many`` (its M delayed shapes solved side by side) against
+    the same system evaluated one collocation point at a time."""
+    import dataclasses
+    system, _ = planar_rod_system(0.91, n_nodes=6)
+    one_by_one = dataclasses.replace(system, evaluate_many=None)
+    mesh = Mesh.uniform(8, 3)
+    phase = 2 * np.pi * mesh.nodes[:, None]
+    profile = np.hstack([0.3 * np.cos(phase) * np.ones((1, 6)), 0.2 * np.sin(phase) * np.ones((1, 6))])
+    together, alone = linearise(system, mesh, profile, 7.3), linearise(one_by_one, mesh, profile, 7.3)
+    np.testing.assert_allclose(together.rates, alone.rates, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(together.residual, alone.residual, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(together.jacobians, alone.jacobians, rtol=0, atol=1e-12)
+    assert linearise(system, mesh, profile, 7.3, jacobian=False).jacobians is None
