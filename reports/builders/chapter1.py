@@ -140,7 +140,8 @@ def fig1_6_plot(data):
     strain = np.asarray(data["strain"])
     t_edges = np.concatenate([[t[0]], 0.5 * (t[1:] + t[:-1]), [t[-1]]])
     fig, ax = plt.subplots(figsize=FIGSIZE)
-    mesh = ax.pcolormesh(S, t_edges, strain, cmap="RdBu_r", shading="flat")
+    # rasterised in the SVG (an image of the cells instead of one path per cell)
+    mesh = ax.pcolormesh(S, t_edges, strain, cmap="RdBu_r", shading="flat", rasterized=True)
     fig.colorbar(mesh, ax=ax, label="ε*n(t) / ρa (dimensionless)")
     # crests of the travelling-wave approximation (1.75): S − v t = const, v in ℓ per period
     v = data["wave_speed"]
@@ -231,7 +232,7 @@ def fig1_9_plot(data):
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.8))
     levels = np.arange(0.5, k.max() + 1.5)
     mesh = axes[0].pcolormesh(w, N, k, shading="nearest", cmap="viridis",
-                              norm=BoundaryNorm(levels, 256))
+                              norm=BoundaryNorm(levels, 256), rasterized=True)   # an image in the SVG
     fig.colorbar(mesh, ax=axes[0], label="optimal wavenumber k (waves per crawler)",
                  ticks=np.arange(1, k.max() + 1, max(1, int(k.max()) // 10)))
     axes[0].contour(w, N, law, levels=np.arange(1, k.max() + 1), colors="w", linewidths=0.6)
