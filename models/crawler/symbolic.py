@@ -30,9 +30,11 @@ def V_symbolic(N: int) -> sp.Matrix:
     """skw(∂v/∂ε at 0) (1.48), symbolic in ℓ, p."""
     eps = sp.symbols(f"e1:{N + 1}")
     v = velocity_symbolic(N, eps)
-    Jac = sp.Matrix(N, N, lambda i, j: sp.diff(v[i], eps[j]))
-    Jac0 = Jac.subs({e: 0 for e in eps}).applyfunc(sp.cancel)
-    return ((Jac0 - Jac0.T) / 2).applyfunc(sp.cancel), Jac0
+    # at ε = 0 the weights (1 + ε)^{1−p} are 1 and the entries polynomials in ℓ, p: a plain
+    # replacement and expansion give them (``subs`` and ``cancel`` cost 6x more, same entries)
+    zero = {e: 0 for e in eps}
+    Jac0 = sp.Matrix(N, N, lambda i, j: sp.expand(sp.diff(v[i], eps[j]).xreplace(zero)))
+    return ((Jac0 - Jac0.T) / 2).applyfunc(sp.expand), Jac0
 
 
 def G_symbolic(N: int) -> sp.Matrix:
@@ -44,9 +46,10 @@ def G_symbolic(N: int) -> sp.Matrix:
     d1 = 0
     for n in range(N):
         s_dot = s0_dot + ell * sum(ed[:n]) + x * ed[n]
-        d1 += sp.integrate(sp.expand(s_dot**2), (x, 0, ell))
+        # ∫_0^ℓ of a polynomial in x: its antiderivative (zero at 0) at ℓ
+        d1 += sp.Poly(s_dot**2, x).integrate().eval(ell)
     H = sp.hessian(sp.expand(d1), ed) / 2
-    return (H + w * sp.eye(N)).applyfunc(sp.cancel)
+    return (H + w * sp.eye(N)).applyfunc(sp.expand)
 
 
 def _closed_V(N):
@@ -91,8 +94,15 @@ def _J(N, periodic=False):
 def _is_zero(M) -> bool:
     """Every entry of M is 0.  The entries are rational functions of ℓ, p, w (at ε = 0 the
     powers (1 + ε)^{1−p} are 1), for which ``cancel`` (numerator and denominator coprime,
-    expanded) is a canonical form: zero exactly when the entry is."""
-    return all(sp.cancel(e) == 0 for e in M)
+    expanded) is a canonical form: zero exactly when the entry is.  Most are polynomials in
+    ℓ, 1/ℓ, p, w, whose expansion is already canonical (and much cheaper): an entry that
+    expands to 0 is 0, any other is decided by ``cancel``."""
+    return all(_zero(e) for e in M)
+
+
+def _zero(e) -> bool:
+    """The entry ``e`` is identically 0 (see :func:`_is_zero`)."""
+    return sp.expand(e) == 0 or sp.cancel(e) == 0
 
 
 def _check_matrices(n_max: int) -> list[DerivationCheck]:
@@ -105,8 +115,8 @@ def _check_matrices(n_max: int) -> list[DerivationCheck]:
         G = G_symbolic(N)
         okG &= _is_zero(G - _closed_G(N))
         J, Jp = _J(N), _J(N, True)
-        EV = (J.T * V * J - Jp.T * V * Jp).applyfunc(sp.cancel)
-        EG = (J.T * G * J - Jp.T * G * Jp).applyfunc(sp.cancel)
+        EV = (J.T * V * J - Jp.T * V * Jp).applyfunc(sp.expand)
+        EG = (J.T * G * J - Jp.T * G * Jp).applyfunc(sp.expand)
         if N >= 2:
             EVc = sp.zeros(N, N)
             EVc[0, N - 1], EVc[N - 1, 0] = N - 1, 1 - N
@@ -135,7 +145,7 @@ def _check_matrices(n_max: int) -> list[DerivationCheck]:
                         gu = (N - 6) * ell / (6 * N) - w / ell**2
                     else:
                         gu = -ell / N
-                    okC &= sp.cancel(Vu[i, j] - vu) == 0 and sp.cancel(Gu[i, j] - gu) == 0
+                    okC &= _zero(Vu[i, j] - vu) and _zero(Gu[i, j] - gu)
     rng = f"N = 1..{n_max}, symbolic in ell, p, w"
     out.append(DerivationCheck("v_eps(0)", "∂v_i/∂ε_j at ε = 0 from (1.36) equals (A.3)", okA,
                                rng + "; (A.2) as printed is garbled, derived directly", "A.2-A.3"))
@@ -224,7 +234,7 @@ def _check_fourier() -> list[DerivationCheck]:
 def _check_waves() -> list[DerivationCheck]:
     S, t, Z, L, c, e0, d, xi = sp.symbols("S t Z L c epsilon_0 delta xi", positive=True)
     eps = e0 * sp.cos(2 * sp.pi / L * (Z - c * t))
-    chi = S + sp.integrate(eps, (Z, 0, S))
+    chi = S + sp.integrate(eps, (Z, 0, S), manual=True)
     chi_closed = S + e0 * L / (2 * sp.pi) * (sp.sin(2 * sp.pi / L * (S - c * t))
                                              + sp.sin(2 * sp.pi * c * t / L))
     ok_chi = sp.simplify(sp.expand_trig(chi - chi_closed)) == 0
@@ -233,7 +243,7 @@ def _check_waves() -> list[DerivationCheck]:
     ok_travel = sp.simplify(sp.expand_trig(chi_dot - travel)) == 0
     # p = 0: s0 dot = −∫(1+ε)χ̇/∫(1+ε)
     num = sp.integrate(sp.expand((1 + eps.subs(Z, S)) * chi_dot), (S, 0, L))
-    den = sp.integrate(1 + eps.subs(Z, S), (S, 0, L))
+    den = sp.integrate(1 + eps.subs(Z, S), (S, 0, L), manual=True)
     s0dot = sp.simplify(-num / den)
     s0_closed = -e0 * L / (2 * sp.pi) * sp.sin(2 * sp.pi * c * t / L) + e0**2 * c * t / 2
     ok_121 = sp.simplify(sp.expand_trig(s0dot - sp.diff(s0_closed, t))) == 0
