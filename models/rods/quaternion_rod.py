@@ -89,6 +89,14 @@ def _director_rows() -> np.ndarray:
     return _table(entries, 16)
 
 
+def _sensed_rows() -> np.ndarray:
+    """(9, 16): rows times the products q_i q_j give |q|², |q|² × (d2·e2, d1·e2) and the six
+    frame entries of :func:`_quadratic_rows` — what the 3D rod's right-hand side reads of a
+    shape (:meth:`QuaternionRod.sensed`)."""
+    directors = _director_rows()
+    return np.vstack([directors[0], directors[5], directors[2], _quadratic_rows()[1:]])
+
+
 def _kron_product(c0: np.ndarray) -> np.ndarray:
     """(4N, 12N): P ⊗ C0, so that (P W C0ᵀ) flattened row by row is (P ⊗ C0) W flattened."""
     return np.kron(_PRODUCT, c0)
@@ -99,6 +107,7 @@ _ONE = np.ones(1)
 _FRAME_ROWS = _quadratic_rows()
 _DIRECTOR_ROWS = _director_rows()
 _PRODUCT = _product_table()
+_SENSED_ROWS = _sensed_rows()
 
 
 def quaternion_directors(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -137,6 +146,20 @@ class QuaternionRod(QuasiStatic3DRod):
         rows = _DIRECTOR_ROWS @ (q[:, None, :] * q[None, :, :]).reshape(16, -1)
         frame = (rows[1:] / rows[0]).T                        # (N, 9): d1, d2, d3 side by side
         return frame[:, 0:3], frame[:, 3:6], frame[:, 6:9]
+
+    def sensed(self, q: np.ndarray, kappa1: np.ndarray, kappa2: np.ndarray):
+        """(d2·e2, d1·e2, U1, U2) at the nodes of a solved shape (4, N) of this rod (fixed
+        length, uniform stiffness): the vertical components of d2, d1 (the graviceptive
+        signal) and the bending curvatures (the proprioceptive one) — :meth:`directors` and
+        :meth:`curvatures` in one pass over one table of products q_i q_j (a 3D run's
+        right-hand side asks for them tens of thousands of times)."""
+        rows = _SENSED_ROWS @ (q[:, None, :] * q[None, :, :]).reshape(16, -1)
+        scaled = rows[1:] / rows[0]            # d2·e2, d1·e2, then (−R00, −R02, d3x, −d3z, R22, R20)
+        frame = scaled[2:]
+        loads = frame[2:4] @ self.load.T       # (M d3x, −M d3z) = (−mz, −mx)
+        u1 = kappa1 + (loads[0] * frame[4] - loads[1] * frame[1])
+        u2 = kappa2 + (loads[0] * frame[5] - loads[1] * frame[0])
+        return scaled[0], scaled[1], u1, u2
 
     def _rates(self, q, kappa1, kappa2, load, stretch, inv_stiff):
         """∂q/∂σ (..., 4, N) and (U1, U2, U3) for quaternions (..., 4, N)."""

@@ -102,18 +102,27 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
             journal.record(t - delays[j], frames, rod.inverse_jacobian)
         return frames
 
+    # one delay: the graviceptive and proprioceptive signals of one shape, read in one pass
+    sensed = getattr(rod, "sensed", None) if not index_p else None
+
     def rhs(t, x, x_delayed):
         wg1, wg2, wp1, wp2 = x[2 * n:3 * n], x[3 * n:4 * n], x[4 * n:5 * n], x[5 * n:]
         out = np.empty(6 * n)
-        frames = shape(0, t, x_delayed[0])
-        d1, d2, _ = rod.directors(frames)
-        out[2 * n:3 * n] = rate_g * (d2[:, 1] - wg1)
-        out[3 * n:4 * n] = rate_g * (d1[:, 1] - wg2)
+        xd = x_delayed[0]
+        frames = shape(0, t, xd)
+        if sensed is not None:
+            d2_up, d1_up, u1, u2 = sensed(frames, xd[:n], xd[n:2 * n])
+        else:
+            d1, d2, _ = rod.directors(frames)
+            d2_up, d1_up = d2[:, 1], d1[:, 1]
+        out[2 * n:3 * n] = rate_g * (d2_up - wg1)
+        out[3 * n:4 * n] = rate_g * (d1_up - wg2)
         if proprio:
-            xp = x_delayed[index_p]
-            if index_p:
-                frames = shape(index_p, t, xp)
-            u1, u2, _ = rod.curvatures(frames, xp[:n], xp[n:2 * n])
+            if sensed is None:
+                xp = x_delayed[index_p]
+                if index_p:
+                    frames = shape(index_p, t, xp)
+                u1, u2, _ = rod.curvatures(frames, xp[:n], xp[n:2 * n])
             out[4 * n:5 * n] = rate_p * (u1 - wp1)
             out[5 * n:] = rate_p * (u2 - wp2)
         else:

@@ -123,3 +123,17 @@ def test_planar_batch_never_returns_an_unfinished_shape():
         rod.solve_batch(_planar_profiles(rod, 5, 1.0))
     with pytest.raises(ValueError, match=r"kappa must be \(M, 12\)"):
         rod.solve_batch(np.zeros(12))
+
+
+def test_sensed_signals_are_the_directors_and_curvatures():
+    """QuaternionRod.sensed (the 3D right-hand side's one pass) against directors and
+    curvatures of the same shape."""
+    rod = QuaternionRod(6.0, 12)
+    k1, k2 = _path(rod, 30)
+    q = None
+    for a, b in zip(k1, k2):
+        q = rod.solve(a, b, q)
+        d1, d2, _ = rod.directors(q)
+        u1, u2, _ = rod.curvatures(q, a, b)
+        for got, want in zip(rod.sensed(q, a, b), (d2[:, 1], d1[:, 1], u1, u2)):
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-14)
