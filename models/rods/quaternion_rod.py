@@ -102,8 +102,8 @@ def _kron_product(c0: np.ndarray) -> np.ndarray:
     return np.kron(_PRODUCT, c0)
 
 
-#: the constant 1 that multiplies the shift column of the chord step
-_ONE = np.ones(1)
+#: max of an array without ndarray.max's Python wrapper (the chord loop calls it per iteration)
+_largest = np.maximum.reduce
 _FRAME_ROWS = _quadratic_rows()
 _DIRECTOR_ROWS = _director_rows()
 _PRODUCT = _product_table()
@@ -216,9 +216,10 @@ class QuaternionRod(QuasiStatic3DRod):
         k2 = np.asarray(kappa2, float)
         start = self.base.copy() if guess is None else np.array(guess, dtype=float)
         self.solves += 1
-        x = start.copy()
         n = self.n_nodes
-        flat = x.reshape(-1)                                   # a view: x changes with it
+        (z, flat, x, products, q_rows, q_cols, table, table_flat, rows, norm2, rows_tail, frame,
+         d3_frame, lower, upper, loads, load_x, load_z, half, other, half_cols) = self._workspace()
+        x[...] = start
         # U' = (U3, U1, U2) = scale · (m̂·d3, m̂·d1, m̂·d2) + (0, κ1, κ2), with ½λ folded in
         half_lam = 0.5 * lam
         scale = self._scale(lam, inv_stiff, half_lam)
@@ -239,26 +240,59 @@ class QuaternionRod(QuasiStatic3DRod):
                 delta = lu @ residual.ravel()
                 fresh = True
             else:
-                rows = _FRAME_ROWS @ (x[:, None, :] * x[None, :, :]).reshape(16, n)
-                if not np.minimum.reduce(rows[0]) > 0.25:     # |q|² of every node (_admissible)
+                np.multiply(q_rows, q_cols, out=table)
+                np.matmul(_FRAME_ROWS, table_flat, out=rows)
+                if not np.minimum.reduce(norm2) > 0.25:        # |q|² of every node (_admissible)
                     self._check_singularity(x)
-                frame = rows[1:] / rows[0]
-                loads = frame[2:4] @ load_t
-                half = (loads[0] * frame[3:6] - loads[1] * frame[2::-1]) * scale + offset
+                np.divide(rows_tail, norm2, out=frame)
+                np.matmul(d3_frame, load_t, out=loads)
+                # half = (loads[0] frame[3:6] − loads[1] frame[2::-1]) scale + offset
+                np.multiply(load_x, lower, out=half)
+                np.multiply(load_z, upper, out=other)
+                np.subtract(half, other, out=half)
+                np.multiply(half, scale, out=half)
+                np.add(half, offset, out=half)
                 if step is None:
                     step = self._chord_operator(lu)
-                delta = step @ np.concatenate((flat, (half[:, None, :] * x[None, :, :]).reshape(-1), _ONE))
+                np.multiply(half_cols, q_cols, out=products)
+                delta = step @ z
                 fresh = False
-            size = float(np.abs(delta).max())
+            size = float(_largest(abs(delta)))
             flat -= delta
             if not size <= 1.0:                                # also NaN: x left the finite numbers
                 break
             if size < self.tol:
-                return x
+                return x.copy()                                # the buffer is the next solve's
             if not fresh and size > self.refresh * previous:
                 lu = None        # chord iteration contracts too slowly: refresh the Jacobian
             previous = size
         return self._damped_newton(start, k1, k2, load, lam, inv_stiff)
+
+    def _workspace(self) -> tuple:
+        """The buffers of :meth:`solve`'s chord iteration and the views it reads, made once
+        per rod: per iteration only the arithmetic is left (on a dozen nodes, making an
+        array or a view costs as much as the operation on it).
+
+        z = (q, W, 1) is the chord step's argument in one buffer: q (``flat``, ``x``) is its
+        head, the products W are written into it in place; the others hold the table of
+        products q_i q_j, the frame rows (|q|², then −R00, −R02, d3x, −d3z, R22, R20 times
+        |q|²), the frame, the two load integrals and ½λ U'."""
+        if getattr(self, "_buffers", None) is None:
+            n = self.n_nodes
+            z = np.empty(16 * n + 1)
+            z[-1] = 1.0
+            flat = z[:4 * n]
+            x = flat.reshape(4, n)
+            table = np.empty((4, 4, n))
+            rows = np.empty((7, n))
+            frame = np.empty((6, n))
+            loads = np.empty((2, n))
+            half = np.empty((3, n))
+            self._buffers = (z, flat, x, z[4 * n:-1].reshape(3, 4, n), x[:, None, :], x[None, :, :],
+                             table, table.reshape(16, n), rows, rows[0], rows[1:], frame,
+                             frame[2:4], frame[3:6], frame[2::-1], loads, loads[0], loads[1],
+                             half, np.empty((3, n)), half[:, None, :])
+        return self._buffers
 
     def _scale(self, lam, inv_stiff, half_lam) -> np.ndarray:
         """(3, N): the factors of (m̂·d3, m̂·d1, m̂·d2) in ½λ U' (kept for a rod of fixed
