@@ -39,6 +39,11 @@ class ShapeJournal:
         self.shapes.append(shape)
         self.inverses.append(inverse)
 
+    def clear(self) -> None:
+        """Forget every entry (once the run is sampled: a long run's journal holds tens of
+        thousands of shapes and the inverse Jacobians they refer to)."""
+        self.times, self.shapes, self.inverses = [], [], []
+
     def warm_starts(self, t_hat: np.ndarray):
         """For the times ``t_hat`` (increasing): (covered (M,) bool, guesses (C, ...) by cubic
         interpolation of the kept shapes around each covered time, inverse table (U, n, n)

@@ -304,6 +304,7 @@ def simulate_rod3d(ell: float, t_end: float, *, n_nodes: int = 12,
                        initial_value=x0, on_failure=on_failure)
     t_hat = np.linspace(0.0, result.t[-1], int(samples_per_unit * result.t[-1]) + 1)
     tip, frames, kappa, twist = sample_run(result, rod, ell, t_hat, journal)
+    journal.clear()
     t = t_hat * tau_r
     analysis = analyse_time_series(t, tip[:, 0], cycles=cycles, tip=(tip[:, 0], tip[:, 2]))
     return Rod3DRun(result=result, rod=rod, t=t, tip=tip, frames=frames, kappa=kappa,

@@ -210,6 +210,7 @@ def simulate_planar_rod(ell_over_ell_c: float, t_end: float, *, n_nodes: int = 2
     shapes = np.empty_like(kappa)
     shapes[covered] = rod.solve_batch(kappa[covered], guesses)
     shapes[~covered] = rod.solve_batch(kappa[~covered])
+    journal.clear()
     theta = shapes[:, -1]
     tip_x = np.sin(shapes) @ rod.weights                     # x/ℓ of the tip, as tip_position
     ell = ell_over_ell_c * P.critical_length(physical.get("E", P.YOUNG.default),
