@@ -59,7 +59,7 @@ def fig2_2_plot(data):
         method="explicit scheme (2.31) on a material grid (uniform half + geometric refinement at the tip), "
                "h = 0.05 h (quick) / 0.01 h; second routes: closed forms (2.36) and (2.46) for (a), (b) (dotted), "
                "and ℓv(t) from the length equation (2.29) integrated by DOP853 (grey dashed) for all panels; "
-               "largest differences are recorded in the data")
+               "largest differences are recorded in the data", cost=2.5)
 def fig2_2(quick: bool) -> dict:
     return json_ready({panel: _example_field(ex, 60.0, quick) for panel, ex in zip("abcd", (1, 2, 3, 4))})
 

@@ -82,7 +82,7 @@ def orbits_pendulum_plot(data):
         "non-trivial Floquet multiplier along the branch.", orbits_pendulum_plot,
         method="orthogonal collocation (degree 4, Gauss points) with pseudo-arclength continuation from the "
                "Hopf point; multipliers from the collocated monodromy operator; second route: DP5 time "
-               "stepper from θ = 0.2", chapter=3, cost=6.0)
+               "stepper from θ = 0.2", chapter=3, cost=3.5)
 def orbits_pendulum(quick: bool) -> dict:
     model, hopf, nf, branch, top = _branch(quick)
     if not branch.orbits:
@@ -176,6 +176,6 @@ def orbits_rod_plot(data):
         "(≈ 88 min at 0.91 ℓc, as in the thesis); the square is the time stepper's limit cycle.",
         orbits_rod_plot,
         method="time-stepper run → collocation (degree 4) → pseudo-arclength continuation; the one "
-               "combination of nodal curvatures the shape ignores is pinned by an integral condition", chapter=3, cost=10.0)
+               "combination of nodal curvatures the shape ignores is pinned by an integral condition", chapter=3, cost=5.5)
 def orbits_rod_flutter(quick: bool) -> dict:
     return _rod_branch(quick)

@@ -45,7 +45,7 @@ def fig3_1c_plot(data):
                                                if r['verdict'] == "limit_cycle" else "")
             for r in d["runs"]) + " (the thesis' y* ≃ 0.993 lies between the last two).", fig3_1c_plot,
         method="DP5 DDE stepper on (3.6) as (θ, θ̇) with history (0.01, 0); second route: the "
-               "memory form (3.5) of models.pendulum.model (memory 0 ⇔ θ̇(0) = 0)", cost=3.0)
+               "memory form (3.5) of models.pendulum.model (memory 0 ⇔ θ̇(0) = 0)", cost=2.0)
 def fig3_1c(quick: bool) -> dict:
     from continuation.dde import solve_dde
     from continuation.dde.limit_cycle import analyse_time_series
@@ -182,7 +182,7 @@ def _run_summary(run, last_hours):
         "start keeps a pendular orbit only by symmetry; the orbit measured from an elliptic/"
         "circular start is circular (stable).", fig3_5_plot,
         method="quaternion Chebyshev collocation of (3.20a) + DP5 DDE stepper with the memory "
-               "kernels as ODEs (B.58)-(B.59); orbit = principal-axis ratio of the tip projection", cost=10.0)
+               "kernels as ODEs (B.58)-(B.59); orbit = principal-axis ratio of the tip projection", cost=8.5)
 def fig3_5(quick: bool) -> dict:
     from models.rods.simulate3d import simulate_rod3d
     n, hours = (8, 40) if quick else (12, 200)
@@ -217,7 +217,7 @@ def fig3_8_plot(data):
         "on over the settled clockwise flutter: concordant rotation gives an epitrochoid-like, "
         "discordant a hypotrochoid-like pattern; |tip| beats at |1/T_f ∓ 1/τe|.", fig3_8_plot,
         method="3D rod stepper continued from a settled α = 0 run; signed spectrum of "
-               "z = x1 + i x3 (sign of the flutter and endogenous peaks) and windowed period of |z|", cost=6.0)
+               "z = x1 + i x3 (sign of the flutter and endogenous peaks) and windowed period of |z|", cost=2.0)
 def fig3_8(quick: bool) -> dict:
     from models.rods.simulate3d import simulate_rod3d, trochoid_signature
     n, base_h, run_h = (10, 30, 6) if quick else (12, 30, 12)
@@ -280,7 +280,7 @@ def fig3_9_plot(data):
         method="material-point Chebyshev grid on S ∈ [0, ℓ0], shape in unit quaternions (no "
                "chart singularity: the tip tangent passes the horizontal after ~22 h), stretch "
                "from the growth motion (B.55)-(B.57), lignification (3.16e), statoliths (3.16f) "
-               "as ODE states; windowed_dominant_period of the tip's e1 coordinate", cost=10.0)
+               "as ODE states; windowed_dominant_period of the tip's e1 coordinate", cost=9.0)
 def fig3_9(quick: bool) -> dict:
     from models.rods.shoot import simulate_shoot
     hours, n, window = (3, 8, 1.5) if quick else (40, 12, 3.0)
