@@ -197,28 +197,31 @@ def profile_extrema(mesh: Mesh, profile: np.ndarray) -> tuple[np.ndarray, np.nda
     values = mesh.evaluate(profile, fine)
     diff = reference_basis(m)[4]
     closed = np.vstack([profile, profile[:1]])
-    lows, highs = [], []
-    for a in range(profile.shape[1]):
-        found = []
-        for start in (int(np.argmin(values[:, a])), int(np.argmax(values[:, a]))):
-            s = fine[start]
-            for _ in range(8):
-                _, columns, vals, ders = mesh.basis(np.array([s]))
-                h = mesh.widths[columns[0, 0] // m]
-                second = vals @ diff @ diff / h ** 2
-                d1 = float(ders[0] @ closed[columns[0], a])
-                d2 = float(second[0] @ closed[columns[0], a])
-                if d2 == 0:
-                    break
-                step = max(-h, min(h, -d1 / d2))
-                s = (s + step) % 1.0
-                if abs(step) < 1e-15:
-                    break
-            found.append(float(mesh.evaluate(profile, s)[0, a]))
-        # Newton may only improve on the samples
-        lows.append(min(found[0], values[:, a].min()))
-        highs.append(max(found[1], values[:, a].max()))
-    return np.array(lows), np.array(highs)
+    n = profile.shape[1]
+    # Newton from the sampled min and max of every component, all 2n side by side: point
+    # 2a is component a's minimum, 2a + 1 its maximum; each stops on its own criterion
+    component = np.repeat(np.arange(n), 2)
+    s = fine[np.stack([values.argmin(axis=0), values.argmax(axis=0)], axis=1).ravel()]
+    active = np.ones(2 * n, bool)
+    for _ in range(8):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        _, columns, vals, ders = mesh.basis(s[idx])
+        h = mesh.widths[columns[:, 0] // m]
+        second = vals @ diff @ diff / h[:, None] ** 2
+        coeffs = closed[columns, component[idx][:, None]]            # (k, m + 1)
+        d1 = np.sum(ders * coeffs, axis=1)
+        d2 = np.sum(second * coeffs, axis=1)
+        flat = d2 == 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.clip(-d1 / np.where(flat, 1.0, d2), -h, h)
+        moving = ~flat
+        s[idx[moving]] = (s[idx[moving]] + step[moving]) % 1.0
+        active[idx[flat | (np.abs(step) < 1e-15)]] = False
+    found = mesh.evaluate(profile, s)[np.arange(2 * n), component].reshape(n, 2)
+    # Newton may only improve on the samples
+    return np.minimum(found[:, 0], values.min(axis=0)), np.maximum(found[:, 1], values.max(axis=0))
 
 
 # ---------------------------------------------------------------------------------------
