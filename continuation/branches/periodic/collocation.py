@@ -293,12 +293,32 @@ class Linearisation:
     def profile_nonzeros(self, periodic: bool = True):
         """:meth:`profile_entries` without the entries that are exactly zero.
 
-        The blocks T A_j are stored whole, and the Jacobians of a discretised model are
-        mostly zeros (the planar rod's ∂f/∂x(t) is two diagonals of its 2N × 2N): kept as
-        entries they are fill for the sparse LU, which then factors a few times the
-        nonzeros it needs (measured: 4.9× the entries, 2.7× the time of the flutter
-        branch's factorisations)."""
-        rows, cols, vals = self.profile_entries(periodic)
+        :meth:`profile_entries` stores the blocks T A_j whole, and the Jacobians of a
+        discretised model are mostly zeros (the planar rod's ∂f/∂x(t) is two diagonals of
+        its 2N × 2N): kept as entries they are fill for the sparse LU, which then factors a
+        few times the nonzeros it needs (measured: 4.9× the entries, 2.7× the time of the
+        flutter branch's factorisations).  Here each lag's block is built on the pairs
+        (a, b) where A_j is nonzero at some point only, and exact zeros are dropped."""
+        mesh, T = self.mesh, self.period
+        n = self.residual.shape[1]
+        M = self.residual.shape[0]
+        Nm = mesh.n_nodes
+        m1 = mesh.degree + 1
+        nodes = self.columns + (0 if periodic else self.wraps[:, :, None] * Nm)
+        if periodic:
+            nodes = nodes % Nm
+        rows_i = np.arange(M)
+        r_rows = (rows_i[:, None, None] * n + np.arange(n)[None, None, :]) * np.ones((1, m1, 1), int)
+        r_cols = nodes[0][:, :, None] * n + np.arange(n)[None, None, :]
+        r_vals = np.broadcast_to(self.derivatives[0][:, :, None], (M, m1, n))
+        rows, cols, vals = [r_rows.ravel()], [r_cols.ravel()], [r_vals.ravel()]
+        for j in range(len(self.lags)):
+            a, b = np.nonzero(np.any(self.jacobians[:, j] != 0, axis=0))   # the pairs used
+            block = -T * self.jacobians[:, j][:, a, b][:, None, :] * self.values[j][:, :, None]  # (M, m1, K)
+            rows.append(np.broadcast_to(rows_i[:, None, None] * n + a[None, None, :], block.shape).ravel())
+            cols.append((nodes[j][:, :, None] * n + b[None, None, :]).ravel())
+            vals.append(block.ravel())
+        rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
         keep = vals != 0
         return rows[keep], cols[keep], vals[keep]
 

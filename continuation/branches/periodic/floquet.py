@@ -72,10 +72,10 @@ def monodromy(lin: Linearisation):
     history → nodes 1..N·m of the next period (a dense array) for eigenfunctions."""
     mesh = lin.mesh
     Nm, n = mesh.n_nodes, lin.residual.shape[1]
-    rows, cols, vals = lin.profile_entries(periodic=False)
-    e0 = min(int(cols.min() // n), 0)              # the history the lags reach, zeros or not
-    keep = vals != 0                               # exact zeros would be fill for the LU
-    rows, cols, vals = rows[keep], cols[keep], vals[keep]
+    # the history the lags reach (its nodes, whether A_j is zero there or not), and the
+    # entries without their exact zeros (fill for the LU)
+    e0 = min(int((lin.columns + lin.wraps[:, :, None] * Nm).min()), 0)
+    rows, cols, vals = lin.profile_nonzeros(periodic=False)
     hist = -e0 + 1
     shifted = cols - e0 * n                       # columns indexed from node e0
     width = (hist + Nm) * n
