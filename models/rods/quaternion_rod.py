@@ -312,11 +312,14 @@ class QuaternionRod(QuasiStatic3DRod):
         """[J0⁻¹, −K, −J0⁻¹ q0] of :meth:`solve` for the inverse Jacobian ``lu`` (kept while it
         is the rod's): δ = this @ (q, W, 1)."""
         if self._chord_for is not lu:
-            self._chord_step = np.hstack([lu, -(lu @ _kron_product(self.c0)), -(lu @ self.base.ravel())[:, None]])
+            if self._product_c0 is None:                       # P ⊗ C0: the rod's, made once
+                self._product_c0 = _kron_product(self.c0)
+            self._chord_step = np.hstack([lu, -(lu @ self._product_c0), -(lu @ self.base.ravel())[:, None]])
             self._chord_for = lu
         return self._chord_step
 
     _chord_for = None
+    _product_c0 = None
 
     def _admissible(self, x) -> bool:
         """The only singular point is q = 0; |q| stays ≈ 1 on a converged shape.  (Checked
