@@ -16,14 +16,15 @@ HOUR, MINUTE = 3600.0, 60.0
 def pendulum_36_system(y: float, tau1: float = 1.0, tau2: float = 0.01, beta: float = 0.8):
     """The spring-pendulum (3.6) in first-order form x = (θ, θ̇), time unit τr (delay 1):
     θ̈ = −τ1 θ̇ − [y θ̇² sin θ + β τ2 sin θ(t̂ − 1)]/(1 − y cos θ)."""
+    from continuation.dde.kernel import FloatKernel
     from continuation.equation.delay_system import DelaySystem
 
-    def rhs(t, x, xd):
+    def rhs(t, x, xd):   # on Python floats: the stepper calls it ~70 000 times a run
         theta, omega = x
-        forcing = y * omega * omega * math.sin(theta) + beta * tau2 * math.sin(xd[0, 0])
-        return np.array([omega, -tau1 * omega - forcing / (1.0 - y * math.cos(theta))])
+        forcing = y * omega * omega * math.sin(theta) + beta * tau2 * math.sin(xd[0][0])
+        return (omega, -tau1 * omega - forcing / (1.0 - y * math.cos(theta)))
     return DelaySystem(name="pendulum-3.6", state_names=("theta", "theta_dot"), delays=(1.0,),
-                       rhs=rhs, equilibrium=np.zeros(2))
+                       rhs=FloatKernel(rhs, 2), equilibrium=np.zeros(2))
 
 
 def fig3_1c_plot(data):
