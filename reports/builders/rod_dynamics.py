@@ -10,6 +10,10 @@ import numpy as np
 from reports.registry import figure
 
 HOUR, MINUTE = 3600.0, 60.0
+#: the computation that the rod-pg (τ̄r, τ̄m) = (12, 12) min items share (its critical length
+#: ℓ*, which sets the 3D runs' swirl period; reports.builders.rods_linear.pg_hopf): the build
+#: hands them to one worker, where it runs once
+PG_A_CRITICAL = "rod-pg (12, 12) min critical length"
 
 
 # -- Fig. 3.1c ------------------------------------------------------------------------------
@@ -164,8 +168,8 @@ def fig3_5_plot(data):
 def swirl_period() -> float:
     """The initial swirl period of the 3D runs (s): the computed flutter period 2π/ξ of rod-pg
     (τ̄r = τ̄m = 12 min) at its critical length, not a typed number."""
-    from reports.builders.rods_linear import _pg, flutter_period
-    return flutter_period(_pg("a"))
+    from reports.builders.rods_linear import _pg, flutter_period, pg_hopf
+    return flutter_period(_pg("a"), pg_hopf("a"))
 
 
 def _run_summary(run, last_hours):
@@ -183,7 +187,8 @@ def _run_summary(run, last_hours):
         "start keeps a pendular orbit only by symmetry; the orbit measured from an elliptic/"
         "circular start is circular (stable).", fig3_5_plot,
         method="quaternion Chebyshev collocation of (3.20a) + DP5 DDE stepper with the memory "
-               "kernels as ODEs (B.58)-(B.59); orbit = principal-axis ratio of the tip projection", cost=8.5)
+               "kernels as ODEs (B.58)-(B.59); orbit = principal-axis ratio of the tip projection", cost=8.5,
+        shares=PG_A_CRITICAL)
 def fig3_5(quick: bool) -> dict:
     from models.rods.simulate3d import simulate_rod3d
     n, hours = (8, 40) if quick else (12, 200)
@@ -218,7 +223,8 @@ def fig3_8_plot(data):
         "on over the settled clockwise flutter: concordant rotation gives an epitrochoid-like, "
         "discordant a hypotrochoid-like pattern; |tip| beats at |1/T_f ∓ 1/τe|.", fig3_8_plot,
         method="3D rod stepper continued from a settled α = 0 run; signed spectrum of "
-               "z = x1 + i x3 (sign of the flutter and endogenous peaks) and windowed period of |z|", cost=2.0)
+               "z = x1 + i x3 (sign of the flutter and endogenous peaks) and windowed period of |z|", cost=2.0,
+        shares=PG_A_CRITICAL)
 def fig3_8(quick: bool) -> dict:
     from models.rods.simulate3d import simulate_rod3d, trochoid_signature
     n, base_h, run_h = (10, 30, 6) if quick else (12, 30, 12)

@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from reports.builders.chapter1 import json_ready
+from reports.builders.rod_dynamics import PG_A_CRITICAL
 from reports.registry import Computed, figure, value
 
 HOUR, MINUTE = 3600.0, 60.0
@@ -74,12 +75,26 @@ def hopf_of(model):
     return found[0]
 
 
-def flutter_period(model) -> float:
-    """Period 2π/ξ (seconds) of the flutter pair ±iξ at the model's critical length ℓ*.
+@functools.lru_cache(maxsize=None)
+def pg_hopf(case: str):
+    """:func:`hopf_of` the rod-pg case (``PG_CASES``), once per process."""
+    return hopf_of(_pg(case))
+
+
+@functools.lru_cache(maxsize=1)
+def pg_a_separated_critical() -> float:
+    """ℓ*/ℓc of rod-pg at τg = 20 h from the separated variables (B.54), once per process."""
+    from models.rods.separated import critical_length_separated
+    return critical_length_separated(20 * HOUR)
+
+
+def flutter_period(model, hp=None) -> float:
+    """Period 2π/ξ (seconds) of the flutter pair ±iξ at the model's critical length ℓ*
+    (``hp``: its Hopf point, when already computed).
 
     The linear period at onset: it sets the initial swirl of the 3D simulations (Figs. 3.5, 3.8)
     and is the second route to the limit cycle's period at ℓ = 0.91 ℓc (about 88 min in the thesis)."""
-    hp = hopf_of(model)
+    hp = hopf_of(model) if hp is None else hp
     bound = model.characteristic().bind({"ell_over_ell_c": hp.value})
     return 2 * math.pi / abs(hp.omega) * bound.time_unit()
 
@@ -639,16 +654,16 @@ def _register_pg_value(case: str):
         from models.rods import pg
         model = _pg(case)
         if case == "a":
-            from models.rods.separated import critical_length_separated
-            second = critical_length_separated(20 * HOUR)
+            second = pg_a_separated_critical()
             method = "separated variables: τg*(ℓ) of (B.54) = 20 h solved for ℓ by Brent's method"
         else:
             second, method = _shooting_confirmed_critical(model, pg.coefficients)
-        return Computed(hopf_of(model).value, _ENGINE, second, method)
+        return Computed(pg_hopf(case).value, _ENGINE, second, method)
 
     value(f"ell_star_pg_{case}", f"rod-pg critical length ℓ*/ℓc, τ̄r = {tau_rp} min, τ̄m = {tau_mp} min",
           PG_PUBLISHED[case], "", f"Fig. 3.6{case}",
-          headline=f"ℓ*/ℓc, rod-pg, (τ̄r, τ̄m) = ({tau_rp}, {tau_mp}) min", figure=f"fig3_6{case}")(compute)
+          headline=f"ℓ*/ℓc, rod-pg, (τ̄r, τ̄m) = ({tau_rp}, {tau_mp}) min", figure=f"fig3_6{case}",
+          shares=PG_A_CRITICAL if case == "a" else "")(compute)
     return compute
 
 
@@ -656,12 +671,12 @@ ell_star_pg_a, ell_star_pg_b, ell_star_pg_c, ell_star_pg_d = (_register_pg_value
 
 
 @value("ell_star_pg_cm", "rod-pg critical length ℓ* (τ̄r = τ̄m = 12 min, τg = 20 h)", "6.56", "cm",
-       "Fig. 3.5 caption", scale=0.01, headline="ℓ*, rod-pg (12, 12) min", figure="fig3_7c")
+       "Fig. 3.5 caption", scale=0.01, headline="ℓ*, rod-pg (12, 12) min", figure="fig3_7c",
+       shares=PG_A_CRITICAL)
 def ell_star_pg_cm(quick: bool) -> Computed:
-    from models.rods.separated import critical_length_separated
     model = _pg("a")
-    return Computed(hopf_of(model).value * model.ell_c, _ENGINE + " × ℓc (3.36)",
-                    critical_length_separated(20 * HOUR) * model.ell_c, "(B.54) solved for ℓ, × ℓc")
+    return Computed(pg_hopf("a").value * model.ell_c, _ENGINE + " × ℓc (3.36)",
+                    pg_a_separated_critical() * model.ell_c, "(B.54) solved for ℓ, × ℓc")
 
 
 @value("flutter_period", "rod-gravi flutter period: limit cycle of the planar rod at ℓ = 0.91 ℓc", "88", "min",
