@@ -69,6 +69,8 @@ class QuasiStaticPlanarRod:
         self.b = self.y * self.c0 @ c1 @ np.diag(1.0 - self.nodes)
         self.tol, self.max_iter = tol, max_iter
         self.eye = np.eye(n_nodes)
+        from scipy.linalg.lapack import dgesv   # imported with the first rod, not with the module
+        self._gesv = dgesv
         self.newton_iterations = 0
         self.solves = 0
 
@@ -92,12 +94,62 @@ class QuasiStaticPlanarRod:
             self.newton_iterations += 1
             residual = theta - base - self.b @ np.sin(theta)
             jac = self.eye - self.b * np.cos(theta)[None, :]
-            delta = np.linalg.solve(jac, residual)
+            # LAPACK's gesv directly: the stepper calls this tens of thousands of times a run
+            # on a dozen unknowns, where numpy.linalg.solve's checks cost twice the solve
+            _, _, delta, info = self._gesv(jac, residual)
+            if info != 0:
+                raise NumericalFailure(f"quasi-static rod: singular Newton matrix (LAPACK info {info}); "
+                                       "the shape is at a buckling point")
             theta -= delta
-            if np.max(np.abs(delta)) < self.tol:
+            if np.abs(delta).max() < self.tol:
                 return theta
         raise NumericalFailure(f"quasi-static rod: Newton did not converge in {self.max_iter} "
                                "iterations; raise max_iter or lower max_step")
+
+    def solve_batch(self, kappa: np.ndarray, guesses: np.ndarray | None = None) -> np.ndarray:
+        """θ (M, n_nodes) solving (*) for M curvature profiles κ (M, n_nodes) at once: the
+        Newton iteration of :meth:`solve` on all of them side by side (stacked N×N solves),
+        each stopped by its own step size (the tolerance of :meth:`solve`).
+
+        Without ``guesses`` each starts from its linearised shape (I − B)⁻¹ C0 κ.  Below the
+        critical length (y < y_c ≈ 7.84) (*) has one solution for every κ: the kernel of
+        the double integral is positive and |sin a − sin b| ≤ |a − b|, so two solutions
+        differ by e ≤ y K e pointwise, and y K has spectral radius y/y_c < 1.  So Newton
+        from any start that converges finds the shape a warm-started :meth:`solve` finds.
+        A profile whose iteration does not converge (or leaves the finite numbers) is
+        handed to :meth:`solve`, which raises NumericalFailure if it fails too.
+        """
+        kappa = np.asarray(kappa, float)
+        if kappa.ndim != 2 or kappa.shape[1] != self.n_nodes:
+            raise ValueError(f"kappa must be (M, {self.n_nodes}); got {kappa.shape}")
+        base = kappa @ self.c0.T
+        if guesses is None:
+            if getattr(self, "_linear", None) is None:
+                self._linear = np.linalg.inv(self.eye - self.b)
+            theta = base @ self._linear.T
+        else:
+            theta = np.array(guesses, dtype=float).reshape(kappa.shape)
+        start = theta.copy()
+        active = np.arange(len(kappa))
+        done = np.zeros(len(kappa), bool)
+        b_t = self.b.T
+        for _ in range(self.max_iter):
+            if active.size == 0:
+                break
+            self.newton_iterations += active.size
+            th = theta[active]
+            residual = th - base[active] - np.sin(th) @ b_t
+            jac = self.eye - self.b[None, :, :] * np.cos(th)[:, None, :]
+            delta = np.linalg.solve(jac, residual[:, :, None])[:, :, 0]
+            theta[active] = th - delta
+            size = np.abs(delta).max(axis=1)
+            ok = size < self.tol
+            done[active[ok]] = True
+            active = active[~ok & (size <= 1e3)]          # NaN or runaway: solved alone below
+        self.solves += int(done.sum())
+        for i in np.flatnonzero(~done):
+            theta[i] = self.solve(kappa[i], start[i] if np.all(np.isfinite(start[i])) else None)
+        return theta
 
     def tip_position(self, theta: np.ndarray) -> tuple[float, float]:
         """(x, z)/ℓ of the tip: ∫_0^1 (sin θ, cos θ) dŝ (Clenshaw–Curtis weights)."""

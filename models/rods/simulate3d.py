@@ -31,6 +31,7 @@ from continuation.dde.limit_cycle import LimitCycleAnalysis, analyse_time_series
 from continuation.validation import check_real
 from models.rods import parameters as P
 from models.rods.quasistatic3d import NU, QuasiStatic3DRod
+from models.rods.journal import ShapeJournal
 from models.rods.quaternion_rod import ShapePredictor, shape_solver
 
 MINUTE, HOUR = 60.0, 3600.0
@@ -44,8 +45,8 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
                  tau_e: float = 20 * MINUTE, endogenous_sense: int = 1,
                  r: float = P.RADIUS.default, E: float = P.YOUNG.default,
                  rho: float = P.DENSITY.default, g: float = P.GRAVITY.default,
-                 torsion_ratio: float = 1.0 / (1.0 + NU), representation: str = "quaternion"
-                 ) -> tuple[DelaySystem, QuasiStatic3DRod]:
+                 torsion_ratio: float = 1.0 / (1.0 + NU), representation: str = "quaternion",
+                 journal: "ShapeJournal | None" = None) -> tuple[DelaySystem, QuasiStatic3DRod]:
     """The 3D rod (3.20) as a DelaySystem (time unit τr) and its shape solver.
 
     Parameters (SI; defaults: the thesis' Table 3.1 with τg = 20 h, α = 0)
@@ -60,6 +61,8 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
     torsion_ratio : GJ/(EI) (default 1/(1+ν) = 2/3; ``math.inf`` for no twist)
     representation : "quaternion" (default) or "euler" — unknowns of the shape solver
         (:func:`models.rods.quaternion_rod.shape_solver`)
+    journal : ShapeJournal, optional — records every shape the right-hand side solves, by
+        the time of the curvature it belongs to (the warm starts of :func:`sample_run`)
     """
     P.ELL.validate(ell)
     for par, value in ((P.TAU_G, tau_g), (P.TAU_R, tau_r), (P.TAU_M, tau_m), (P.BETA, beta),
@@ -95,20 +98,31 @@ def rod3d_system(ell: float, *, n_nodes: int = 12, tau_g: float = P.TAU_G.defaul
     def shape(j, t, kappa):
         frames = rod.solve(kappa[:n], kappa[n:2 * n], predictors[j].guess(t))
         predictors[j].add(t, frames)
+        if journal is not None:
+            journal.record(t - delays[j], frames, rod.inverse_jacobian)
         return frames
+
+    # one delay: the graviceptive and proprioceptive signals of one shape, read in one pass
+    sensed = getattr(rod, "sensed", None) if not index_p else None
 
     def rhs(t, x, x_delayed):
         wg1, wg2, wp1, wp2 = x[2 * n:3 * n], x[3 * n:4 * n], x[4 * n:5 * n], x[5 * n:]
         out = np.empty(6 * n)
-        frames = shape(0, t, x_delayed[0])
-        d1, d2, _ = rod.directors(frames)
-        out[2 * n:3 * n] = rate_g * (d2[:, 1] - wg1)
-        out[3 * n:4 * n] = rate_g * (d1[:, 1] - wg2)
+        xd = x_delayed[0]
+        frames = shape(0, t, xd)
+        if sensed is not None:
+            d2_up, d1_up, u1, u2 = sensed(frames, xd[:n], xd[n:2 * n])
+        else:
+            d1, d2, _ = rod.directors(frames)
+            d2_up, d1_up = d2[:, 1], d1[:, 1]
+        out[2 * n:3 * n] = rate_g * (d2_up - wg1)
+        out[3 * n:4 * n] = rate_g * (d1_up - wg2)
         if proprio:
-            xp = x_delayed[index_p]
-            if index_p:
-                frames = shape(index_p, t, xp)
-            u1, u2, _ = rod.curvatures(frames, xp[:n], xp[n:2 * n])
+            if sensed is None:
+                xp = x_delayed[index_p]
+                if index_p:
+                    frames = shape(index_p, t, xp)
+                u1, u2, _ = rod.curvatures(frames, xp[:n], xp[n:2 * n])
             out[4 * n:5 * n] = rate_p * (u1 - wp1)
             out[5 * n:] = rate_p * (u2 - wp2)
         else:
@@ -188,23 +202,36 @@ def last_period_shapes(run, period: float, count: int = 8) -> list[np.ndarray]:
     return [np.vstack([np.zeros(3), run.shape(int(i))]) for i in idx]
 
 
-def sample_run(result: DDEResult, rod: QuasiStatic3DRod, ell: float, t_hat: np.ndarray):
-    """Shapes, tips and twist ratio at the times ``t_hat`` (units of τr)."""
+def sample_run(result: DDEResult, rod: QuasiStatic3DRod, ell: float, t_hat: np.ndarray,
+               journal: ShapeJournal | None = None):
+    """Shapes, tips and twist ratio at the times ``t_hat`` (units of τr).
+
+    With the run's ``journal``, the shapes at the times it covers are solved side by side
+    (:meth:`QuasiStatic3DRod.solve_batch`, warm-started from it); the others one after
+    the other, each from the extrapolation of the last three (:class:`ShapePredictor`).
+    Either way each shape meets the solver's tolerance."""
     n = rod.n_nodes
     states = result.sample(t_hat)
-    tip = np.empty((len(t_hat), 3))
+    k1, k2 = states[:, :n], states[:, n:2 * n]
     frames = np.empty((len(t_hat),) + rod.base.shape)
+    covered = np.zeros(len(t_hat), bool)
+    if journal is not None:
+        covered, guesses, inverses, which = journal.warm_starts(t_hat)
+        if covered.any():
+            frames[covered] = rod.solve_batch(k1[covered], k2[covered], guesses, inverses, which)
     predictor = ShapePredictor()
-    bend = twist = 0.0
-    for i, x in enumerate(states):
-        guess = rod.solve(x[:n], x[n:2 * n], predictor.guess(t_hat[i]))
-        predictor.add(t_hat[i], guess)
-        frames[i] = guess
-        tip[i] = rod.tip_position(guess) * ell
-        u1, u2, u3 = rod.curvatures(guess, x[:n], x[n:2 * n])
-        bend = max(bend, float(np.max(np.hypot(u1, u2))))
-        twist = max(twist, float(np.max(np.abs(u3))))
-    kappa = np.stack([states[:, :n], states[:, n:2 * n]], axis=1)
+    for i in np.flatnonzero(~covered):
+        if i > 0 and covered[i - 1]:   # after solved ones: extrapolate from them
+            for k in range(max(0, i - 3), i):
+                if covered[k]:
+                    predictor.add(t_hat[k], frames[k])
+        frames[i] = rod.solve(k1[i], k2[i], predictor.guess(t_hat[i]))
+        predictor.add(t_hat[i], frames[i])
+    tip = rod.tip_position(frames) * ell
+    u1, u2, u3 = rod.curvatures(frames, k1, k2)
+    bend = float(np.max(np.hypot(u1, u2))) if len(t_hat) else 0.0
+    twist = float(np.max(np.abs(u3))) if len(t_hat) else 0.0
+    kappa = np.stack([k1, k2], axis=1)
     return tip, frames, kappa, (twist / bend if bend > 0 else 0.0)
 
 
@@ -259,7 +286,8 @@ def simulate_rod3d(ell: float, t_end: float, *, n_nodes: int = 12,
         and ``swirl_period`` are then ignored
     physical : keyword arguments of :func:`rod3d_system`
     """
-    system, rod = rod3d_system(ell, n_nodes=n_nodes, **physical)
+    journal = ShapeJournal()
+    system, rod = rod3d_system(ell, n_nodes=n_nodes, journal=journal, **physical)
     tau_r = system.time_unit
     swirl = None if swirl_period is None else swirl_period / tau_r
     if previous is None:
@@ -275,7 +303,8 @@ def simulate_rod3d(ell: float, t_end: float, *, n_nodes: int = 12,
     result = solve_dde(system, history, (0.0, t_end / tau_r), rtol=rtol, atol=atol,
                        initial_value=x0, on_failure=on_failure)
     t_hat = np.linspace(0.0, result.t[-1], int(samples_per_unit * result.t[-1]) + 1)
-    tip, frames, kappa, twist = sample_run(result, rod, ell, t_hat)
+    tip, frames, kappa, twist = sample_run(result, rod, ell, t_hat, journal)
+    journal.clear()
     t = t_hat * tau_r
     analysis = analyse_time_series(t, tip[:, 0], cycles=cycles, tip=(tip[:, 0], tip[:, 2]))
     return Rod3DRun(result=result, rod=rod, t=t, tip=tip, frames=frames, kappa=kappa,

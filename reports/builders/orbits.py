@@ -82,7 +82,7 @@ def orbits_pendulum_plot(data):
         "non-trivial Floquet multiplier along the branch.", orbits_pendulum_plot,
         method="orthogonal collocation (degree 4, Gauss points) with pseudo-arclength continuation from the "
                "Hopf point; multipliers from the collocated monodromy operator; second route: DP5 time "
-               "stepper from θ = 0.2", chapter=3, cost=6.0)
+               "stepper from θ = 0.2", chapter=3, cost=3.5)
 def orbits_pendulum(quick: bool) -> dict:
     model, hopf, nf, branch, top = _branch(quick)
     if not branch.orbits:
@@ -133,10 +133,8 @@ def _rod_branch(quick: bool) -> dict:
                                direction=-1, bounds=(0.85, start))
     rows = []
     for o in branch.orbits:
-        tip, theta = [], None
-        for x in o(np.linspace(0.0, o.period, 400)):   # each shape warm-starts the next one's Newton
-            theta = rod.solve(x[:nodes], theta)
-            tip.append(float(theta[-1]))
+        # the shapes along the orbit side by side (one shape for each κ below ℓc)
+        tip = rod.solve_batch(o(np.linspace(0.0, o.period, 400))[:, :nodes])[:, -1]
         mu = np.array(o.multipliers)
         others = np.delete(mu, int(np.argmin(np.abs(mu - 1))))
         rows.append({"ell_over_ell_c": o.value, "period_min": o.period * unit / 60.0,
@@ -178,6 +176,6 @@ def orbits_rod_plot(data):
         "(≈ 88 min at 0.91 ℓc, as in the thesis); the square is the time stepper's limit cycle.",
         orbits_rod_plot,
         method="time-stepper run → collocation (degree 4) → pseudo-arclength continuation; the one "
-               "combination of nodal curvatures the shape ignores is pinned by an integral condition", chapter=3, cost=10.0)
+               "combination of nodal curvatures the shape ignores is pinned by an integral condition", chapter=3, cost=5.5)
 def orbits_rod_flutter(quick: bool) -> dict:
     return _rod_branch(quick)

@@ -10,20 +10,25 @@ import numpy as np
 from reports.registry import figure
 
 HOUR, MINUTE = 3600.0, 60.0
+#: the computation that the rod-pg (τ̄r, τ̄m) = (12, 12) min items share (its critical length
+#: ℓ*, which sets the 3D runs' swirl period; reports.builders.rods_linear.pg_hopf): the build
+#: hands them to one worker, where it runs once
+PG_A_CRITICAL = "rod-pg (12, 12) min critical length"
 
 
 # -- Fig. 3.1c ------------------------------------------------------------------------------
 def pendulum_36_system(y: float, tau1: float = 1.0, tau2: float = 0.01, beta: float = 0.8):
     """The spring-pendulum (3.6) in first-order form x = (θ, θ̇), time unit τr (delay 1):
     θ̈ = −τ1 θ̇ − [y θ̇² sin θ + β τ2 sin θ(t̂ − 1)]/(1 − y cos θ)."""
+    from continuation.dde.kernel import FloatKernel
     from continuation.equation.delay_system import DelaySystem
 
-    def rhs(t, x, xd):
+    def rhs(t, x, xd):   # on Python floats: the stepper calls it ~70 000 times a run
         theta, omega = x
-        forcing = y * omega * omega * math.sin(theta) + beta * tau2 * math.sin(xd[0, 0])
-        return np.array([omega, -tau1 * omega - forcing / (1.0 - y * math.cos(theta))])
+        forcing = y * omega * omega * math.sin(theta) + beta * tau2 * math.sin(xd[0][0])
+        return (omega, -tau1 * omega - forcing / (1.0 - y * math.cos(theta)))
     return DelaySystem(name="pendulum-3.6", state_names=("theta", "theta_dot"), delays=(1.0,),
-                       rhs=rhs, equilibrium=np.zeros(2))
+                       rhs=FloatKernel(rhs, 2), equilibrium=np.zeros(2))
 
 
 def fig3_1c_plot(data):
@@ -45,7 +50,7 @@ def fig3_1c_plot(data):
                                                if r['verdict'] == "limit_cycle" else "")
             for r in d["runs"]) + " (the thesis' y* ≃ 0.993 lies between the last two).", fig3_1c_plot,
         method="DP5 DDE stepper on (3.6) as (θ, θ̇) with history (0.01, 0); second route: the "
-               "memory form (3.5) of models.pendulum.model (memory 0 ⇔ θ̇(0) = 0)", cost=3.0)
+               "memory form (3.5) of models.pendulum.model (memory 0 ⇔ θ̇(0) = 0)", cost=2.0)
 def fig3_1c(quick: bool) -> dict:
     from continuation.dde import solve_dde
     from continuation.dde.limit_cycle import analyse_time_series
@@ -163,8 +168,8 @@ def fig3_5_plot(data):
 def swirl_period() -> float:
     """The initial swirl period of the 3D runs (s): the computed flutter period 2π/ξ of rod-pg
     (τ̄r = τ̄m = 12 min) at its critical length, not a typed number."""
-    from reports.builders.rods_linear import _pg, flutter_period
-    return flutter_period(_pg("a"))
+    from reports.builders.rods_linear import _pg, flutter_period, pg_hopf
+    return flutter_period(_pg("a"), pg_hopf("a"))
 
 
 def _run_summary(run, last_hours):
@@ -182,7 +187,8 @@ def _run_summary(run, last_hours):
         "start keeps a pendular orbit only by symmetry; the orbit measured from an elliptic/"
         "circular start is circular (stable).", fig3_5_plot,
         method="quaternion Chebyshev collocation of (3.20a) + DP5 DDE stepper with the memory "
-               "kernels as ODEs (B.58)-(B.59); orbit = principal-axis ratio of the tip projection", cost=10.0)
+               "kernels as ODEs (B.58)-(B.59); orbit = principal-axis ratio of the tip projection", cost=8.5,
+        shares=PG_A_CRITICAL)
 def fig3_5(quick: bool) -> dict:
     from models.rods.simulate3d import simulate_rod3d
     n, hours = (8, 40) if quick else (12, 200)
@@ -217,7 +223,8 @@ def fig3_8_plot(data):
         "on over the settled clockwise flutter: concordant rotation gives an epitrochoid-like, "
         "discordant a hypotrochoid-like pattern; |tip| beats at |1/T_f ∓ 1/τe|.", fig3_8_plot,
         method="3D rod stepper continued from a settled α = 0 run; signed spectrum of "
-               "z = x1 + i x3 (sign of the flutter and endogenous peaks) and windowed period of |z|", cost=6.0)
+               "z = x1 + i x3 (sign of the flutter and endogenous peaks) and windowed period of |z|", cost=2.0,
+        shares=PG_A_CRITICAL)
 def fig3_8(quick: bool) -> dict:
     from models.rods.simulate3d import simulate_rod3d, trochoid_signature
     n, base_h, run_h = (10, 30, 6) if quick else (12, 30, 12)
@@ -280,7 +287,7 @@ def fig3_9_plot(data):
         method="material-point Chebyshev grid on S ∈ [0, ℓ0], shape in unit quaternions (no "
                "chart singularity: the tip tangent passes the horizontal after ~22 h), stretch "
                "from the growth motion (B.55)-(B.57), lignification (3.16e), statoliths (3.16f) "
-               "as ODE states; windowed_dominant_period of the tip's e1 coordinate", cost=10.0)
+               "as ODE states; windowed_dominant_period of the tip's e1 coordinate", cost=9.0)
 def fig3_9(quick: bool) -> dict:
     from models.rods.shoot import simulate_shoot
     hours, n, window = (3, 8, 1.5) if quick else (40, 12, 3.0)

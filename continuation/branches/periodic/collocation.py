@@ -22,7 +22,9 @@ The derivatives ∂f/∂x(t − τ_j) at the collocation points come from centra
 system has them, from its ``state_jacobians(t, x, x_delayed)`` -> (k + 1, n, n) (a model whose
 right-hand side solves an equation, such as the quasi-static rods, differentiates it exactly
 for the cost of one of its 4kn + 1 difference quotients); they enter only the Newton matrix and
-the monodromy operator, not the residual that decides convergence.
+the monodromy operator, not the residual that decides convergence.  A system with
+``evaluate_many(t, x, x_delayed, jacobians)`` -> (f (M, n), ∂f (M, k + 1, n, n) or None) is
+evaluated at all M collocation points in one call (x (M, n), x_delayed (M, k, n)).
 Autonomous systems only (``rhs`` must not depend on t).
 """
 from __future__ import annotations
@@ -195,28 +197,31 @@ def profile_extrema(mesh: Mesh, profile: np.ndarray) -> tuple[np.ndarray, np.nda
     values = mesh.evaluate(profile, fine)
     diff = reference_basis(m)[4]
     closed = np.vstack([profile, profile[:1]])
-    lows, highs = [], []
-    for a in range(profile.shape[1]):
-        found = []
-        for start in (int(np.argmin(values[:, a])), int(np.argmax(values[:, a]))):
-            s = fine[start]
-            for _ in range(8):
-                _, columns, vals, ders = mesh.basis(np.array([s]))
-                h = mesh.widths[columns[0, 0] // m]
-                second = vals @ diff @ diff / h ** 2
-                d1 = float(ders[0] @ closed[columns[0], a])
-                d2 = float(second[0] @ closed[columns[0], a])
-                if d2 == 0:
-                    break
-                step = max(-h, min(h, -d1 / d2))
-                s = (s + step) % 1.0
-                if abs(step) < 1e-15:
-                    break
-            found.append(float(mesh.evaluate(profile, s)[0, a]))
-        # Newton may only improve on the samples
-        lows.append(min(found[0], values[:, a].min()))
-        highs.append(max(found[1], values[:, a].max()))
-    return np.array(lows), np.array(highs)
+    n = profile.shape[1]
+    # Newton from the sampled min and max of every component, all 2n side by side: point
+    # 2a is component a's minimum, 2a + 1 its maximum; each stops on its own criterion
+    component = np.repeat(np.arange(n), 2)
+    s = fine[np.stack([values.argmin(axis=0), values.argmax(axis=0)], axis=1).ravel()]
+    active = np.ones(2 * n, bool)
+    for _ in range(8):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        _, columns, vals, ders = mesh.basis(s[idx])
+        h = mesh.widths[columns[:, 0] // m]
+        second = vals @ diff @ diff / h[:, None] ** 2
+        coeffs = closed[columns, component[idx][:, None]]            # (k, m + 1)
+        d1 = np.sum(ders * coeffs, axis=1)
+        d2 = np.sum(second * coeffs, axis=1)
+        flat = d2 == 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.clip(-d1 / np.where(flat, 1.0, d2), -h, h)
+        moving = ~flat
+        s[idx[moving]] = (s[idx[moving]] + step[moving]) % 1.0
+        active[idx[flat | (np.abs(step) < 1e-15)]] = False
+    found = mesh.evaluate(profile, s)[np.arange(2 * n), component].reshape(n, 2)
+    # Newton may only improve on the samples
+    return np.minimum(found[:, 0], values.min(axis=0)), np.maximum(found[:, 1], values.max(axis=0))
 
 
 # ---------------------------------------------------------------------------------------
@@ -285,6 +290,38 @@ class Linearisation:
             vals.append(block.ravel())
         return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
 
+    def profile_nonzeros(self, periodic: bool = True):
+        """:meth:`profile_entries` without the entries that are exactly zero.
+
+        :meth:`profile_entries` stores the blocks T A_j whole, and the Jacobians of a
+        discretised model are mostly zeros (the planar rod's ∂f/∂x(t) is two diagonals of
+        its 2N × 2N): kept as entries they are fill for the sparse LU, which then factors a
+        few times the nonzeros it needs (measured: 4.9× the entries, 2.7× the time of the
+        flutter branch's factorisations).  Here each lag's block is built on the pairs
+        (a, b) where A_j is nonzero at some point only, and exact zeros are dropped."""
+        mesh, T = self.mesh, self.period
+        n = self.residual.shape[1]
+        M = self.residual.shape[0]
+        Nm = mesh.n_nodes
+        m1 = mesh.degree + 1
+        nodes = self.columns + (0 if periodic else self.wraps[:, :, None] * Nm)
+        if periodic:
+            nodes = nodes % Nm
+        rows_i = np.arange(M)
+        r_rows = (rows_i[:, None, None] * n + np.arange(n)[None, None, :]) * np.ones((1, m1, 1), int)
+        r_cols = nodes[0][:, :, None] * n + np.arange(n)[None, None, :]
+        r_vals = np.broadcast_to(self.derivatives[0][:, :, None], (M, m1, n))
+        rows, cols, vals = [r_rows.ravel()], [r_cols.ravel()], [r_vals.ravel()]
+        for j in range(len(self.lags)):
+            a, b = np.nonzero(np.any(self.jacobians[:, j] != 0, axis=0))   # the pairs used
+            block = -T * self.jacobians[:, j][:, a, b][:, None, :] * self.values[j][:, :, None]  # (M, m1, K)
+            rows.append(np.broadcast_to(rows_i[:, None, None] * n + a[None, None, :], block.shape).ravel())
+            cols.append((nodes[j][:, :, None] * n + b[None, None, :]).ravel())
+            vals.append(block.ravel())
+        rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+        keep = vals != 0
+        return rows[keep], cols[keep], vals[keep]
+
 
 def linearise(system: DelaySystem, mesh: Mesh, profile: np.ndarray, period: float,
               jacobian: bool = True) -> Linearisation:
@@ -307,9 +344,12 @@ def linearise(system: DelaySystem, mesh: Mesh, profile: np.ndarray, period: floa
     dX = np.einsum("jir,jirn->jin", derivatives, gathered)
     rhs = system.rhs
     exact = getattr(system, "state_jacobians", None)
+    many = getattr(system, "evaluate_many", None)
     F = np.empty((M, n))
     A = np.empty((M, k1, n, n)) if jacobian else None
-    for i in range(M):
+    if many is not None:   # all points in one call (the system solves its M equations side by side)
+        F, A = many(points * period, X[0], np.moveaxis(X[1:], 0, 1), jacobian)
+    for i in range(M if many is None else 0):
         x = X[:, i, :].copy()
         t = points[i] * period
         F[i] = rhs(t, x[0], x[1:])
@@ -414,15 +454,16 @@ def _matrix(lin: Linearisation, phase: PhaseCondition, extra_columns=(), extra_r
     """The bordered Newton matrix [[∂R/∂U, ∂R/∂T, extra columns], [phase row], [extra rows]]."""
     n = lin.residual.shape[1]
     size_u = lin.mesh.n_nodes * n
-    rows, cols, vals = lin.profile_entries(periodic=True)
+    rows, cols, vals = lin.profile_nonzeros(periodic=True)
     n_res = lin.residual.size
     columns = [lin.period_column().ravel()] + [np.asarray(c).ravel() for c in extra_columns]
     dense_rows = np.repeat(np.arange(n_res), 1)
     blocks_r, blocks_c, blocks_v = [rows], [cols], [vals]
     for q, column in enumerate(columns):
-        blocks_r.append(dense_rows)
-        blocks_c.append(np.full(n_res, size_u + q))
-        blocks_v.append(column)
+        nz = np.nonzero(column)[0]
+        blocks_r.append(dense_rows[nz])
+        blocks_c.append(np.full(len(nz), size_u + q))
+        blocks_v.append(column[nz])
     width = size_u + len(columns)
     phase_row = np.concatenate([phase.row, np.zeros(len(columns))])
     bottom = [phase_row] + [np.asarray(r, dtype=float) for r in extra_rows]

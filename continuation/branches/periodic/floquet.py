@@ -72,8 +72,10 @@ def monodromy(lin: Linearisation):
     history → nodes 1..N·m of the next period (a dense array) for eigenfunctions."""
     mesh = lin.mesh
     Nm, n = mesh.n_nodes, lin.residual.shape[1]
-    rows, cols, vals = lin.profile_entries(periodic=False)
-    e0 = min(int(cols.min() // n), 0)
+    # the history the lags reach (its nodes, whether A_j is zero there or not), and the
+    # entries without their exact zeros (fill for the LU)
+    e0 = min(int((lin.columns + lin.wraps[:, :, None] * Nm).min()), 0)
+    rows, cols, vals = lin.profile_nonzeros(periodic=False)
     hist = -e0 + 1
     shifted = cols - e0 * n                       # columns indexed from node e0
     width = (hist + Nm) * n
@@ -84,7 +86,13 @@ def monodromy(lin: Linearisation):
         solver = spla.splu(j_new.tocsc())
     except RuntimeError as exc:
         raise NumericalFailure(f"monodromy: singular collocation block ({exc}); refine the mesh") from None
-    period_map = -solver.solve(j_hist.toarray())   # (Nm·n, hist·n)
+    # (Nm·n, hist·n); the history columns the lags never reach (all zero: e.g. states the
+    # delayed terms do not depend on) map to zero, so only the others are solved for
+    history = j_hist.toarray()
+    reached = np.flatnonzero(np.any(history != 0, axis=0))
+    period_map = np.zeros((Nm * n, hist * n))
+    if reached.size:
+        period_map[:, reached] = -solver.solve(history[:, reached])
     mono = np.zeros((hist * n, hist * n))
     for e in range(e0, 1):
         row = (e - e0) * n
