@@ -384,12 +384,17 @@ class RodProofs:
         if total.contains(0):
             return nan, blurred      # no remainder can make it exclude 0: not worth bounding
         q = reach / rho
+        factor = q ** n / (1 - q)
+        # the largest bound on |D| for which the form can exclude 0: its remainder must stay
+        # below the distance of the polynomial part's box from 0 in Re or in Im
+        gap = (abs(total.real) - total.real.rad()).max(abs(total.imag) - total.imag.rad())
+        limit = gap.upper() / factor.lower()
         value = nan
         for pieces in (0, BOUND_PIECES):
-            bound = self._magnitude_bound(square, pieces)
+            bound = self._magnitude_bound(square, pieces, limit)
             if bound is None:
                 continue
-            remainder = bound * q ** n / (1 - q)
+            remainder = bound * factor
             value = total + acb(arb(0, remainder), arb(0, remainder))
             if not value.contains(0):
                 break
@@ -407,12 +412,13 @@ class RodProofs:
         return bool(a.is_finite() and beta.is_finite() and gamma.is_finite()
                     and not a.contains(0))
 
-    def _magnitude_bound(self, square, pieces: int):
+    def _magnitude_bound(self, square, pieces: int, limit):
         """An arb upper bound on |D| over the box ``square`` (on which D is analytic), or
         None: one enclosure over it (``pieces`` 0), or, by the maximum principle, the largest
         of the enclosures over ``pieces`` boxes along each of its edges (far tighter where
         the enclosure is a product of cancelling Airy factors).  Each enclosure is the
-        Liouville–Green form's or the Airy determinant's, the smaller."""
+        Liouville–Green form's, or the Airy determinant's where that one is above ``limit``
+        (a bound above it is of no use to the caller: None as soon as one box's is)."""
         flint = _flint()
         acb, arb = flint.acb, flint.arb
         if pieces == 0:
@@ -431,12 +437,15 @@ class RodProofs:
         for box in boxes:
             a, b, c = self._ball_coefficients(box)
             best = None
-            for value in (liouville_green.enclosure(b / a, c / a),
-                          ball.reduced_determinant(a, b, c)):
+            for form in (lambda: liouville_green.enclosure(b / a, c / a),
+                         lambda: ball.reduced_determinant(a, b, c)):
+                value = form()
                 if value is not None and value.is_finite():
                     size = abs(value).upper()
                     best = size if best is None else best.min(size)
-            if best is None:
+                    if best < limit:
+                        break
+            if best is None or not best < limit:
                 return None
             worst = worst.max(best)
         return worst

@@ -141,7 +141,7 @@ def test_taylor_form_over_a_box_holds_d_at_its_points(model):
                 a, b, c, *_ = coefficients(w, *fn.args)
                 assert _within(value, reduced_by_ode(b / a, c / a)), (centre, half, w)
                 assert value.contains(_airy_at(facts, w)), (centre, half, w)
-    assert formed >= 6
+    assert formed >= 3
 
 
 @pytest.mark.parametrize("tau_g_h", [20.0, 30.0])
