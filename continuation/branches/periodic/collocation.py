@@ -261,25 +261,29 @@ class Linearisation:
             column -= T * np.einsum("iab,ib->ia", self.jacobians[:, j], self.delayed_slopes[j]) * self.lags[j] / T ** 2
         return column
 
+    def _derivative_entries(self, periodic: bool):
+        """(node columns of every point, the points' row indices, ([rows], [cols], [values])
+        of the derivative term δ_ab L_r'(ξ) at (i, a), (node, a)): what both forms of the
+        profile's entries start from (node columns as in :meth:`profile_entries`)."""
+        mesh = self.mesh
+        M, n = self.residual.shape
+        Nm, m1 = mesh.n_nodes, mesh.degree + 1
+        nodes = self.columns + (0 if periodic else self.wraps[:, :, None] * Nm)
+        if periodic:
+            nodes = nodes % Nm
+        rows_i = np.arange(M)
+        r_rows = (rows_i[:, None, None] * n + np.arange(n)[None, None, :]) * np.ones((1, m1, 1), int)
+        r_cols = nodes[0][:, :, None] * n + np.arange(n)[None, None, :]
+        r_vals = np.broadcast_to(self.derivatives[0][:, :, None], (M, m1, n))
+        return nodes, rows_i, ([r_rows.ravel()], [r_cols.ravel()], [r_vals.ravel()])
+
     def profile_entries(self, periodic: bool = True):
         """COO entries (rows, node columns, values) of ∂(residual)/∂(nodal values).
 
         With ``periodic`` the node columns are reduced modulo N·m; otherwise they are the
         extended indices wraps·N·m + l·m + r (for the monodromy operator)."""
-        mesh, T = self.mesh, self.period
-        n = self.residual.shape[1]
-        M = self.residual.shape[0]
-        Nm = mesh.n_nodes
-        m1 = mesh.degree + 1
-        nodes = self.columns + (0 if periodic else self.wraps[:, :, None] * Nm)
-        if periodic:
-            nodes = nodes % Nm
-        rows_i = np.arange(M)
-        # derivative term: δ_ab L_r'(ξ) at (i, a), (node, a)
-        r_rows = (rows_i[:, None, None] * n + np.arange(n)[None, None, :]) * np.ones((1, m1, 1), int)
-        r_cols = nodes[0][:, :, None] * n + np.arange(n)[None, None, :]
-        r_vals = np.broadcast_to(self.derivatives[0][:, :, None], (M, m1, n))
-        rows, cols, vals = [r_rows.ravel()], [r_cols.ravel()], [r_vals.ravel()]
+        T, n = self.period, self.residual.shape[1]
+        nodes, rows_i, (rows, cols, vals) = self._derivative_entries(periodic)
         # lag terms: −T A_j[i, a, b] L_r(ξ_j) at (i, a), (node_j, b)
         for j in range(len(self.lags)):
             block = -T * self.jacobians[:, j][:, None, :, :] * self.values[j][:, :, None, None]  # (M, m1, a, b)
@@ -299,19 +303,8 @@ class Linearisation:
         few times the nonzeros it needs (measured: 4.9× the entries, 2.7× the time of the
         flutter branch's factorisations).  Here each lag's block is built on the pairs
         (a, b) where A_j is nonzero at some point only, and exact zeros are dropped."""
-        mesh, T = self.mesh, self.period
-        n = self.residual.shape[1]
-        M = self.residual.shape[0]
-        Nm = mesh.n_nodes
-        m1 = mesh.degree + 1
-        nodes = self.columns + (0 if periodic else self.wraps[:, :, None] * Nm)
-        if periodic:
-            nodes = nodes % Nm
-        rows_i = np.arange(M)
-        r_rows = (rows_i[:, None, None] * n + np.arange(n)[None, None, :]) * np.ones((1, m1, 1), int)
-        r_cols = nodes[0][:, :, None] * n + np.arange(n)[None, None, :]
-        r_vals = np.broadcast_to(self.derivatives[0][:, :, None], (M, m1, n))
-        rows, cols, vals = [r_rows.ravel()], [r_cols.ravel()], [r_vals.ravel()]
+        T, n = self.period, self.residual.shape[1]
+        nodes, rows_i, (rows, cols, vals) = self._derivative_entries(periodic)
         for j in range(len(self.lags)):
             a, b = np.nonzero(np.any(self.jacobians[:, j] != 0, axis=0))   # the pairs used
             block = -T * self.jacobians[:, j][:, a, b][:, None, :] * self.values[j][:, :, None]  # (M, m1, K)
