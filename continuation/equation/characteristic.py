@@ -369,7 +369,6 @@ def array_form(fn):
     return lambda z: many(z, *args)
 
 
-
 def _log(value: complex, omega, name: str) -> complex:
     from continuation.errors import NumericalFailure
     if value == 0 or not cmath.isfinite(value):
