@@ -34,14 +34,16 @@ def real_roots(fn, lo: float, hi: float, *, n: int = 200, gap: float = 0.02,
     gap : float
         Grid points closer than ``gap`` to a real singular point of ``fn`` are skipped.
     tol, max_iter : float, int
-        Newton's stopping rule from the secant guess in each sign-change cell.
+        Newton's stopping rule from the secant guess in each sign-change cell (where Newton
+        does not settle in the cell, Brent's method on Re Δ there, to ``tol`` relative).
 
     Raises
     ------
     ValueError
         ``lo >= hi`` or ``n < 2``.
     NumericalFailure
-        Δ is not real on the real axis (complex coefficients): a sign-change scan does not apply.
+        Δ is not real on the real axis (complex coefficients): a sign-change scan does not
+        apply; or a cell's sign change whose root cannot be located (Δ not evaluable there).
     """
     if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
         raise ValueError(f"real interval must have finite lo < hi, got [{lo}, {hi}]")
@@ -59,12 +61,14 @@ def real_roots(fn, lo: float, hi: float, *, n: int = 200, gap: float = 0.02,
         if v0 == v0 and v1 == v1 and v0.real * v1.real < 0 and x1 - x0 < cell:
             guess = x0 - v0.real * (x1 - x0) / (v1.real - v0.real)
             result = newton(fn.f, fn.df, complex(guess), tol=tol, max_iter=max_iter)
-            # a sign change holds a root (Re Δ is continuous in the cell): Newton stalled by
-            # rounding next to it has found it as well as double precision can
-            if result.status in ("converged", "stalled") \
-                    and x0 - 1e-9 <= result.omega.real <= x1 + 1e-9 \
+            if result.converged and x0 - 1e-9 <= result.omega.real <= x1 + 1e-9 \
                     and abs(result.omega.imag) < 1e-9:
                 roots.append(float(result.omega.real))
+            else:
+                # the sign change holds a root (Re Δ is continuous in the cell) that Newton
+                # did not settle on (stalled by rounding, or gone to another root): Brent's
+                # method on Re Δ in the cell finds it
+                roots.append(_bracketed(fn, x0, x1, tol))
     return sorted(roots, reverse=True)
 
 
@@ -84,3 +88,18 @@ def _values(fn, xs: list[float]) -> list[complex]:
         except (NumericalFailure, OverflowError, ZeroDivisionError):
             values.append(complex("nan"))
     return values
+
+
+def _bracketed(fn, x0: float, x1: float, tol: float) -> float:
+    """The zero of Re Δ in [x0, x1], where it changes sign, by Brent's method.
+
+    Raises
+    ------
+    NumericalFailure
+        Where Δ cannot be evaluated inside the cell: the root is there, but not located."""
+    from continuation.roots.brent import brentq
+    try:
+        return brentq(lambda x: fn.f(complex(x)).real, x0, x1, xtol=tol * max(1.0, abs(x0)))
+    except (NumericalFailure, OverflowError, ZeroDivisionError) as exc:
+        raise NumericalFailure(f"{fn.equation.name}: Re Δ changes sign in [{x0:.12g}, {x1:.12g}] "
+                               f"at {fn.values}, but its root there was not located ({exc})") from None

@@ -1,5 +1,7 @@
 """Real roots by sign changes on a real interval (continuation.roots.real_axis)."""
 import cmath
+import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -50,18 +52,43 @@ def test_the_grid_is_sampled_by_the_array_form_with_the_roots_of_the_scalar_rout
         assert scanned == pytest.approx(exact, abs=1e-13)
 
 
-def test_a_newton_run_stalled_by_rounding_in_a_sign_change_cell_still_gives_its_root(monkeypatch):
-    """A sign change of Re Δ in a cell holds a root; Newton's iterate that stopped on rounding
-    (status "stalled") next to it is that root, not "no root"."""
+@pytest.mark.parametrize("status, shift", [("stalled", 0.0), ("stalled", 1e-7),
+                                           ("max_iter", 0.0), ("converged", 0.3)])
+def test_a_sign_change_newton_does_not_settle_on_still_gives_its_root(monkeypatch, status, shift):
+    """A sign change of Re Δ in a cell holds a root: where Newton from the secant guess
+    stalls (by rounding, or with corrections still of 1e-7), runs out of iterations, or
+    converges to a root outside the cell, Brent's method in the cell finds it."""
     calls = {"scalar": 0, "array": 0}
     fn = _lambert_equation(calls).bind()
     plain_newton = real_axis.newton
 
-    def stalled(*args, **kwargs):
+    def unsettled(*args, **kwargs):
         result = plain_newton(*args, **kwargs)
-        return NewtonResult(result.omega, "stalled", result.iterations, result.residual,
-                            result.derivative, 1e-15)
+        return NewtonResult(result.omega + shift, status, result.iterations, result.residual,
+                            result.derivative, 1e-7 if shift else 1e-15)
 
-    monkeypatch.setattr(real_axis, "newton", stalled)
+    monkeypatch.setattr(real_axis, "newton", unsettled)
     found = real_roots(fn, -6.0, 1.0)
-    assert found == pytest.approx(_reference(), abs=1e-13)
+    assert found == pytest.approx(_reference(), abs=1e-12)
+
+
+def test_a_sign_change_whose_root_cannot_be_evaluated_is_a_failure(monkeypatch):
+    """Where Newton does not settle and Δ cannot be evaluated inside the cell, the scan
+    says so (NumericalFailure) rather than leaving the root out."""
+    from continuation.errors import NumericalFailure
+    calls = {"scalar": 0, "array": 0}
+    fn = _lambert_equation(calls).bind()
+    grid = set(np.linspace(-6.0, 1.0, 200).tolist())
+    plain_f = fn.equation.f
+
+    def refusing(w, a):
+        if w.real not in grid:
+            raise NumericalFailure("not evaluable here")
+        return plain_f(w, a)
+
+    refusing.many = plain_f.many
+    broken = dataclasses.replace(fn.equation, f=refusing).bind()
+    monkeypatch.setattr(real_axis, "newton", lambda *args, **kwargs: NewtonResult(
+        args[2], "diverged", 0, math.inf, complex("nan"), math.inf))
+    with pytest.raises(NumericalFailure, match="changes sign"):
+        real_roots(broken, -6.0, 1.0)
