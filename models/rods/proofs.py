@@ -377,14 +377,23 @@ class RodProofs:
             return nan, False
         blurred = not (at_centre[0].is_finite()
                        and at_centre[0].rad() < BLURRED * abs(at_centre[0]).mid())
-        total, power = acb(0), acb(1)
+        # the terms are summed while their coefficients' rounding (which grows with j in the
+        # cancelling Airy products) stays below BLURRED of |D(ω0)|; the rest is Cauchy's
+        # remainder from the order reached
+        total, power, order = acb(0), acb(1), 0
+        size = abs(at_centre[0]).mid()
         for j in range(min(n, len(at_centre))):
-            total += at_centre[j] * power
+            coefficient = at_centre[j]
+            if j and not ((coefficient.real.rad() + coefficient.imag.rad()) * reach ** j
+                          < BLURRED * size):
+                break
+            total += coefficient * power
             power = power * h
+            order = j + 1
         if total.contains(0):
             return nan, blurred      # no remainder can make it exclude 0: not worth bounding
         q = reach / rho
-        factor = q ** n / (1 - q)
+        factor = q ** order / (1 - q)
         # the largest bound on |D| for which the form can exclude 0: its remainder must stay
         # below the distance of the polynomial part's box from 0 in Re or in Im
         gap = (abs(total.real) - total.real.rad()).max(abs(total.imag) - total.imag.rad())
