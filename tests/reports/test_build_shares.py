@@ -12,6 +12,7 @@ import pytest
 
 import reports.build as build
 from reports.registry import Computed, FigureSpec, ValueSpec
+from stand_in import line_plot
 
 LOG = "shared-runs.log"
 
@@ -34,22 +35,13 @@ def _alone(k):
     return lambda quick: {"k": k, "pid": os.getpid(), "x": [k, 0]}
 
 
-def _plot(data):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(2, 2))
-    ax.plot(data["x"])
-    return fig
-
-
 @pytest.fixture
 def shared_build(monkeypatch, tmp_path):
     import models.registry
-    figures = {"f1": FigureSpec("f1", "panel 1", "", _panel(1), _plot, shares="pair"),
-               "f2": FigureSpec("f2", "alone", "", _alone(2), _plot),
-               "f3": FigureSpec("f3", "panel 3", "", _panel(3), _plot, shares="pair"),
-               "f4": FigureSpec("f4", "alone", "", _alone(4), _plot)}
+    figures = {"f1": FigureSpec("f1", "panel 1", "", _panel(1), line_plot, shares="pair"),
+               "f2": FigureSpec("f2", "alone", "", _alone(2), line_plot),
+               "f3": FigureSpec("f3", "panel 3", "", _panel(3), line_plot, shares="pair"),
+               "f4": FigureSpec("f4", "alone", "", _alone(4), line_plot)}
     monkeypatch.setattr(build, "EXPECTED_FIGURES", tuple(figures))
     monkeypatch.setattr(build, "FIGURES", figures)
     monkeypatch.setattr(build, "VALUES", {"v1": ValueSpec("v1", "one", "1.0", "1", "here",

@@ -11,6 +11,7 @@ import reports.build as build
 from reports import cache
 from reports.publish import MARKER, ReportTarget
 from reports.registry import Computed, FigureSpec, ValueSpec
+from stand_in import line_plot
 
 CALLS: list[str] = []
 
@@ -22,19 +23,10 @@ def _compute(k):
     return run
 
 
-def _plot(data):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(2, 2))
-    ax.plot(data["x"])
-    return fig
-
-
 @pytest.fixture
 def stand_in(monkeypatch, tmp_path):
     monkeypatch.setattr(build, "EXPECTED_FIGURES", ("f1", "f2", "f3"))
-    monkeypatch.setattr(build, "FIGURES", {f"f{k}": FigureSpec(f"f{k}", f"figure {k}", "", _compute(k), _plot)
+    monkeypatch.setattr(build, "FIGURES", {f"f{k}": FigureSpec(f"f{k}", f"figure {k}", "", _compute(k), line_plot)
                                            for k in (1, 2, 3)})
     monkeypatch.setattr(build, "VALUES", {"v1": ValueSpec("v1", "one", "1.0", "1", "here",
                                                           lambda quick: Computed(1.0, "counted"))})
