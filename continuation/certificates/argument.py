@@ -47,6 +47,13 @@ from continuation.records import Certificate
 from continuation.roots.winding import (LipschitzTest, LogLipschitzTest, Unresolved, partition,
                                         refine, vectorised, winding_turns)
 
+#: samples per contour edge that a winding starts from (a power of two, so that an edge and
+#: its mirror image get conjugate points).  The segment test bisects where the argument
+#: moves fast, so the start only has to be fine where it is slow: on the rods' contours 64
+#: per edge gave three times the samples the test needed (nearly every first segment was
+#: accepted), and the counts of the 40 × 40 atlas are the same from 16.
+INITIAL_POINTS = 16
+
 
 @dataclass(frozen=True)
 class Winding:
@@ -85,7 +92,7 @@ def _vectorised(func: Callable) -> Callable:
 
 def winding_number(f: Callable, vertices: np.ndarray, *, df: Callable | None = None,
                    lipschitz: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
-                   initial_points: int = 64, max_points: int = 200_000,
+                   initial_points: int = INITIAL_POINTS, max_points: int = 200_000,
                    what: str = "Δ", log_f: Callable | None = None,
                    dlog_f: Callable | None = None,
                    log_f_and_dlog: Callable | None = None, mirror: bool = False) -> Winding:
@@ -248,7 +255,7 @@ def _check_same_function(fn, quasi) -> None:
 
 def count_unstable(fn=None, *, radius: float | None = None, quasi: QuasiPolynomial | None = None,
                    exact: bool = False, f_acb: Callable | None = None,
-                   initial_points: int = 64) -> Certificate:
+                   initial_points: int = INITIAL_POINTS) -> Certificate:
     """Number of roots with Re ω > 0, by the argument principle (thesis Theorem B.2.11).
 
     Parameters
@@ -322,7 +329,7 @@ def count_unstable(fn=None, *, radius: float | None = None, quasi: QuasiPolynomi
 
 
 def log_arg_change(vertices: np.ndarray, *, log_f: Callable, dlog_f: Callable,
-                   log_f_and_dlog: Callable | None = None, initial_points: int = 64,
+                   log_f_and_dlog: Callable | None = None, initial_points: int = INITIAL_POINTS,
                    max_points: int = 200_000, what: str = "Δ") -> tuple[float, np.ndarray]:
     """The change of arg Δ along the *open* polyline ``vertices`` (logarithmic mode, the
     segment test of :func:`winding_number`), and the accepted partition.

@@ -159,7 +159,7 @@ def test_sweep_over_grid_with_one_hour_has_no_failures(tmp_path):
 def test_windings_of_one_certificate_share_the_notch_samples(monkeypatch):
     """The R and 2R windings of the notched count share the notch's three edges: through one
     log_route their points are evaluated once (the counts and partitions are unchanged)."""
-    from continuation.certificates.argument import log_route, winding_number
+    from continuation.certificates.argument import INITIAL_POINTS, log_route, winding_number
     from continuation.certificates.certify import notched_contour
     from models.rods.gravi import RodGravi
     fn = RodGravi().characteristic().bind(tau_g=50000.0, ell_over_ell_c=0.9)
@@ -181,4 +181,5 @@ def test_windings_of_one_certificate_share_the_notch_samples(monkeypatch):
     shared = both(lambda: shared_route)
     assert [w.count for w in shared] == [w.count for w in separate]
     assert all(np.array_equal(a.points, b.points) for a, b in zip(shared, separate))
-    assert sum(evaluated) <= alone - 3 * 64     # the notch edges' starting samples at least
+    # the notch edges' starting samples at least
+    assert sum(evaluated) <= alone - 3 * INITIAL_POINTS
