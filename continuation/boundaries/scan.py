@@ -28,7 +28,9 @@ def rightmost_root(fn, box=None) -> complex:
     box = fn.equation.box if box is None else tuple(box)
     candidates = [r.omega for r in roots_in_box(fn, box).rightmost(1)]
     if box[2] > 0:
-        candidates += [complex(x, 0.0) for x in real_roots(fn, box[0], box[1])]
+        # only a real root to the right of the box's rightmost one can be the rightmost
+        above = candidates[0].real if candidates else None
+        candidates += [complex(x, 0.0) for x in real_roots(fn, box[0], box[1], above=above)]
     if not candidates:
         raise NumericalFailure(f"{fn.equation.name}: no root in box {box} at {fn.values}; widen the box")
     return max(candidates, key=lambda w: w.real)

@@ -19,7 +19,7 @@ REAL_TOLERANCE = 1e-8
 
 
 def real_roots(fn, lo: float, hi: float, *, n: int = 200, gap: float = 0.02,
-               tol: float = 1e-13, max_iter: int = 30) -> list[float]:
+               tol: float = 1e-13, max_iter: int = 30, above: float | None = None) -> list[float]:
     """Simple real roots of ``fn`` in [lo, hi], largest first.
 
     Parameters
@@ -36,6 +36,10 @@ def real_roots(fn, lo: float, hi: float, *, n: int = 200, gap: float = 0.02,
     tol, max_iter : float, int
         Newton's stopping rule from the secant guess in each sign-change cell (where Newton
         does not settle in the cell, Brent's method on Re Δ there, to ``tol`` relative).
+    above : float, optional
+        Only the roots above this are wanted (the rightmost root, when a root with this real
+        part is already known): the cells of the same grid that lie below it are not sampled,
+        so the roots above it are those of the whole scan.
 
     Raises
     ------
@@ -50,7 +54,11 @@ def real_roots(fn, lo: float, hi: float, *, n: int = 200, gap: float = 0.02,
     if n < 2:
         raise ValueError(f"n must be an integer >= 2, got {n}")
     singular = [z.real for z in fn.singular_points() if abs(z.imag) < 1e-12]
-    xs = [float(x) for x in np.linspace(lo, hi, n) if all(abs(x - s) >= gap for s in singular)]
+    grid = np.linspace(lo, hi, n)
+    if above is not None and above > lo:
+        # from the last grid point at or below ``above``: the cells above it are whole
+        grid = grid[max(int(np.searchsorted(grid, above, side="right")) - 1, 0):]
+    xs = [float(x) for x in grid if all(abs(x - s) >= gap for s in singular)]
     values = _values(fn, xs)
     if any(abs(v.imag) > REAL_TOLERANCE * max(1.0, abs(v)) for v in values if v == v):
         raise NumericalFailure(f"{fn.equation.name}: Δ is not real on the real axis at {fn.values}; "

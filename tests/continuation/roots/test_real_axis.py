@@ -92,3 +92,19 @@ def test_a_sign_change_whose_root_cannot_be_evaluated_is_a_failure(monkeypatch):
         args[2], "diverged", 0, math.inf, complex("nan"), math.inf))
     with pytest.raises(NumericalFailure, match="changes sign"):
         real_roots(broken, -6.0, 1.0)
+
+
+@pytest.mark.parametrize("above", [-6.0, -3.0, float(lambertw(-A, 0).real) - 1e-3, 0.5])
+def test_roots_above_a_known_one_are_those_of_the_whole_scan(above):
+    """``above`` samples only the grid's cells above it (the rightmost root's search, once a
+    root with that real part is known): the roots above it are the whole scan's, the same
+    floats, and the cells below are not evaluated."""
+    calls = {"scalar": 0, "array": 0}
+    fn = _lambert_equation(calls).bind()
+    whole = real_roots(fn, -6.0, 1.0)
+    sampled = []
+    many = fn.equation.f.many
+    fn.equation.f.many = lambda z, a: sampled.append(len(z)) or many(z, a)
+    part = real_roots(fn, -6.0, 1.0, above=above)
+    assert part[:len([x for x in whole if x > above])] == [x for x in whole if x > above]
+    assert sampled[0] <= 200 * (1.0 - above) / 7.0 + 2
