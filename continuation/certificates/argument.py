@@ -330,13 +330,16 @@ def count_unstable(fn=None, *, radius: float | None = None, quasi: QuasiPolynomi
 
 def log_arg_change(vertices: np.ndarray, *, log_f: Callable, dlog_f: Callable,
                    log_f_and_dlog: Callable | None = None, initial_points: int = INITIAL_POINTS,
-                   max_points: int = 200_000, what: str = "Δ") -> tuple[float, np.ndarray]:
+                   max_points: int = 200_000, what: str = "Δ",
+                   mirror: bool = False) -> tuple[float, np.ndarray]:
     """The change of arg Δ along the *open* polyline ``vertices`` (logarithmic mode, the
-    segment test of :func:`winding_number`), and the accepted partition.
+    segment test of :func:`winding_number`, ``mirror`` as there: a polyline symmetric about
+    the real axis is then evaluated on its upper half), and the accepted partition.
 
     For a contour made of pieces some of which are followed by other means (a closed form,
     e.g. :mod:`continuation.certificates.singular`)."""
     test = LogLipschitzTest(_vectorised(log_f), dlog_f=_vectorised(dlog_f), lipschitz=None,
-                            what=f"log|{what}|", log_f_and_dlog=log_f_and_dlog)
+                            what=f"log|{what}|", log_f_and_dlog=log_f_and_dlog,
+                            mirror=mirror and log_f_and_dlog is not None)
     part = _refine(partition(vertices, initial_points), test, max_points)
     return float(part.total), np.array(part.points, dtype=complex)

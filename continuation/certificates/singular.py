@@ -120,8 +120,10 @@ def _count_with_axis_family(fn, proofs, notch, radius, pre, axis, exact: bool) -
     r, d, top = radius.radius, notch.delta, axis.t_to
     outer = np.array([-1j * top, -1j * r, r - 1j * r, r + 1j * r, 1j * r, 1j * top])
     inner = np.array([1j * d, d + 1j * d, d - 1j * d, -1j * d])
+    # both paths are symmetric about the real axis: their lower halves take the conjugates
     route = {"log_f": proofs.log_d, "dlog_f": proofs.dlog_d,
-             "log_f_and_dlog": getattr(proofs, "log_d_and_dlog_many", None), "what": "D"}
+             "log_f_and_dlog": getattr(proofs, "log_d_and_dlog_many", None), "what": "D",
+             "mirror": bool(getattr(proofs, "conjugate_symmetric", False))}
     turn = axis.turn()
     pieces = [log_arg_change(path, **route) for path in (outer, inner)]
     total = pieces[0][0] + pieces[1][0] - 2 * float(turn.total.mid())

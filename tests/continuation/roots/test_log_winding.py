@@ -1,11 +1,12 @@
 """Argument principle in logarithmic mode (continuation/certificates/argument.py, log_f) and
 the log accessors of BoundCharacteristic (continuation/equation/characteristic.py)."""
 import cmath
+import math
 
 import numpy as np
 import pytest
 
-from continuation.certificates.argument import count_unstable, rectangle, winding_number
+from continuation.certificates.argument import count_unstable, log_arg_change, rectangle, winding_number
 from continuation.equation.characteristic import CharacteristicEquation, from_callables
 from continuation.errors import NumericalFailure
 
@@ -181,3 +182,27 @@ def test_a_conjugate_symmetric_function_is_evaluated_on_one_half_of_the_contour(
         assert {w if w.imag >= 0 else w.conjugate() for w in paired.points.tolist()} <= set(evaluated)
     else:
         assert len(below) > 0.4 * len(everywhere)
+
+
+def test_an_open_symmetric_path_is_evaluated_on_its_upper_half():
+    """``log_arg_change`` with ``mirror``: the open path −2i → 2 − 2i → 2 + 2i → 2i (the
+    outer part of a contour whose axis piece is followed otherwise) is evaluated above the
+    real axis only; arg Δ changes by the same amount as without the mirror, and the path
+    closed along the imaginary axis winds once per root inside (5)."""
+    path = np.array([-2j, 2 - 2j, 2 + 2j, 2j])
+    seen = []
+
+    def pair(z):
+        seen.extend(z.tolist())
+        return (np.array([_log_mirrored(w) for w in z.tolist()]),
+                np.array([_dlog_mirrored(w) for w in z.tolist()]))
+
+    route = {"log_f": _log_mirrored, "dlog_f": _dlog_mirrored, "log_f_and_dlog": pair}
+    plain, _ = log_arg_change(path, **route)
+    everywhere = len(seen)
+    seen.clear()
+    mirrored, points = log_arg_change(path, **route, mirror=True)
+    assert not [w for w in seen if w.imag < 0] and len(seen) < 0.6 * everywhere
+    assert abs(mirrored - plain) < 1e-9
+    axis, _ = log_arg_change(np.array([2j, -2j]), log_f=_log_mirrored, dlog_f=_dlog_mirrored)
+    assert round((mirrored + axis) / (2 * math.pi)) == 5
