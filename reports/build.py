@@ -53,8 +53,9 @@ def build_figures(folder: Path, quick: bool, only) -> list[dict]:
 
 
 def build_figure(folder: Path, quick: bool, fid: str) -> dict:
-    """One figure into ``folder``: its data (cached), PNG and SVG (cached with the data: the
-    drawing is a function of the data and of the code in the key) and the data as JSON."""
+    """One figure into ``folder``: its data (cached), its images (:func:`image_kinds`; cached
+    with the data: the drawing is a function of the data and of the code in the key) and the
+    data as JSON."""
     spec = FIGURES.get(fid)
     if spec is None:
         return {"id": fid, "status": "missing", "seconds": 0.0}
@@ -62,15 +63,17 @@ def build_figure(folder: Path, quick: bool, fid: str) -> dict:
     _progress(f"{fid}: {spec.title}")
     try:
         data, hit = _cached("figure", fid, quick, lambda: spec.compute(quick))
-        drawn = [cache.load_bytes("figure", fid, quick, f".{kind}") for kind in IMAGE_KINDS] if hit else [None]
+        kinds = image_kinds(quick)
+        drawn = [cache.load_bytes("figure", fid, quick, f".{kind}") for kind in kinds] if hit else [None]
         if any(raw is None for raw in drawn):
             _draw_and_store(spec, data, folder, quick)
         else:
-            for kind, raw in zip(IMAGE_KINDS, drawn):
+            for kind, raw in zip(kinds, drawn):
                 (folder / f"{fid}.{kind}").write_bytes(raw)
         (folder / f"{fid}.json").write_text(json.dumps(data, default=_jsonable))
         return {"id": fid, "status": "built", "title": spec.title, "caption": spec.caption_for(data),
-                "method": spec.method, "cached": hit, "seconds": round(time.perf_counter() - start, 3),
+                "method": spec.method, "cached": hit, "images": list(kinds),
+                "seconds": round(time.perf_counter() - start, 3),
                 "cpu_seconds": round(time.process_time() - cpu, 3)}
     except OSError:  # the disk, not the builder: the whole build stops, the old report stays
         raise
@@ -80,8 +83,11 @@ def build_figure(folder: Path, quick: bool, fid: str) -> dict:
                 "traceback": traceback.format_exc(limit=5), "seconds": round(time.perf_counter() - start, 3)}
 
 
-#: the drawn forms of a figure, written beside its JSON data
-IMAGE_KINDS = ("png", "svg")
+def image_kinds(quick: bool) -> tuple[str, ...]:
+    """The drawn forms of a figure, written beside its JSON data: the PNG the page shows and
+    the SVG it links to; a quick build draws the PNG only (the SVG takes two fifths of the
+    drawing, and the drawing a third of a quick build)."""
+    return ("png",) if quick else ("png", "svg")
 
 
 def _draw_and_store(spec, data, folder: Path, quick: bool) -> None:
@@ -92,9 +98,10 @@ def _draw_and_store(spec, data, folder: Path, quick: bool) -> None:
     with style():   # colours named "C0", "C1", ... resolve when the figure is written
         fig = spec.plot(data)
         fig.savefig(folder / f"{spec.id}.png", dpi=110, bbox_inches="tight")
-        fig.savefig(folder / f"{spec.id}.svg", bbox_inches="tight")
+        if "svg" in image_kinds(quick):
+            fig.savefig(folder / f"{spec.id}.svg", bbox_inches="tight")
     plt.close(fig)
-    for kind in IMAGE_KINDS:
+    for kind in image_kinds(quick):
         cache.store_bytes("figure", spec.id, quick, (folder / f"{spec.id}.{kind}").read_bytes(), f".{kind}")
 
 
@@ -271,7 +278,7 @@ def _all_cached(name: str, args: tuple) -> bool:
     if name == "build_figure":
         _, quick, fid = args
         return fid in FIGURES and all(cache.entry("figure", fid, quick, suffix).exists()
-                                      for suffix in (".json",) + tuple(f".{k}" for k in IMAGE_KINDS))
+                                      for suffix in (".json",) + tuple(f".{k}" for k in image_kinds(quick)))
     if name == "build_value":
         quick, vid = args
         return cache.entry("value", vid, quick).exists()

@@ -179,10 +179,12 @@ def _figure(f: dict, values: list[dict]) -> str:
         return (f"<figure class='fig' id='{_e(fid)}'>{head}<p class='bad'>{_e(f['status'])}</p>"
                 f"<p class='error'>{_e(f.get('error', 'no builder'))}</p></figure>")
     own = value_table(values, with_method=True) if values else ""
+    # a quick build draws no SVG
+    svg = f", <a href='{_e(fid)}.svg'>SVG</a>" if "svg" in f.get("images", ("svg",)) else ""
     return (f"<figure class='fig' id='{_e(fid)}'>{head}{_image(fid, f.get('title'))}"
             f"<figcaption>{_e(f['caption'])}</figcaption>"
             f"<p class='method'><b>Method.</b> {_e(f.get('method'))} <span class='meta'>Data: "
-            f"<a href='{_e(fid)}.json'>{_e(fid)}.json</a>, <a href='{_e(fid)}.svg'>SVG</a>; "
+            f"<a href='{_e(fid)}.json'>{_e(fid)}.json</a>{svg}; "
             f"{_e(f['seconds'])} s{' (cached)' if f.get('cached') else ''}.</span></p>{own}</figure>")
 
 

@@ -176,7 +176,7 @@ def test_report_build_killed_at_a_random_moment_leaves_the_previous_report(tmp_p
     first = run_report(out)
     assert first.returncode == 0, first.stderr
     before = report_state(out)
-    assert before["marker"]["complete"] and {"f1.png", "f2.svg", "f3.json"} <= set(before["files"])
+    assert before["marker"]["complete"] and {"f1.png", "f2.png", "f3.json"} <= set(before["files"])
     rng = random.Random(seed)
     for _ in range(2):
         env = dict(os.environ, MOTILITY_CACHE=str(tmp_path / f"cache-{rng.random()}"))

@@ -107,14 +107,19 @@ def test_a_changed_source_file_invalidates_every_entry(stand_in, monkeypatch):
         cache.code_version.cache_clear()
 
 
-def test_a_drawing_missing_from_the_cache_is_drawn_again(stand_in):
+@pytest.mark.parametrize("quick, kind, head", [(True, "png", b"\x89PNG"), (False, "svg", b"<?xml")])
+def test_a_drawing_missing_from_the_cache_is_drawn_again(stand_in, quick, kind, head):
+    """Each image a build draws (the PNG of a quick build, and the SVG of a full one) is
+    cached, and one missing from the cache is drawn again from the cached data."""
     out = stand_in / "report"
-    build.build_report(str(out), quick=True, jobs=1)
-    next((stand_in / "cache").glob("figure-f2-*.svg")).unlink()
+    build.build_report(str(out), quick=quick, jobs=1)
+    assert {p.suffix for p in out.iterdir() if p.stem == "f2"} == {".json", ".png"} | (
+        set() if quick else {".svg"})
+    next((stand_in / "cache").glob(f"figure-f2-*.{kind}")).unlink()
     COUNTS.clear()
-    build.build_report(str(out), quick=True, jobs=1)
+    build.build_report(str(out), quick=quick, jobs=1)
     assert COUNTS == {"plot": 1}
-    assert (out / "f2.svg").read_bytes().lstrip().startswith(b"<?xml")
+    assert (out / f"f2.{kind}").read_bytes().lstrip().startswith(head)
 
 
 def test_worker_processes_build_the_same_report(stand_in):

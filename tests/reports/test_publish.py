@@ -46,7 +46,7 @@ def test_a_build_is_a_link_to_its_own_folder(stand_in):
     out = stand_in / "report"
     assert build.build_report(str(out), quick=True) == 0
     assert out.is_symlink() and os.readlink(out).startswith(".report.builds/")
-    assert _marker(out)["complete"] and {"f1.png", "f2.svg", "f3.json", "index.html"} <= set(
+    assert _marker(out)["complete"] and {"f1.png", "f2.png", "f3.json", "index.html"} <= set(
         _marker(out)["files"])
 
 

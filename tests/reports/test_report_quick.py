@@ -34,9 +34,9 @@ def _png_size(path) -> tuple[int, int]:
     return struct.unpack(">II", data[16:24])
 
 
-def test_every_figure_id_present_with_png_svg_and_data(quick_report):
-    """Each figure is a real PNG, an SVG document, and the JSON data its plot was drawn from;
-    the page shows every PNG."""
+def test_every_figure_id_present_with_png_and_data(quick_report):
+    """Each figure is a real PNG and the JSON data its plot was drawn from; the page shows
+    every PNG.  A quick build draws no SVG, and the page links none."""
     out, _ = quick_report
     summary = json.loads((out / "report.json").read_text())
     built = {f["id"] for f in summary["figures"] if f["status"] == "built"}
@@ -45,11 +45,31 @@ def test_every_figure_id_present_with_png_svg_and_data(quick_report):
     for fid in EXPECTED_FIGURES:
         width, height = _png_size(out / f"{fid}.png")
         assert width >= 200 and height >= 150, (fid, width, height)
-        root = ElementTree.parse(out / f"{fid}.svg").getroot()
-        assert root.tag.endswith("svg"), fid
         data = json.loads((out / f"{fid}.json").read_text())
         assert isinstance(data, dict) and data, fid
         assert f"{fid}.png" in index, fid
+        assert not (out / f"{fid}.svg").exists() and f"{fid}.svg" not in index, fid
+
+
+def test_every_figure_draws_as_svg_from_its_data(quick_report, tmp_path):
+    """The full build's SVG of each figure, drawn from the data the quick build wrote (the
+    drawing a full build adds): an SVG document with the figure's text in it."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from continuation.plotting import style
+    from reports.registry import FIGURES, load_all
+    load_all()
+    out, _ = quick_report
+    for fid in EXPECTED_FIGURES:
+        data = json.loads((out / f"{fid}.json").read_text())
+        with style():
+            fig = FIGURES[fid].plot(data)
+            fig.savefig(tmp_path / f"{fid}.svg", bbox_inches="tight")
+        plt.close(fig)
+        root = ElementTree.parse(tmp_path / f"{fid}.svg").getroot()
+        assert root.tag.endswith("svg"), fid
+        assert len(root.findall(".//{http://www.w3.org/2000/svg}path")) > 10, fid
 
 
 def test_values_rows_complete_and_checks_pass(quick_report):
