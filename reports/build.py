@@ -1,5 +1,9 @@
 """Build the report: figures (PNG + SVG + data), values.json, derivation checks, index.html.
 
+A quick build (``--quick``: coarse grids and short runs, for CI and a first look) draws the
+PNG of each figure without its SVG and leaves out the models' sympy derivation checks, which
+the full build runs (and the test suite runs model by model); its page says so.
+
 Each build is written into a folder of its own and published in one atomic step
 (:mod:`reports.publish`), so a build killed at any moment, or ended by a full or read-only
 disk, leaves the previous report whole.  ``--only`` rebuilds some items of the current report
@@ -178,7 +182,7 @@ def build_items(folder: Path, quick: bool, only, jobs: int | None = None, inheri
              for fid in figure_ids]
     tasks += [(cost("value", vid, 0.5), _task, ("build_value", (quick, vid))) for vid in value_ids]
     checks_from = len(tasks)
-    if not only:
+    if not only and not quick:   # a quick build leaves the derivation checks out
         if build_checks is _OWN_BUILD_CHECKS:   # a task per model, so that they spread over the workers
             tasks += [(cost("checks", name, 1.0, False), _task, ("build_model_checks", (name,)))
                       for name in _model_names()]
@@ -406,7 +410,7 @@ def build_report(out: str, quick: bool = False, only=(), jobs: int | None = None
             summary = {"quick": quick, "seconds": round(time.perf_counter() - started, 2),
                        "cpu_seconds": _cpu_seconds(), "load_average": _load_average(),
                        "environment": environment(), "figures": figures, "values": values,
-                       "derivation_checks": checks}
+                       "derivation_checks": checks, "derivation_checks_run": not quick}
             (build / "values.json").write_text(json.dumps({"values": values, "derivation_checks": checks},
                                                           indent=1, default=_jsonable))
             (build / "report.json").write_text(json.dumps(summary, indent=1, default=_jsonable))
@@ -426,7 +430,8 @@ def build_report(out: str, quick: bool = False, only=(), jobs: int | None = None
     _progress(f"wrote {out_path}/index.html in {summary['seconds']} s: "
               f"{len(figures) - len(missing)}/{len(figures)} figures, "
               f"{sum(v['agrees'] for v in values)}/{len(values)} values agree, "
-              f"{len(checks) - len(failed_checks)}/{len(checks)} derivation checks pass")
+              + (f"{len(checks) - len(failed_checks)}/{len(checks)} derivation checks pass" if not quick
+                 else "derivation checks not run (--quick)"))
     for label, items in (("computations failed", failed), ("figures not built", missing),
                          ("values disagreeing without a stated reason", disagree),
                          ("derivation checks failing", failed_checks)):

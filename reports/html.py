@@ -264,6 +264,11 @@ def _environment(summary) -> str:
             f"<tr><th>kind</th><th>id</th><th>seconds</th><th></th></tr>{timings}</table></div></details></section>")
 
 
+#: what the page says of a quick build (``motility report --quick``)
+QUICK_NOTE = (" (quick mode: coarse grids and short runs; PNG drawings without their SVG; the "
+              "models' derivation checks not run, the full build runs them)")
+
+
 def render_index(summary: dict) -> str:
     """The whole page from the build summary (``report.json``)."""
     figures = summary["figures"]
@@ -284,7 +289,7 @@ def render_index(summary: dict) -> str:
         f"<nav class='toc'><a href='#headline'>Key results</a> {toc} <a href='#environment'>Environment and "
         "timings</a></nav>",
         f"<p class='meta'>Built in {_e(summary['seconds'])} s"
-        f"{' (quick mode: coarse grids, short runs)' if summary['quick'] else ''}; code version "
+        f"{QUICK_NOTE if summary['quick'] else ''}; code version "
         f"<code>{_e(summary['environment']['code_version'])}</code>.</p>{warning}</header>",
         _headline(values, figures),
     ]

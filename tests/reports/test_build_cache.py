@@ -72,11 +72,11 @@ def test_an_unchanged_rebuild_computes_draws_and_checks_nothing(stand_in):
     """Before: a second build redrew all 27 figures (PNG and SVG) and reran every model's
     sympy derivation checks, 56 s on a busy machine with every number cached."""
     out = stand_in / "report"
-    assert build.build_report(str(out), quick=True, jobs=1) == 0
+    assert build.build_report(str(out), jobs=1) == 0
     assert COUNTS == {"compute f1": 1, "compute f2": 1, "compute f3": 1, "plot": 3, "value": 1, "checks": 1}
     first = _files(out)
     COUNTS.clear()
-    assert build.build_report(str(out), quick=True, jobs=1) == 0
+    assert build.build_report(str(out), jobs=1) == 0
     assert COUNTS == {}
     assert _files(out) == first   # the same PNG, SVG and data bytes
     summary = json.loads((out / "report.json").read_text())
@@ -95,13 +95,13 @@ def test_a_changed_source_file_invalidates_every_entry(stand_in, monkeypatch):
     cache.code_version.cache_clear()
     try:
         out = stand_in / "report"
-        build.build_report(str(out), quick=True, jobs=1)
+        build.build_report(str(out), jobs=1)
         COUNTS.clear()
-        build.build_report(str(out), quick=True, jobs=1)
+        build.build_report(str(out), jobs=1)
         assert COUNTS == {}
         (root / "models" / "a.py").write_text("# models, edited\n")
         cache.code_version.cache_clear()
-        build.build_report(str(out), quick=True, jobs=1)
+        build.build_report(str(out), jobs=1)
         assert COUNTS == {"compute f1": 1, "compute f2": 1, "compute f3": 1, "plot": 3, "value": 1, "checks": 1}
     finally:
         cache.code_version.cache_clear()
@@ -124,9 +124,9 @@ def test_a_drawing_missing_from_the_cache_is_drawn_again(stand_in, quick, kind, 
 
 def test_worker_processes_build_the_same_report(stand_in):
     one, two = stand_in / "one", stand_in / "two"
-    assert build.build_report(str(one), quick=True, jobs=1) == 0
+    assert build.build_report(str(one), jobs=1) == 0
     os.environ["MOTILITY_CACHE"] = str(stand_in / "other-cache")
-    assert build.build_report(str(two), quick=True, jobs=2) == 0
+    assert build.build_report(str(two), jobs=2) == 0
     a, b = _files(one), _files(two)   # the drawings carry their time of drawing: compare the data
     assert sorted(a) == sorted(b) and all(a[k] == b[k] for k in a if k.endswith(".json"))
     rows = [json.loads((d / "report.json").read_text()) for d in (one, two)]
@@ -148,9 +148,10 @@ def test_jobs_must_be_a_positive_integer(stand_in, monkeypatch):
 
 def test_measured_seconds_are_kept_for_the_next_schedule(stand_in):
     build.build_report(str(stand_in / "report"), quick=True, jobs=1)
+    build.build_report(str(stand_in / "report"), jobs=1)
     measured = cache.timings()
     assert {"figure:f1:quick", "figure:f2:quick", "figure:f3:quick", "value:v1:quick",
-            "checks:stand-in:full"} <= set(measured)
+            "figure:f1:full", "value:v1:full", "checks:stand-in:full"} <= set(measured)
     assert all(seconds >= 0 for seconds in measured.values())
 
 
@@ -226,3 +227,14 @@ def test_workers_keep_one_blas_thread():
     results = parallel.run_longest_first([(1.0, _blas_threads, ()), (1.0, _blas_threads, ())], 2,
                                          lambda args, exc: None)
     assert all(counts and set(counts) == {1} for counts in results), results
+
+
+def test_a_quick_build_leaves_the_derivation_checks_out(stand_in):
+    """A quick build computes and draws the figures and values but runs no derivation check;
+    its summary and page say so, and it passes (exit 0)."""
+    out = stand_in / "report"
+    assert build.build_report(str(out), quick=True, jobs=1) == 0
+    assert COUNTS == {"compute f1": 1, "compute f2": 1, "compute f3": 1, "plot": 3, "value": 1}
+    summary = json.loads((out / "report.json").read_text())
+    assert summary["derivation_checks"] == [] and summary["derivation_checks_run"] is False
+    assert "derivation checks not run" in (out / "index.html").read_text()

@@ -72,15 +72,20 @@ def test_every_figure_draws_as_svg_from_its_data(quick_report, tmp_path):
         assert len(root.findall(".//{http://www.w3.org/2000/svg}path")) > 10, fid
 
 
-def test_values_rows_complete_and_checks_pass(quick_report):
-    out, _ = quick_report
+def test_values_rows_complete_and_the_checks_left_out_said(quick_report):
+    """Every value row is complete and agrees (or says why not); the derivation checks are
+    not run in a quick build, and the page and the summary say so (the test suite runs
+    them model by model, the full build runs them all)."""
+    out, proc = quick_report
     values = json.loads((out / "values.json").read_text())
     assert values["values"]
     for row in values["values"]:
         assert {"published", "computed", "agrees"} <= set(row)
         assert row["agrees"] or row["reason"], row
-    assert values["derivation_checks"]
-    assert all(c["passed"] for c in values["derivation_checks"])
+    summary = json.loads((out / "report.json").read_text())
+    assert values["derivation_checks"] == [] and summary["derivation_checks_run"] is False
+    assert "derivation checks not run (--quick)" in proc.stderr
+    assert "derivation checks not run" in (out / "index.html").read_text()
 
 
 def test_killed_build_leaves_the_previous_report(quick_report, tmp_path):
