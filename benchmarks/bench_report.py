@@ -5,7 +5,8 @@
 
 Cases (targets on an idle 2-core machine): the full build into a temporary folder with an
 empty cache, in worker processes (target 30 s; the baseline); ``--quick`` with an empty cache
-(target 10 s); and an unchanged rebuild over the cache the full build left (target 3 s).
+(target 10 s; PNG drawings only, no derivation checks); and an unchanged rebuild over the
+cache the full build left (target 3 s).
 With ``BENCH_REPORT_SEQUENTIAL=1`` also the full build in one process
 (``MOTILITY_REPORT_JOBS=1``), which doubles the benchmark's cost.  Summaries count the
 figures built, the values that agree and the derivation checks that pass, from the report
@@ -49,6 +50,7 @@ def build(quick: bool = False, jobs: int | None = None, cache: Path | None = Non
             "values": (sum(bool(v["agrees"]) for v in values), len(values)),
             "checks": (sum(bool(c["passed"]) for c in checks), len(checks)),
             "cached": sum(bool(f.get("cached")) for f in figures),
+            "checks_run": summary.get("derivation_checks_run", True),
             "cpu_seconds": summary.get("cpu_seconds"), "load_average": (summary.get("load_average") or [None])[0]}
 
 
@@ -70,7 +72,8 @@ def rebuild() -> dict:
 
 def _summary(counts: dict) -> str:
     (f, nf), (v, nv), (c, nc) = counts["figures"], counts["values"], counts["checks"]
-    return (f"{f}/{nf} figures, {v}/{nv} values agree, {c}/{nc} checks pass, {counts['cached']} figures cached; "
+    checks = f"{c}/{nc} checks pass" if counts["checks_run"] else "checks not run (--quick)"
+    return (f"{f}/{nf} figures, {v}/{nv} values agree, {checks}, {counts['cached']} figures cached; "
             f"{counts['cpu_seconds']} CPU s in all processes, load {counts['load_average']} at its end")
 
 
