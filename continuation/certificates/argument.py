@@ -49,9 +49,9 @@ from continuation.roots.winding import (LipschitzTest, LogLipschitzTest, Unresol
 
 #: samples per contour edge that a winding starts from (a power of two, so that an edge and
 #: its mirror image get conjugate points).  The segment test bisects where the argument
-#: moves fast, so the start only has to be fine where it is slow: on the rods' contours 64
-#: per edge gave three times the samples the test needed (nearly every first segment was
-#: accepted), and the counts of the 40 × 40 atlas are the same from 16.
+#: moves fast, so the start only has to resolve where it is slow: on the rods' contours a
+#: start of 64 per edge is three times what the test needs (it accepts nearly every first
+#: segment), and from 16 the rod-gravi atlas of the benchmarks counts the same at every point.
 INITIAL_POINTS = 16
 
 
