@@ -87,9 +87,10 @@ except ImportError:  # run as a script
 if Case is not None:
     GROUP = "motility report, fresh process"
     # a build is a fresh process: nothing to warm up; the rebuild's cache is filled by the
-    # full case, which runs before it in the first round (the harness interleaves a group)
+    # full case, which runs before it in the first round (the harness interleaves a group);
+    # three full builds, as this machine's speed can change by a third within a minute
     CASES = [Case(GROUP, "full, empty cache, worker processes", full, baseline=True, summary=_summary,
-                  repeats=1, target=30.0, warmup=0),
+                  repeats=3, target=30.0, warmup=0),
              Case(GROUP, "--quick, empty cache", lambda: build(quick=True), summary=_summary,
                   target=10.0, warmup=0),
              Case(GROUP, "full, unchanged rebuild", rebuild, summary=_summary, target=3.0, warmup=0)]
