@@ -78,7 +78,7 @@ def example1_P(t, ell_0, ell_g, k):
 def example1_ell_v(t, ell_0, ell_g, k):
     """ℓ_v(t) of (2.35)."""
     t = np.asarray(t, dtype=float)
-    t0 = float(np.log(ell_g / (ell_0 - 0.0)) / k)          # t*(0) of (2.33), as example1_t_star
+    t0 = float(example1_t_star(0.0, ell_0, ell_g, k))
     return np.where(t <= t0, ell_0 * np.exp(k * t),
                     max(ell_0, ell_g) + ell_g * k * (t - max(0.0, t0)))
 
