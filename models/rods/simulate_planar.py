@@ -73,45 +73,41 @@ def planar_rod_system(ell_over_ell_c: float, *, n_nodes: int = 24,
             cache.update(theta=theta_d, kappa=key, sin_theta=sin(theta_d))
             if journal is not None:
                 journal.record(t - 1.0, theta_d)
-        w = x[n:]
-        out = np.empty(2 * n)
-        out[:n] = -gain * w
-        out[n:] = tau1 * (cache["sin_theta"] - w)
+        return field(x, cache["sin_theta"])
+
+    def field(x, sin_theta):
+        """f = (−gain w, τ1 (sin θ(κ_d) − w)) for states x (..., 2N) and their sin θ (..., N)."""
+        w = x[..., n:]
+        out = np.empty(x.shape)
+        out[..., :n] = -gain * w
+        out[..., n:] = tau1 * (sin_theta - w)
         return out
 
-    # the Jacobians: f = (−gain w, τ1 (sin θ(κ_d) − w)) is linear in the undelayed state, and
-    # θ(κ_d) solves θ − C0 κ_d − B sin θ = 0, so dθ/dκ_d = (I − B diag cos θ)⁻¹ C0
+    # the Jacobians: f is linear in the undelayed state, and θ(κ_d) solves
+    # θ − C0 κ_d − B sin θ = 0, so dθ/dκ_d = (I − B diag cos θ)⁻¹ C0
     undelayed = np.zeros((2 * n, 2 * n))
     undelayed[:n, n:] = -gain * np.eye(n)
     undelayed[n:, n:] = -tau1 * np.eye(n)
 
+    def jacobians_at(theta):
+        """(..., 2, 2N, 2N): ∂f/∂x(t) and ∂f/∂x(t − 1) for delayed shapes θ (..., N)."""
+        cos = np.cos(theta)
+        slope = np.linalg.solve(rod.eye - rod.b * cos[..., None, :],
+                                np.broadcast_to(rod.c0, cos.shape[:-1] + (n, n)))
+        out = np.zeros(cos.shape[:-1] + (2, 2 * n, 2 * n))
+        out[..., 0, :, :] = undelayed
+        out[..., 1, n:, :n] = tau1 * cos[..., :, None] * slope
+        return out
+
     def state_jacobians(t, x, x_delayed):
         rhs(t, x, x_delayed)                    # θ of this delayed κ (cached when just solved)
-        theta = cache["theta"]
-        cos = np.cos(theta)
-        slope = np.linalg.solve(rod.eye - rod.b * cos[None, :], rod.c0)
-        out = np.zeros((2, 2 * n, 2 * n))
-        out[0] = undelayed
-        out[1, n:, :n] = tau1 * cos[:, None] * slope
-        return out
+        return jacobians_at(cache["theta"])
 
     def evaluate_many(t, x, x_delayed, jacobians=True):
         """f and, with ``jacobians``, ∂f/∂x(t), ∂f/∂x(t − 1) at M points at once (x (M, 2N),
         x_delayed (M, 1, 2N)): the M delayed shapes solved side by side."""
         theta = rod.solve_batch(x_delayed[:, 0, :n])
-        w = x[:, n:]
-        f = np.empty(x.shape)
-        f[:, :n] = -gain * w
-        f[:, n:] = tau1 * (sin(theta) - w)
-        if not jacobians:
-            return f, None
-        cos = np.cos(theta)
-        slope = np.linalg.solve(rod.eye - rod.b[None, :, :] * cos[:, None, :],
-                                np.broadcast_to(rod.c0, (len(x), n, n)))
-        out = np.zeros((len(x), 2, 2 * n, 2 * n))
-        out[:, 0] = undelayed
-        out[:, 1, n:, :n] = tau1 * cos[:, :, None] * slope
-        return f, out
+        return field(x, sin(theta)), (jacobians_at(theta) if jacobians else None)
 
     names = tuple(f"kappa_{j}" for j in range(n)) + tuple(f"w_g_{j}" for j in range(n))
     observables = {
