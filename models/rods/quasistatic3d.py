@@ -56,6 +56,8 @@ from models.rods.quasistatic import chebyshev_nodes, integration_matrices
 #: base angles (φ, ψ, χ): d3(0) = e2, d1(0) = −e3, d2(0) = −e1 — the straight rest state (3.37)
 BASE_ANGLES = (math.pi / 2, math.pi / 2, 0.0)
 NU = 0.5   # Poisson's ratio, Table 3.1
+#: a shape with |sin ψ| below this at a node is too close to the chart's singularity
+CHART_MARGIN = 1e-3
 
 
 def directors(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -303,11 +305,11 @@ class QuasiStatic3DRod:
 
     def _admissible_many(self, x) -> np.ndarray:
         """:meth:`_admissible` of each shape of (B, 3, N)."""
-        return np.abs(np.sin(x[:, 1])).min(axis=1) >= 1e-3
+        return np.abs(np.sin(x[:, 1])).min(axis=1) >= CHART_MARGIN
 
     def _admissible(self, x) -> bool:
-        """False within 1e-3 of the chart's singularity (|sin ψ| < 1e-3)."""
-        return float(np.min(np.abs(np.sin(x[1])))) >= 1e-3
+        """False within CHART_MARGIN of the chart's singularity (|sin ψ| < CHART_MARGIN)."""
+        return float(np.min(np.abs(np.sin(x[1])))) >= CHART_MARGIN
 
     def _chart_note(self, x) -> str:
         return (f"; the shape is near the Euler-angle singularity (min |sin ψ| = "
